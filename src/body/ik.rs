@@ -1,0 +1,129 @@
+//! Numerical inverse kinematics on a known [`Kinematics`] model: damped least squares with a
+//! finite-difference Jacobian, from several starts. Used only to decide whether a generated target
+//! is reachable (DESIGN §8: "keeping only reachable ones"), never by the learner.
+
+use nalgebra::{DMatrix, DVector};
+use rand::Rng as _;
+
+use super::Kinematics;
+use crate::rng::Rng;
+
+/// Settings of the reachability search.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ReachSearch {
+    /// A target counts as reached when the hand is closer than this (m).
+    pub tolerance: f64,
+    /// Number of starts: the middle of the joint ranges, then uniform random postures.
+    pub starts: usize,
+    /// Damped-least-squares iterations per start.
+    pub iterations: usize,
+}
+
+impl Default for ReachSearch {
+    fn default() -> Self {
+        Self {
+            tolerance: 1e-4,
+            starts: 12,
+            iterations: 150,
+        }
+    }
+}
+
+/// A posture within the limits that reaches `target` to `search.tolerance`, if one is found.
+pub fn solve(
+    kin: &dyn Kinematics,
+    target: &[f64],
+    search: &ReachSearch,
+    rng: &mut Rng,
+) -> Option<Vec<f64>> {
+    let (m, n) = (kin.m(), kin.n());
+    let limits = kin.limits();
+    let mut x = vec![0.0; n];
+    let mut xp = vec![0.0; n];
+    let mut jac = DMatrix::<f64>::zeros(n, m);
+    let h = 1e-6;
+    for start in 0..search.starts {
+        let mut q: Vec<f64> = if start == 0 {
+            limits.mid()
+        } else {
+            (0..m)
+                .map(|j| rng.random_range(limits.min()[j]..limits.max()[j]))
+                .collect()
+        };
+        let mut lambda = 0.05;
+        kin.fk_unchecked(&q, &mut x);
+        let mut err = dist(&x, target);
+        for _ in 0..search.iterations {
+            if err < search.tolerance {
+                return Some(q);
+            }
+            for j in 0..m {
+                let keep = q[j];
+                q[j] = keep + h;
+                kin.fk_unchecked(&q, &mut xp);
+                q[j] = keep;
+                for i in 0..n {
+                    jac[(i, j)] = (xp[i] - x[i]) / h;
+                }
+            }
+            let e = DVector::from_iterator(n, target.iter().zip(&x).map(|(t, v)| t - v));
+            let jjt = &jac * jac.transpose() + DMatrix::identity(n, n) * (lambda * lambda);
+            let Some(y) = jjt.lu().solve(&e) else { break };
+            let dq = jac.transpose() * y;
+            let mut trial = q.clone();
+            for (t, d) in trial.iter_mut().zip(dq.iter()) {
+                *t += d;
+            }
+            limits.clip(&mut trial);
+            kin.fk_unchecked(&trial, &mut xp);
+            let trial_err = dist(&xp, target);
+            if trial_err < err {
+                q = trial;
+                x.copy_from_slice(&xp);
+                err = trial_err;
+                lambda = (lambda * 0.5).max(1e-4);
+            } else {
+                lambda *= 4.0;
+                if lambda > 10.0 {
+                    break;
+                }
+            }
+        }
+        if err < search.tolerance {
+            return Some(q);
+        }
+    }
+    None
+}
+
+fn dist(a: &[f64], b: &[f64]) -> f64 {
+    a.iter()
+        .zip(b)
+        .map(|(u, v)| (u - v) * (u - v))
+        .sum::<f64>()
+        .sqrt()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::body::{JointLimits, PlanarArm};
+    use crate::rng::{stream, Stream};
+
+    #[test]
+    fn finds_reachable_and_rejects_unreachable_targets() {
+        let arm = PlanarArm::new(
+            vec![0.5, 0.5],
+            0.0,
+            JointLimits::new(vec![-3.0; 2], vec![3.0; 2]).unwrap(),
+        )
+        .unwrap();
+        let mut rng = stream(0, 0, Stream::Targets);
+        let s = ReachSearch::default();
+        let q = solve(&arm, &[0.3, 0.6], &s, &mut rng).expect("reachable");
+        let mut x = [0.0; 2];
+        arm.fk_unchecked(&q, &mut x);
+        assert!(dist(&x, &[0.3, 0.6]) < 1e-4);
+        assert!(solve(&arm, &[1.2, 0.0], &s, &mut rng).is_none());
+    }
+}

@@ -1,0 +1,817 @@
+//! Run configuration: TOML as plain data ([`RawConfig`]), merged over an embedded preset and
+//! `--set` overrides, then checked once into a [`Config`] (linfa's `ParamGuard` pattern). Errors
+//! name the field, the value and what was expected.
+
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+
+use serde::{Deserialize, Serialize};
+use thiserror::Error;
+
+use crate::body::{JointLimits, Kinematics, PlanarArm};
+use crate::explore::{BabbleParams, PathLength};
+use crate::goal::{Region, TargetSpec};
+use crate::learner::LlmParams;
+use crate::points;
+
+/// Errors of reading and checking a config.
+#[derive(Debug, Error)]
+pub enum ConfigError {
+    /// TOML syntax, an unknown key, or a value of the wrong type.
+    #[error("config: {0}")]
+    Parse(String),
+    /// A value out of its range, or inconsistent with another.
+    #[error("config: {0}")]
+    Invalid(String),
+    /// No preset of that name.
+    #[error("unknown preset {name:?}; the presets are: {known}")]
+    UnknownPreset {
+        /// The name asked for.
+        name: String,
+        /// The names there are.
+        known: String,
+    },
+    /// A `--set` override that is not `key=value`.
+    #[error("--set {0:?} should be key=value, e.g. llm.eta=0.5")]
+    Override(String),
+    /// A file named in the config could not be read.
+    #[error("config: {field}: {message}")]
+    File {
+        /// The field naming the file.
+        field: String,
+        /// What went wrong.
+        message: String,
+    },
+}
+
+fn invalid<T>(msg: impl Into<String>) -> Result<T, ConfigError> {
+    Err(ConfigError::Invalid(msg.into()))
+}
+
+/// An embedded preset: a complete config.
+#[derive(Debug, Clone, Copy)]
+pub struct Preset {
+    /// Its name (`--preset NAME`).
+    pub name: &'static str,
+    /// One line on what it runs.
+    pub description: &'static str,
+    /// The whole TOML, with comments.
+    pub toml: &'static str,
+}
+
+/// The embedded presets; the first is the default base of every config.
+pub const PRESETS: &[Preset] = &[
+    Preset {
+        name: "planar10",
+        description: "10R planar arm (10 links of 0.1 m), original goal babbling with random goals (the default)",
+        toml: include_str!("../presets/planar10.toml"),
+    },
+    Preset {
+        name: "explauto50",
+        description: "explauto's 50-joint planar arm (0.02 m links, limits ±π/12, noise 0.02), goals in the unit disc",
+        toml: include_str!("../presets/explauto50.toml"),
+    },
+];
+
+/// The preset called `name`.
+pub fn preset(name: &str) -> Result<&'static Preset, ConfigError> {
+    PRESETS
+        .iter()
+        .find(|p| p.name == name)
+        .ok_or_else(|| ConfigError::UnknownPreset {
+            name: name.into(),
+            known: PRESETS
+                .iter()
+                .map(|p| p.name)
+                .collect::<Vec<_>>()
+                .join(", "),
+        })
+}
+
+/// A number for every joint, or an array with one per joint.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(
+    untagged,
+    expecting = "a number, or an array with one number per joint"
+)]
+pub enum PerJoint {
+    /// The same value for every joint.
+    One(f64),
+    /// One value per joint.
+    Each(Vec<f64>),
+}
+
+impl PerJoint {
+    /// The values for `m` joints; `field` names it in the error.
+    pub fn expand(&self, m: usize, field: &str) -> Result<Vec<f64>, ConfigError> {
+        let v = match self {
+            PerJoint::One(x) => vec![*x; m],
+            PerJoint::Each(v) if v.len() == m => v.clone(),
+            PerJoint::Each(v) => {
+                return invalid(format!(
+                    "{field} should have {m} values (one per joint), but has {}",
+                    v.len()
+                ))
+            }
+        };
+        if let Some((j, x)) = v.iter().enumerate().find(|(_, x)| !x.is_finite()) {
+            return invalid(format!("{field}[{j}] should be finite, but is {x}"));
+        }
+        Ok(v)
+    }
+}
+
+/// The `[body]` table: which robot, as data.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
+pub enum RawBody {
+    /// A planar N-R arm.
+    Planar {
+        /// Number of joints `m`.
+        joints: usize,
+        /// Link lengths (m).
+        link_length: PerJoint,
+        /// Direction of the stretched arm from the x axis (rad).
+        base_angle: f64,
+        /// Lower joint limits (rad).
+        joint_min: PerJoint,
+        /// Upper joint limits (rad).
+        joint_max: PerJoint,
+        /// Gaussian observation noise per coordinate (m).
+        noise_sigma: f64,
+    },
+}
+
+/// A checked body: the noise-free model and the observation noise.
+#[derive(Clone)]
+pub struct BodySpec {
+    /// The forward kinematics.
+    pub model: Arc<dyn Kinematics>,
+    /// Observation noise σ per coordinate (m).
+    pub noise_sigma: f64,
+}
+
+impl std::fmt::Debug for BodySpec {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(
+            f,
+            "BodySpec {{ m: {}, n: {}, noise_sigma: {} }}",
+            self.model.m(),
+            self.model.n(),
+            self.noise_sigma
+        )
+    }
+}
+
+impl RawBody {
+    /// Checks the description and builds the model.
+    pub fn build(&self) -> Result<BodySpec, ConfigError> {
+        match self {
+            RawBody::Planar {
+                joints,
+                link_length,
+                base_angle,
+                joint_min,
+                joint_max,
+                noise_sigma,
+            } => {
+                if *joints == 0 {
+                    return invalid("body.joints should be >= 1, but is 0");
+                }
+                let m = *joints;
+                let links = link_length.expand(m, "body.link_length")?;
+                if let Some((j, l)) = links.iter().enumerate().find(|(_, l)| **l <= 0.0) {
+                    return invalid(format!("body.link_length[{j}] should be > 0, but is {l}"));
+                }
+                let lo = joint_min.expand(m, "body.joint_min")?;
+                let hi = joint_max.expand(m, "body.joint_max")?;
+                if let Some(j) = (0..m).find(|&j| lo[j] >= hi[j]) {
+                    return invalid(format!(
+                        "body.joint_max[{j}] should be > body.joint_min[{j}] ({}), but is {}",
+                        lo[j], hi[j]
+                    ));
+                }
+                if !base_angle.is_finite() {
+                    return invalid(format!(
+                        "body.base_angle should be finite, but is {base_angle}"
+                    ));
+                }
+                check_nonneg("body.noise_sigma", *noise_sigma)?;
+                let limits = JointLimits::new(lo, hi)
+                    .map_err(|e| ConfigError::Invalid(format!("body: {e}")))?;
+                let arm = PlanarArm::new(links, *base_angle, limits)
+                    .map_err(|e| ConfigError::Invalid(format!("body: {e}")))?;
+                Ok(BodySpec {
+                    model: Arc::new(arm),
+                    noise_sigma: *noise_sigma,
+                })
+            }
+        }
+    }
+}
+
+/// The `[home]` table.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawHome {
+    /// Home posture `q_home` (rad).
+    pub q: PerJoint,
+}
+
+/// The `[explore]` table (DESIGN §4).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawExplore {
+    /// `σ` of the exploratory noise.
+    pub sigma: f64,
+    /// `σ_Δ` of its random walk.
+    pub sigma_delta: f64,
+    /// Intermediate targets per path `L`.
+    pub path_steps: usize,
+    /// When > 0: `L = ceil(distance / step_length)` instead of `path_steps`.
+    pub step_length: f64,
+    /// Probability of a home return after a goal trial.
+    pub p_home: f64,
+    /// Samples of a home return.
+    pub home_steps: usize,
+    /// Cap on `w_eff` (`inf`: none).
+    pub w_eff_cap: f64,
+    /// Refused commands in a row after which the run stops.
+    pub max_consecutive_refusals: usize,
+}
+
+/// The `[schedule]` table.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawSchedule {
+    /// Number of epochs.
+    pub epochs: usize,
+    /// Executed samples per epoch `M`.
+    pub samples_per_epoch: usize,
+}
+
+/// The `[selector]` table: how goals are chosen.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
+pub enum RawSelector {
+    /// Uniform random goals, never the same twice in a row (original goal babbling).
+    Random,
+}
+
+/// A target set table (`[train_targets]`, `[test_targets]`).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
+pub enum RawTargets {
+    /// Explicit points.
+    List {
+        /// The points, each with `n` coordinates.
+        points: Vec<Vec<f64>>,
+        /// Drop points the body cannot reach.
+        reachable_only: bool,
+    },
+    /// Points from a CSV file (one row per point, `n` columns, optional header), relative to the
+    /// config file's folder.
+    Csv {
+        /// The file.
+        path: PathBuf,
+        /// Drop points the body cannot reach.
+        reachable_only: bool,
+    },
+    /// Grid points of the given spacing inside a region.
+    Grid {
+        /// The region.
+        region: Region,
+        /// Grid spacing (m).
+        spacing: f64,
+        /// Drop points the body cannot reach.
+        reachable_only: bool,
+    },
+    /// Uniform random points in a region.
+    Random {
+        /// The region.
+        region: Region,
+        /// How many.
+        count: usize,
+        /// Drop points the body cannot reach (and draw until `count` reachable ones are found).
+        reachable_only: bool,
+    },
+}
+
+/// A whole config as written in TOML. Every field is required after merging over the base preset.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawConfig {
+    /// The base preset this config was merged over (absent: the default, `planar10`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub preset: Option<String>,
+    /// Name of the run (used for the default output folder).
+    pub name: String,
+    /// One line on what it runs.
+    pub description: String,
+    /// Seed of the learning run.
+    pub seed: u64,
+    /// Seed of the target sets.
+    pub target_seed: u64,
+    /// The robot.
+    pub body: RawBody,
+    /// The home posture.
+    pub home: RawHome,
+    /// The LLM's parameters.
+    pub llm: LlmParams,
+    /// Exploration.
+    pub explore: RawExplore,
+    /// Epochs and samples.
+    pub schedule: RawSchedule,
+    /// Goal selection.
+    pub selector: RawSelector,
+    /// Training targets (the goals; validation set).
+    pub train_targets: RawTargets,
+    /// Held-out test targets.
+    pub test_targets: RawTargets,
+}
+
+/// A target set as checked: how to make it, and whether to keep only reachable points.
+#[derive(Debug, Clone, PartialEq)]
+pub struct TargetSource {
+    /// The points or the generator.
+    pub spec: TargetSpec,
+    /// Drop unreachable points.
+    pub reachable_only: bool,
+}
+
+/// Goal selection, checked.
+#[derive(Debug, Clone, PartialEq)]
+pub enum SelectorKind {
+    /// [`crate::goal::RandomSelector`].
+    Random,
+}
+
+/// A checked config: every value in range, every size consistent with the body.
+#[derive(Debug, Clone)]
+pub struct Config {
+    /// The config as written (after merging), for the result manifest.
+    pub raw: RawConfig,
+    /// The body.
+    pub body: BodySpec,
+    /// `q_home`.
+    pub q_home: Vec<f64>,
+    /// LLM hyperparameters.
+    pub llm: LlmParams,
+    /// Exploration parameters.
+    pub babble: BabbleParams,
+    /// Number of epochs.
+    pub epochs: usize,
+    /// Samples per epoch.
+    pub samples_per_epoch: usize,
+    /// Goal selection.
+    pub selector: SelectorKind,
+    /// Training targets.
+    pub train: TargetSource,
+    /// Test targets.
+    pub test: TargetSource,
+}
+
+fn check_nonneg(field: &str, v: f64) -> Result<(), ConfigError> {
+    if v.is_finite() && v >= 0.0 {
+        Ok(())
+    } else {
+        invalid(format!("{field} should be finite and >= 0, but is {v}"))
+    }
+}
+
+fn check_pos(field: &str, v: f64) -> Result<(), ConfigError> {
+    if v.is_finite() && v > 0.0 {
+        Ok(())
+    } else {
+        invalid(format!("{field} should be finite and > 0, but is {v}"))
+    }
+}
+
+impl RawTargets {
+    fn check(&self, field: &str, n: usize, base_dir: &Path) -> Result<TargetSource, ConfigError> {
+        let region_err = |e: crate::goal::TargetError| ConfigError::Invalid(e.to_string());
+        let (spec, reachable_only) = match self {
+            RawTargets::List {
+                points,
+                reachable_only,
+            } => {
+                check_points(field, points, n)?;
+                (TargetSpec::List(points.clone()), *reachable_only)
+            }
+            RawTargets::Csv {
+                path,
+                reachable_only,
+            } => {
+                let full = if path.is_absolute() {
+                    path.clone()
+                } else {
+                    base_dir.join(path)
+                };
+                let pts = points::read_file(&full, Some(n)).map_err(|e| ConfigError::File {
+                    field: format!("{field}.path"),
+                    message: e.to_string(),
+                })?;
+                check_points(field, &pts, n)?;
+                (TargetSpec::List(pts), *reachable_only)
+            }
+            RawTargets::Grid {
+                region,
+                spacing,
+                reachable_only,
+            } => {
+                region
+                    .check(&format!("{field}.region"), n)
+                    .map_err(region_err)?;
+                check_pos(&format!("{field}.spacing"), *spacing)?;
+                (
+                    TargetSpec::Grid {
+                        region: region.clone(),
+                        spacing: *spacing,
+                    },
+                    *reachable_only,
+                )
+            }
+            RawTargets::Random {
+                region,
+                count,
+                reachable_only,
+            } => {
+                region
+                    .check(&format!("{field}.region"), n)
+                    .map_err(region_err)?;
+                if *count == 0 || *count > 1_000_000 {
+                    return invalid(format!(
+                        "{field}.count should be between 1 and 1000000, but is {count}"
+                    ));
+                }
+                (
+                    TargetSpec::Random {
+                        region: region.clone(),
+                        count: *count,
+                    },
+                    *reachable_only,
+                )
+            }
+        };
+        Ok(TargetSource {
+            spec,
+            reachable_only,
+        })
+    }
+}
+
+fn check_points(field: &str, points: &[Vec<f64>], n: usize) -> Result<(), ConfigError> {
+    if points.is_empty() {
+        return invalid(format!(
+            "{field} is empty, but a target set needs at least one point"
+        ));
+    }
+    for (i, p) in points.iter().enumerate() {
+        if p.len() != n {
+            return invalid(format!(
+                "{field} point {i} should have {n} coordinates (the body's task space), but has {}",
+                p.len()
+            ));
+        }
+        if let Some(v) = p.iter().find(|v| !v.is_finite()) {
+            return invalid(format!("{field} point {i} should be finite, but has {v}"));
+        }
+    }
+    Ok(())
+}
+
+impl RawConfig {
+    /// Checks every field into a [`Config`]. `base_dir` resolves relative file names (the config
+    /// file's folder). Reads CSV target files; nothing else.
+    pub fn check(self, base_dir: &Path) -> Result<Config, ConfigError> {
+        let body = self.body.build()?;
+        let (m, n) = (body.model.m(), body.model.n());
+        let q_home = self.home.q.expand(m, "home.q")?;
+        if !body.model.limits().contains(&q_home) {
+            let l = body.model.limits();
+            let j = (0..m)
+                .find(|&j| q_home[j] < l.min()[j] || q_home[j] > l.max()[j])
+                .unwrap_or(0);
+            return invalid(format!(
+                "home.q[{j}] should be within the joint limits [{}, {}], but is {}",
+                l.min()[j],
+                l.max()[j],
+                q_home[j]
+            ));
+        }
+        self.llm
+            .check()
+            .map_err(|e| ConfigError::Invalid(e.to_string()))?;
+        let e = &self.explore;
+        check_nonneg("explore.sigma", e.sigma)?;
+        check_nonneg("explore.sigma_delta", e.sigma_delta)?;
+        if e.path_steps == 0 {
+            return invalid("explore.path_steps should be >= 1, but is 0");
+        }
+        check_nonneg("explore.step_length", e.step_length)?;
+        if !(0.0..=1.0).contains(&e.p_home) {
+            return invalid(format!(
+                "explore.p_home should be in [0, 1], but is {}",
+                e.p_home
+            ));
+        }
+        if e.home_steps == 0 {
+            return invalid("explore.home_steps should be >= 1, but is 0");
+        }
+        if e.w_eff_cap.is_nan() || e.w_eff_cap <= 0.0 {
+            return invalid(format!(
+                "explore.w_eff_cap should be > 0 (inf for no cap), but is {}",
+                e.w_eff_cap
+            ));
+        }
+        if e.max_consecutive_refusals == 0 {
+            return invalid("explore.max_consecutive_refusals should be >= 1, but is 0");
+        }
+        let babble = BabbleParams {
+            sigma: e.sigma,
+            sigma_delta: e.sigma_delta,
+            path: if e.step_length > 0.0 {
+                PathLength::StepLength(e.step_length)
+            } else {
+                PathLength::Fixed(e.path_steps)
+            },
+            p_home: e.p_home,
+            home_steps: e.home_steps,
+            w_eff_cap: if e.w_eff_cap.is_finite() {
+                Some(e.w_eff_cap)
+            } else {
+                None
+            },
+            max_consecutive_refusals: e.max_consecutive_refusals,
+        };
+        if self.schedule.epochs == 0 {
+            return invalid("schedule.epochs should be >= 1, but is 0");
+        }
+        if self.schedule.samples_per_epoch == 0 {
+            return invalid("schedule.samples_per_epoch should be >= 1, but is 0");
+        }
+        let selector = match self.selector {
+            RawSelector::Random => SelectorKind::Random,
+        };
+        let train = self.train_targets.check("train_targets", n, base_dir)?;
+        let test = self.test_targets.check("test_targets", n, base_dir)?;
+        Ok(Config {
+            body,
+            q_home,
+            llm: self.llm,
+            babble,
+            epochs: self.schedule.epochs,
+            samples_per_epoch: self.schedule.samples_per_epoch,
+            selector,
+            train,
+            test,
+            raw: self,
+        })
+    }
+}
+
+/// Merges `over` into `base`: tables merge key by key; a table whose `kind` or `shape` differs
+/// from the base's replaces it whole (a different variant has different fields).
+fn merge(base: &mut toml::Table, over: toml::Table) {
+    for (k, v) in over {
+        match (base.get_mut(&k), v) {
+            (Some(toml::Value::Table(b)), toml::Value::Table(o)) => {
+                let differs = ["kind", "shape"]
+                    .iter()
+                    .any(|tag| o.get(*tag).is_some_and(|t| b.get(*tag) != Some(t)));
+                if differs {
+                    *b = o;
+                } else {
+                    merge(b, o);
+                }
+            }
+            (_, v) => {
+                base.insert(k, v);
+            }
+        }
+    }
+}
+
+fn parse_table(text: &str, what: &str) -> Result<toml::Table, ConfigError> {
+    text.parse::<toml::Table>()
+        .map_err(|e| ConfigError::Parse(format!("{what}: {e}")))
+}
+
+/// Parses a `--set` value as TOML (`0.5`, `true`, `[1, 2]`, `"text"`), or else as a bare string.
+fn parse_value(text: &str) -> toml::Value {
+    match format!("v = {text}").parse::<toml::Table>() {
+        Ok(mut t) => t
+            .remove("v")
+            .unwrap_or_else(|| toml::Value::String(text.into())),
+        Err(_) => toml::Value::String(text.into()),
+    }
+}
+
+/// Applies `key.path=value` overrides to a table.
+pub fn apply_overrides(table: &mut toml::Table, overrides: &[String]) -> Result<(), ConfigError> {
+    for ov in overrides {
+        let Some((key, value)) = ov.split_once('=') else {
+            return Err(ConfigError::Override(ov.clone()));
+        };
+        let key = key.trim();
+        let parts: Vec<&str> = key.split('.').collect();
+        if key.is_empty() || parts.iter().any(|p| p.is_empty()) {
+            return Err(ConfigError::Override(ov.clone()));
+        }
+        let mut t = &mut *table;
+        for p in &parts[..parts.len() - 1] {
+            let entry = t
+                .entry(p.to_string())
+                .or_insert_with(|| toml::Value::Table(toml::Table::new()));
+            match entry {
+                toml::Value::Table(inner) => t = inner,
+                _ => {
+                    return Err(ConfigError::Parse(format!(
+                        "--set {key}: {p} is a value, not a table"
+                    )))
+                }
+            }
+        }
+        t.insert(
+            parts[parts.len() - 1].to_string(),
+            parse_value(value.trim()),
+        );
+    }
+    Ok(())
+}
+
+/// Reads a config: `text` (a file's contents; `None` for just the preset) merged over its base
+/// preset (its `preset` key, else `base_preset`, else `planar10`), then `overrides`, then
+/// deserialised strictly (unknown keys and wrong types are errors).
+pub fn parse(
+    text: Option<&str>,
+    base_preset: Option<&str>,
+    overrides: &[String],
+) -> Result<RawConfig, ConfigError> {
+    let user = match text {
+        Some(t) => parse_table(t, "the config file")?,
+        None => toml::Table::new(),
+    };
+    let base_name = match user.get("preset") {
+        Some(toml::Value::String(s)) => s.clone(),
+        Some(other) => {
+            return Err(ConfigError::Parse(format!(
+                "preset should be a preset name, but is {other}"
+            )))
+        }
+        None => base_preset.unwrap_or(PRESETS[0].name).to_string(),
+    };
+    let mut table = parse_table(preset(&base_name)?.toml, "preset")?;
+    merge(&mut table, user);
+    apply_overrides(&mut table, overrides)?;
+    table.insert("preset".into(), toml::Value::String(base_name));
+    // Round trip through text so that errors point at the offending line.
+    let merged = toml::to_string(&table).map_err(|e| ConfigError::Parse(e.to_string()))?;
+    toml::from_str::<RawConfig>(&merged).map_err(|e| ConfigError::Parse(e.to_string()))
+}
+
+/// Reads the config file at `path` (or the preset alone), applies overrides and checks it.
+/// The one function that does I/O for configs.
+pub fn load(
+    path: Option<&Path>,
+    base_preset: Option<&str>,
+    overrides: &[String],
+) -> Result<Config, ConfigError> {
+    let (text, dir) = match path {
+        Some(p) => {
+            let text = std::fs::read_to_string(p).map_err(|e| ConfigError::File {
+                field: "config".into(),
+                message: format!("cannot read {}: {e}", p.display()),
+            })?;
+            (
+                Some(text),
+                p.parent().map(Path::to_path_buf).unwrap_or_default(),
+            )
+        }
+        None => (None, PathBuf::from(".")),
+    };
+    parse(text.as_deref(), base_preset, overrides)?.check(&dir)
+}
+
+/// The body of a preset, by name (for `goalbabble fk --robot NAME`).
+pub fn body_preset(name: &str) -> Result<BodySpec, ConfigError> {
+    parse(None, Some(name), &[])?.body.build()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn err(text: &str) -> String {
+        match parse(Some(text), None, &[]).and_then(|r| r.check(Path::new("."))) {
+            Ok(_) => panic!("config should have been rejected:\n{text}"),
+            Err(e) => e.to_string(),
+        }
+    }
+
+    #[test]
+    fn presets_parse_and_check() {
+        for p in PRESETS {
+            let raw = parse(None, Some(p.name), &[]).unwrap();
+            assert_eq!(raw.name, p.name);
+            raw.check(Path::new(".")).unwrap();
+        }
+        assert!(matches!(
+            preset("nope"),
+            Err(ConfigError::UnknownPreset { .. })
+        ));
+    }
+
+    #[test]
+    fn a_partial_file_takes_the_rest_from_the_preset() {
+        let raw = parse(Some("[llm]\neta = 0.5\n"), None, &[]).unwrap();
+        assert_eq!(raw.llm.eta, 0.5);
+        assert_eq!(raw.llm.radius, 0.1);
+        assert_eq!(raw.name, "planar10");
+        let raw = parse(Some("preset = \"explauto50\"\nseed = 3\n"), None, &[]).unwrap();
+        assert_eq!(raw.seed, 3);
+        assert!(matches!(raw.body, RawBody::Planar { joints: 50, .. }));
+    }
+
+    #[test]
+    fn overrides_set_any_field() {
+        let ov = vec![
+            "llm.eta=0.25".to_string(),
+            "schedule.epochs=7".into(),
+            "test_targets.region.r_max=0.8".into(),
+            "name=quick".into(),
+        ];
+        let raw = parse(None, None, &ov).unwrap();
+        assert_eq!(raw.llm.eta, 0.25);
+        assert_eq!(raw.schedule.epochs, 7);
+        assert_eq!(raw.name, "quick");
+        match raw.test_targets {
+            RawTargets::Random {
+                region: Region::Annulus { r_max, .. },
+                ..
+            } => assert_eq!(r_max, 0.8),
+            other => panic!("{other:?}"),
+        }
+        assert!(matches!(
+            parse(None, None, &["llm.eta".into()]),
+            Err(ConfigError::Override(_))
+        ));
+        assert!(parse(None, None, &["llm.bogus=1".into()])
+            .unwrap_err()
+            .to_string()
+            .contains("unknown field `bogus`"));
+    }
+
+    #[test]
+    fn a_changed_variant_replaces_the_table() {
+        let raw = parse(
+            Some(
+                "[train_targets]\nkind = \"list\"\npoints = [[0.0, 0.6]]\nreachable_only = false\n",
+            ),
+            None,
+            &[],
+        )
+        .unwrap();
+        assert_eq!(
+            raw.train_targets,
+            RawTargets::List {
+                points: vec![vec![0.0, 0.6]],
+                reachable_only: false
+            }
+        );
+    }
+
+    #[test]
+    fn errors_name_the_field_the_value_and_the_expectation() {
+        assert!(err("[llm]\nradius = -0.1\n")
+            .contains("llm.radius should be finite and > 0, but is -0.1"));
+        assert!(err("[llm]\neta = nan\n").contains("llm.eta should be finite and > 0, but is NaN"));
+        assert!(err("[llm]\nspeed = 1\n").contains("unknown field `speed`"));
+        assert!(err("[explore]\np_home = 1.5\n")
+            .contains("explore.p_home should be in [0, 1], but is 1.5"));
+        assert!(err("[home]\nq = [0.0, 0.0]\n")
+            .contains("home.q should have 10 values (one per joint), but has 2"));
+        assert!(err("[home]\nq = 2.0\n").contains("home.q[0] should be within the joint limits"));
+        assert!(
+            err("[schedule]\nepochs = 0\n").contains("schedule.epochs should be >= 1, but is 0")
+        );
+        assert!(err(
+            "[train_targets]\nkind = \"list\"\npoints = [[0.1, 0.2, 0.3]]\nreachable_only = true\n"
+        )
+        .contains(
+            "train_targets point 0 should have 2 coordinates (the body's task space), but has 3"
+        ));
+        assert!(
+            err("[train_targets]\nkind = \"list\"\npoints = []\nreachable_only = true\n")
+                .contains("train_targets is empty")
+        );
+        assert!(err("[train_targets]\nkind = \"sphere\"\n").contains("unknown variant `sphere`"));
+        assert!(err("[body]\njoint_min = [0.0]\n").contains("body.joint_min should have 10 values"));
+        assert!(err("[body]\nlink_length = -1.0\n")
+            .contains("body.link_length[0] should be > 0, but is -1"));
+        assert!(err("[test_targets.region]\nr_min = 0.95\n")
+            .contains("test_targets.region.r_max should be > r_min (0.95), but is 0.9"));
+        assert!(err("[llm\n").contains("config file"));
+        assert!(err("[train_targets]\nkind = \"csv\"\npath = \"does/not/exist.csv\"\nreachable_only = true\n").contains("train_targets.path"));
+    }
+}

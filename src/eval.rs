@@ -1,0 +1,153 @@
+//! Evaluation of an inverse estimate (DESIGN §8): the reaching error `‖f(g(x*)) − x*‖` at each
+//! target with the noise-free model `f`, and optionally as observed through Gaussian observation
+//! noise; RMSE `sqrt(mean ‖·‖²)` in metres.
+
+use rand_distr::{Distribution, Normal};
+
+use crate::body::Kinematics;
+use crate::goal::Targets;
+use crate::learner::{Llm, LlmScratch};
+use crate::rng::Rng;
+
+/// Per-target results of one evaluation.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Evaluation {
+    /// `‖f(q) − x*‖` per target, noise-free (m).
+    pub errors: Vec<f64>,
+    /// The same with observation noise added to `f(q)`, when the body is noisy.
+    pub observed_errors: Option<Vec<f64>>,
+    /// The postures `q = clip(g(x*))` the model gives, one per target.
+    pub postures: Vec<Vec<f64>>,
+    /// The noise-free positions `f(q)` reached, one per target.
+    pub reached: Vec<Vec<f64>>,
+}
+
+/// `sqrt(mean e²)`; 0 for no errors.
+pub fn rmse(errors: &[f64]) -> f64 {
+    if errors.is_empty() {
+        return 0.0;
+    }
+    (errors.iter().map(|e| e * e).sum::<f64>() / errors.len() as f64).sqrt()
+}
+
+impl Evaluation {
+    /// Noise-free RMSE (m).
+    pub fn rmse(&self) -> f64 {
+        rmse(&self.errors)
+    }
+
+    /// RMSE as observed (m), when the body is noisy.
+    pub fn observed_rmse(&self) -> Option<f64> {
+        self.observed_errors.as_deref().map(rmse)
+    }
+
+    /// Largest noise-free error (m).
+    pub fn max(&self) -> f64 {
+        self.errors.iter().copied().fold(0.0, f64::max)
+    }
+
+    /// Targets missed by more than `threshold` metres (noise-free).
+    pub fn missed(&self, threshold: f64) -> usize {
+        self.errors.iter().filter(|e| **e > threshold).count()
+    }
+}
+
+/// Evaluates `llm` on every target with the noise-free model `kin`; with `observation =
+/// Some((σ, rng))` also as observed through `N(0, σ²)` noise per coordinate.
+pub fn evaluate(
+    llm: &Llm,
+    kin: &dyn Kinematics,
+    targets: &Targets,
+    observation: Option<(f64, &mut Rng)>,
+) -> Evaluation {
+    let mut scratch = LlmScratch::default();
+    let (m, n) = (llm.m(), llm.n());
+    let mut q = vec![0.0; m];
+    let mut x = vec![0.0; n];
+    let mut errors = Vec::with_capacity(targets.len());
+    let mut postures = Vec::with_capacity(targets.len());
+    let mut reached = Vec::with_capacity(targets.len());
+    let mut observed = observation.map(|(sigma, rng)| {
+        (
+            Normal::new(0.0, sigma.max(0.0)).ok(),
+            rng,
+            Vec::with_capacity(targets.len()),
+        )
+    });
+    for t in targets.iter() {
+        llm.predict_unchecked(t, &mut q, &mut scratch);
+        kin.limits().clip(&mut q);
+        kin.fk_unchecked(&q, &mut x);
+        let e = dist(&x, t);
+        errors.push(e);
+        if let Some((normal, rng, obs)) = observed.as_mut() {
+            let d2: f64 = x
+                .iter()
+                .zip(t)
+                .map(|(a, b)| {
+                    let noisy = a + normal.as_ref().map_or(0.0, |nd| nd.sample(&mut **rng));
+                    (noisy - b) * (noisy - b)
+                })
+                .sum();
+            obs.push(d2.sqrt());
+        }
+        postures.push(q.clone());
+        reached.push(x.clone());
+    }
+    Evaluation {
+        errors,
+        observed_errors: observed.map(|(_, _, o)| o),
+        postures,
+        reached,
+    }
+}
+
+fn dist(a: &[f64], b: &[f64]) -> f64 {
+    a.iter()
+        .zip(b)
+        .map(|(u, v)| (u - v) * (u - v))
+        .sum::<f64>()
+        .sqrt()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::body::{JointLimits, PlanarArm};
+    use crate::learner::LlmParams;
+
+    #[test]
+    fn errors_of_a_constant_model() {
+        // g ≡ (0, 0) on a stretched 2R arm reaches (1, 0) for every target.
+        let arm = PlanarArm::new(
+            vec![0.5, 0.5],
+            0.0,
+            JointLimits::new(vec![-1.0; 2], vec![1.0; 2]).unwrap(),
+        )
+        .unwrap();
+        let llm = Llm::new(
+            LlmParams {
+                eta: 0.1,
+                radius: 0.1,
+                width: 0.1,
+                cutoff: 4.0,
+            },
+            &[1.0, 0.0],
+            &[0.0, 0.0],
+        )
+        .unwrap();
+        let targets = Targets::new(2, &[vec![1.0, 0.0], vec![0.0, 1.0], vec![0.7, 0.4]]).unwrap();
+        let ev = evaluate(&llm, &arm, &targets, None);
+        assert!(ev.errors[0] < 1e-15);
+        assert!((ev.errors[1] - 2f64.sqrt()).abs() < 1e-12);
+        assert!((ev.errors[2] - 0.5).abs() < 1e-12);
+        let want = ((2.0 + 0.25) / 3.0f64).sqrt();
+        assert!((ev.rmse() - want).abs() < 1e-12);
+        assert_eq!(ev.missed(0.01), 2);
+        assert!(ev.observed_rmse().is_none());
+        let mut rng = crate::rng::stream(0, 0, crate::rng::Stream::Evaluation);
+        let noisy = evaluate(&llm, &arm, &targets, Some((0.01, &mut rng)));
+        assert!(noisy.observed_errors.as_ref().unwrap()[0] > 0.0);
+        assert_eq!(noisy.errors, ev.errors);
+    }
+}

@@ -1,0 +1,20 @@
+#![doc = include_str!("../README.md")]
+#![warn(missing_docs)]
+
+pub mod body;
+pub mod config;
+pub mod eval;
+pub mod experiment;
+pub mod explore;
+pub mod goal;
+pub mod learner;
+pub mod output;
+pub mod points;
+pub mod rng;
+
+pub use body::{Body, BodyError, JointLimits, Kinematics, PlanarArm, SimBody};
+pub use config::{Config, ConfigError, RawConfig};
+pub use experiment::{run, EpochRecord, Prepared, RunResult};
+pub use explore::Babbler;
+pub use goal::{GoalSelector, RandomSelector, Targets};
+pub use learner::{Llm, LlmParams};

@@ -1,0 +1,242 @@
+//! Result files of a run (DESIGN §9): `epochs.csv`, `summary.json`, `model.json` and per-target
+//! `train_targets.csv` / `test_targets.csv`. Every file is written to a temporary name and renamed,
+//! so a crash never leaves half a file. Everything but `wall_s` in `summary.json` is a function of
+//! the config and the seed: the same seed gives byte-identical files.
+
+use std::io::Write;
+use std::path::Path;
+
+use serde::{Deserialize, Serialize};
+
+use crate::config::{RawBody, RawConfig};
+use crate::eval::Evaluation;
+use crate::experiment::{EpochRecord, Prepared, RunResult};
+use crate::goal::Targets;
+use crate::learner::{Llm, LlmError, LlmModel};
+
+/// Writes `bytes` to `path` atomically (temporary file in the same folder, then rename).
+pub fn write_atomic(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
+    let dir = path
+        .parent()
+        .filter(|p| !p.as_os_str().is_empty())
+        .unwrap_or(Path::new("."));
+    std::fs::create_dir_all(dir)?;
+    let name = path
+        .file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_else(|| "out".into());
+    let tmp = dir.join(format!(".{name}.tmp{}", std::process::id()));
+    {
+        let mut f = std::fs::File::create(&tmp)?;
+        f.write_all(bytes)?;
+        f.sync_all()?;
+    }
+    std::fs::rename(&tmp, path)
+}
+
+fn opt(v: Option<f64>) -> String {
+    v.map(|x| x.to_string()).unwrap_or_default()
+}
+
+/// `epochs.csv`: one row per epoch (0 = before learning).
+pub fn epochs_csv(epochs: &[EpochRecord]) -> String {
+    let mut s = String::from("epoch,samples,refused,trials,prototypes,val_rmse_m,val_max_m,val_observed_rmse_m,mean_weight\n");
+    for e in epochs {
+        s.push_str(&format!(
+            "{},{},{},{},{},{},{},{},{}\n",
+            e.epoch,
+            e.samples,
+            e.refused,
+            e.trials,
+            e.prototypes,
+            e.val_rmse,
+            e.val_max,
+            opt(e.val_observed_rmse),
+            e.mean_weight
+        ));
+    }
+    s
+}
+
+/// Per-target results: the target, the posture the model gives, the position reached, the errors.
+pub fn targets_csv(targets: &Targets, ev: &Evaluation) -> String {
+    let n = targets.n();
+    let m = ev.postures.first().map_or(0, Vec::len);
+    let axes = ["x", "y", "z"];
+    let axis = |i: usize| axes.get(i).map_or(format!("x{i}"), |a| a.to_string());
+    let mut head: Vec<String> = (0..n).map(|i| format!("target_{}", axis(i))).collect();
+    head.extend((0..n).map(|i| format!("reached_{}", axis(i))));
+    head.extend((0..m).map(|j| format!("q{}", j + 1)));
+    head.push("error_m".into());
+    head.push("observed_error_m".into());
+    let mut s = head.join(",");
+    s.push('\n');
+    for (i, t) in targets.iter().enumerate() {
+        let mut row: Vec<String> = t.iter().map(f64::to_string).collect();
+        row.extend(ev.reached[i].iter().map(f64::to_string));
+        row.extend(ev.postures[i].iter().map(f64::to_string));
+        row.push(ev.errors[i].to_string());
+        row.push(opt(ev.observed_errors.as_ref().map(|o| o[i])));
+        s.push_str(&row.join(","));
+        s.push('\n');
+    }
+    s
+}
+
+/// `model.json`: the learned estimate and the body it was learned on.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ModelFile {
+    /// Always `"goalbabble-model"`.
+    pub format: String,
+    /// Format version.
+    pub version: u32,
+    /// The body description from the config.
+    pub body: RawBody,
+    /// The home posture.
+    pub q_home: Vec<f64>,
+    /// The LLM.
+    pub llm: LlmModel,
+}
+
+impl ModelFile {
+    /// The `format` tag.
+    pub const FORMAT: &'static str = "goalbabble-model";
+    /// The version this build writes and reads.
+    pub const VERSION: u32 = 1;
+
+    /// Parses and checks a model file's text, rebuilding the LLM.
+    pub fn parse(text: &str) -> Result<(ModelFile, Llm), String> {
+        let head: serde_json::Value =
+            serde_json::from_str(text).map_err(|e| format!("not JSON: {e}"))?;
+        match head.get("format").and_then(|f| f.as_str()) {
+            Some(Self::FORMAT) => {}
+            other => {
+                return Err(format!(
+                    "not a goalbabble model (format is {other:?}, expected {:?})",
+                    Self::FORMAT
+                ))
+            }
+        }
+        match head.get("version").and_then(|v| v.as_u64()) {
+            Some(v) if v == Self::VERSION as u64 => {}
+            other => {
+                return Err(format!(
+                    "model version {other:?} is not supported (this build reads version {})",
+                    Self::VERSION
+                ))
+            }
+        }
+        let file: ModelFile =
+            serde_json::from_value(head).map_err(|e| format!("malformed model: {e}"))?;
+        let llm = Llm::from_model(&file.llm).map_err(|e: LlmError| e.to_string())?;
+        Ok((file, llm))
+    }
+}
+
+/// `summary.json`: the manifest of a run.
+#[derive(Debug, Clone, Serialize)]
+pub struct Summary<'a> {
+    /// goalbabble's version.
+    pub goalbabble_version: &'static str,
+    /// Config name.
+    pub name: &'a str,
+    /// Learning seed.
+    pub seed: u64,
+    /// Wall time of the run (s); the only field that differs between identical runs.
+    pub wall_s: f64,
+    /// Executed samples.
+    pub samples: u64,
+    /// Refused commands.
+    pub refused: u64,
+    /// Goal trials.
+    pub trials: u64,
+    /// LLM prototypes.
+    pub prototypes: usize,
+    /// Epochs run.
+    pub epochs: usize,
+    /// Final validation RMSE on the training targets (m).
+    pub validation_rmse_m: f64,
+    /// Final largest validation error (m).
+    pub validation_max_m: f64,
+    /// Final validation RMSE as observed (m), for noisy bodies.
+    pub validation_observed_rmse_m: Option<f64>,
+    /// Test RMSE (m).
+    pub test_rmse_m: f64,
+    /// Largest test error (m).
+    pub test_max_m: f64,
+    /// Test RMSE as observed (m), for noisy bodies.
+    pub test_observed_rmse_m: Option<f64>,
+    /// Training targets missed by more than 1 cm.
+    pub train_missed_1cm: usize,
+    /// Test targets missed by more than 1 cm.
+    pub test_missed_1cm: usize,
+    /// Number of training and test targets.
+    pub train_targets: usize,
+    /// Number of test targets.
+    pub test_targets: usize,
+    /// Why the run stopped early, if it did.
+    pub stopped: Option<&'a str>,
+    /// The whole config.
+    pub config: &'a RawConfig,
+}
+
+/// Builds the summary of a finished run.
+pub fn summary<'a>(raw: &'a RawConfig, seed: u64, res: &'a RunResult, wall_s: f64) -> Summary<'a> {
+    Summary {
+        goalbabble_version: env!("CARGO_PKG_VERSION"),
+        name: &raw.name,
+        seed,
+        wall_s,
+        samples: res.samples,
+        refused: res.refused,
+        trials: res.trials,
+        prototypes: res.llm.prototypes(),
+        epochs: res.epochs.len().saturating_sub(1),
+        validation_rmse_m: res.train.rmse(),
+        validation_max_m: res.train.max(),
+        validation_observed_rmse_m: res.train.observed_rmse(),
+        test_rmse_m: res.test.rmse(),
+        test_max_m: res.test.max(),
+        test_observed_rmse_m: res.test.observed_rmse(),
+        train_missed_1cm: res.train.missed(0.01),
+        test_missed_1cm: res.test.missed(0.01),
+        train_targets: res.train.errors.len(),
+        test_targets: res.test.errors.len(),
+        stopped: res.stopped.as_deref(),
+        config: raw,
+    }
+}
+
+/// Writes all result files of a run of `prepared` into `dir`.
+pub fn write_run(
+    dir: &Path,
+    prepared: &Prepared,
+    seed: u64,
+    res: &RunResult,
+    wall_s: f64,
+) -> std::io::Result<()> {
+    let raw = &prepared.config.raw;
+    std::fs::create_dir_all(dir)?;
+    write_atomic(&dir.join("epochs.csv"), epochs_csv(&res.epochs).as_bytes())?;
+    write_atomic(
+        &dir.join("train_targets.csv"),
+        targets_csv(&prepared.train, &res.train).as_bytes(),
+    )?;
+    write_atomic(
+        &dir.join("test_targets.csv"),
+        targets_csv(&prepared.test, &res.test).as_bytes(),
+    )?;
+    let model = ModelFile {
+        format: ModelFile::FORMAT.into(),
+        version: ModelFile::VERSION,
+        body: raw.body.clone(),
+        q_home: prepared.config.q_home.clone(),
+        llm: res.llm.to_model(),
+    };
+    let json = serde_json::to_string(&model).map_err(std::io::Error::other)?;
+    write_atomic(&dir.join("model.json"), json.as_bytes())?;
+    let sum = serde_json::to_string_pretty(&summary(raw, seed, res, wall_s))
+        .map_err(std::io::Error::other)?;
+    write_atomic(&dir.join("summary.json"), (sum + "\n").as_bytes())
+}
