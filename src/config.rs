@@ -80,20 +80,13 @@ pub fn preset(name: &str) -> Result<&'static Preset, ConfigError> {
         .find(|p| p.name == name)
         .ok_or_else(|| ConfigError::UnknownPreset {
             name: name.into(),
-            known: PRESETS
-                .iter()
-                .map(|p| p.name)
-                .collect::<Vec<_>>()
-                .join(", "),
+            known: PRESETS.iter().map(|p| p.name).collect::<Vec<_>>().join(", "),
         })
 }
 
 /// A number for every joint, or an array with one per joint.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(
-    untagged,
-    expecting = "a number, or an array with one number per joint"
-)]
+#[serde(untagged, expecting = "a number, or an array with one number per joint")]
 pub enum PerJoint {
     /// The same value for every joint.
     One(f64),
@@ -192,13 +185,10 @@ impl RawBody {
                     ));
                 }
                 if !base_angle.is_finite() {
-                    return invalid(format!(
-                        "body.base_angle should be finite, but is {base_angle}"
-                    ));
+                    return invalid(format!("body.base_angle should be finite, but is {base_angle}"));
                 }
                 check_nonneg("body.noise_sigma", *noise_sigma)?;
-                let limits = JointLimits::new(lo, hi)
-                    .map_err(|e| ConfigError::Invalid(format!("body: {e}")))?;
+                let limits = JointLimits::new(lo, hi).map_err(|e| ConfigError::Invalid(format!("body: {e}")))?;
                 let arm = PlanarArm::new(links, *base_angle, limits)
                     .map_err(|e| ConfigError::Invalid(format!("body: {e}")))?;
                 Ok(BodySpec {
@@ -391,17 +381,11 @@ impl RawTargets {
     fn check(&self, field: &str, n: usize, base_dir: &Path) -> Result<TargetSource, ConfigError> {
         let region_err = |e: crate::goal::TargetError| ConfigError::Invalid(e.to_string());
         let (spec, reachable_only) = match self {
-            RawTargets::List {
-                points,
-                reachable_only,
-            } => {
+            RawTargets::List { points, reachable_only } => {
                 check_points(field, points, n)?;
                 (TargetSpec::List(points.clone()), *reachable_only)
             }
-            RawTargets::Csv {
-                path,
-                reachable_only,
-            } => {
+            RawTargets::Csv { path, reachable_only } => {
                 let full = if path.is_absolute() {
                     path.clone()
                 } else {
@@ -419,9 +403,7 @@ impl RawTargets {
                 spacing,
                 reachable_only,
             } => {
-                region
-                    .check(&format!("{field}.region"), n)
-                    .map_err(region_err)?;
+                region.check(&format!("{field}.region"), n).map_err(region_err)?;
                 check_pos(&format!("{field}.spacing"), *spacing)?;
                 (
                     TargetSpec::Grid {
@@ -436,13 +418,9 @@ impl RawTargets {
                 count,
                 reachable_only,
             } => {
-                region
-                    .check(&format!("{field}.region"), n)
-                    .map_err(region_err)?;
+                region.check(&format!("{field}.region"), n).map_err(region_err)?;
                 if *count == 0 || *count > 1_000_000 {
-                    return invalid(format!(
-                        "{field}.count should be between 1 and 1000000, but is {count}"
-                    ));
+                    return invalid(format!("{field}.count should be between 1 and 1000000, but is {count}"));
                 }
                 (
                     TargetSpec::Random {
@@ -453,18 +431,13 @@ impl RawTargets {
                 )
             }
         };
-        Ok(TargetSource {
-            spec,
-            reachable_only,
-        })
+        Ok(TargetSource { spec, reachable_only })
     }
 }
 
 fn check_points(field: &str, points: &[Vec<f64>], n: usize) -> Result<(), ConfigError> {
     if points.is_empty() {
-        return invalid(format!(
-            "{field} is empty, but a target set needs at least one point"
-        ));
+        return invalid(format!("{field} is empty, but a target set needs at least one point"));
     }
     for (i, p) in points.iter().enumerate() {
         if p.len() != n {
@@ -499,9 +472,7 @@ impl RawConfig {
                 q_home[j]
             ));
         }
-        self.llm
-            .check()
-            .map_err(|e| ConfigError::Invalid(e.to_string()))?;
+        self.llm.check().map_err(|e| ConfigError::Invalid(e.to_string()))?;
         let e = &self.explore;
         check_nonneg("explore.sigma", e.sigma)?;
         check_nonneg("explore.sigma_delta", e.sigma_delta)?;
@@ -510,10 +481,7 @@ impl RawConfig {
         }
         check_nonneg("explore.step_length", e.step_length)?;
         if !(0.0..=1.0).contains(&e.p_home) {
-            return invalid(format!(
-                "explore.p_home should be in [0, 1], but is {}",
-                e.p_home
-            ));
+            return invalid(format!("explore.p_home should be in [0, 1], but is {}", e.p_home));
         }
         if e.home_steps == 0 {
             return invalid("explore.home_steps should be >= 1, but is 0");
@@ -600,9 +568,7 @@ fn parse_table(text: &str, what: &str) -> Result<toml::Table, ConfigError> {
 /// Parses a `--set` value as TOML (`0.5`, `true`, `[1, 2]`, `"text"`), or else as a bare string.
 fn parse_value(text: &str) -> toml::Value {
     match format!("v = {text}").parse::<toml::Table>() {
-        Ok(mut t) => t
-            .remove("v")
-            .unwrap_or_else(|| toml::Value::String(text.into())),
+        Ok(mut t) => t.remove("v").unwrap_or_else(|| toml::Value::String(text.into())),
         Err(_) => toml::Value::String(text.into()),
     }
 }
@@ -625,17 +591,10 @@ pub fn apply_overrides(table: &mut toml::Table, overrides: &[String]) -> Result<
                 .or_insert_with(|| toml::Value::Table(toml::Table::new()));
             match entry {
                 toml::Value::Table(inner) => t = inner,
-                _ => {
-                    return Err(ConfigError::Parse(format!(
-                        "--set {key}: {p} is a value, not a table"
-                    )))
-                }
+                _ => return Err(ConfigError::Parse(format!("--set {key}: {p} is a value, not a table"))),
             }
         }
-        t.insert(
-            parts[parts.len() - 1].to_string(),
-            parse_value(value.trim()),
-        );
+        t.insert(parts[parts.len() - 1].to_string(), parse_value(value.trim()));
     }
     Ok(())
 }
@@ -643,11 +602,7 @@ pub fn apply_overrides(table: &mut toml::Table, overrides: &[String]) -> Result<
 /// Reads a config: `text` (a file's contents; `None` for just the preset) merged over its base
 /// preset (its `preset` key, else `base_preset`, else `planar10`), then `overrides`, then
 /// deserialised strictly (unknown keys and wrong types are errors).
-pub fn parse(
-    text: Option<&str>,
-    base_preset: Option<&str>,
-    overrides: &[String],
-) -> Result<RawConfig, ConfigError> {
+pub fn parse(text: Option<&str>, base_preset: Option<&str>, overrides: &[String]) -> Result<RawConfig, ConfigError> {
     let user = match text {
         Some(t) => parse_table(t, "the config file")?,
         None => toml::Table::new(),
@@ -672,21 +627,14 @@ pub fn parse(
 
 /// Reads the config file at `path` (or the preset alone), applies overrides and checks it.
 /// The one function that does I/O for configs.
-pub fn load(
-    path: Option<&Path>,
-    base_preset: Option<&str>,
-    overrides: &[String],
-) -> Result<Config, ConfigError> {
+pub fn load(path: Option<&Path>, base_preset: Option<&str>, overrides: &[String]) -> Result<Config, ConfigError> {
     let (text, dir) = match path {
         Some(p) => {
             let text = std::fs::read_to_string(p).map_err(|e| ConfigError::File {
                 field: "config".into(),
                 message: format!("cannot read {}: {e}", p.display()),
             })?;
-            (
-                Some(text),
-                p.parent().map(Path::to_path_buf).unwrap_or_default(),
-            )
+            (Some(text), p.parent().map(Path::to_path_buf).unwrap_or_default())
         }
         None => (None, PathBuf::from(".")),
     };
@@ -716,10 +664,7 @@ mod tests {
             assert_eq!(raw.name, p.name);
             raw.check(Path::new(".")).unwrap();
         }
-        assert!(matches!(
-            preset("nope"),
-            Err(ConfigError::UnknownPreset { .. })
-        ));
+        assert!(matches!(preset("nope"), Err(ConfigError::UnknownPreset { .. })));
     }
 
     #[test]
@@ -765,9 +710,7 @@ mod tests {
     #[test]
     fn a_changed_variant_replaces_the_table() {
         let raw = parse(
-            Some(
-                "[train_targets]\nkind = \"list\"\npoints = [[0.0, 0.6]]\nreachable_only = false\n",
-            ),
+            Some("[train_targets]\nkind = \"list\"\npoints = [[0.0, 0.6]]\nreachable_only = false\n"),
             None,
             &[],
         )
@@ -783,35 +726,30 @@ mod tests {
 
     #[test]
     fn errors_name_the_field_the_value_and_the_expectation() {
-        assert!(err("[llm]\nradius = -0.1\n")
-            .contains("llm.radius should be finite and > 0, but is -0.1"));
+        assert!(err("[llm]\nradius = -0.1\n").contains("llm.radius should be finite and > 0, but is -0.1"));
         assert!(err("[llm]\neta = nan\n").contains("llm.eta should be finite and > 0, but is NaN"));
         assert!(err("[llm]\nspeed = 1\n").contains("unknown field `speed`"));
-        assert!(err("[explore]\np_home = 1.5\n")
-            .contains("explore.p_home should be in [0, 1], but is 1.5"));
-        assert!(err("[home]\nq = [0.0, 0.0]\n")
-            .contains("home.q should have 10 values (one per joint), but has 2"));
+        assert!(err("[explore]\np_home = 1.5\n").contains("explore.p_home should be in [0, 1], but is 1.5"));
+        assert!(err("[home]\nq = [0.0, 0.0]\n").contains("home.q should have 10 values (one per joint), but has 2"));
         assert!(err("[home]\nq = 2.0\n").contains("home.q[0] should be within the joint limits"));
+        assert!(err("[schedule]\nepochs = 0\n").contains("schedule.epochs should be >= 1, but is 0"));
         assert!(
-            err("[schedule]\nepochs = 0\n").contains("schedule.epochs should be >= 1, but is 0")
+            err("[train_targets]\nkind = \"list\"\npoints = [[0.1, 0.2, 0.3]]\nreachable_only = true\n")
+                .contains("train_targets point 0 should have 2 coordinates (the body's task space), but has 3")
         );
-        assert!(err(
-            "[train_targets]\nkind = \"list\"\npoints = [[0.1, 0.2, 0.3]]\nreachable_only = true\n"
-        )
-        .contains(
-            "train_targets point 0 should have 2 coordinates (the body's task space), but has 3"
-        ));
         assert!(
             err("[train_targets]\nkind = \"list\"\npoints = []\nreachable_only = true\n")
                 .contains("train_targets is empty")
         );
         assert!(err("[train_targets]\nkind = \"sphere\"\n").contains("unknown variant `sphere`"));
         assert!(err("[body]\njoint_min = [0.0]\n").contains("body.joint_min should have 10 values"));
-        assert!(err("[body]\nlink_length = -1.0\n")
-            .contains("body.link_length[0] should be > 0, but is -1"));
+        assert!(err("[body]\nlink_length = -1.0\n").contains("body.link_length[0] should be > 0, but is -1"));
         assert!(err("[test_targets.region]\nr_min = 0.95\n")
             .contains("test_targets.region.r_max should be > r_min (0.95), but is 0.9"));
         assert!(err("[llm\n").contains("config file"));
-        assert!(err("[train_targets]\nkind = \"csv\"\npath = \"does/not/exist.csv\"\nreachable_only = true\n").contains("train_targets.path"));
+        assert!(
+            err("[train_targets]\nkind = \"csv\"\npath = \"does/not/exist.csv\"\nreachable_only = true\n")
+                .contains("train_targets.path")
+        );
     }
 }

@@ -51,26 +51,19 @@ impl Prepared {
         let n = model.n();
         let mut rng = stream(config.raw.target_seed, 0, Stream::Targets);
         let reach = |only: bool| if only { Some(model) } else { None };
-        let train = Targets::generate(
-            &config.train.spec,
-            n,
-            reach(config.train.reachable_only),
-            &mut rng,
-        )
-        .map_err(|source| RunError::Targets {
-            field: "train_targets",
-            source,
-        })?;
-        let test = Targets::generate(
-            &config.test.spec,
-            n,
-            reach(config.test.reachable_only),
-            &mut rng,
-        )
-        .map_err(|source| RunError::Targets {
-            field: "test_targets",
-            source,
-        })?;
+        let train = Targets::generate(&config.train.spec, n, reach(config.train.reachable_only), &mut rng).map_err(
+            |source| RunError::Targets {
+                field: "train_targets",
+                source,
+            },
+        )?;
+        let test =
+            Targets::generate(&config.test.spec, n, reach(config.test.reachable_only), &mut rng).map_err(|source| {
+                RunError::Targets {
+                    field: "test_targets",
+                    source,
+                }
+            })?;
         let mut x_home = vec![0.0; n];
         model.fk_unchecked(&config.q_home, &mut x_home);
         Ok(Self {
@@ -142,12 +135,8 @@ pub fn run(
 ) -> Result<RunResult, RunError> {
     let cfg = &prepared.config;
     let model: Arc<dyn Kinematics> = cfg.body.model.clone();
-    let mut body = SimBody::new(
-        model.clone(),
-        cfg.body.noise_sigma,
-        stream(seed, rep, Stream::Body),
-    )
-    .map_err(|e| RunError::Setup(e.to_string()))?;
+    let mut body = SimBody::new(model.clone(), cfg.body.noise_sigma, stream(seed, rep, Stream::Body))
+        .map_err(|e| RunError::Setup(e.to_string()))?;
     run_on(prepared, &mut body, model.as_ref(), seed, rep, on_epoch)
 }
 
@@ -170,8 +159,7 @@ pub fn run_on(
             model.n()
         )));
     }
-    let mut llm = Llm::new(cfg.llm, &prepared.x_home, &cfg.q_home)
-        .map_err(|e| RunError::Setup(e.to_string()))?;
+    let mut llm = Llm::new(cfg.llm, &prepared.x_home, &cfg.q_home).map_err(|e| RunError::Setup(e.to_string()))?;
     let mut noise_rng = stream(seed, rep, Stream::Noise);
     let mut goal_rng = stream(seed, rep, Stream::Goals);
     let mut eval_rng = stream(seed, rep, Stream::Evaluation);
@@ -179,31 +167,23 @@ pub fn run_on(
     let mut selector = selector_for(&cfg.selector, prepared.train.len());
     let sigma = body.observation_noise();
     let mut epochs = Vec::with_capacity(cfg.epochs + 1);
-    let mut validate = |llm: &Llm,
-                        epoch: usize,
-                        babbler: &Babbler,
-                        mean_weight: f64,
-                        eval_rng: &mut crate::rng::Rng| {
-        let ev = evaluate(
-            llm,
-            model,
-            &prepared.train,
-            (sigma > 0.0).then_some((sigma, eval_rng)),
-        );
-        let rec = EpochRecord {
-            epoch,
-            samples: babbler.samples(),
-            refused: babbler.refused(),
-            trials: babbler.trials(),
-            prototypes: llm.prototypes(),
-            val_rmse: ev.rmse(),
-            val_max: ev.max(),
-            val_observed_rmse: ev.observed_rmse(),
-            mean_weight,
+    let mut validate =
+        |llm: &Llm, epoch: usize, babbler: &Babbler, mean_weight: f64, eval_rng: &mut crate::rng::Rng| {
+            let ev = evaluate(llm, model, &prepared.train, (sigma > 0.0).then_some((sigma, eval_rng)));
+            let rec = EpochRecord {
+                epoch,
+                samples: babbler.samples(),
+                refused: babbler.refused(),
+                trials: babbler.trials(),
+                prototypes: llm.prototypes(),
+                val_rmse: ev.rmse(),
+                val_max: ev.max(),
+                val_observed_rmse: ev.observed_rmse(),
+                mean_weight,
+            };
+            on_epoch(&rec);
+            rec
         };
-        on_epoch(&rec);
-        rec
-    };
     epochs.push(validate(&llm, 0, &babbler, 0.0, &mut eval_rng));
     let mut stopped = None;
     'epochs: for epoch in 1..=cfg.epochs {

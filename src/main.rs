@@ -96,11 +96,7 @@ fn main() {
             Ok(())
         }
         Some(Command::Fk { robot, q }) => fk(&robot, &q),
-        Some(Command::Reach {
-            model,
-            targets,
-            robot,
-        }) => reach(&model, &targets, robot.as_deref()),
+        Some(Command::Reach { model, targets, robot }) => reach(&model, &targets, robot.as_deref()),
     };
     if let Err(e) = result {
         eprintln!("error: {e:#}");
@@ -127,11 +123,9 @@ fn run(args: RunArgs) -> Result<()> {
         ProgressBar::with_draw_target(Some(cfg.epochs as u64), ProgressDrawTarget::stderr())
     };
     bar.set_style(
-        ProgressStyle::with_template(
-            "{spinner} {prefix} [{bar:30}] epoch {pos}/{len} {msg} ({elapsed}, eta {eta})",
-        )
-        .unwrap_or_else(|_| ProgressStyle::default_bar())
-        .progress_chars("=> "),
+        ProgressStyle::with_template("{spinner} {prefix} [{bar:30}] epoch {pos}/{len} {msg} ({elapsed}, eta {eta})")
+            .unwrap_or_else(|_| ProgressStyle::default_bar())
+            .progress_chars("=> "),
     );
     bar.set_prefix(cfg.raw.name.clone());
     let start = Instant::now();
@@ -156,10 +150,7 @@ fn run(args: RunArgs) -> Result<()> {
             result.llm.prototypes(),
             wall
         );
-        let obs = |o: Option<f64>| {
-            o.map(|v| format!(", {:.1} mm as observed", mm(v)))
-                .unwrap_or_default()
-        };
+        let obs = |o: Option<f64>| o.map(|v| format!(", {:.1} mm as observed", mm(v))).unwrap_or_default();
         println!(
             "  validation RMSE {:.1} mm{} (max {:.1} mm, {} of {} training targets missed by > 1 cm)",
             mm(result.train.rmse()),
@@ -185,36 +176,26 @@ fn run(args: RunArgs) -> Result<()> {
 fn fk(robot: &str, q_file: &Path) -> Result<()> {
     let body = config::body_preset(robot).with_context(|| format!("--robot {robot}"))?;
     let model = body.model;
-    let rows = points::read_file(q_file, Some(model.m()))
-        .with_context(|| format!("--q {}", q_file.display()))?;
+    let rows = points::read_file(q_file, Some(model.m())).with_context(|| format!("--q {}", q_file.display()))?;
     let mut out = std::io::stdout().lock();
     let axes = ["x", "y", "z"];
     writeln!(out, "{}", axes[..model.n().min(3)].join(","))?;
     let mut x = vec![0.0; model.n()];
     for q in rows {
         model.fk(&q, &mut x)?;
-        writeln!(
-            out,
-            "{}",
-            x.iter().map(f64::to_string).collect::<Vec<_>>().join(",")
-        )?;
+        writeln!(out, "{}", x.iter().map(f64::to_string).collect::<Vec<_>>().join(","))?;
     }
     Ok(())
 }
 
 fn reach(model_file: &Path, targets_file: &Path, robot: Option<&str>) -> Result<()> {
-    let text = std::fs::read_to_string(model_file)
-        .with_context(|| format!("cannot read --model {}", model_file.display()))?;
+    let text =
+        std::fs::read_to_string(model_file).with_context(|| format!("cannot read --model {}", model_file.display()))?;
     let (_, llm) = ModelFile::parse(&text)
         .map_err(anyhow::Error::msg)
         .with_context(|| format!("--model {}", model_file.display()))?;
-    let targets = points::read_file(targets_file, Some(llm.n())).with_context(|| {
-        format!(
-            "--targets {} (the model has n = {})",
-            targets_file.display(),
-            llm.n()
-        )
-    })?;
+    let targets = points::read_file(targets_file, Some(llm.n()))
+        .with_context(|| format!("--targets {} (the model has n = {})", targets_file.display(), llm.n()))?;
     let body = match robot {
         Some(r) => {
             let b = config::body_preset(r).with_context(|| format!("--robot {r}"))?;
@@ -252,12 +233,7 @@ fn reach(model_file: &Path, targets_file: &Path, robot: Option<&str>) -> Result<
         row.extend(q.iter().map(f64::to_string));
         if body.is_some() {
             row.extend(x.iter().map(f64::to_string));
-            let e = x
-                .iter()
-                .zip(&t)
-                .map(|(a, b)| (a - b) * (a - b))
-                .sum::<f64>()
-                .sqrt();
+            let e = x.iter().zip(&t).map(|(a, b)| (a - b) * (a - b)).sum::<f64>().sqrt();
             row.push(e.to_string());
         }
         writeln!(out, "{}", row.join(","))?;

@@ -40,7 +40,8 @@ fn opt(v: Option<f64>) -> String {
 
 /// `epochs.csv`: one row per epoch (0 = before learning).
 pub fn epochs_csv(epochs: &[EpochRecord]) -> String {
-    let mut s = String::from("epoch,samples,refused,trials,prototypes,val_rmse_m,val_max_m,val_observed_rmse_m,mean_weight\n");
+    let mut s =
+        String::from("epoch,samples,refused,trials,prototypes,val_rmse_m,val_max_m,val_observed_rmse_m,mean_weight\n");
     for e in epochs {
         s.push_str(&format!(
             "{},{},{},{},{},{},{},{},{}\n",
@@ -107,8 +108,7 @@ impl ModelFile {
 
     /// Parses and checks a model file's text, rebuilding the LLM.
     pub fn parse(text: &str) -> Result<(ModelFile, Llm), String> {
-        let head: serde_json::Value =
-            serde_json::from_str(text).map_err(|e| format!("not JSON: {e}"))?;
+        let head: serde_json::Value = serde_json::from_str(text).map_err(|e| format!("not JSON: {e}"))?;
         match head.get("format").and_then(|f| f.as_str()) {
             Some(Self::FORMAT) => {}
             other => {
@@ -127,8 +127,7 @@ impl ModelFile {
                 ))
             }
         }
-        let file: ModelFile =
-            serde_json::from_value(head).map_err(|e| format!("malformed model: {e}"))?;
+        let file: ModelFile = serde_json::from_value(head).map_err(|e| format!("malformed model: {e}"))?;
         let llm = Llm::from_model(&file.llm).map_err(|e: LlmError| e.to_string())?;
         Ok((file, llm))
     }
@@ -209,13 +208,7 @@ pub fn summary<'a>(raw: &'a RawConfig, seed: u64, res: &'a RunResult, wall_s: f6
 }
 
 /// Writes all result files of a run of `prepared` into `dir`.
-pub fn write_run(
-    dir: &Path,
-    prepared: &Prepared,
-    seed: u64,
-    res: &RunResult,
-    wall_s: f64,
-) -> std::io::Result<()> {
+pub fn write_run(dir: &Path, prepared: &Prepared, seed: u64, res: &RunResult, wall_s: f64) -> std::io::Result<()> {
     let raw = &prepared.config.raw;
     std::fs::create_dir_all(dir)?;
     write_atomic(&dir.join("epochs.csv"), epochs_csv(&res.epochs).as_bytes())?;
@@ -236,7 +229,6 @@ pub fn write_run(
     };
     let json = serde_json::to_string(&model).map_err(std::io::Error::other)?;
     write_atomic(&dir.join("model.json"), json.as_bytes())?;
-    let sum = serde_json::to_string_pretty(&summary(raw, seed, res, wall_s))
-        .map_err(std::io::Error::other)?;
+    let sum = serde_json::to_string_pretty(&summary(raw, seed, res, wall_s)).map_err(std::io::Error::other)?;
     write_atomic(&dir.join("summary.json"), (sum + "\n").as_bytes())
 }

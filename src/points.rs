@@ -123,18 +123,13 @@ mod tests {
             read("x,y\n0.1, 0.2\n# c\n3,4\n".as_bytes(), Some(2)).unwrap(),
             vec![vec![0.1, 0.2], vec![3.0, 4.0]]
         );
-        assert_eq!(
-            read("1,2,3\n".as_bytes(), None).unwrap(),
-            vec![vec![1.0, 2.0, 3.0]]
-        );
+        assert_eq!(read("1,2,3\n".as_bytes(), None).unwrap(), vec![vec![1.0, 2.0, 3.0]]);
     }
 
     #[test]
     fn errors_say_where() {
         assert_eq!(
-            read("1,2\n3,abc\n".as_bytes(), None)
-                .unwrap_err()
-                .to_string(),
+            read("1,2\n3,abc\n".as_bytes(), None).unwrap_err().to_string(),
             "line 2, column 2: \"abc\" should be a finite number"
         );
         assert_eq!(
@@ -145,10 +140,7 @@ mod tests {
             read("1,2\n".as_bytes(), Some(3)).unwrap_err().to_string(),
             "line 1 has 2 values, but 3 were expected"
         );
-        assert!(matches!(
-            read("x,y\n".as_bytes(), None),
-            Err(PointsError::Empty)
-        ));
+        assert!(matches!(read("x,y\n".as_bytes(), None), Err(PointsError::Empty)));
         assert!(read("1,nan\n".as_bytes(), None).is_err());
     }
 }

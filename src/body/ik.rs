@@ -30,12 +30,7 @@ impl Default for ReachSearch {
 }
 
 /// A posture within the limits that reaches `target` to `search.tolerance`, if one is found.
-pub fn solve(
-    kin: &dyn Kinematics,
-    target: &[f64],
-    search: &ReachSearch,
-    rng: &mut Rng,
-) -> Option<Vec<f64>> {
+pub fn solve(kin: &dyn Kinematics, target: &[f64], search: &ReachSearch, rng: &mut Rng) -> Option<Vec<f64>> {
     let (m, n) = (kin.m(), kin.n());
     let limits = kin.limits();
     let mut x = vec![0.0; n];
@@ -97,11 +92,7 @@ pub fn solve(
 }
 
 fn dist(a: &[f64], b: &[f64]) -> f64 {
-    a.iter()
-        .zip(b)
-        .map(|(u, v)| (u - v) * (u - v))
-        .sum::<f64>()
-        .sqrt()
+    a.iter().zip(b).map(|(u, v)| (u - v) * (u - v)).sum::<f64>().sqrt()
 }
 
 #[cfg(test)]

@@ -105,11 +105,7 @@ impl JointLimits {
 
     /// The middle of every joint's range.
     pub fn mid(&self) -> Vec<f64> {
-        self.min
-            .iter()
-            .zip(&self.max)
-            .map(|(a, b)| 0.5 * (a + b))
-            .collect()
+        self.min.iter().zip(&self.max).map(|(a, b)| 0.5 * (a + b)).collect()
     }
 }
 
@@ -283,10 +279,7 @@ mod tests {
         assert_eq!(x, expect);
         assert_eq!(
             body.execute(&[0.0], &mut x),
-            Err(BodyError::Dimension {
-                expected: 2,
-                got: 1
-            })
+            Err(BodyError::Dimension { expected: 2, got: 1 })
         );
         assert!(matches!(
             body.execute(&[f64::NAN, 0.0], &mut x),

@@ -21,14 +21,8 @@ impl PlanarArm {
                 limits.m()
             )));
         }
-        if let Some((i, l)) = links
-            .iter()
-            .enumerate()
-            .find(|(_, l)| !(l.is_finite() && **l > 0.0))
-        {
-            return Err(BodyError::Invalid(format!(
-                "link {i} length should be > 0, but is {l}"
-            )));
+        if let Some((i, l)) = links.iter().enumerate().find(|(_, l)| !(l.is_finite() && **l > 0.0)) {
+            return Err(BodyError::Invalid(format!("link {i} length should be > 0, but is {l}")));
         }
         if !base_angle.is_finite() {
             return Err(BodyError::Invalid(format!(

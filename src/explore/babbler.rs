@@ -153,13 +153,7 @@ impl Babbler {
     }
 
     /// Plans the next movement after the previous one ended.
-    fn plan(
-        &mut self,
-        after_goal: bool,
-        selector: &mut dyn GoalSelector,
-        goals: &Targets,
-        rng: &mut Rng,
-    ) {
+    fn plan(&mut self, after_goal: bool, selector: &mut dyn GoalSelector, goals: &Targets, rng: &mut Rng) {
         if after_goal && self.params.p_home > 0.0 && rng.random::<f64>() < self.params.p_home {
             self.movement = Movement::Home {
                 start: self.prev_q.clone(),
@@ -196,12 +190,7 @@ impl Babbler {
             }
             // The command of this step.
             let (kind, last) = match &mut self.movement {
-                Movement::ToGoal {
-                    goal,
-                    start,
-                    steps,
-                    i,
-                } => {
+                Movement::ToGoal { goal, start, steps, i } => {
                     *i += 1;
                     interpolate(start, goals.get(*goal), *i, *steps, &mut self.target);
                     llm.predict_unchecked(&self.target, &mut self.q, &mut self.scratch);
@@ -246,21 +235,11 @@ impl Babbler {
             let w = match kind {
                 StepKind::Goal { .. } => {
                     weight::direction(&self.prev_target, &self.target, &self.prev_x, &self.x)
-                        * weight::efficiency(
-                            &self.prev_x,
-                            &self.x,
-                            &self.prev_q,
-                            &self.q,
-                            self.params.w_eff_cap,
-                        )
+                        * weight::efficiency(&self.prev_x, &self.x, &self.prev_q, &self.q, self.params.w_eff_cap)
                 }
-                StepKind::Home => weight::efficiency(
-                    &self.prev_x,
-                    &self.x,
-                    &self.prev_q,
-                    &self.q,
-                    self.params.w_eff_cap,
-                ),
+                StepKind::Home => {
+                    weight::efficiency(&self.prev_x, &self.x, &self.prev_q, &self.q, self.params.w_eff_cap)
+                }
             };
             let grew = llm.learn_unchecked(&self.x, &self.q, w, true);
             self.prev_target.copy_from_slice(&self.target);
@@ -403,8 +382,7 @@ mod tests {
             }
             if let Some((g, e)) = info.trial {
                 let (_, x) = b.current();
-                let want =
-                    ((x[0] - goals.get(g)[0]).powi(2) + (x[1] - goals.get(g)[1]).powi(2)).sqrt();
+                let want = ((x[0] - goals.get(g)[0]).powi(2) + (x[1] - goals.get(g)[1]).powi(2)).sqrt();
                 assert_eq!(e, want);
             }
             assert!((0.0..=2.0).contains(&info.weight));
@@ -416,11 +394,7 @@ mod tests {
             "{goal_steps} goal steps for {t} trials"
         );
         assert!(homes > 0);
-        assert!(
-            b.trials() >= 80 && b.trials() <= 100,
-            "{} trials",
-            b.trials()
-        );
+        assert!(b.trials() >= 80 && b.trials() <= 100, "{} trials", b.trials());
     }
 
     #[test]
@@ -443,10 +417,6 @@ mod tests {
             .unwrap_err();
         assert_eq!(err, BabbleError::Refusals(3, "self-collision".into()));
         assert_eq!(llm.prototypes(), before);
-        assert!(llm
-            .query(&[0.3, 0.3])
-            .unwrap()
-            .iter()
-            .all(|v| v.is_finite()));
+        assert!(llm.query(&[0.3, 0.3]).unwrap().iter().all(|v| v.is_finite()));
     }
 }

@@ -25,11 +25,8 @@ impl ExploratoryNoise {
     /// Fresh noise for `m` joints and `n` task dimensions, entries drawn from `N(0, σ²)`.
     /// `sigma` and `sigma_delta` must be finite and ≥ 0 (the caller's checked config ensures it).
     pub fn new(m: usize, n: usize, sigma: f64, sigma_delta: f64, rng: &mut Rng) -> Self {
-        let mut draw = |k: usize| -> Vec<f64> {
-            (0..k)
-                .map(|_| sigma * rng.sample::<f64, _>(StandardNormal))
-                .collect()
-        };
+        let mut draw =
+            |k: usize| -> Vec<f64> { (0..k).map(|_| sigma * rng.sample::<f64, _>(StandardNormal)).collect() };
         let a = draw(m * n);
         let b = draw(m);
         Self {
@@ -107,10 +104,7 @@ mod tests {
         let mean = values.iter().sum::<f64>() / k;
         let var = values.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / (k - 1.0);
         // 3600 samples: the standard error of the variance is σ² sqrt(2/k) ≈ 2.4 % of σ².
-        assert!(
-            (var - sigma * sigma).abs() < 0.1 * sigma * sigma,
-            "variance {var}"
-        );
+        assert!((var - sigma * sigma).abs() < 0.1 * sigma * sigma, "variance {var}");
         assert!(mean.abs() < 0.01, "mean {mean}");
     }
 
@@ -127,11 +121,7 @@ mod tests {
             sxx += before * before;
         }
         let nu = (1.0f64 / 1.25).sqrt();
-        assert!(
-            (sxy / sxx - nu).abs() < 0.03,
-            "correlation {} vs ν {nu}",
-            sxy / sxx
-        );
+        assert!((sxy / sxx - nu).abs() < 0.03, "correlation {} vs ν {nu}", sxy / sxx);
     }
 
     #[test]

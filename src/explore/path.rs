@@ -49,18 +49,9 @@ mod tests {
     #[test]
     fn path_lengths() {
         assert_eq!(PathLength::Fixed(10).steps(&[0.0], &[5.0]), 10);
-        assert_eq!(
-            PathLength::StepLength(0.1).steps(&[0.0, 0.0], &[0.3, 0.4]),
-            5
-        );
-        assert_eq!(
-            PathLength::StepLength(0.1).steps(&[0.0, 0.0], &[0.0, 0.0]),
-            1
-        );
-        assert_eq!(
-            PathLength::StepLength(0.1).steps(&[0.0, 0.0], &[0.0, 0.51]),
-            6
-        );
+        assert_eq!(PathLength::StepLength(0.1).steps(&[0.0, 0.0], &[0.3, 0.4]), 5);
+        assert_eq!(PathLength::StepLength(0.1).steps(&[0.0, 0.0], &[0.0, 0.0]), 1);
+        assert_eq!(PathLength::StepLength(0.1).steps(&[0.0, 0.0], &[0.0, 0.51]), 6);
     }
 
     #[test]

@@ -30,10 +30,7 @@ impl RandomSelector {
     /// A selector over `count ≥ 1` goals.
     pub fn new(count: usize) -> Self {
         assert!(count > 0, "a goal selector needs at least one goal");
-        Self {
-            count,
-            previous: None,
-        }
+        Self { count, previous: None }
     }
 }
 

@@ -90,28 +90,22 @@ impl Region {
         match self {
             Region::Box { min, max } => {
                 if min.len() != n || max.len() != n {
-                    return bad(format!("min and max should have {n} coordinates (the task space), but have {} and {}", min.len(), max.len()));
+                    return bad(format!(
+                        "min and max should have {n} coordinates (the task space), but have {} and {}",
+                        min.len(),
+                        max.len()
+                    ));
                 }
                 if !finite(min) || !finite(max) {
                     return bad("min and max should be finite".into());
                 }
                 if let Some(i) = (0..n).find(|&i| min[i] >= max[i]) {
-                    return bad(format!(
-                        "max[{i}] should be > min[{i}] ({}), but is {}",
-                        min[i], max[i]
-                    ));
+                    return bad(format!("max[{i}] should be > min[{i}] ({}), but is {}", min[i], max[i]));
                 }
             }
-            Region::Ball {
-                center,
-                r_min,
-                r_max,
-            }
+            Region::Ball { center, r_min, r_max }
             | Region::Annulus {
-                center,
-                r_min,
-                r_max,
-                ..
+                center, r_min, r_max, ..
             } => {
                 if center.len() != n {
                     return bad(format!(
@@ -129,9 +123,7 @@ impl Region {
                     return bad(format!("r_max should be > r_min ({r_min}), but is {r_max}"));
                 }
                 if let Region::Annulus {
-                    angle_min,
-                    angle_max,
-                    ..
+                    angle_min, angle_max, ..
                 } = self
                 {
                     if n != 2 {
@@ -153,16 +145,8 @@ impl Region {
     /// Whether `x` lies in the region.
     pub fn contains(&self, x: &[f64]) -> bool {
         match self {
-            Region::Box { min, max } => x
-                .iter()
-                .zip(min)
-                .zip(max)
-                .all(|((v, lo), hi)| v >= lo && v <= hi),
-            Region::Ball {
-                center,
-                r_min,
-                r_max,
-            } => {
+            Region::Box { min, max } => x.iter().zip(min).zip(max).all(|((v, lo), hi)| v >= lo && v <= hi),
+            Region::Ball { center, r_min, r_max } => {
                 let r = dist(x, center);
                 r >= *r_min && r <= *r_max
             }
@@ -200,11 +184,7 @@ impl Region {
 }
 
 fn dist(a: &[f64], b: &[f64]) -> f64 {
-    a.iter()
-        .zip(b)
-        .map(|(u, v)| (u - v) * (u - v))
-        .sum::<f64>()
-        .sqrt()
+    a.iter().zip(b).map(|(u, v)| (u - v) * (u - v)).sum::<f64>().sqrt()
 }
 
 /// How a target set is made.
@@ -294,17 +274,11 @@ impl Targets {
         rng: &mut Rng,
     ) -> Result<Self, TargetError> {
         let search = ReachSearch::default();
-        let keep = |p: &[f64], rng: &mut Rng| {
-            reachable.is_none_or(|k| ik::solve(k, p, &search, rng).is_some())
-        };
+        let keep = |p: &[f64], rng: &mut Rng| reachable.is_none_or(|k| ik::solve(k, p, &search, rng).is_some());
         let points = match spec {
             TargetSpec::List(points) => {
                 let set = Self::new(n, points)?;
-                let kept: Vec<Vec<f64>> = set
-                    .iter()
-                    .filter(|p| keep(p, rng))
-                    .map(<[f64]>::to_vec)
-                    .collect();
+                let kept: Vec<Vec<f64>> = set.iter().filter(|p| keep(p, rng)).map(<[f64]>::to_vec).collect();
                 if kept.is_empty() {
                     return Err(TargetError::Empty(format!(
                         "none of the {} listed targets is reachable",
@@ -368,11 +342,7 @@ impl Targets {
                         )));
                     }
                     draws += 1;
-                    let p: Vec<f64> = lo
-                        .iter()
-                        .zip(&hi)
-                        .map(|(a, b)| rng.random_range(*a..=*b))
-                        .collect();
+                    let p: Vec<f64> = lo.iter().zip(&hi).map(|(a, b)| rng.random_range(*a..=*b)).collect();
                     if region.contains(&p) && keep(&p, rng) {
                         out.push(p);
                     }
@@ -469,17 +439,10 @@ mod tests {
             r_max: 0.2,
         };
         assert_eq!(
-            bad.check("train_targets.region", 2)
-                .unwrap_err()
-                .to_string(),
+            bad.check("train_targets.region", 2).unwrap_err().to_string(),
             "train_targets.region.r_max should be > r_min (0.5), but is 0.2"
         );
-        let arm = PlanarArm::new(
-            vec![0.3],
-            0.0,
-            JointLimits::new(vec![-0.5], vec![0.5]).unwrap(),
-        )
-        .unwrap();
+        let arm = PlanarArm::new(vec![0.3], 0.0, JointLimits::new(vec![-0.5], vec![0.5]).unwrap()).unwrap();
         let mut rng = stream(0, 0, Stream::Targets);
         let far = TargetSpec::List(vec![vec![5.0, 5.0]]);
         assert!(matches!(

@@ -48,8 +48,7 @@ impl Grid {
         if let Some(bucket) = self.cells.get_mut(&self.key[..]) {
             bucket.push(id);
         } else {
-            self.cells
-                .insert(self.key.clone().into_boxed_slice(), vec![id]);
+            self.cells.insert(self.key.clone().into_boxed_slice(), vec![id]);
         }
     }
 

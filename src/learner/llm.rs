@@ -248,8 +248,7 @@ impl Llm {
         s.nearest_d2 = d2min;
         let inv = 1.0 / (2.0 * self.params.width * self.params.width);
         s.psi.clear();
-        s.psi
-            .extend(s.d2.iter().map(|d2| (-(d2 - d2min) * inv).exp()));
+        s.psi.extend(s.d2.iter().map(|d2| (-(d2 - d2min) * inv).exp()));
         let total: f64 = s.psi.iter().sum();
         s.psi.iter_mut().for_each(|p| *p /= total);
         s.diff.clear();
@@ -268,18 +267,9 @@ impl Llm {
         for (j, &id) in s.ids.iter().enumerate() {
             let k = id as usize;
             let psi = s.psi[j];
-            o.axpy(
-                psi,
-                &DVectorView::from_slice(&self.offsets[k * m..(k + 1) * m], m),
-                1.0,
-            );
+            o.axpy(psi, &DVectorView::from_slice(&self.offsets[k * m..(k + 1) * m], m), 1.0);
             let w = DMatrixView::from_slice(&self.maps[k * mn..(k + 1) * mn], m, n);
-            o.gemv(
-                psi,
-                &w,
-                &DVectorView::from_slice(&s.diff[j * n..(j + 1) * n], n),
-                1.0,
-            );
+            o.gemv(psi, &w, &DVectorView::from_slice(&s.diff[j * n..(j + 1) * n], n), 1.0);
         }
     }
 
@@ -402,15 +392,9 @@ impl Llm {
             for (j, &id) in s.ids.iter().enumerate() {
                 let k = id as usize;
                 let a = rate * s.psi[j];
-                DVectorViewMut::from_slice(&mut self.offsets[k * m..(k + 1) * m], m)
-                    .axpy(a, &e, 1.0);
+                DVectorViewMut::from_slice(&mut self.offsets[k * m..(k + 1) * m], m).axpy(a, &e, 1.0);
                 let mut wk = DMatrixViewMut::from_slice(&mut self.maps[k * mn..(k + 1) * mn], m, n);
-                wk.ger(
-                    a,
-                    &e,
-                    &DVectorView::from_slice(&s.diff[j * n..(j + 1) * n], n),
-                    1.0,
-                );
+                wk.ger(a, &e, &DVectorView::from_slice(&s.diff[j * n..(j + 1) * n], n), 1.0);
             }
         }
         self.scratch = s;
@@ -425,9 +409,7 @@ impl Llm {
             .map(|p| {
                 let w = self.map(p);
                 // Row-major in the file: W[r][c].
-                (0..m)
-                    .flat_map(|r| (0..n).map(move |c| w[c * m + r]))
-                    .collect()
+                (0..m).flat_map(|r| (0..n).map(move |c| w[c * m + r])).collect()
             })
             .collect();
         LlmModel {
@@ -485,9 +467,7 @@ impl Llm {
             check_vec("model centre", c, n)?;
             check_vec("model offset", o, m)?;
             check_vec("model map", w, m * n)?;
-            let col: Vec<f64> = (0..n)
-                .flat_map(|c| (0..m).map(move |r| w[r * n + c]))
-                .collect();
+            let col: Vec<f64> = (0..n).flat_map(|c| (0..m).map(move |r| w[r * n + c])).collect();
             llm.push(c, o, &col);
         }
         Ok(llm)
@@ -554,13 +534,7 @@ mod tests {
     fn fits_a_linear_map() {
         // q = A x + b with A 3×2: every local model can represent it exactly, so the error must
         // shrink towards zero (slowly: overlapping kernels make the problem ill-conditioned).
-        let f = |x: &[f64]| {
-            vec![
-                0.5 * x[0] - 0.2 * x[1] + 0.1,
-                1.5 * x[1] - 0.3,
-                -x[0] + 0.7 * x[1],
-            ]
-        };
+        let f = |x: &[f64]| vec![0.5 * x[0] - 0.2 * x[1] + 0.1, 1.5 * x[1] - 0.3, -x[0] + 0.7 * x[1]];
         let mut llm = Llm::new(params(0.5, 0.25), &[0.0, 0.0], &f(&[0.0, 0.0])).unwrap();
         let mut r = rng();
         let rmse_after = |llm: &mut Llm, samples: usize, r: &mut crate::rng::Rng| {
@@ -572,11 +546,7 @@ mod tests {
             for _ in 0..400 {
                 let x = [r.random_range(-0.9..0.9), r.random_range(-0.9..0.9)];
                 let g = llm.query(&x).unwrap();
-                se += g
-                    .iter()
-                    .zip(f(&x))
-                    .map(|(a, b)| (a - b).powi(2))
-                    .sum::<f64>();
+                se += g.iter().zip(f(&x)).map(|(a, b)| (a - b).powi(2)).sum::<f64>();
             }
             (se / 400.0).sqrt()
         };
@@ -602,11 +572,7 @@ mod tests {
         for _ in 0..k {
             let x = [r.random_range(-0.9..0.9), r.random_range(-0.9..0.9)];
             let g = llm.query(&x).unwrap();
-            se += g
-                .iter()
-                .zip(f(&x))
-                .map(|(a, b)| (a - b).powi(2))
-                .sum::<f64>();
+            se += g.iter().zip(f(&x)).map(|(a, b)| (a - b).powi(2)).sum::<f64>();
         }
         let rmse = (se / k as f64).sqrt();
         // The output range is about ±1; a constant fit would be off by ~0.6.
@@ -713,10 +679,7 @@ mod tests {
         }
         let mut bad = model.clone();
         bad.version = 99;
-        assert!(Llm::from_model(&bad)
-            .unwrap_err()
-            .to_string()
-            .contains("version 99"));
+        assert!(Llm::from_model(&bad).unwrap_err().to_string().contains("version 99"));
         let mut bad = model.clone();
         bad.maps[3].pop();
         assert!(Llm::from_model(&bad)
@@ -731,9 +694,7 @@ mod tests {
         let before = llm.to_model();
         assert!(llm.learn(&[f64::NAN, 0.0], &[0.0; 3], 1.0, true).is_err());
         assert!(llm.learn(&[0.0], &[0.0; 3], 1.0, true).is_err());
-        assert!(llm
-            .learn(&[0.0, 0.0], &[0.0; 3], f64::INFINITY, true)
-            .is_err());
+        assert!(llm.learn(&[0.0, 0.0], &[0.0; 3], f64::INFINITY, true).is_err());
         assert_eq!(before, llm.to_model());
         assert!(LlmParams {
             eta: 0.1,

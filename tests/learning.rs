@@ -1,0 +1,86 @@
+//! Learning outcomes on fixed seeds: original goal babbling on the paper's 10R arm.
+
+use goalbabble::config;
+use goalbabble::experiment::{run, Prepared};
+use goalbabble::output;
+
+fn prepared(overrides: &[&str]) -> Prepared {
+    let ov: Vec<String> = overrides.iter().map(|s| s.to_string()).collect();
+    Prepared::new(config::load(None, Some("planar10"), &ov).unwrap()).unwrap()
+}
+
+/// DESIGN §10 measured ≈ 7 mm after 500 epochs with these parameters; the paper's original GB
+/// row is 7.4 mm. The bar here is 10 mm on every seed, and a clear gain over epoch 20.
+#[test]
+fn original_goal_babbling_on_the_10r_arm_reaches_below_10_mm() {
+    let p = prepared(&[]);
+    assert_eq!(p.train.len(), 120);
+    assert_eq!(p.test.len(), 100);
+    for seed in [1, 2, 3] {
+        let res = run(&p, seed, 0, &mut |_| {}).unwrap();
+        assert_eq!(res.samples, 50_000);
+        assert_eq!(res.epochs.len(), 501);
+        let at20 = res.epochs[20].val_rmse;
+        let last = res.epochs[500].val_rmse;
+        assert!(last < 0.010, "seed {seed}: validation RMSE {last} m after 500 epochs");
+        assert!(last < 0.3 * at20, "seed {seed}: {at20} m at epoch 20, {last} m at 500");
+        assert!(res.test.rmse() < 0.010, "seed {seed}: test RMSE {} m", res.test.rmse());
+        assert!(
+            (100..300).contains(&res.llm.prototypes()),
+            "{} prototypes",
+            res.llm.prototypes()
+        );
+        // The evaluation at the end and the last epoch record agree.
+        assert_eq!(res.train.rmse(), last);
+    }
+}
+
+#[test]
+fn the_same_seed_gives_the_same_run_and_another_seed_a_different_one() {
+    let p = prepared(&["schedule.epochs=30"]);
+    let a = run(&p, 5, 0, &mut |_| {}).unwrap();
+    let b = run(&p, 5, 0, &mut |_| {}).unwrap();
+    let c = run(&p, 6, 0, &mut |_| {}).unwrap();
+    assert_eq!(output::epochs_csv(&a.epochs), output::epochs_csv(&b.epochs));
+    assert_eq!(a.llm.to_model(), b.llm.to_model());
+    assert_ne!(output::epochs_csv(&a.epochs), output::epochs_csv(&c.epochs));
+}
+
+#[test]
+fn home_returns_and_the_w_eff_cap_are_options_that_change_the_run() {
+    let base = run(&prepared(&["schedule.epochs=20"]), 1, 0, &mut |_| {}).unwrap();
+    let no_home = run(
+        &prepared(&["schedule.epochs=20", "explore.p_home=0.0"]),
+        1,
+        0,
+        &mut |_| {},
+    )
+    .unwrap();
+    let capped = run(
+        &prepared(&["schedule.epochs=20", "explore.w_eff_cap=0.05"]),
+        1,
+        0,
+        &mut |_| {},
+    )
+    .unwrap();
+    assert_ne!(base.epochs, no_home.epochs);
+    assert_ne!(base.epochs, capped.epochs);
+    // Every goal trial is a path of 10 steps; home returns add samples that are not trials.
+    assert!(
+        no_home.trials >= 199 && no_home.trials <= 200,
+        "{} trials",
+        no_home.trials
+    );
+    assert!(base.trials < no_home.trials);
+}
+
+#[test]
+fn a_noisy_body_reports_observed_errors_too() {
+    let p = prepared(&["schedule.epochs=10", "body.noise_sigma=0.005"]);
+    let res = run(&p, 1, 0, &mut |_| {}).unwrap();
+    let obs = res.test.observed_rmse().expect("observed errors for a noisy body");
+    assert!(obs > 0.0 && (obs - res.test.rmse()).abs() < 0.02);
+    assert!(res.epochs.iter().all(|e| e.val_observed_rmse.is_some()));
+    let quiet = run(&prepared(&["schedule.epochs=10"]), 1, 0, &mut |_| {}).unwrap();
+    assert!(quiet.test.observed_rmse().is_none());
+}
