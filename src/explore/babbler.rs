@@ -76,14 +76,14 @@ enum Movement {
     Idle {
         after_goal: bool,
     },
+    /// Step `i` of `steps` on the path from `start_x` to the goal.
     ToGoal {
         goal: usize,
-        start: Vec<f64>,
         steps: usize,
         i: usize,
     },
+    /// Step `i` of `steps` on the joint-space line from `start_q` to `q_home`.
     Home {
-        start: Vec<f64>,
         steps: usize,
         i: usize,
     },
@@ -97,6 +97,8 @@ pub struct Babbler {
     q_home: Vec<f64>,
     noise: ExploratoryNoise,
     movement: Movement,
+    start_x: Vec<f64>,
+    start_q: Vec<f64>,
     prev_target: Vec<f64>,
     prev_x: Vec<f64>,
     prev_q: Vec<f64>,
@@ -119,6 +121,8 @@ impl Babbler {
             q_home: q_home.to_vec(),
             noise: ExploratoryNoise::new(m, n, params.sigma, params.sigma_delta, noise_rng),
             movement: Movement::Idle { after_goal: false },
+            start_x: x_home.to_vec(),
+            start_q: q_home.to_vec(),
             prev_target: x_home.to_vec(),
             prev_x: x_home.to_vec(),
             prev_q: q_home.to_vec(),
@@ -155,20 +159,16 @@ impl Babbler {
     /// Plans the next movement after the previous one ended.
     fn plan(&mut self, after_goal: bool, selector: &mut dyn GoalSelector, goals: &Targets, rng: &mut Rng) {
         if after_goal && self.params.p_home > 0.0 && rng.random::<f64>() < self.params.p_home {
+            self.start_q.copy_from_slice(&self.prev_q);
             self.movement = Movement::Home {
-                start: self.prev_q.clone(),
                 steps: self.params.home_steps.max(1),
                 i: 0,
             };
         } else {
             let goal = selector.select(rng);
             let steps = self.params.path.steps(&self.prev_target, goals.get(goal));
-            self.movement = Movement::ToGoal {
-                goal,
-                start: self.prev_target.clone(),
-                steps,
-                i: 0,
-            };
+            self.start_x.copy_from_slice(&self.prev_target);
+            self.movement = Movement::ToGoal { goal, steps, i: 0 };
         }
     }
 
@@ -190,16 +190,16 @@ impl Babbler {
             }
             // The command of this step.
             let (kind, last) = match &mut self.movement {
-                Movement::ToGoal { goal, start, steps, i } => {
+                Movement::ToGoal { goal, steps, i } => {
                     *i += 1;
-                    interpolate(start, goals.get(*goal), *i, *steps, &mut self.target);
+                    interpolate(&self.start_x, goals.get(*goal), *i, *steps, &mut self.target);
                     llm.predict_unchecked(&self.target, &mut self.q, &mut self.scratch);
                     self.noise.apply(&self.target, &mut self.q);
                     (StepKind::Goal { goal: *goal }, *i == *steps)
                 }
-                Movement::Home { start, steps, i } => {
+                Movement::Home { steps, i } => {
                     *i += 1;
-                    interpolate(start, &self.q_home, *i, *steps, &mut self.q);
+                    interpolate(&self.start_q, &self.q_home, *i, *steps, &mut self.q);
                     self.target.copy_from_slice(&self.x_home);
                     (StepKind::Home, *i == *steps)
                 }
