@@ -10,7 +10,7 @@ use thiserror::Error;
 
 use crate::body::{JointLimits, Kinematics, PlanarArm};
 use crate::explore::{BabbleParams, PathLength};
-use crate::goal::{Region, TargetSpec};
+use crate::goal::{CompetenceParams, InterestParams, Region, TargetSpec};
 use crate::learner::LlmParams;
 use crate::points;
 
@@ -65,6 +65,26 @@ pub const PRESETS: &[Preset] = &[
         name: "planar10",
         description: "10R planar arm (10 links of 0.1 m), original goal babbling with random goals (the default)",
         toml: include_str!("../presets/planar10.toml"),
+    },
+    Preset {
+        name: "planar10-interest-prog",
+        description: "10R arm, Table I row \"RE, Prog\": interest-driven goal selection with γ = 1",
+        toml: include_str!("../presets/planar10-interest-prog.toml"),
+    },
+    Preset {
+        name: "planar10-interest-reg",
+        description: "10R arm, Table I row \"RE, REg\": interest-driven goal selection with γ = 0",
+        toml: include_str!("../presets/planar10-interest-reg.toml"),
+    },
+    Preset {
+        name: "planar10-interest",
+        description: "10R arm, Table I row \"RE, Prog, REg\": interest-driven goal selection with γ = 0.5",
+        toml: include_str!("../presets/planar10-interest.toml"),
+    },
+    Preset {
+        name: "planar10-competence",
+        description: "10R arm, Table I row \"Competence\": competence progress mixed with random goals",
+        toml: include_str!("../presets/planar10-competence.toml"),
     },
     Preset {
         name: "explauto50",
@@ -228,6 +248,9 @@ pub struct RawExplore {
     pub w_eff_cap: f64,
     /// Refused commands in a row after which the run stops.
     pub max_consecutive_refusals: usize,
+    /// Perturb the last step of a path (at the goal) too; `false` makes the trial's error the
+    /// estimate's own error at the goal.
+    pub noise_at_goal: bool,
 }
 
 /// The `[schedule]` table.
@@ -246,6 +269,55 @@ pub struct RawSchedule {
 pub enum RawSelector {
     /// Uniform random goals, never the same twice in a row (original goal babbling).
     Random,
+    /// The paper's interest measure (Sec. II-A).
+    Interest {
+        /// Sliding window `n` of trials per goal (even).
+        #[serde(default = "default_window")]
+        window: usize,
+        /// `λ`: weight of RE against the forgetting factor.
+        #[serde(default = "default_half")]
+        lambda: f64,
+        /// `γ`: weight of Prog against REg in the forgetting factor.
+        #[serde(default = "default_half")]
+        gamma: f64,
+        /// Random trials every goal gets before the interest decides.
+        #[serde(default = "default_min_trials")]
+        min_trials: usize,
+        /// Add `x_home` to the goals (the paper's scheme).
+        #[serde(default = "default_true")]
+        include_home: bool,
+    },
+    /// Competence progress mixed with random choice (the paper's [12]).
+    Competence {
+        /// Window `ζ` of competences per goal.
+        #[serde(default = "default_window")]
+        window: usize,
+        /// Probability of a uniformly random goal.
+        #[serde(default = "default_p_random")]
+        p_random: f64,
+        /// Random trials every goal gets before the competence progress decides.
+        #[serde(default = "default_min_trials")]
+        min_trials: usize,
+        /// Add `x_home` to the goals.
+        #[serde(default)]
+        include_home: bool,
+    },
+}
+
+fn default_window() -> usize {
+    12
+}
+fn default_half() -> f64 {
+    0.5
+}
+fn default_min_trials() -> usize {
+    1
+}
+fn default_true() -> bool {
+    true
+}
+fn default_p_random() -> f64 {
+    0.3
 }
 
 /// A target set table (`[train_targets]`, `[test_targets]`).
@@ -334,6 +406,10 @@ pub struct TargetSource {
 pub enum SelectorKind {
     /// [`crate::goal::RandomSelector`].
     Random,
+    /// [`crate::goal::InterestSelector`].
+    Interest(InterestParams),
+    /// [`crate::goal::CompetenceSelector`].
+    Competence(CompetenceParams),
 }
 
 /// A checked config: every value in range, every size consistent with the body.
@@ -355,6 +431,8 @@ pub struct Config {
     pub samples_per_epoch: usize,
     /// Goal selection.
     pub selector: SelectorKind,
+    /// Whether `x_home` is one of the goals (besides the training targets).
+    pub home_goal: bool,
     /// Training targets.
     pub train: TargetSource,
     /// Test targets.
@@ -511,6 +589,7 @@ impl RawConfig {
                 None
             },
             max_consecutive_refusals: e.max_consecutive_refusals,
+            noise_at_goal: e.noise_at_goal,
         };
         if self.schedule.epochs == 0 {
             return invalid("schedule.epochs should be >= 1, but is 0");
@@ -518,8 +597,61 @@ impl RawConfig {
         if self.schedule.samples_per_epoch == 0 {
             return invalid("schedule.samples_per_epoch should be >= 1, but is 0");
         }
-        let selector = match self.selector {
-            RawSelector::Random => SelectorKind::Random,
+        let check_window = |w: usize| {
+            if w < 2 || !w.is_multiple_of(2) || w > 10_000 {
+                invalid(format!(
+                    "selector.window should be even and between 2 and 10000, but is {w}"
+                ))
+            } else {
+                Ok(())
+            }
+        };
+        let unit = |field: &str, v: f64| {
+            if (0.0..=1.0).contains(&v) {
+                Ok(())
+            } else {
+                invalid(format!("{field} should be in [0, 1], but is {v}"))
+            }
+        };
+        let (selector, home_goal) = match self.selector {
+            RawSelector::Random => (SelectorKind::Random, false),
+            RawSelector::Interest {
+                window,
+                lambda,
+                gamma,
+                min_trials,
+                include_home,
+            } => {
+                check_window(window)?;
+                unit("selector.lambda", lambda)?;
+                unit("selector.gamma", gamma)?;
+                (
+                    SelectorKind::Interest(InterestParams {
+                        window,
+                        lambda,
+                        gamma,
+                        min_trials,
+                    }),
+                    include_home,
+                )
+            }
+            RawSelector::Competence {
+                window,
+                p_random,
+                min_trials,
+                include_home,
+            } => {
+                check_window(window)?;
+                unit("selector.p_random", p_random)?;
+                (
+                    SelectorKind::Competence(CompetenceParams {
+                        window,
+                        p_random,
+                        min_trials,
+                    }),
+                    include_home,
+                )
+            }
         };
         let train = self.train_targets.check("train_targets", n, base_dir)?;
         let test = self.test_targets.check("test_targets", n, base_dir)?;
@@ -531,6 +663,7 @@ impl RawConfig {
             epochs: self.schedule.epochs,
             samples_per_epoch: self.schedule.samples_per_epoch,
             selector,
+            home_goal,
             train,
             test,
             raw: self,
@@ -599,6 +732,23 @@ pub fn apply_overrides(table: &mut toml::Table, overrides: &[String]) -> Result<
     Ok(())
 }
 
+/// The whole table of a preset: its TOML merged over its own base preset, if it names one.
+fn preset_table(name: &str, depth: usize) -> Result<toml::Table, ConfigError> {
+    let p = preset(name)?;
+    let table = parse_table(p.toml, "preset")?;
+    match table.get("preset") {
+        Some(toml::Value::String(base)) if depth < 8 => {
+            let mut full = preset_table(base, depth + 1)?;
+            merge(&mut full, table);
+            Ok(full)
+        }
+        Some(_) => Err(ConfigError::Parse(format!(
+            "preset {name}: bad or circular `preset` key"
+        ))),
+        None => Ok(table),
+    }
+}
+
 /// Reads a config: `text` (a file's contents; `None` for just the preset) merged over its base
 /// preset (its `preset` key, else `base_preset`, else `planar10`), then `overrides`, then
 /// deserialised strictly (unknown keys and wrong types are errors).
@@ -616,13 +766,33 @@ pub fn parse(text: Option<&str>, base_preset: Option<&str>, overrides: &[String]
         }
         None => base_preset.unwrap_or(PRESETS[0].name).to_string(),
     };
-    let mut table = parse_table(preset(&base_name)?.toml, "preset")?;
+    let mut table = preset_table(&base_name, 0)?;
     merge(&mut table, user);
     apply_overrides(&mut table, overrides)?;
     table.insert("preset".into(), toml::Value::String(base_name));
     // Round trip through text so that errors point at the offending line.
     let merged = toml::to_string(&table).map_err(|e| ConfigError::Parse(e.to_string()))?;
     toml::from_str::<RawConfig>(&merged).map_err(|e| ConfigError::Parse(e.to_string()))
+}
+
+/// A preset's whole config as TOML: a complete preset file as it is (with its comments); a
+/// partial one as its comments followed by the merged config, every field written out.
+pub fn preset_toml(name: &str) -> Result<String, ConfigError> {
+    let p = preset(name)?;
+    let table = parse_table(p.toml, "preset")?;
+    if !table.contains_key("preset") {
+        return Ok(p.toml.to_string());
+    }
+    let mut raw = parse(None, Some(name), &[])?;
+    raw.preset = None;
+    let comments: String = p
+        .toml
+        .lines()
+        .take_while(|l| l.starts_with('#'))
+        .map(|l| format!("{l}\n"))
+        .collect();
+    let body = toml::to_string(&raw).map_err(|e| ConfigError::Parse(e.to_string()))?;
+    Ok(format!("{comments}# Every field, merged over its base preset:\n{body}"))
 }
 
 /// Reads the config file at `path` (or the preset alone), applies overrides and checks it.

@@ -4,6 +4,9 @@
 //! records go to a callback (the CLI draws its progress bar from them).
 
 use std::sync::Arc;
+use std::time::Instant;
+
+use rayon::prelude::*;
 
 use thiserror::Error;
 
@@ -11,7 +14,7 @@ use crate::body::{Body, Kinematics, SimBody};
 use crate::config::{Config, SelectorKind};
 use crate::eval::{evaluate, Evaluation};
 use crate::explore::Babbler;
-use crate::goal::{GoalSelector, RandomSelector, TargetError, Targets};
+use crate::goal::{CompetenceSelector, GoalSelector, InterestSelector, RandomSelector, TargetError, Targets};
 use crate::learner::Llm;
 use crate::rng::{stream, Stream};
 
@@ -36,10 +39,13 @@ pub enum RunError {
 pub struct Prepared {
     /// The checked config.
     pub config: Config,
-    /// Training targets (the goals; validation set).
+    /// Training targets (the validation set).
     pub train: Targets,
     /// Held-out test targets.
     pub test: Targets,
+    /// The goals babbling aims at: the training targets, plus `x_home` last when the selector's
+    /// scheme makes home a goal.
+    pub goals: Targets,
     /// `x_home = f(q_home)`.
     pub x_home: Vec<f64>,
 }
@@ -51,25 +57,23 @@ impl Prepared {
         let n = model.n();
         let mut rng = stream(config.raw.target_seed, 0, Stream::Targets);
         let reach = |only: bool| if only { Some(model) } else { None };
-        let train = Targets::generate(&config.train.spec, n, reach(config.train.reachable_only), &mut rng).map_err(
-            |source| RunError::Targets {
-                field: "train_targets",
-                source,
-            },
-        )?;
-        let test =
-            Targets::generate(&config.test.spec, n, reach(config.test.reachable_only), &mut rng).map_err(|source| {
-                RunError::Targets {
-                    field: "test_targets",
-                    source,
-                }
-            })?;
+        let targets = |field: &'static str| move |source| RunError::Targets { field, source };
+        let train = Targets::generate(&config.train.spec, n, reach(config.train.reachable_only), &mut rng)
+            .map_err(targets("train_targets"))?;
+        let test = Targets::generate(&config.test.spec, n, reach(config.test.reachable_only), &mut rng)
+            .map_err(targets("test_targets"))?;
         let mut x_home = vec![0.0; n];
         model.fk_unchecked(&config.q_home, &mut x_home);
+        let mut goal_points: Vec<Vec<f64>> = train.iter().map(<[f64]>::to_vec).collect();
+        if config.home_goal {
+            goal_points.push(x_home.clone());
+        }
+        let goals = Targets::new(n, &goal_points).map_err(targets("train_targets"))?;
         Ok(Self {
             config,
             train,
             test,
+            goals,
             x_home,
         })
     }
@@ -117,11 +121,15 @@ pub struct RunResult {
     pub trials: u64,
     /// Why the run stopped early, if it did (everything learned until then is kept).
     pub stopped: Option<String>,
+    /// The interest of every goal after every epoch (epoch 0 first), for selectors that have one.
+    pub interest: Vec<Vec<f64>>,
 }
 
 fn selector_for(kind: &SelectorKind, goals: usize) -> Box<dyn GoalSelector> {
     match kind {
         SelectorKind::Random => Box::new(RandomSelector::new(goals)),
+        SelectorKind::Interest(p) => Box::new(InterestSelector::new(goals, *p)),
+        SelectorKind::Competence(p) => Box::new(CompetenceSelector::new(goals, *p)),
     }
 }
 
@@ -164,77 +172,58 @@ pub fn run_on(
     let mut goal_rng = stream(seed, rep, Stream::Goals);
     let mut eval_rng = stream(seed, rep, Stream::Evaluation);
     let mut babbler = Babbler::new(cfg.babble, &prepared.x_home, &cfg.q_home, &mut noise_rng);
-    let mut selector = selector_for(&cfg.selector, prepared.train.len());
+    let mut selector = selector_for(&cfg.selector, prepared.goals.len());
     let sigma = body.observation_noise();
+    let evaluate_on = |llm: &Llm, targets: &Targets, rng: &mut crate::rng::Rng| {
+        evaluate(llm, model, targets, (sigma > 0.0).then_some((sigma, rng)))
+    };
     let mut epochs = Vec::with_capacity(cfg.epochs + 1);
-    let mut validate =
-        |llm: &Llm, epoch: usize, babbler: &Babbler, mean_weight: f64, eval_rng: &mut crate::rng::Rng| {
-            let ev = evaluate(llm, model, &prepared.train, (sigma > 0.0).then_some((sigma, eval_rng)));
-            let rec = EpochRecord {
-                epoch,
-                samples: babbler.samples(),
-                refused: babbler.refused(),
-                trials: babbler.trials(),
-                prototypes: llm.prototypes(),
-                val_rmse: ev.rmse(),
-                val_max: ev.max(),
-                val_observed_rmse: ev.observed_rmse(),
-                mean_weight,
-            };
-            on_epoch(&rec);
-            rec
-        };
-    epochs.push(validate(&llm, 0, &babbler, 0.0, &mut eval_rng));
+    let mut interest = Vec::new();
     let mut stopped = None;
-    'epochs: for epoch in 1..=cfg.epochs {
-        let mut wsum = 0.0;
-        let mut done = 0usize;
-        for _ in 0..cfg.samples_per_epoch {
-            match babbler.step(
-                body,
-                &mut llm,
-                selector.as_mut(),
-                &prepared.train,
-                &mut goal_rng,
-                &mut noise_rng,
-            ) {
-                Ok(info) => {
-                    wsum += info.weight;
-                    done += 1;
-                }
-                Err(e) => {
-                    stopped = Some(format!("epoch {epoch}: {e}"));
-                    epochs.push(validate(
-                        &llm,
-                        epoch,
-                        &babbler,
-                        wsum / done.max(1) as f64,
-                        &mut eval_rng,
-                    ));
-                    break 'epochs;
+    for epoch in 0..=cfg.epochs {
+        let (mut wsum, mut done) = (0.0, 0usize);
+        if epoch > 0 {
+            for _ in 0..cfg.samples_per_epoch {
+                match babbler.step(
+                    body,
+                    &mut llm,
+                    selector.as_mut(),
+                    &prepared.goals,
+                    &mut goal_rng,
+                    &mut noise_rng,
+                ) {
+                    Ok(info) => {
+                        wsum += info.weight;
+                        done += 1;
+                    }
+                    Err(e) => {
+                        stopped = Some(format!("epoch {epoch}: {e}"));
+                        break;
+                    }
                 }
             }
         }
-        epochs.push(validate(
-            &llm,
+        let ev = evaluate_on(&llm, &prepared.train, &mut eval_rng);
+        let rec = EpochRecord {
             epoch,
-            &babbler,
-            wsum / done.max(1) as f64,
-            &mut eval_rng,
-        ));
+            samples: babbler.samples(),
+            refused: babbler.refused(),
+            trials: babbler.trials(),
+            prototypes: llm.prototypes(),
+            val_rmse: ev.rmse(),
+            val_max: ev.max(),
+            val_observed_rmse: ev.observed_rmse(),
+            mean_weight: wsum / done.max(1) as f64,
+        };
+        on_epoch(&rec);
+        epochs.push(rec);
+        interest.extend(selector.interest());
+        if stopped.is_some() {
+            break;
+        }
     }
-    let train = evaluate(
-        &llm,
-        model,
-        &prepared.train,
-        (sigma > 0.0).then_some((sigma, &mut eval_rng)),
-    );
-    let test = evaluate(
-        &llm,
-        model,
-        &prepared.test,
-        (sigma > 0.0).then_some((sigma, &mut eval_rng)),
-    );
+    let train = evaluate_on(&llm, &prepared.train, &mut eval_rng);
+    let test = evaluate_on(&llm, &prepared.test, &mut eval_rng);
     Ok(RunResult {
         epochs,
         llm,
@@ -244,5 +233,39 @@ pub fn run_on(
         refused: babbler.refused(),
         trials: babbler.trials(),
         stopped,
+        interest,
     })
+}
+
+/// One finished repetition.
+#[derive(Debug, Clone)]
+pub struct RepOutcome {
+    /// Repetition index.
+    pub rep: u64,
+    /// Its result.
+    pub result: RunResult,
+    /// Its wall time (s).
+    pub wall_s: f64,
+}
+
+/// Runs the repetitions `reps` of `prepared` with `seed` in parallel (rayon), calling
+/// `on_epoch(rep, record)` from whichever thread runs a repetition. Results come back in the order
+/// of `reps`; each repetition is as `run(prepared, seed, rep, ..)` alone would make it.
+pub fn run_reps(
+    prepared: &Prepared,
+    seed: u64,
+    reps: &[u64],
+    on_epoch: &(dyn Fn(u64, &EpochRecord) + Sync),
+) -> Result<Vec<RepOutcome>, RunError> {
+    reps.par_iter()
+        .map(|&rep| {
+            let start = Instant::now();
+            let result = run(prepared, seed, rep, &mut |e| on_epoch(rep, e))?;
+            Ok(RepOutcome {
+                rep,
+                result,
+                wall_s: start.elapsed().as_secs_f64(),
+            })
+        })
+        .collect()
 }

@@ -1,6 +1,7 @@
 #![doc = include_str!("../README.md")]
 #![warn(missing_docs)]
 
+pub mod aggregate;
 pub mod body;
 pub mod config;
 pub mod eval;
@@ -11,6 +12,8 @@ pub mod learner;
 pub mod output;
 pub mod points;
 pub mod rng;
+pub mod table1;
+pub mod tune;
 
 pub use body::{Body, BodyError, JointLimits, Kinematics, PlanarArm, SimBody};
 pub use config::{Config, ConfigError, RawConfig};

@@ -8,6 +8,7 @@ use std::path::Path;
 
 use serde::{Deserialize, Serialize};
 
+use crate::aggregate::{self, mean_std, RepRecord};
 use crate::config::{RawBody, RawConfig};
 use crate::eval::Evaluation;
 use crate::experiment::{EpochRecord, Prepared, RunResult};
@@ -38,23 +39,30 @@ fn opt(v: Option<f64>) -> String {
     v.map(|x| x.to_string()).unwrap_or_default()
 }
 
-/// `epochs.csv`: one row per epoch (0 = before learning).
+/// `epochs.csv` of one run (the spread columns are 0, `reps` is 1).
 pub fn epochs_csv(epochs: &[EpochRecord]) -> String {
-    let mut s =
-        String::from("epoch,samples,refused,trials,prototypes,val_rmse_m,val_max_m,val_observed_rmse_m,mean_weight\n");
-    for e in epochs {
-        s.push_str(&format!(
-            "{},{},{},{},{},{},{},{},{}\n",
-            e.epoch,
-            e.samples,
-            e.refused,
-            e.trials,
-            e.prototypes,
-            e.val_rmse,
-            e.val_max,
-            opt(e.val_observed_rmse),
-            e.mean_weight
-        ));
+    let one = RepRecord {
+        epochs: epochs.to_vec(),
+        ..RepRecord::empty()
+    };
+    aggregate::epochs_csv(&aggregate::epoch_stats(&[one]))
+}
+
+/// `interest.csv`: the interest of every goal (columns) after every epoch (rows).
+pub fn interest_csv(interest: &[Vec<f64>]) -> String {
+    let goals = interest.first().map_or(0, Vec::len);
+    let mut s = String::from("epoch");
+    for g in 0..goals {
+        s.push_str(&format!(",goal_{g}"));
+    }
+    s.push('\n');
+    for (e, row) in interest.iter().enumerate() {
+        s.push_str(&e.to_string());
+        for v in row {
+            s.push(',');
+            s.push_str(&v.to_string());
+        }
+        s.push('\n');
     }
     s
 }
@@ -142,6 +150,8 @@ pub struct Summary<'a> {
     pub name: &'a str,
     /// Learning seed.
     pub seed: u64,
+    /// Repetition index (0 for a single run).
+    pub repetition: u64,
     /// Wall time of the run (s); the only field that differs between identical runs.
     pub wall_s: f64,
     /// Executed samples.
@@ -181,11 +191,12 @@ pub struct Summary<'a> {
 }
 
 /// Builds the summary of a finished run.
-pub fn summary<'a>(raw: &'a RawConfig, seed: u64, res: &'a RunResult, wall_s: f64) -> Summary<'a> {
+pub fn summary<'a>(raw: &'a RawConfig, seed: u64, rep: u64, res: &'a RunResult, wall_s: f64) -> Summary<'a> {
     Summary {
         goalbabble_version: env!("CARGO_PKG_VERSION"),
         name: &raw.name,
         seed,
+        repetition: rep,
         wall_s,
         samples: res.samples,
         refused: res.refused,
@@ -207,8 +218,15 @@ pub fn summary<'a>(raw: &'a RawConfig, seed: u64, res: &'a RunResult, wall_s: f6
     }
 }
 
-/// Writes all result files of a run of `prepared` into `dir`.
-pub fn write_run(dir: &Path, prepared: &Prepared, seed: u64, res: &RunResult, wall_s: f64) -> std::io::Result<()> {
+/// Writes all result files of repetition `rep` of `prepared` into `dir`.
+pub fn write_run(
+    dir: &Path,
+    prepared: &Prepared,
+    seed: u64,
+    rep: u64,
+    res: &RunResult,
+    wall_s: f64,
+) -> std::io::Result<()> {
     let raw = &prepared.config.raw;
     std::fs::create_dir_all(dir)?;
     write_atomic(&dir.join("epochs.csv"), epochs_csv(&res.epochs).as_bytes())?;
@@ -220,6 +238,9 @@ pub fn write_run(dir: &Path, prepared: &Prepared, seed: u64, res: &RunResult, wa
         &dir.join("test_targets.csv"),
         targets_csv(&prepared.test, &res.test).as_bytes(),
     )?;
+    if !res.interest.is_empty() {
+        write_atomic(&dir.join("interest.csv"), interest_csv(&res.interest).as_bytes())?;
+    }
     let model = ModelFile {
         format: ModelFile::FORMAT.into(),
         version: ModelFile::VERSION,
@@ -229,6 +250,78 @@ pub fn write_run(dir: &Path, prepared: &Prepared, seed: u64, res: &RunResult, wa
     };
     let json = serde_json::to_string(&model).map_err(std::io::Error::other)?;
     write_atomic(&dir.join("model.json"), json.as_bytes())?;
-    let sum = serde_json::to_string_pretty(&summary(raw, seed, res, wall_s)).map_err(std::io::Error::other)?;
+    let sum = serde_json::to_string_pretty(&summary(raw, seed, rep, res, wall_s)).map_err(std::io::Error::other)?;
     write_atomic(&dir.join("summary.json"), (sum + "\n").as_bytes())
+}
+
+/// `summary.json` of a set of repetitions: means and spreads of the final figures.
+#[derive(Debug, Clone, Serialize)]
+pub struct RepsSummary<'a> {
+    /// goalbabble's version.
+    pub goalbabble_version: &'static str,
+    /// Config name.
+    pub name: &'a str,
+    /// Learning seed (repetition `r` uses the streams of `(seed, r)`).
+    pub seed: u64,
+    /// Number of repetitions.
+    pub reps: usize,
+    /// Sum of the repetitions' wall times (s).
+    pub wall_s: f64,
+    /// Mean executed samples.
+    pub samples: f64,
+    /// Mean prototypes.
+    pub prototypes: f64,
+    /// Mean final validation RMSE (m).
+    pub validation_rmse_m: f64,
+    /// Its standard deviation across repetitions (m).
+    pub validation_rmse_std_m: f64,
+    /// Mean test RMSE (m).
+    pub test_rmse_m: f64,
+    /// Its standard deviation across repetitions (m).
+    pub test_rmse_std_m: f64,
+    /// Mean training targets missed by > 1 cm.
+    pub train_missed_1cm: f64,
+    /// Mean test targets missed by > 1 cm.
+    pub test_missed_1cm: f64,
+    /// First epoch from which the mean validation RMSE stays within 10 % of its final value.
+    pub converge_epoch: usize,
+    /// The whole config (as in the repetitions' `summary.json`).
+    pub config: &'a serde_json::Value,
+}
+
+/// Writes the aggregate files of repetitions into `dir`: `epochs.csv` (means and spreads),
+/// `reps.csv` and `summary.json`.
+pub fn write_reps(
+    dir: &Path,
+    name: &str,
+    config: &serde_json::Value,
+    seed: u64,
+    reps: &[RepRecord],
+) -> std::io::Result<()> {
+    std::fs::create_dir_all(dir)?;
+    let stats = aggregate::epoch_stats(reps);
+    write_atomic(&dir.join("epochs.csv"), aggregate::epochs_csv(&stats).as_bytes())?;
+    write_atomic(&dir.join("reps.csv"), aggregate::reps_csv(reps).as_bytes())?;
+    let col = |f: &dyn Fn(&RepRecord) -> f64| reps.iter().map(f).collect::<Vec<f64>>();
+    let (val, val_sd) = mean_std(&col(&|r| r.val_rmse));
+    let (test, test_sd) = mean_std(&col(&|r| r.test_rmse));
+    let sum = RepsSummary {
+        goalbabble_version: env!("CARGO_PKG_VERSION"),
+        name,
+        seed,
+        reps: reps.len(),
+        wall_s: col(&|r| r.wall_s).iter().sum(),
+        samples: mean_std(&col(&|r| r.samples as f64)).0,
+        prototypes: mean_std(&col(&|r| r.prototypes as f64)).0,
+        validation_rmse_m: val,
+        validation_rmse_std_m: val_sd,
+        test_rmse_m: test,
+        test_rmse_std_m: test_sd,
+        train_missed_1cm: mean_std(&col(&|r| r.train_missed as f64)).0,
+        test_missed_1cm: mean_std(&col(&|r| r.test_missed as f64)).0,
+        converge_epoch: aggregate::converge_epoch(&stats),
+        config,
+    };
+    let json = serde_json::to_string_pretty(&sum).map_err(std::io::Error::other)?;
+    write_atomic(&dir.join("summary.json"), (json + "\n").as_bytes())
 }

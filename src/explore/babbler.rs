@@ -31,6 +31,10 @@ pub struct BabbleParams {
     pub w_eff_cap: Option<f64>,
     /// Consecutive refused commands after which [`Babbler::step`] gives up.
     pub max_consecutive_refusals: usize,
+    /// Whether the last step of a path (the goal itself) is perturbed too. Without noise there,
+    /// the trial's error `‖x⁺ − g_i‖` is the inverse estimate's own error at the goal, which the
+    /// goal selectors learn from; the step is still executed, learned and counted.
+    pub noise_at_goal: bool,
 }
 
 /// Why babbling cannot go on. What was learned stays in the learner.
@@ -194,8 +198,11 @@ impl Babbler {
                     *i += 1;
                     interpolate(&self.start_x, goals.get(*goal), *i, *steps, &mut self.target);
                     llm.predict_unchecked(&self.target, &mut self.q, &mut self.scratch);
-                    self.noise.apply(&self.target, &mut self.q);
-                    (StepKind::Goal { goal: *goal }, *i == *steps)
+                    let at_goal = *i == *steps;
+                    if !at_goal || self.params.noise_at_goal {
+                        self.noise.apply(&self.target, &mut self.q);
+                    }
+                    (StepKind::Goal { goal: *goal }, at_goal)
                 }
                 Movement::Home { steps, i } => {
                     *i += 1;
@@ -358,6 +365,7 @@ mod tests {
             home_steps: 3,
             w_eff_cap: None,
             max_consecutive_refusals: 3,
+            noise_at_goal: true,
         };
         let babbler = Babbler::new(params, &x_home, &q_home, &mut stream(0, 0, Stream::Noise));
         let goals = Targets::new(2, &[vec![0.6, 0.3], vec![0.2, 0.7], vec![-0.1, 0.6]]).unwrap();

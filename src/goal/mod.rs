@@ -1,11 +1,15 @@
 //! Goals: target sets (DESIGN §5, §8) and goal selectors. A [`GoalSelector`] picks which training
 //! target the robot tries next and hears the error of every finished trial.
 
+pub mod competence;
+pub mod interest;
 pub mod targets;
 
 use rand::Rng as _;
 
 use crate::rng::Rng;
+pub use competence::{CompetenceParams, CompetenceSelector};
+pub use interest::{InterestParams, InterestSelector};
 pub use targets::{Region, TargetError, TargetSpec, Targets};
 
 /// Chooses the next goal among `count` goals and learns from the outcome of each trial.
@@ -16,6 +20,10 @@ pub trait GoalSelector {
     fn record(&mut self, goal: usize, error: f64);
     /// A short name for result files ("random", ...).
     fn name(&self) -> &'static str;
+    /// The current interest of every goal, for selectors that have one (kept per epoch, Fig. 7a).
+    fn interest(&mut self) -> Option<Vec<f64>> {
+        None
+    }
 }
 
 /// The original goal babbling's selection: uniform over the goals, never the same goal twice in a

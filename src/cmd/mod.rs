@@ -1,0 +1,7 @@
+//! The subcommands of the `goalbabble` binary, one module each.
+
+pub mod progress;
+pub mod query;
+pub mod run;
+pub mod table;
+pub mod tune;

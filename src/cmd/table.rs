@@ -1,0 +1,230 @@
+//! `goalbabble table1` and `goalbabble merge`: the paper's Table I (goal-selection rows) over
+//! repetitions, optionally split into shards that are merged afterwards.
+
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+use anyhow::{bail, Context, Result};
+use clap::Args;
+use rayon::prelude::*;
+
+use goalbabble::aggregate::RepRecord;
+use goalbabble::config;
+use goalbabble::experiment::{self, Prepared};
+use goalbabble::output;
+use goalbabble::table1::{self, Method, METHODS};
+
+use super::progress;
+use super::run::rep_dir;
+
+/// Flags of `goalbabble table1`.
+#[derive(Args)]
+pub struct TableArgs {
+    /// Repetitions per row.
+    #[arg(long, default_value_t = 20, value_parser = clap::value_parser!(u64).range(1..=100_000))]
+    pub reps: u64,
+    /// Output folder (default: results/table1).
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// Run only repetitions r with r % N == I ("I/N"); then `goalbabble merge` the shards' folders.
+    #[arg(long, value_name = "I/N")]
+    pub shard: Option<String>,
+    /// Override a config field of every row, e.g. --set schedule.epochs=100 (repeatable).
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    pub set: Vec<String>,
+    /// Only these rows (comma-separated keys: random, re-prog, re-reg, re-prog-reg, competence).
+    #[arg(long, value_delimiter = ',')]
+    pub methods: Vec<String>,
+    /// No progress bar and no table on stdout.
+    #[arg(long, short)]
+    pub quiet: bool,
+}
+
+/// Flags of `goalbabble merge`.
+#[derive(Args)]
+pub struct MergeArgs {
+    /// Folders written by `goalbabble table1` (whole or sharded runs).
+    #[arg(required = true)]
+    pub dirs: Vec<PathBuf>,
+    /// Where to write the merged table (default: the first folder).
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// Do not print the table.
+    #[arg(long, short)]
+    pub quiet: bool,
+}
+
+fn parse_shard(s: &str) -> Result<(u64, u64)> {
+    let parsed = s
+        .split_once('/')
+        .and_then(|(i, n)| Some((i.trim().parse::<u64>().ok()?, n.trim().parse::<u64>().ok()?)));
+    match parsed {
+        Some((i, n)) if n >= 1 && i < n => Ok((i, n)),
+        _ => bail!("--shard should be I/N with 0 <= I < N (e.g. 0/4), but is {s:?}"),
+    }
+}
+
+fn methods(keys: &[String]) -> Result<Vec<&'static Method>> {
+    if keys.is_empty() {
+        return Ok(METHODS.iter().collect());
+    }
+    keys.iter()
+        .map(|k| {
+            table1::method(k).with_context(|| {
+                format!(
+                    "--methods: unknown row {k:?}; the rows are: {}",
+                    METHODS.iter().map(|m| m.key).collect::<Vec<_>>().join(", ")
+                )
+            })
+        })
+        .collect()
+}
+
+/// `goalbabble table1`.
+pub fn table1(args: TableArgs) -> Result<()> {
+    let shard = args.shard.as_deref().map(parse_shard).transpose()?;
+    let out = args.out.clone().unwrap_or_else(|| PathBuf::from("results/table1"));
+    let rows = methods(&args.methods)?;
+    let mut prepared: Vec<(&Method, Prepared)> = Vec::new();
+    for m in &rows {
+        let cfg = config::load(None, Some(m.preset), &args.set)
+            .with_context(|| format!("row {} (preset {})", m.key, m.preset))?;
+        prepared.push((
+            m,
+            Prepared::new(cfg).with_context(|| format!("row {}: building the target sets", m.key))?,
+        ));
+    }
+    let reps: Vec<u64> = (0..args.reps)
+        .filter(|r| shard.is_none_or(|(i, n)| r % n == i))
+        .collect();
+    let jobs: Vec<(usize, u64)> = (0..prepared.len())
+        .flat_map(|k| reps.iter().map(move |&r| (k, r)))
+        .collect();
+    let epochs: u64 = prepared.iter().map(|(_, p)| p.config.epochs as u64).max().unwrap_or(0);
+    let bar = progress::bar(jobs.len() as u64 * epochs, "table1", args.quiet);
+    bar.set_message("epochs");
+    let start = Instant::now();
+    jobs.par_iter().try_for_each(|&(k, rep)| -> Result<()> {
+        let (m, p) = &prepared[k];
+        let seed = p.config.raw.seed;
+        let t = Instant::now();
+        let res = experiment::run(p, seed, rep, &mut |e| {
+            if e.epoch > 0 {
+                bar.inc(1);
+            }
+        })?;
+        let dir = rep_dir(&out.join(m.key), rep);
+        output::write_run(&dir, p, seed, rep, &res, t.elapsed().as_secs_f64())
+            .with_context(|| format!("writing {}", dir.display()))
+    })?;
+    bar.finish_and_clear();
+    if let Some((i, n)) = shard {
+        if !args.quiet {
+            println!(
+                "shard {i}/{n}: {} runs in {:.1} s into {}; combine the shards with `goalbabble merge DIR...`",
+                jobs.len(),
+                start.elapsed().as_secs_f64(),
+                out.display()
+            );
+        }
+        return Ok(());
+    }
+    merge_dirs(&[out.clone()], &out, args.quiet)?;
+    if !args.quiet {
+        println!(
+            "{} runs in {:.1} s wall; table in {}",
+            jobs.len(),
+            start.elapsed().as_secs_f64(),
+            out.join("table1.md").display()
+        );
+    }
+    Ok(())
+}
+
+/// `goalbabble merge`.
+pub fn merge(args: MergeArgs) -> Result<()> {
+    let out = args.out.clone().unwrap_or_else(|| args.dirs[0].clone());
+    merge_dirs(&args.dirs, &out, args.quiet)
+}
+
+/// Every repetition folder (`rep-*`) of a row under `dir`.
+fn rep_folders(dir: &Path) -> Result<Vec<PathBuf>> {
+    if !dir.is_dir() {
+        return Ok(Vec::new());
+    }
+    let mut found = Vec::new();
+    for entry in std::fs::read_dir(dir).with_context(|| format!("reading {}", dir.display()))? {
+        let path = entry?.path();
+        if path.is_dir()
+            && path
+                .file_name()
+                .and_then(|n| n.to_str())
+                .is_some_and(|n| n.starts_with("rep-"))
+        {
+            found.push(path);
+        }
+    }
+    found.sort();
+    Ok(found)
+}
+
+fn merge_dirs(dirs: &[PathBuf], out: &Path, quiet: bool) -> Result<()> {
+    let mut rows = Vec::new();
+    let mut targets = (0, 0);
+    for m in METHODS {
+        let mut recs: Vec<(RepRecord, serde_json::Value, PathBuf)> = Vec::new();
+        for d in dirs {
+            for path in rep_folders(&d.join(m.key))? {
+                let (rec, cfg) = RepRecord::read(&path).map_err(anyhow::Error::msg)?;
+                recs.push((rec, cfg, path));
+            }
+        }
+        if recs.is_empty() {
+            continue;
+        }
+        recs.sort_by_key(|(r, _, _)| r.rep);
+        for w in recs.windows(2) {
+            if w[0].0.rep == w[1].0.rep {
+                bail!(
+                    "repetition {} of row {} is there twice: {} and {}",
+                    w[0].0.rep,
+                    m.key,
+                    w[0].2.display(),
+                    w[1].2.display()
+                );
+            }
+        }
+        let (first, cfg0, path0) = &recs[0];
+        if let Some((_, _, other)) = recs.iter().find(|(r, c, _)| c != cfg0 || r.seed != first.seed) {
+            bail!(
+                "row {}: {} and {} were run with different configs; merge only shards of the same table1 command",
+                m.key,
+                path0.display(),
+                other.display()
+            );
+        }
+        targets = first.targets;
+        let name = cfg0.get("name").and_then(|v| v.as_str()).unwrap_or(m.key).to_string();
+        let (seed, cfg0) = (first.seed, cfg0.clone());
+        let records: Vec<RepRecord> = recs.into_iter().map(|(r, _, _)| r).collect();
+        let dir = out.join(m.key);
+        output::write_reps(&dir, &name, &cfg0, seed, &records).with_context(|| format!("writing {}", dir.display()))?;
+        rows.push(table1::row(m, &records));
+    }
+    if rows.is_empty() {
+        bail!(
+            "no repetitions found in {}: expected DIR/<row>/rep-NNN/ folders written by `goalbabble table1`",
+            dirs.iter()
+                .map(|d| d.display().to_string())
+                .collect::<Vec<_>>()
+                .join(", ")
+        );
+    }
+    let md = table1::markdown(&rows, targets);
+    output::write_atomic(&out.join("table1.md"), md.as_bytes())?;
+    output::write_atomic(&out.join("table1.csv"), table1::csv(&rows).as_bytes())?;
+    if !quiet {
+        print!("{md}");
+    }
+    Ok(())
+}

@@ -1,0 +1,257 @@
+//! Table I of the paper (10R arm, goal-selection rows): which presets make its rows, the paper's
+//! figures, and how our figures are computed from the repetitions' records.
+//!
+//! - `val_rmse_mm`: mean over repetitions of the final validation RMSE (training targets).
+//! - `test_rmse_mm`: mean over repetitions of the test RMSE (held-out targets).
+//! - `std_mm`: sample standard deviation across repetitions of the final validation RMSE.
+//! - `std_epochs_mm`: the across-repetition standard deviation of the validation RMSE, averaged
+//!   over all epochs after epoch 0 (the shaded band of the paper's Fig. 5a, averaged).
+//! - `converge_epoch`: the first epoch from which the mean validation RMSE stays within 10 % of its
+//!   final value.
+//! - `missed_targets`: mean over repetitions of the training targets missed by more than 1 cm at
+//!   the end (`missed_test`: the same for test targets).
+//! - `wall_s`: sum of the repetitions' wall times (their compute cost, whatever the parallelism).
+
+use crate::aggregate::{converge_epoch, epoch_stats, mean_std, RepRecord};
+
+/// The paper's figures for a row (mm), where it has them.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PaperRow {
+    /// avg. validation RMSE.
+    pub val_mm: f64,
+    /// avg. test RMSE.
+    pub test_mm: f64,
+    /// avg. RMSE std.
+    pub std_mm: f64,
+}
+
+/// A row of Table I: a label, the preset that runs it, and the paper's figures.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Method {
+    /// Short name: the row's folder and its `method` column.
+    pub key: &'static str,
+    /// As the paper's table names it.
+    pub label: &'static str,
+    /// The preset run for it.
+    pub preset: &'static str,
+    /// The paper's figures.
+    pub paper: PaperRow,
+}
+
+/// Table I's goal-selection rows.
+pub const METHODS: &[Method] = &[
+    Method {
+        key: "random",
+        label: "Original GB (random selection)",
+        preset: "planar10",
+        paper: PaperRow {
+            val_mm: 7.4,
+            test_mm: 3.6,
+            std_mm: 5.0,
+        },
+    },
+    Method {
+        key: "re-prog",
+        label: "Interest: RE + Prog",
+        preset: "planar10-interest-prog",
+        paper: PaperRow {
+            val_mm: 2.7,
+            test_mm: 1.9,
+            std_mm: 0.8,
+        },
+    },
+    Method {
+        key: "re-reg",
+        label: "Interest: RE + REg",
+        preset: "planar10-interest-reg",
+        paper: PaperRow {
+            val_mm: 4.7,
+            test_mm: 2.0,
+            std_mm: 1.5,
+        },
+    },
+    Method {
+        key: "re-prog-reg",
+        label: "Interest: RE + Prog + REg",
+        preset: "planar10-interest",
+        paper: PaperRow {
+            val_mm: 4.3,
+            test_mm: 2.3,
+            std_mm: 1.5,
+        },
+    },
+    Method {
+        key: "competence",
+        label: "Competence progress",
+        preset: "planar10-competence",
+        paper: PaperRow {
+            val_mm: 5.5,
+            test_mm: 2.3,
+            std_mm: 1.5,
+        },
+    },
+];
+
+/// The method with this key.
+pub fn method(key: &str) -> Option<&'static Method> {
+    METHODS.iter().find(|m| m.key == key)
+}
+
+/// Our figures for one row.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Row {
+    /// The method.
+    pub method: Method,
+    /// Repetitions merged.
+    pub reps: usize,
+    /// Mean final validation RMSE (mm).
+    pub val_rmse_mm: f64,
+    /// Mean test RMSE (mm).
+    pub test_rmse_mm: f64,
+    /// Std of the final validation RMSE across repetitions (mm).
+    pub std_mm: f64,
+    /// Across-repetition std of the validation RMSE, averaged over epochs (mm).
+    pub std_epochs_mm: f64,
+    /// First epoch of the mean validation RMSE within 10 % of its final value.
+    pub converge_epoch: usize,
+    /// Mean training targets missed by > 1 cm.
+    pub missed_targets: f64,
+    /// Mean test targets missed by > 1 cm.
+    pub missed_test: f64,
+    /// Mean prototypes.
+    pub prototypes: f64,
+    /// Sum of wall times (s).
+    pub wall_s: f64,
+}
+
+/// Computes a row from its repetitions (at least one).
+pub fn row(method: &Method, reps: &[RepRecord]) -> Row {
+    let col = |f: &dyn Fn(&RepRecord) -> f64| reps.iter().map(f).collect::<Vec<f64>>();
+    let stats = epoch_stats(reps);
+    let band: Vec<f64> = stats.iter().skip(1).map(|s| s.val_rmse_std).collect();
+    Row {
+        method: *method,
+        reps: reps.len(),
+        val_rmse_mm: 1e3 * mean_std(&col(&|r| r.val_rmse)).0,
+        test_rmse_mm: 1e3 * mean_std(&col(&|r| r.test_rmse)).0,
+        std_mm: 1e3 * mean_std(&col(&|r| r.val_rmse)).1,
+        std_epochs_mm: 1e3 * if band.is_empty() { 0.0 } else { mean_std(&band).0 },
+        converge_epoch: converge_epoch(&stats),
+        missed_targets: mean_std(&col(&|r| r.train_missed as f64)).0,
+        missed_test: mean_std(&col(&|r| r.test_missed as f64)).0,
+        prototypes: mean_std(&col(&|r| r.prototypes as f64)).0,
+        wall_s: col(&|r| r.wall_s).iter().sum(),
+    }
+}
+
+/// `table1.csv`.
+pub fn csv(rows: &[Row]) -> String {
+    let mut s = String::from(
+        "method,label,reps,val_rmse_mm,test_rmse_mm,std_mm,std_epochs_mm,converge_epoch,missed_targets,missed_test,prototypes,wall_s,paper_val_rmse_mm,paper_test_rmse_mm,paper_std_mm\n",
+    );
+    for r in rows {
+        s.push_str(&format!(
+            "{},{},{},{:.3},{:.3},{:.3},{:.3},{},{:.2},{:.2},{:.1},{:.2},{},{},{}\n",
+            r.method.key,
+            r.method.label,
+            r.reps,
+            r.val_rmse_mm,
+            r.test_rmse_mm,
+            r.std_mm,
+            r.std_epochs_mm,
+            r.converge_epoch,
+            r.missed_targets,
+            r.missed_test,
+            r.prototypes,
+            r.wall_s,
+            r.method.paper.val_mm,
+            r.method.paper.test_mm,
+            r.method.paper.std_mm
+        ));
+    }
+    s
+}
+
+/// `table1.md`: ours beside the paper's, in mm.
+pub fn markdown(rows: &[Row], targets: (usize, usize)) -> String {
+    let mut s = String::from(
+        "| goal selection | reps | val. RMSE [mm] (paper) | test RMSE [mm] (paper) | RMSE std [mm] (paper) | std over epochs [mm] | converged at epoch | missed > 1 cm (train / test) | wall [s] |\n|---|---|---|---|---|---|---|---|---|\n",
+    );
+    for r in rows {
+        let p = r.method.paper;
+        s.push_str(&format!(
+            "| {} | {} | {:.1} ({}) | {:.1} ({}) | {:.1} ({}) | {:.1} | {} | {:.1} / {:.1} | {:.1} |\n",
+            r.method.label,
+            r.reps,
+            r.val_rmse_mm,
+            p.val_mm,
+            r.test_rmse_mm,
+            p.test_mm,
+            r.std_mm,
+            p.std_mm,
+            r.std_epochs_mm,
+            r.converge_epoch,
+            r.missed_targets,
+            r.missed_test,
+            r.wall_s
+        ));
+    }
+    s.push_str(&format!(
+        "\n{} training and {} test targets; RMSE of the final epoch, mean over repetitions; definitions in the README (\"Table I\").\n",
+        targets.0, targets.1
+    ));
+    s
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::experiment::EpochRecord;
+
+    fn rep(final_val: f64, test: f64, missed: usize, wall: f64) -> RepRecord {
+        let epochs = (0..3)
+            .map(|e| EpochRecord {
+                epoch: e,
+                samples: 100 * e as u64,
+                refused: 0,
+                trials: 0,
+                prototypes: 10,
+                val_rmse: [0.1, 0.02, final_val][e],
+                val_max: 0.0,
+                val_observed_rmse: None,
+                mean_weight: 0.0,
+            })
+            .collect();
+        RepRecord {
+            val_rmse: final_val,
+            test_rmse: test,
+            train_missed: missed,
+            wall_s: wall,
+            prototypes: 10,
+            epochs,
+            ..RepRecord::empty()
+        }
+    }
+
+    #[test]
+    fn row_figures() {
+        let r = row(&METHODS[0], &[rep(0.004, 0.003, 2, 1.0), rep(0.006, 0.005, 4, 2.0)]);
+        assert!((r.val_rmse_mm - 5.0).abs() < 1e-9);
+        assert!((r.test_rmse_mm - 4.0).abs() < 1e-9);
+        assert!((r.std_mm - 2f64.sqrt()).abs() < 1e-9);
+        assert_eq!(r.missed_targets, 3.0);
+        assert_eq!(r.wall_s, 3.0);
+        // Mean validation 0.1, 0.02, 0.005: within 10 % of 0.005 only at the last epoch.
+        assert_eq!(r.converge_epoch, 2);
+        // Epoch stds: epoch 1: 0, epoch 2: √2 mm → mean √2/2.
+        assert!((r.std_epochs_mm - 2f64.sqrt() / 2.0).abs() < 1e-9);
+        let c = csv(std::slice::from_ref(&r));
+        assert!(c.starts_with("method,label,reps,val_rmse_mm,test_rmse_mm,std_mm"));
+        assert!(
+            c.contains("\nrandom,Original GB (random selection),2,5.000,4.000,1.414,"),
+            "{c}"
+        );
+        let md = markdown(&[r], (120, 100));
+        assert!(md.contains("| 5.0 (7.4) | 4.0 (3.6) |"));
+    }
+}
