@@ -76,7 +76,7 @@ fn run_writes_every_result_file_and_the_same_seed_gives_the_same_files() {
     let mut lines = epochs.lines();
     assert_eq!(
         lines.next().unwrap(),
-        "epoch,samples,refused,trials,prototypes,val_rmse_m,val_max_m,val_observed_rmse_m,mean_weight"
+        "epoch,samples,refused,trials,prototypes,val_rmse_m,val_max_m,val_observed_rmse_m,mean_weight,val_rmse_std_m,prototypes_std,reps"
     );
     assert_eq!(lines.count(), 26);
     for f in ["epochs.csv", "model.json", "train_targets.csv", "test_targets.csv"] {

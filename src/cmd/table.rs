@@ -129,7 +129,7 @@ pub fn table1(args: TableArgs) -> Result<()> {
         }
         return Ok(());
     }
-    merge_dirs(&[out.clone()], &out, args.quiet)?;
+    merge_dirs(std::slice::from_ref(&out), &out, args.quiet)?;
     if !args.quiet {
         println!(
             "{} runs in {:.1} s wall; table in {}",
