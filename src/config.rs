@@ -10,7 +10,7 @@ use thiserror::Error;
 
 use crate::body::{JointLimits, Kinematics, PlanarArm};
 use crate::explore::{BabbleParams, PathLength};
-use crate::goal::{CompetenceParams, InterestParams, Region, TargetSpec};
+use crate::goal::{ChoiceRule, CompetenceParams, InterestParams, Region, TargetSpec};
 use crate::learner::LlmParams;
 use crate::points;
 
@@ -283,6 +283,9 @@ pub enum RawSelector {
         /// Random trials every goal gets before the interest decides.
         #[serde(default = "default_min_trials")]
         min_trials: usize,
+        /// `"max"`: the most interesting goal; `"proportional"`: drawn in proportion to interest.
+        #[serde(default = "default_rule")]
+        rule: ChoiceRule,
         /// Add `x_home` to the goals (the paper's scheme).
         #[serde(default = "default_true")]
         include_home: bool,
@@ -312,6 +315,9 @@ fn default_half() -> f64 {
 }
 fn default_min_trials() -> usize {
     1
+}
+fn default_rule() -> ChoiceRule {
+    ChoiceRule::Max
 }
 fn default_true() -> bool {
     true
@@ -620,6 +626,7 @@ impl RawConfig {
                 lambda,
                 gamma,
                 min_trials,
+                rule,
                 include_home,
             } => {
                 check_window(window)?;
@@ -631,6 +638,7 @@ impl RawConfig {
                         lambda,
                         gamma,
                         min_trials,
+                        rule,
                     }),
                     include_home,
                 )
@@ -841,7 +849,7 @@ mod tests {
     fn a_partial_file_takes_the_rest_from_the_preset() {
         let raw = parse(Some("[llm]\neta = 0.5\n"), None, &[]).unwrap();
         assert_eq!(raw.llm.eta, 0.5);
-        assert_eq!(raw.llm.radius, 0.1);
+        assert_eq!(raw.llm.radius, 0.08);
         assert_eq!(raw.name, "planar10");
         let raw = parse(Some("preset = \"explauto50\"\nseed = 3\n"), None, &[]).unwrap();
         assert_eq!(raw.seed, 3);

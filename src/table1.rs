@@ -4,6 +4,8 @@
 //! - `val_rmse_mm`: mean over repetitions of the final validation RMSE (training targets).
 //! - `test_rmse_mm`: mean over repetitions of the test RMSE (held-out targets).
 //! - `std_mm`: sample standard deviation across repetitions of the final validation RMSE.
+//! - `median_mm`: median over repetitions of the final validation RMSE (robust to the few runs
+//!   that lock into a wrong inverse early).
 //! - `std_epochs_mm`: the across-repetition standard deviation of the validation RMSE, averaged
 //!   over all epochs after epoch 0 (the shaded band of the paper's Fig. 5a, averaged).
 //! - `converge_epoch`: the first epoch from which the mean validation RMSE stays within 10 % of its
@@ -108,6 +110,8 @@ pub struct Row {
     pub val_rmse_mm: f64,
     /// Mean test RMSE (mm).
     pub test_rmse_mm: f64,
+    /// Median over repetitions of the final validation RMSE (mm).
+    pub median_mm: f64,
     /// Std of the final validation RMSE across repetitions (mm).
     pub std_mm: f64,
     /// Across-repetition std of the validation RMSE, averaged over epochs (mm).
@@ -134,6 +138,7 @@ pub fn row(method: &Method, reps: &[RepRecord]) -> Row {
         reps: reps.len(),
         val_rmse_mm: 1e3 * mean_std(&col(&|r| r.val_rmse)).0,
         test_rmse_mm: 1e3 * mean_std(&col(&|r| r.test_rmse)).0,
+        median_mm: 1e3 * median(&col(&|r| r.val_rmse)),
         std_mm: 1e3 * mean_std(&col(&|r| r.val_rmse)).1,
         std_epochs_mm: 1e3 * if band.is_empty() { 0.0 } else { mean_std(&band).0 },
         converge_epoch: converge_epoch(&stats),
@@ -144,20 +149,33 @@ pub fn row(method: &Method, reps: &[RepRecord]) -> Row {
     }
 }
 
+/// The median (mean of the two middle values for an even count); NaN for none.
+pub fn median(values: &[f64]) -> f64 {
+    let mut v = values.to_vec();
+    v.sort_by(f64::total_cmp);
+    let k = v.len();
+    match k {
+        0 => f64::NAN,
+        _ if k % 2 == 1 => v[k / 2],
+        _ => 0.5 * (v[k / 2 - 1] + v[k / 2]),
+    }
+}
+
 /// `table1.csv`.
 pub fn csv(rows: &[Row]) -> String {
     let mut s = String::from(
-        "method,label,reps,val_rmse_mm,test_rmse_mm,std_mm,std_epochs_mm,converge_epoch,missed_targets,missed_test,prototypes,wall_s,paper_val_rmse_mm,paper_test_rmse_mm,paper_std_mm\n",
+        "method,label,reps,val_rmse_mm,test_rmse_mm,std_mm,median_mm,std_epochs_mm,converge_epoch,missed_targets,missed_test,prototypes,wall_s,paper_val_rmse_mm,paper_test_rmse_mm,paper_std_mm\n",
     );
     for r in rows {
         s.push_str(&format!(
-            "{},{},{},{:.3},{:.3},{:.3},{:.3},{},{:.2},{:.2},{:.1},{:.2},{},{},{}\n",
+            "{},{},{},{:.3},{:.3},{:.3},{:.3},{:.3},{},{:.2},{:.2},{:.1},{:.2},{},{},{}\n",
             r.method.key,
             r.method.label,
             r.reps,
             r.val_rmse_mm,
             r.test_rmse_mm,
             r.std_mm,
+            r.median_mm,
             r.std_epochs_mm,
             r.converge_epoch,
             r.missed_targets,
@@ -175,12 +193,12 @@ pub fn csv(rows: &[Row]) -> String {
 /// `table1.md`: ours beside the paper's, in mm.
 pub fn markdown(rows: &[Row], targets: (usize, usize)) -> String {
     let mut s = String::from(
-        "| goal selection | reps | val. RMSE [mm] (paper) | test RMSE [mm] (paper) | RMSE std [mm] (paper) | std over epochs [mm] | converged at epoch | missed > 1 cm (train / test) | wall [s] |\n|---|---|---|---|---|---|---|---|---|\n",
+        "| goal selection | reps | val. RMSE [mm] (paper) | test RMSE [mm] (paper) | RMSE std [mm] (paper) | median val. RMSE [mm] | std over epochs [mm] | converged at epoch | missed > 1 cm (train / test) | wall [s] |\n|---|---|---|---|---|---|---|---|---|---|\n",
     );
     for r in rows {
         let p = r.method.paper;
         s.push_str(&format!(
-            "| {} | {} | {:.1} ({}) | {:.1} ({}) | {:.1} ({}) | {:.1} | {} | {:.1} / {:.1} | {:.1} |\n",
+            "| {} | {} | {:.1} ({}) | {:.1} ({}) | {:.1} ({}) | {:.1} | {:.1} | {} | {:.1} / {:.1} | {:.1} |\n",
             r.method.label,
             r.reps,
             r.val_rmse_mm,
@@ -189,6 +207,7 @@ pub fn markdown(rows: &[Row], targets: (usize, usize)) -> String {
             p.test_mm,
             r.std_mm,
             p.std_mm,
+            r.median_mm,
             r.std_epochs_mm,
             r.converge_epoch,
             r.missed_targets,
@@ -252,6 +271,8 @@ mod tests {
             "{c}"
         );
         let md = markdown(&[r], (120, 100));
-        assert!(md.contains("| 5.0 (7.4) | 4.0 (3.6) |"));
+        assert!(md.contains("| 5.0 (7.4) | 4.0 (3.6) | 1.4 (5) | 5.0 |"), "{md}");
+        assert_eq!(median(&[3.0, 1.0, 2.0]), 2.0);
+        assert_eq!(median(&[4.0, 1.0, 2.0, 3.0]), 2.5);
     }
 }

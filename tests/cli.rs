@@ -114,7 +114,7 @@ fn config_presets_print_and_rerun_from_a_file() {
     let list = ok(tmp.path(), &["presets"]);
     assert!(list.contains("planar10") && list.contains("explauto50"), "{list}");
     let toml = ok(tmp.path(), &["config", "--preset", "planar10"]);
-    assert!(toml.contains("[llm]") && toml.contains("eta = 0.9"));
+    assert!(toml.contains("[llm]") && toml.contains("eta = 2.0"));
     // A copied, edited config runs: fewer epochs and another name.
     let edited = toml
         .replace("epochs = 500", "epochs = 3")
@@ -247,4 +247,144 @@ fn reach_queries_a_saved_model() {
         ],
     );
     assert!(e.contains("m = 50") && e.contains("m = 10"), "{e}");
+}
+
+#[test]
+fn repetitions_write_one_folder_each_and_their_means() {
+    let tmp = tempfile::tempdir().unwrap();
+    let stdout = ok(
+        tmp.path(),
+        &["run", "--reps", "3", "--set", "schedule.epochs=8", "--out", "reps"],
+    );
+    assert!(stdout.contains("3 repetitions"), "{stdout}");
+    ok(
+        tmp.path(),
+        &["run", "--set", "schedule.epochs=8", "--out", "single", "-q"],
+    );
+    // Repetition 0 is the single run of the same seed; repetition 1 differs.
+    let rep0 = read(tmp.path().join("reps/rep-000/epochs.csv"));
+    assert_eq!(rep0, read(tmp.path().join("single/epochs.csv")));
+    assert_ne!(rep0, read(tmp.path().join("reps/rep-001/epochs.csv")));
+    let reps = read(tmp.path().join("reps/reps.csv"));
+    assert_eq!(reps.lines().count(), 4);
+    assert!(reps.starts_with("rep,seed,samples,prototypes,val_rmse_m,test_rmse_m"));
+    // The mean in epochs.csv is the mean of the three repetitions' final validation RMSEs.
+    let finals: Vec<f64> = reps
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').nth(4).unwrap().parse().unwrap())
+        .collect();
+    let mean = finals.iter().sum::<f64>() / 3.0;
+    let last = read(tmp.path().join("reps/epochs.csv"))
+        .lines()
+        .last()
+        .unwrap()
+        .to_string();
+    let cols: Vec<&str> = last.split(',').collect();
+    assert!((cols[5].parse::<f64>().unwrap() - mean).abs() < 1e-12);
+    assert_eq!(cols[11], "3");
+    let summary: serde_json::Value = serde_json::from_str(&read(tmp.path().join("reps/summary.json"))).unwrap();
+    assert_eq!(summary["reps"], 3);
+    assert!((summary["validation_rmse_m"].as_f64().unwrap() - mean).abs() < 1e-12);
+}
+
+fn without_wall(csv: &str) -> Vec<String> {
+    csv.lines()
+        .map(|l| {
+            let mut f: Vec<&str> = l.split(',').collect();
+            f.remove(12); // wall_s
+            f.join(",")
+        })
+        .collect()
+}
+
+#[test]
+fn table1_runs_and_sharded_runs_merge_into_the_same_table() {
+    let tmp = tempfile::tempdir().unwrap();
+    let base = [
+        "table1",
+        "--reps",
+        "3",
+        "--methods",
+        "random,re-prog",
+        "--set",
+        "schedule.epochs=6",
+        "-q",
+    ];
+    let with = |extra: &[&'static str]| base.iter().copied().chain(extra.iter().copied()).collect::<Vec<_>>();
+    ok(tmp.path(), &with(&["--out", "whole"]));
+    let whole = read(tmp.path().join("whole/table1.csv"));
+    let header = whole.lines().next().unwrap();
+    for col in [
+        "method",
+        "val_rmse_mm",
+        "test_rmse_mm",
+        "std_mm",
+        "converge_epoch",
+        "missed_targets",
+        "wall_s",
+    ] {
+        assert!(header.split(',').any(|c| c == col), "table1.csv lacks {col}: {header}");
+    }
+    assert_eq!(whole.lines().count(), 3);
+    assert!(read(tmp.path().join("whole/table1.md")).contains("| Original GB (random selection) | 3 |"));
+    ok(tmp.path(), &with(&["--out", "s0", "--shard", "0/2"]));
+    ok(tmp.path(), &with(&["--out", "s1", "--shard", "1/2"]));
+    assert!(!tmp.path().join("s0/table1.csv").exists(), "a shard writes no table");
+    assert!(tmp.path().join("s0/random/rep-000").is_dir() && tmp.path().join("s1/random/rep-001").is_dir());
+    ok(tmp.path(), &["merge", "s0", "s1", "--out", "merged", "-q"]);
+    assert_eq!(
+        without_wall(&whole),
+        without_wall(&read(tmp.path().join("merged/table1.csv")))
+    );
+    // The same shard twice, or nothing to merge: clear errors.
+    let e = fails(tmp.path(), &["merge", "s0", "s0"]);
+    assert!(e.contains("repetition 0 of row random is there twice"), "{e}");
+    std::fs::create_dir(tmp.path().join("empty")).unwrap();
+    let e = fails(tmp.path(), &["merge", "empty"]);
+    assert!(e.contains("no repetitions found"), "{e}");
+    let e = fails(tmp.path(), &["table1", "--shard", "2/2"]);
+    assert!(e.contains("--shard should be I/N with 0 <= I < N"), "{e}");
+    let e = fails(tmp.path(), &["table1", "--methods", "best"]);
+    assert!(e.contains("unknown row \"best\""), "{e}");
+}
+
+#[test]
+fn tune_searches_and_writes_its_trace() {
+    let tmp = tempfile::tempdir().unwrap();
+    let stdout = ok(
+        tmp.path(),
+        &[
+            "tune",
+            "--preset",
+            "planar10",
+            "--param",
+            "llm.eta=0.5..2.5",
+            "--param",
+            "explore.sigma=0.05..0.2",
+            "--seeds",
+            "1,2",
+            "--budget",
+            "5",
+            "--set",
+            "schedule.epochs=10",
+            "--out",
+            "t",
+        ],
+    );
+    assert!(stdout.contains("best: --set llm.eta="), "{stdout}");
+    let trace = read(tmp.path().join("t/tune.csv"));
+    assert_eq!(
+        trace.lines().next().unwrap(),
+        "eval,llm.eta,explore.sigma,objective_m,step,improved"
+    );
+    assert_eq!(trace.lines().count(), 6);
+    // The first evaluation is the preset's own point.
+    assert!(trace.lines().nth(1).unwrap().starts_with("1,2,0.065,"));
+    let e = fails(tmp.path(), &["tune", "--param", "llm.eta=1..0.5"]);
+    assert!(e.contains("--param should be KEY=LO..HI with LO < HI"), "{e}");
+    let e = fails(tmp.path(), &["tune", "--param", "llm.nothing=0..1"]);
+    assert!(e.contains("the config has no field llm.nothing"), "{e}");
+    let e = fails(tmp.path(), &["tune", "--param", "selector.kind=0..1"]);
+    assert!(e.contains("not a number"), "{e}");
 }

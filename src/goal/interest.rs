@@ -31,6 +31,35 @@ pub struct InterestParams {
     pub gamma: f64,
     /// Trials every goal gets (at random) before the interest decides.
     pub min_trials: usize,
+    /// How the interest picks the next goal.
+    pub rule: ChoiceRule,
+}
+
+/// How an interest picks the next goal among those allowed (never the previous one).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ChoiceRule {
+    /// The goal of highest interest (ties at random): DESIGN §5's rule.
+    Max,
+    /// A goal drawn with probability proportional to its interest (uniform if all are zero).
+    Proportional,
+}
+
+/// Draws an index of `weights` (over `allowed`) in proportion to the weights; uniform when they
+/// sum to zero.
+pub fn draw_proportional(allowed: &[usize], weights: &[f64], rng: &mut Rng) -> usize {
+    let total: f64 = allowed.iter().map(|&i| weights[i].max(0.0)).sum();
+    if !(total > 0.0 && total.is_finite()) {
+        return allowed[rng.random_range(0..allowed.len())];
+    }
+    let mut u = rng.random::<f64>() * total;
+    for &i in allowed {
+        u -= weights[i].max(0.0);
+        if u < 0.0 {
+            return i;
+        }
+    }
+    allowed[allowed.len() - 1]
 }
 
 /// Min–max normalisation `(v − min)/(max − min)` over the `Some` values; 0 where the range is zero.
@@ -178,6 +207,10 @@ impl GoalSelector for InterestSelector {
             .collect();
         let choice = if !filling.is_empty() {
             pick(&filling, rng)
+        } else if self.params.rule == ChoiceRule::Proportional {
+            let interests = self.interests();
+            let allowed: Vec<usize> = (0..count).filter(|&i| allowed(i)).collect();
+            draw_proportional(&allowed, &interests, rng)
         } else {
             let interests = self.interests();
             let best = (0..count)
@@ -224,6 +257,7 @@ mod tests {
             lambda,
             gamma,
             min_trials: 0,
+            rule: ChoiceRule::Max,
         }
     }
 
@@ -297,6 +331,7 @@ mod tests {
                 lambda: 1.0,
                 gamma: 0.5,
                 min_trials: 2,
+                rule: ChoiceRule::Max,
             },
         );
         let mut rng = stream(3, 0, Stream::Goals);
@@ -317,6 +352,20 @@ mod tests {
             assert_eq!(g, if prev == Some(2) { 1 } else { 2 });
             prev = Some(g);
         }
+    }
+
+    #[test]
+    fn proportional_choice_follows_the_interest() {
+        let mut rng = stream(5, 0, Stream::Goals);
+        let w = [0.0, 1.0, 3.0, 0.5];
+        let mut c = [0usize; 4];
+        for _ in 0..8000 {
+            c[draw_proportional(&[0, 1, 2], &w, &mut rng)] += 1;
+        }
+        // Goal 3 is not allowed, goal 0 has no interest; 1 : 2 drawn as 1 : 3.
+        assert_eq!(c[0] + c[3], 0);
+        assert!((c[2] as f64 / c[1] as f64 - 3.0).abs() < 0.3, "{c:?}");
+        assert!((0..20).all(|_| [0, 1].contains(&draw_proportional(&[0, 1], &[0.0, 0.0], &mut rng))));
     }
 
     #[test]

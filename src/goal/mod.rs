@@ -9,7 +9,7 @@ use rand::Rng as _;
 
 use crate::rng::Rng;
 pub use competence::{CompetenceParams, CompetenceSelector};
-pub use interest::{InterestParams, InterestSelector};
+pub use interest::{ChoiceRule, InterestParams, InterestSelector};
 pub use targets::{Region, TargetError, TargetSpec, Targets};
 
 /// Chooses the next goal among `count` goals and learns from the outcome of each trial.
