@@ -67,6 +67,11 @@ pub const PRESETS: &[Preset] = &[
         toml: include_str!("../presets/planar10.toml"),
     },
     Preset {
+        name: "planar10-random",
+        description: "10R arm, Table I row \"Original GB\": random goals with pattern-search tuned parameters",
+        toml: include_str!("../presets/planar10-random.toml"),
+    },
+    Preset {
         name: "planar10-interest-prog",
         description: "10R arm, Table I row \"RE, Prog\": interest-driven goal selection with γ = 1",
         toml: include_str!("../presets/planar10-interest-prog.toml"),
@@ -849,7 +854,7 @@ mod tests {
     fn a_partial_file_takes_the_rest_from_the_preset() {
         let raw = parse(Some("[llm]\neta = 0.5\n"), None, &[]).unwrap();
         assert_eq!(raw.llm.eta, 0.5);
-        assert_eq!(raw.llm.radius, 0.08);
+        assert_eq!(raw.llm.radius, 0.1);
         assert_eq!(raw.name, "planar10");
         let raw = parse(Some("preset = \"explauto50\"\nseed = 3\n"), None, &[]).unwrap();
         assert_eq!(raw.seed, 3);

@@ -45,7 +45,7 @@ pub const METHODS: &[Method] = &[
     Method {
         key: "random",
         label: "Original GB (random selection)",
-        preset: "planar10",
+        preset: "planar10-random",
         paper: PaperRow {
             val_mm: 7.4,
             test_mm: 3.6,

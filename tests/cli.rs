@@ -114,7 +114,7 @@ fn config_presets_print_and_rerun_from_a_file() {
     let list = ok(tmp.path(), &["presets"]);
     assert!(list.contains("planar10") && list.contains("explauto50"), "{list}");
     let toml = ok(tmp.path(), &["config", "--preset", "planar10"]);
-    assert!(toml.contains("[llm]") && toml.contains("eta = 2.0"));
+    assert!(toml.contains("[llm]") && toml.contains("eta = 0.9"));
     // A copied, edited config runs: fewer epochs and another name.
     let edited = toml
         .replace("epochs = 500", "epochs = 3")
@@ -380,7 +380,7 @@ fn tune_searches_and_writes_its_trace() {
     );
     assert_eq!(trace.lines().count(), 6);
     // The first evaluation is the preset's own point.
-    assert!(trace.lines().nth(1).unwrap().starts_with("1,2,0.065,"));
+    assert!(trace.lines().nth(1).unwrap().starts_with("1,0.9,0.1,"));
     let e = fails(tmp.path(), &["tune", "--param", "llm.eta=1..0.5"]);
     assert!(e.contains("--param should be KEY=LO..HI with LO < HI"), "{e}");
     let e = fails(tmp.path(), &["tune", "--param", "llm.nothing=0..1"]);

@@ -1,5 +1,5 @@
 //! The paper's qualitative Table I result on fixed seeds: interest-driven goal selection (RE + Prog,
-//! the preset planar10-interest-prog) against original goal babbling's random selection, identical
+//! the preset planar10-interest-prog) against original goal babbling's random selection (planar10-random; both tuned alike), identical
 //! seeds and targets, 20 repetitions of the full 500 epochs (a few seconds in release).
 //!
 //! What holds here, and is asserted: the typical (median) run of interest-driven selection ends with
@@ -39,7 +39,7 @@ fn outcome(preset: &str, epochs: usize, reps: u64) -> Outcome {
 
 #[test]
 fn interest_driven_selection_beats_random_selection() {
-    let random = outcome("planar10", EPOCHS, REPS);
+    let random = outcome("planar10-random", EPOCHS, REPS);
     let interest = outcome("planar10-interest-prog", EPOCHS, REPS);
     eprintln!(
         "random {:.2} ± {:.2} mm (median {:.2}), {:.1} missed; interest {:.2} ± {:.2} mm (median {:.2}), {:.1} missed",
