@@ -5,6 +5,7 @@
 use rand_distr::{Distribution, Normal};
 
 use crate::body::Kinematics;
+use crate::distance;
 use crate::goal::Targets;
 use crate::learner::{Llm, LlmScratch};
 use crate::rng::Rng;
@@ -78,7 +79,7 @@ pub fn evaluate(
         llm.predict_unchecked(t, &mut q, &mut scratch);
         kin.limits().clip(&mut q);
         kin.fk_unchecked(&q, &mut x);
-        let e = dist(&x, t);
+        let e = distance(&x, t);
         errors.push(e);
         if let Some((normal, rng, obs)) = observed.as_mut() {
             let d2: f64 = x
@@ -100,10 +101,6 @@ pub fn evaluate(
         postures,
         reached,
     }
-}
-
-fn dist(a: &[f64], b: &[f64]) -> f64 {
-    a.iter().zip(b).map(|(u, v)| (u - v) * (u - v)).sum::<f64>().sqrt()
 }
 
 #[cfg(test)]

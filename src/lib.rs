@@ -21,3 +21,8 @@ pub use experiment::{run, EpochRecord, Prepared, RunResult};
 pub use explore::Babbler;
 pub use goal::{GoalSelector, RandomSelector, Targets};
 pub use learner::{Llm, LlmParams};
+
+/// Euclidean distance `‖a − b‖` of two equally long vectors.
+pub fn distance(a: &[f64], b: &[f64]) -> f64 {
+    a.iter().zip(b).map(|(u, v)| (u - v) * (u - v)).sum::<f64>().sqrt()
+}

@@ -6,6 +6,7 @@ use nalgebra::{DMatrix, DVector};
 use rand::Rng as _;
 
 use super::Kinematics;
+use crate::distance;
 use crate::rng::Rng;
 
 /// Settings of the reachability search.
@@ -47,7 +48,7 @@ pub fn solve(kin: &dyn Kinematics, target: &[f64], search: &ReachSearch, rng: &m
         };
         let mut lambda = 0.05;
         kin.fk_unchecked(&q, &mut x);
-        let mut err = dist(&x, target);
+        let mut err = distance(&x, target);
         for _ in 0..search.iterations {
             if err < search.tolerance {
                 return Some(q);
@@ -71,7 +72,7 @@ pub fn solve(kin: &dyn Kinematics, target: &[f64], search: &ReachSearch, rng: &m
             }
             limits.clip(&mut trial);
             kin.fk_unchecked(&trial, &mut xp);
-            let trial_err = dist(&xp, target);
+            let trial_err = distance(&xp, target);
             if trial_err < err {
                 q = trial;
                 x.copy_from_slice(&xp);
@@ -89,10 +90,6 @@ pub fn solve(kin: &dyn Kinematics, target: &[f64], search: &ReachSearch, rng: &m
         }
     }
     None
-}
-
-fn dist(a: &[f64], b: &[f64]) -> f64 {
-    a.iter().zip(b).map(|(u, v)| (u - v) * (u - v)).sum::<f64>().sqrt()
 }
 
 #[cfg(test)]
@@ -114,7 +111,7 @@ mod tests {
         let q = solve(&arm, &[0.3, 0.6], &s, &mut rng).expect("reachable");
         let mut x = [0.0; 2];
         arm.fk_unchecked(&q, &mut x);
-        assert!(dist(&x, &[0.3, 0.6]) < 1e-4);
+        assert!(distance(&x, &[0.3, 0.6]) < 1e-4);
         assert!(solve(&arm, &[1.2, 0.0], &s, &mut rng).is_none());
     }
 }

@@ -7,6 +7,7 @@ use thiserror::Error;
 
 use crate::body::ik::{self, ReachSearch};
 use crate::body::Kinematics;
+use crate::distance;
 use crate::rng::Rng;
 
 /// Errors while building a target set.
@@ -147,7 +148,7 @@ impl Region {
         match self {
             Region::Box { min, max } => x.iter().zip(min).zip(max).all(|((v, lo), hi)| v >= lo && v <= hi),
             Region::Ball { center, r_min, r_max } => {
-                let r = dist(x, center);
+                let r = distance(x, center);
                 r >= *r_min && r <= *r_max
             }
             Region::Annulus {
@@ -157,7 +158,7 @@ impl Region {
                 angle_min,
                 angle_max,
             } => {
-                let r = dist(x, center);
+                let r = distance(x, center);
                 if r < *r_min || r > *r_max {
                     return false;
                 }
@@ -181,10 +182,6 @@ impl Region {
             ),
         }
     }
-}
-
-fn dist(a: &[f64], b: &[f64]) -> f64 {
-    a.iter().zip(b).map(|(u, v)| (u - v) * (u - v)).sum::<f64>().sqrt()
 }
 
 /// How a target set is made.
