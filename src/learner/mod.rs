@@ -2,5 +2,7 @@
 
 pub mod grid;
 pub mod llm;
+pub mod oarbf;
 
 pub use llm::{Llm, LlmError, LlmModel, LlmParams, LlmScratch};
+pub use oarbf::{Feedback, NeuronInit, Normaliser, Oarbf, OarbfError, OarbfParams};
