@@ -11,7 +11,7 @@ use thiserror::Error;
 use crate::body::{JointLimits, Kinematics, PlanarArm};
 use crate::explore::{BabbleParams, PathLength};
 use crate::goal::{ChoiceRule, CompetenceParams, InterestParams, Region, TargetSpec};
-use crate::learner::LlmParams;
+use crate::learner::{LlmParams, NeuronInit, OarbfParams};
 use crate::points;
 
 /// Errors of reading and checking a config.
@@ -401,6 +401,83 @@ pub struct RawConfig {
     pub train_targets: RawTargets,
     /// Held-out test targets.
     pub test_targets: RawTargets,
+    /// The associative memory learning alongside the LLM (off by default).
+    #[serde(default)]
+    pub oarbf: RawOarbf,
+    /// Phases of associative goal babbling, each from its own home posture (none: one phase from
+    /// `home.q` for `schedule.epochs`).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub phase: Vec<RawPhase>,
+}
+
+/// The `[oarbf]` table: the OARBF (DESIGN §6), sharing the LLM's `η` and clustering.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawOarbf {
+    /// Learn an OARBF alongside the LLM.
+    pub enabled: bool,
+    /// `β_x` of the activations (`β_q = (n/m) β_x`), in normalised units.
+    pub beta_x: f64,
+    /// Output weights of a new neuron: `"copy_nearest"` (the paper's rule) or `"sample"`.
+    pub init: NeuronInit,
+    /// A feedback query has converged when a step moves less than this (normalised units).
+    pub tolerance: f64,
+    /// Most iterations of a feedback query.
+    pub max_iterations: usize,
+    /// The task bounds for the normalisation: the box around all targets and home positions,
+    /// widened by this much on every side (m).
+    pub margin: f64,
+}
+
+impl Default for RawOarbf {
+    fn default() -> Self {
+        Self {
+            enabled: false,
+            beta_x: 5.0,
+            init: NeuronInit::CopyNearest,
+            tolerance: 1e-6,
+            max_iterations: 200,
+            margin: 0.1,
+        }
+    }
+}
+
+/// A `[[phase]]` of associative goal babbling.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawPhase {
+    /// The home posture of this phase (rad).
+    pub q_home: PerJoint,
+    /// Epochs of this phase.
+    pub epochs: usize,
+    /// Start a fresh LLM at this phase's home (so that its new prototypes, and with them the
+    /// OARBF's neurons, cover the new solution branch); ignored for the first phase.
+    #[serde(default = "default_true")]
+    pub restart_llm: bool,
+}
+
+/// A checked phase.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Phase {
+    /// Home posture.
+    pub q_home: Vec<f64>,
+    /// Epochs.
+    pub epochs: usize,
+    /// Fresh LLM at the phase's start.
+    pub restart_llm: bool,
+}
+
+/// The checked `[oarbf]` table.
+#[derive(Debug, Clone, PartialEq)]
+pub struct OarbfConfig {
+    /// Hyperparameters (`eta` is the LLM's).
+    pub params: OarbfParams,
+    /// Feedback tolerance.
+    pub tolerance: f64,
+    /// Feedback iteration cap.
+    pub max_iterations: usize,
+    /// Margin of the task bounds (m).
+    pub margin: f64,
 }
 
 /// A target set as checked: how to make it, and whether to keep only reachable points.
@@ -448,6 +525,10 @@ pub struct Config {
     pub train: TargetSource,
     /// Test targets.
     pub test: TargetSource,
+    /// The OARBF, when enabled.
+    pub oarbf: Option<OarbfConfig>,
+    /// The phases (at least one; the first starts from `q_home`).
+    pub phases: Vec<Phase>,
 }
 
 fn check_nonneg(field: &str, v: f64) -> Result<(), ConfigError> {
@@ -668,7 +749,71 @@ impl RawConfig {
         };
         let train = self.train_targets.check("train_targets", n, base_dir)?;
         let test = self.test_targets.check("test_targets", n, base_dir)?;
+        let o = &self.oarbf;
+        let oarbf = if o.enabled {
+            check_pos("oarbf.beta_x", o.beta_x)?;
+            check_pos("oarbf.tolerance", o.tolerance)?;
+            check_nonneg("oarbf.margin", o.margin)?;
+            if o.max_iterations == 0 {
+                return invalid("oarbf.max_iterations should be >= 1, but is 0");
+            }
+            Some(OarbfConfig {
+                params: OarbfParams {
+                    eta: self.llm.eta,
+                    beta_x: o.beta_x,
+                    init: o.init,
+                },
+                tolerance: o.tolerance,
+                max_iterations: o.max_iterations,
+                margin: o.margin,
+            })
+        } else {
+            None
+        };
+        let phases = if self.phase.is_empty() {
+            vec![Phase {
+                q_home: q_home.clone(),
+                epochs: self.schedule.epochs,
+                restart_llm: false,
+            }]
+        } else {
+            let mut phases = Vec::new();
+            for (k, ph) in self.phase.iter().enumerate() {
+                let field = format!("phase[{k}].q_home");
+                let q = ph.q_home.expand(m, &field)?;
+                let l = body.model.limits();
+                if let Some(j) = (0..m).find(|&j| q[j] < l.min()[j] || q[j] > l.max()[j]) {
+                    return invalid(format!(
+                        "{field}[{j}] should be within the joint limits [{}, {}], but is {}",
+                        l.min()[j],
+                        l.max()[j],
+                        q[j]
+                    ));
+                }
+                if ph.epochs == 0 {
+                    return invalid(format!("phase[{k}].epochs should be >= 1, but is 0"));
+                }
+                phases.push(Phase {
+                    q_home: q,
+                    epochs: ph.epochs,
+                    restart_llm: k > 0 && ph.restart_llm,
+                });
+            }
+            let total: usize = phases.iter().map(|p| p.epochs).sum();
+            if total != self.schedule.epochs {
+                return invalid(format!(
+                    "schedule.epochs should be the phases' total ({total}), but is {}",
+                    self.schedule.epochs
+                ));
+            }
+            if phases[0].q_home != q_home {
+                return invalid("phase[0].q_home should equal home.q (the run starts at home)");
+            }
+            phases
+        };
         Ok(Config {
+            oarbf,
+            phases,
             body,
             q_home,
             llm: self.llm,

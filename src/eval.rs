@@ -7,7 +7,7 @@ use rand_distr::{Distribution, Normal};
 use crate::body::Kinematics;
 use crate::distance;
 use crate::goal::Targets;
-use crate::learner::{Llm, LlmScratch};
+use crate::learner::{Llm, LlmScratch, Oarbf};
 use crate::rng::Rng;
 
 /// Per-target results of one evaluation.
@@ -101,6 +101,72 @@ pub fn evaluate(
         postures,
         reached,
     }
+}
+
+/// The solution branch of a planar arm's posture: the sign of its curvature `Σ_{j≥2} q_j`
+/// (DESIGN §6: curvature up or down). Used as the consistency criterion of associative goal
+/// babbling.
+pub fn curvature_sign(q: &[f64]) -> f64 {
+    q.iter().skip(1).sum::<f64>().signum()
+}
+
+/// Output-feedback queries of an OARBF from one start posture over a target set.
+#[derive(Debug, Clone, PartialEq)]
+pub struct FeedbackEval {
+    /// Index of the start posture (the phase whose home it is).
+    pub start: usize,
+    /// `‖f(q) − x*‖` per target (m), `q` the fixed point reached (clipped to the limits).
+    pub errors: Vec<f64>,
+    /// Whether `q` lies in the start posture's branch ([`curvature_sign`]).
+    pub consistent: Vec<bool>,
+    /// Whether the query converged within its iteration cap.
+    pub converged: Vec<bool>,
+    /// Iterations per query.
+    pub iterations: Vec<usize>,
+    /// The postures reached.
+    pub postures: Vec<Vec<f64>>,
+}
+
+impl FeedbackEval {
+    /// RMSE of the errors (m).
+    pub fn rmse(&self) -> f64 {
+        rmse(&self.errors)
+    }
+}
+
+/// Queries `net` for every target from `q_start` (inverse feedback, `tol`, `max_iter`) and scores
+/// the postures with the noise-free model.
+pub fn evaluate_feedback(
+    net: &mut Oarbf,
+    kin: &dyn Kinematics,
+    targets: &Targets,
+    start: usize,
+    q_start: &[f64],
+    tol: f64,
+    max_iter: usize,
+) -> FeedbackEval {
+    let branch = curvature_sign(q_start);
+    let mut x = vec![0.0; kin.n()];
+    let mut ev = FeedbackEval {
+        start,
+        errors: vec![],
+        consistent: vec![],
+        converged: vec![],
+        iterations: vec![],
+        postures: vec![],
+    };
+    for t in targets.iter() {
+        let fb = net.inverse(t, q_start, tol, max_iter);
+        let mut q = fb.value;
+        kin.limits().clip(&mut q);
+        kin.fk_unchecked(&q, &mut x);
+        ev.errors.push(distance(&x, t));
+        ev.consistent.push(curvature_sign(&q) == branch);
+        ev.converged.push(fb.converged);
+        ev.iterations.push(fb.iterations);
+        ev.postures.push(q);
+    }
+    ev
 }
 
 #[cfg(test)]

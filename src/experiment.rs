@@ -12,10 +12,10 @@ use thiserror::Error;
 
 use crate::body::{Body, Kinematics, SimBody};
 use crate::config::{Config, SelectorKind};
-use crate::eval::{evaluate, Evaluation};
+use crate::eval::{evaluate, evaluate_feedback, Evaluation, FeedbackEval};
 use crate::explore::Babbler;
 use crate::goal::{CompetenceSelector, GoalSelector, InterestSelector, RandomSelector, TargetError, Targets};
-use crate::learner::Llm;
+use crate::learner::{Llm, Normaliser, Oarbf};
 use crate::rng::{stream, Stream};
 
 /// Why a run could not start.
@@ -123,6 +123,88 @@ pub struct RunResult {
     pub stopped: Option<String>,
     /// The interest of every goal after every epoch (epoch 0 first), for selectors that have one.
     pub interest: Vec<Vec<f64>>,
+    /// The OARBF and its feedback evaluations, when it was enabled.
+    pub oarbf: Option<OarbfOutcome>,
+}
+
+/// The OARBF learned alongside the LLM, queried from every phase's home posture.
+#[derive(Debug, Clone)]
+pub struct OarbfOutcome {
+    /// The network.
+    pub net: Oarbf,
+    /// Queries of the training targets, one evaluation per start posture.
+    pub train: Vec<FeedbackEval>,
+    /// Queries of the test targets, one evaluation per start posture.
+    pub test: Vec<FeedbackEval>,
+}
+
+impl OarbfOutcome {
+    fn pooled(evals: &[FeedbackEval], f: impl Fn(&FeedbackEval) -> Vec<f64>) -> Vec<f64> {
+        evals.iter().flat_map(f).collect()
+    }
+
+    /// RMSE over every training query from every start (m).
+    pub fn train_rmse(&self) -> f64 {
+        crate::eval::rmse(&Self::pooled(&self.train, |e| e.errors.clone()))
+    }
+
+    /// RMSE over every test query from every start (m).
+    pub fn test_rmse(&self) -> f64 {
+        crate::eval::rmse(&Self::pooled(&self.test, |e| e.errors.clone()))
+    }
+
+    /// Share of all queries (training and test, every start) that stayed in their start's branch.
+    pub fn consistency(&self) -> f64 {
+        let all = Self::pooled(&self.train, |e| e.consistent.iter().map(|&c| c as u8 as f64).collect())
+            .into_iter()
+            .chain(Self::pooled(&self.test, |e| {
+                e.consistent.iter().map(|&c| c as u8 as f64).collect()
+            }))
+            .collect::<Vec<_>>();
+        all.iter().sum::<f64>() / all.len().max(1) as f64
+    }
+
+    /// Share of all queries that converged.
+    pub fn converged(&self) -> f64 {
+        let all: Vec<bool> = self
+            .train
+            .iter()
+            .chain(&self.test)
+            .flat_map(|e| e.converged.clone())
+            .collect();
+        all.iter().filter(|c| **c).count() as f64 / all.len().max(1) as f64
+    }
+}
+
+/// The task bounds of the OARBF's normalisation: the box around the targets and every phase's home
+/// position, widened by `margin`; then the joint limits.
+fn oarbf_normaliser(prepared: &Prepared, homes: &[Vec<f64>], margin: f64) -> Result<Normaliser, RunError> {
+    let n = prepared.train.n();
+    let mut lo = vec![f64::INFINITY; n];
+    let mut hi = vec![f64::NEG_INFINITY; n];
+    for p in prepared
+        .train
+        .iter()
+        .chain(prepared.test.iter())
+        .chain(homes.iter().map(Vec::as_slice))
+    {
+        for i in 0..n {
+            lo[i] = lo[i].min(p[i]);
+            hi[i] = hi[i].max(p[i]);
+        }
+    }
+    let limits = prepared.config.body.model.limits();
+    let lo: Vec<f64> = lo
+        .iter()
+        .map(|v| v - margin.max(1e-3))
+        .chain(limits.min().iter().copied())
+        .collect();
+    let hi: Vec<f64> = hi
+        .iter()
+        .map(|v| v + margin.max(1e-3))
+        .chain(limits.max().iter().copied())
+        .collect();
+    Normaliser::new(lo, hi).map_err(|e| RunError::Setup(e.to_string()))
 }
 
 fn selector_for(kind: &SelectorKind, goals: usize) -> Box<dyn GoalSelector> {
@@ -167,7 +249,39 @@ pub fn run_on(
             model.n()
         )));
     }
-    let mut llm = Llm::new(cfg.llm, &prepared.x_home, &cfg.q_home).map_err(|e| RunError::Setup(e.to_string()))?;
+    let setup = |e: &dyn std::fmt::Display| RunError::Setup(e.to_string());
+    let mut llm = Llm::new(cfg.llm, &prepared.x_home, &cfg.q_home).map_err(|e| setup(&e))?;
+    // Every phase's home position, and the epoch at which each phase after the first begins.
+    let homes: Vec<Vec<f64>> = cfg
+        .phases
+        .iter()
+        .map(|p| {
+            let mut x = vec![0.0; model.n()];
+            model.fk_unchecked(&p.q_home, &mut x);
+            x
+        })
+        .collect();
+    let phase_starts: Vec<usize> = cfg
+        .phases
+        .iter()
+        .scan(0, |e, p| {
+            let start = *e;
+            *e += p.epochs;
+            Some(start)
+        })
+        .collect();
+    let mut oarbf = match &cfg.oarbf {
+        Some(o) => Some(
+            Oarbf::new(
+                o.params,
+                oarbf_normaliser(prepared, &homes, o.margin)?,
+                &prepared.x_home,
+                &cfg.q_home,
+            )
+            .map_err(|e| setup(&e))?,
+        ),
+        None => None,
+    };
     let mut noise_rng = stream(seed, rep, Stream::Noise);
     let mut goal_rng = stream(seed, rep, Stream::Goals);
     let mut eval_rng = stream(seed, rep, Stream::Evaluation);
@@ -182,6 +296,18 @@ pub fn run_on(
     let mut stopped = None;
     for epoch in 0..=cfg.epochs {
         let (mut wsum, mut done) = (0.0, 0usize);
+        if let Some(k) = (1..cfg.phases.len()).find(|&k| epoch > 0 && phase_starts[k] == epoch - 1) {
+            // A new phase: a new home posture, and (by default) a fresh LLM there, whose first
+            // prototype the OARBF shares as a neuron.
+            let ph = &cfg.phases[k];
+            babbler.set_home(&homes[k], &ph.q_home);
+            if ph.restart_llm {
+                llm = Llm::new(cfg.llm, &homes[k], &ph.q_home).map_err(|e| setup(&e))?;
+                if let Some(net) = oarbf.as_mut() {
+                    net.add_neuron(&homes[k], &ph.q_home);
+                }
+            }
+        }
         if epoch > 0 {
             for _ in 0..cfg.samples_per_epoch {
                 match babbler.step(
@@ -195,6 +321,14 @@ pub fn run_on(
                     Ok(info) => {
                         wsum += info.weight;
                         done += 1;
+                        if let Some(net) = oarbf.as_mut() {
+                            // Parameter sharing: a neuron exactly when the LLM adds a prototype.
+                            let (q, x) = babbler.current();
+                            if info.grew {
+                                net.add_neuron(x, q);
+                            }
+                            net.learn(x, q, info.weight);
+                        }
                     }
                     Err(e) => {
                         stopped = Some(format!("epoch {epoch}: {e}"));
@@ -224,7 +358,24 @@ pub fn run_on(
     }
     let train = evaluate_on(&llm, &prepared.train, &mut eval_rng);
     let test = evaluate_on(&llm, &prepared.test, &mut eval_rng);
+    let oarbf = match (oarbf, &cfg.oarbf) {
+        (Some(mut net), Some(o)) => {
+            let mut queries = |targets: &Targets| -> Vec<FeedbackEval> {
+                cfg.phases
+                    .iter()
+                    .enumerate()
+                    .map(|(k, ph)| {
+                        evaluate_feedback(&mut net, model, targets, k, &ph.q_home, o.tolerance, o.max_iterations)
+                    })
+                    .collect()
+            };
+            let (train, test) = (queries(&prepared.train), queries(&prepared.test));
+            Some(OarbfOutcome { net, train, test })
+        }
+        _ => None,
+    };
     Ok(RunResult {
+        oarbf,
         epochs,
         llm,
         train,

@@ -92,6 +92,32 @@ pub fn targets_csv(targets: &Targets, ev: &Evaluation) -> String {
     s
 }
 
+/// `oarbf_queries.csv`: every feedback query of the OARBF (set, target, start posture, error,
+/// consistency, convergence, iterations, posture).
+pub fn oarbf_csv(prepared: &Prepared, o: &crate::experiment::OarbfOutcome) -> String {
+    let m = prepared.config.q_home.len();
+    let mut s = String::from("set,target,start,error_m,consistent,converged,iterations");
+    for j in 1..=m {
+        s.push_str(&format!(",q{j}"));
+    }
+    s.push('\n');
+    for (set, evals) in [("train", &o.train), ("test", &o.test)] {
+        for ev in evals {
+            for i in 0..ev.errors.len() {
+                s.push_str(&format!(
+                    "{set},{i},{},{},{},{},{}",
+                    ev.start, ev.errors[i], ev.consistent[i], ev.converged[i], ev.iterations[i]
+                ));
+                for v in &ev.postures[i] {
+                    s.push_str(&format!(",{v}"));
+                }
+                s.push('\n');
+            }
+        }
+    }
+    s
+}
+
 /// `model.json`: the learned estimate and the body it was learned on.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -186,6 +212,21 @@ pub struct Summary<'a> {
     pub test_targets: usize,
     /// Why the run stopped early, if it did.
     pub stopped: Option<&'a str>,
+    /// OARBF neurons, when the OARBF learned alongside.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub neurons: Option<usize>,
+    /// RMSE of the OARBF's feedback queries of the training targets from every phase's home (m).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub oarbf_train_rmse_m: Option<f64>,
+    /// The same for the test targets (m).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub oarbf_test_rmse_m: Option<f64>,
+    /// Share of the OARBF's queries that stayed in their start posture's branch.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub consistency: Option<f64>,
+    /// Share of the OARBF's queries that converged.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub oarbf_converged: Option<f64>,
     /// The whole config.
     pub config: &'a RawConfig,
 }
@@ -214,6 +255,11 @@ pub fn summary<'a>(raw: &'a RawConfig, seed: u64, rep: u64, res: &'a RunResult, 
         train_targets: res.train.errors.len(),
         test_targets: res.test.errors.len(),
         stopped: res.stopped.as_deref(),
+        neurons: res.oarbf.as_ref().map(|o| o.net.neurons()),
+        oarbf_train_rmse_m: res.oarbf.as_ref().map(|o| o.train_rmse()),
+        oarbf_test_rmse_m: res.oarbf.as_ref().map(|o| o.test_rmse()),
+        consistency: res.oarbf.as_ref().map(|o| o.consistency()),
+        oarbf_converged: res.oarbf.as_ref().map(|o| o.converged()),
         config: raw,
     }
 }
@@ -238,6 +284,9 @@ pub fn write_run(
         &dir.join("test_targets.csv"),
         targets_csv(&prepared.test, &res.test).as_bytes(),
     )?;
+    if let Some(o) = &res.oarbf {
+        write_atomic(&dir.join("oarbf_queries.csv"), oarbf_csv(prepared, o).as_bytes())?;
+    }
     if !res.interest.is_empty() {
         write_atomic(&dir.join("interest.csv"), interest_csv(&res.interest).as_bytes())?;
     }

@@ -141,6 +141,17 @@ fn print_one(prepared: &Prepared, seed: u64, result: &experiment::RunResult, wal
         obs(result.test.observed_rmse()),
         prepared.test.len()
     );
+    if let Some(o) = &result.oarbf {
+        println!(
+            "  OARBF: {} neurons; feedback queries from {} home postures: training RMSE {:.1} mm, test RMSE {:.1} mm, {:.1} % consistent, {:.1} % converged",
+            o.net.neurons(),
+            o.train.len(),
+            mm(o.train_rmse()),
+            mm(o.test_rmse()),
+            100.0 * o.consistency(),
+            100.0 * o.converged()
+        );
+    }
     if let Some(why) = &result.stopped {
         println!("  stopped early: {why}");
     }

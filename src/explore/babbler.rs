@@ -155,6 +155,18 @@ impl Babbler {
         self.trials
     }
 
+    /// Moves the home to `(x_home, q_home)` (a new phase of associative goal babbling): the robot
+    /// drops what it was doing and returns there along a joint-space line, as after a goal trial.
+    pub fn set_home(&mut self, x_home: &[f64], q_home: &[f64]) {
+        self.x_home.copy_from_slice(x_home);
+        self.q_home.copy_from_slice(q_home);
+        self.start_q.copy_from_slice(&self.prev_q);
+        self.movement = Movement::Home {
+            steps: self.params.home_steps.max(1),
+            i: 0,
+        };
+    }
+
     /// The last executed posture `q⁺` and observed position `x⁺`.
     pub fn current(&self) -> (&[f64], &[f64]) {
         (&self.prev_q, &self.prev_x)
