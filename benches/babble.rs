@@ -82,6 +82,35 @@ fn benches(c: &mut Criterion) {
             b.iter(|| llm.predict_unchecked(black_box(&[0.1, 0.5]), &mut q, &mut scratch))
         });
     }
+    // The OARBF: one babbling step with the network learning alongside (parameter sharing), and
+    // one output-feedback query from the home posture, on a network grown by a whole AGB run.
+    let agb = Prepared::new(config::load(None, Some("planar10-agb"), &[]).expect("preset")).expect("targets");
+    let res = run(&agb, 1, 0, &mut |_| {}).expect("run");
+    let mut net = res.oarbf.expect("the preset learns an OARBF").net;
+    let q_home = agb.config.q_home.clone();
+    let target = agb.train.get(0).to_vec();
+    let fb = net.inverse(&target, &q_home, 1e-6, 200);
+    eprintln!(
+        "feedback query: {} neurons, {} iterations, converged: {}",
+        net.neurons(),
+        fb.iterations,
+        fb.converged
+    );
+    c.bench_function(&format!("oarbf feedback query, 10R, {} neurons", net.neurons()), |b| {
+        b.iter(|| net.inverse(black_box(&target), &q_home, 1e-6, 200))
+    });
+    let mut rig = Rig::new(&[], 50_000);
+    let mut learner = net.clone();
+    c.bench_function(
+        &format!("babble step + oarbf learning, 10R, {} neurons", learner.neurons()),
+        |b| {
+            b.iter(|| {
+                rig.step();
+                let (q, x) = rig.babbler.current();
+                learner.learn(x, q, 0.5);
+            })
+        },
+    );
     let p = prepared(&[]);
     let mut group = c.benchmark_group("run");
     group.sample_size(10);

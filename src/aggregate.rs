@@ -29,12 +29,17 @@ pub struct RepRecord {
     pub val_observed_rmse: Option<f64>,
     /// Test RMSE as observed (m), for noisy bodies.
     pub test_observed_rmse: Option<f64>,
-    /// Training targets missed by more than 1 cm at the end.
+    /// Training targets missed by more than 1 cm at the end (for an OARBF: its queries from every
+    /// home, so up to homes × targets).
     pub train_missed: usize,
     /// Test targets missed by more than 1 cm.
     pub test_missed: usize,
     /// Number of training and of test targets.
     pub targets: (usize, usize),
+    /// OARBF neurons, when an OARBF learned (then `val_rmse` and `test_rmse` are its queries').
+    pub neurons: Option<usize>,
+    /// Share of the OARBF's queries that stayed in their start's branch.
+    pub consistency: Option<f64>,
     /// Every epoch's record.
     pub epochs: Vec<EpochRecord>,
 }
@@ -55,6 +60,8 @@ impl RepRecord {
             train_missed: 0,
             test_missed: 0,
             targets: (0, 0),
+            neurons: None,
+            consistency: None,
             epochs: Vec::new(),
         }
     }
@@ -67,13 +74,21 @@ impl RepRecord {
             wall_s,
             samples: res.samples,
             prototypes: res.llm.prototypes(),
-            val_rmse: res.train.rmse(),
-            test_rmse: res.test.rmse(),
+            val_rmse: res.validation_rmse(),
+            test_rmse: res.test_rmse(),
             val_observed_rmse: res.train.observed_rmse(),
             test_observed_rmse: res.test.observed_rmse(),
-            train_missed: res.train.missed(0.01),
-            test_missed: res.test.missed(0.01),
+            train_missed: res
+                .oarbf
+                .as_ref()
+                .map_or(res.train.missed(0.01), |o| o.train_missed(0.01)),
+            test_missed: res
+                .oarbf
+                .as_ref()
+                .map_or(res.test.missed(0.01), |o| o.test_missed(0.01)),
             targets: (res.train.errors.len(), res.test.errors.len()),
+            neurons: res.oarbf.as_ref().map(|o| o.net.neurons()),
+            consistency: res.oarbf.as_ref().map(|o| o.consistency()),
             epochs: res.epochs.clone(),
         }
     }
@@ -95,6 +110,12 @@ impl RepRecord {
             test_missed_1cm: usize,
             train_targets: usize,
             test_targets: usize,
+            neurons: Option<usize>,
+            oarbf_train_rmse_m: Option<f64>,
+            oarbf_test_rmse_m: Option<f64>,
+            consistency: Option<f64>,
+            oarbf_train_missed_1cm: Option<usize>,
+            oarbf_test_missed_1cm: Option<usize>,
             config: serde_json::Value,
         }
         let path = dir.join("summary.json");
@@ -110,13 +131,15 @@ impl RepRecord {
                 wall_s: s.wall_s,
                 samples: s.samples,
                 prototypes: s.prototypes,
-                val_rmse: s.validation_rmse_m,
-                test_rmse: s.test_rmse_m,
+                val_rmse: s.oarbf_train_rmse_m.unwrap_or(s.validation_rmse_m),
+                test_rmse: s.oarbf_test_rmse_m.unwrap_or(s.test_rmse_m),
                 val_observed_rmse: s.validation_observed_rmse_m,
                 test_observed_rmse: s.test_observed_rmse_m,
-                train_missed: s.train_missed_1cm,
-                test_missed: s.test_missed_1cm,
+                train_missed: s.oarbf_train_missed_1cm.unwrap_or(s.train_missed_1cm),
+                test_missed: s.oarbf_test_missed_1cm.unwrap_or(s.test_missed_1cm),
                 targets: (s.train_targets, s.test_targets),
+                neurons: s.neurons,
+                consistency: s.consistency,
                 epochs,
             },
             s.config,
@@ -312,6 +335,8 @@ mod tests {
             train_missed: 0,
             test_missed: 0,
             targets: (0, 0),
+            neurons: None,
+            consistency: None,
             epochs: vals.iter().enumerate().map(|(e, v)| rec(e, *v, 10 + e)).collect(),
         }
     }

@@ -92,6 +92,16 @@ pub const PRESETS: &[Preset] = &[
         toml: include_str!("../presets/planar10-competence.toml"),
     },
     Preset {
+        name: "planar10-agb",
+        description: "10R arm, Table I row \"AGB, random\": OARBF learned from two home postures, random goals",
+        toml: include_str!("../presets/planar10-agb.toml"),
+    },
+    Preset {
+        name: "planar10-agb-interest",
+        description: "10R arm, Table I row \"AGB, interest\": OARBF from two home postures, interest-driven goals",
+        toml: include_str!("../presets/planar10-agb-interest.toml"),
+    },
+    Preset {
         name: "explauto50",
         description: "explauto's 50-joint planar arm (0.02 m links, limits ±π/12, noise 0.02), goals in the unit disc",
         toml: include_str!("../presets/explauto50.toml"),

@@ -127,6 +127,19 @@ pub struct RunResult {
     pub oarbf: Option<OarbfOutcome>,
 }
 
+impl RunResult {
+    /// The final validation RMSE of the run's model (m): the OARBF's feedback queries of the
+    /// training targets from every phase's home when an OARBF learned, else the LLM's.
+    pub fn validation_rmse(&self) -> f64 {
+        self.oarbf.as_ref().map_or(self.train.rmse(), OarbfOutcome::train_rmse)
+    }
+
+    /// The test RMSE of the run's model (m), in the same sense.
+    pub fn test_rmse(&self) -> f64 {
+        self.oarbf.as_ref().map_or(self.test.rmse(), OarbfOutcome::test_rmse)
+    }
+}
+
 /// The OARBF learned alongside the LLM, queried from every phase's home posture.
 #[derive(Debug, Clone)]
 pub struct OarbfOutcome {
@@ -162,6 +175,24 @@ impl OarbfOutcome {
             }))
             .collect::<Vec<_>>();
         all.iter().sum::<f64>() / all.len().max(1) as f64
+    }
+
+    /// Training queries (every start) missed by more than `threshold` metres.
+    pub fn train_missed(&self, threshold: f64) -> usize {
+        self.train
+            .iter()
+            .flat_map(|e| &e.errors)
+            .filter(|e| **e > threshold)
+            .count()
+    }
+
+    /// Test queries (every start) missed by more than `threshold` metres.
+    pub fn test_missed(&self, threshold: f64) -> usize {
+        self.test
+            .iter()
+            .flat_map(|e| &e.errors)
+            .filter(|e| **e > threshold)
+            .count()
     }
 
     /// Share of all queries that converged.

@@ -61,6 +61,10 @@ enum Command {
         /// Also compute the position reached and the error on this robot (a preset name).
         #[arg(long)]
         robot: Option<String>,
+        /// Query the model's OARBF by output feedback from these start postures: a CSV with one
+        /// row per target, or a single row for all.
+        #[arg(long)]
+        start: Option<PathBuf>,
     },
 }
 
@@ -83,7 +87,12 @@ fn main() {
             Ok(())
         }
         Some(Command::Fk { robot, q }) => cmd::query::fk(&robot, &q),
-        Some(Command::Reach { model, targets, robot }) => cmd::query::reach(&model, &targets, robot.as_deref()),
+        Some(Command::Reach {
+            model,
+            targets,
+            robot,
+            start,
+        }) => cmd::query::reach(&model, &targets, robot.as_deref(), start.as_deref()),
     };
     if let Err(e) = result {
         eprintln!("error: {e:#}");

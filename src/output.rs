@@ -13,7 +13,7 @@ use crate::config::{RawBody, RawConfig};
 use crate::eval::Evaluation;
 use crate::experiment::{EpochRecord, Prepared, RunResult};
 use crate::goal::Targets;
-use crate::learner::{Llm, LlmError, LlmModel};
+use crate::learner::{Llm, LlmError, LlmModel, OarbfModel};
 
 /// Writes `bytes` to `path` atomically (temporary file in the same folder, then rename).
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
@@ -132,6 +132,9 @@ pub struct ModelFile {
     pub q_home: Vec<f64>,
     /// The LLM.
     pub llm: LlmModel,
+    /// The OARBF, when it learned alongside.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub oarbf: Option<OarbfModel>,
 }
 
 impl ModelFile {
@@ -227,6 +230,12 @@ pub struct Summary<'a> {
     /// Share of the OARBF's queries that converged.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub oarbf_converged: Option<f64>,
+    /// OARBF queries of training targets (all homes) missed by more than 1 cm.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub oarbf_train_missed_1cm: Option<usize>,
+    /// OARBF queries of test targets (all homes) missed by more than 1 cm.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub oarbf_test_missed_1cm: Option<usize>,
     /// The whole config.
     pub config: &'a RawConfig,
 }
@@ -260,6 +269,8 @@ pub fn summary<'a>(raw: &'a RawConfig, seed: u64, rep: u64, res: &'a RunResult, 
         oarbf_test_rmse_m: res.oarbf.as_ref().map(|o| o.test_rmse()),
         consistency: res.oarbf.as_ref().map(|o| o.consistency()),
         oarbf_converged: res.oarbf.as_ref().map(|o| o.converged()),
+        oarbf_train_missed_1cm: res.oarbf.as_ref().map(|o| o.train_missed(0.01)),
+        oarbf_test_missed_1cm: res.oarbf.as_ref().map(|o| o.test_missed(0.01)),
         config: raw,
     }
 }
@@ -296,6 +307,7 @@ pub fn write_run(
         body: raw.body.clone(),
         q_home: prepared.config.q_home.clone(),
         llm: res.llm.to_model(),
+        oarbf: res.oarbf.as_ref().map(|o| o.net.to_model()),
     };
     let json = serde_json::to_string(&model).map_err(std::io::Error::other)?;
     write_atomic(&dir.join("model.json"), json.as_bytes())?;

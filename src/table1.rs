@@ -13,6 +13,10 @@
 //! - `missed_targets`: mean over repetitions of the training targets missed by more than 1 cm at
 //!   the end (`missed_test`: the same for test targets).
 //! - `wall_s`: sum of the repetitions' wall times (their compute cost, whatever the parallelism).
+//! - AGB rows: the RMSEs are those of the OARBF's output-feedback queries of the training (test)
+//!   targets from both home postures at the end; `consistency` is the share of those queries that
+//!   end in their start posture's branch (the sign of the curvature), `neurons` the mean network
+//!   size; `converge_epoch` and `std_epochs_mm` still follow the LLM's per-epoch validation.
 
 use crate::aggregate::{converge_epoch, epoch_stats, mean_std, RepRecord};
 
@@ -40,7 +44,8 @@ pub struct Method {
     pub paper: PaperRow,
 }
 
-/// Table I's goal-selection rows.
+/// Table I's rows: goal selection, then associative goal babbling (AGB, whose RMSEs are the
+/// OARBF's feedback queries from both home postures; the paper's AGB grew 66 neurons).
 pub const METHODS: &[Method] = &[
     Method {
         key: "random",
@@ -92,6 +97,26 @@ pub const METHODS: &[Method] = &[
             std_mm: 1.5,
         },
     },
+    Method {
+        key: "agb-random",
+        label: "AGB (random selection)",
+        preset: "planar10-agb",
+        paper: PaperRow {
+            val_mm: 10.0,
+            test_mm: 9.0,
+            std_mm: 30.0,
+        },
+    },
+    Method {
+        key: "agb-interest",
+        label: "AGB (interest-based)",
+        preset: "planar10-agb-interest",
+        paper: PaperRow {
+            val_mm: 9.7,
+            test_mm: 8.0,
+            std_mm: 2.5,
+        },
+    },
 ];
 
 /// The method with this key.
@@ -124,6 +149,10 @@ pub struct Row {
     pub missed_test: f64,
     /// Mean prototypes.
     pub prototypes: f64,
+    /// Mean share of consistent OARBF queries (AGB rows).
+    pub consistency: Option<f64>,
+    /// Mean OARBF neurons (AGB rows).
+    pub neurons: Option<f64>,
     /// Sum of wall times (s).
     pub wall_s: f64,
 }
@@ -145,8 +174,20 @@ pub fn row(method: &Method, reps: &[RepRecord]) -> Row {
         missed_targets: mean_std(&col(&|r| r.train_missed as f64)).0,
         missed_test: mean_std(&col(&|r| r.test_missed as f64)).0,
         prototypes: mean_std(&col(&|r| r.prototypes as f64)).0,
+        consistency: optional_mean(reps.iter().map(|r| r.consistency)),
+        neurons: optional_mean(reps.iter().map(|r| r.neurons.map(|k| k as f64))),
         wall_s: col(&|r| r.wall_s).iter().sum(),
     }
+}
+
+/// The mean of the values present; `None` when none is.
+fn optional_mean(values: impl Iterator<Item = Option<f64>>) -> Option<f64> {
+    let v: Vec<f64> = values.flatten().collect();
+    (!v.is_empty()).then(|| mean_std(&v).0)
+}
+
+fn opt(v: Option<f64>, digits: usize) -> String {
+    v.map(|x| format!("{x:.digits$}")).unwrap_or_default()
 }
 
 /// The median (mean of the two middle values for an even count); NaN for none.
@@ -164,11 +205,11 @@ pub fn median(values: &[f64]) -> f64 {
 /// `table1.csv`.
 pub fn csv(rows: &[Row]) -> String {
     let mut s = String::from(
-        "method,label,reps,val_rmse_mm,test_rmse_mm,std_mm,median_mm,std_epochs_mm,converge_epoch,missed_targets,missed_test,prototypes,wall_s,paper_val_rmse_mm,paper_test_rmse_mm,paper_std_mm\n",
+        "method,label,reps,val_rmse_mm,test_rmse_mm,std_mm,median_mm,std_epochs_mm,converge_epoch,missed_targets,missed_test,prototypes,consistency,neurons,wall_s,paper_val_rmse_mm,paper_test_rmse_mm,paper_std_mm\n",
     );
     for r in rows {
         s.push_str(&format!(
-            "{},{},{},{:.3},{:.3},{:.3},{:.3},{:.3},{},{:.2},{:.2},{:.1},{:.2},{},{},{}\n",
+            "{},{},{},{:.3},{:.3},{:.3},{:.3},{:.3},{},{:.2},{:.2},{:.1},{},{},{:.2},{},{},{}\n",
             r.method.key,
             r.method.label,
             r.reps,
@@ -181,6 +222,8 @@ pub fn csv(rows: &[Row]) -> String {
             r.missed_targets,
             r.missed_test,
             r.prototypes,
+            opt(r.consistency, 4),
+            opt(r.neurons, 1),
             r.wall_s,
             r.method.paper.val_mm,
             r.method.paper.test_mm,
@@ -193,12 +236,12 @@ pub fn csv(rows: &[Row]) -> String {
 /// `table1.md`: ours beside the paper's, in mm.
 pub fn markdown(rows: &[Row], targets: (usize, usize)) -> String {
     let mut s = String::from(
-        "| goal selection | reps | val. RMSE [mm] (paper) | test RMSE [mm] (paper) | RMSE std [mm] (paper) | median val. RMSE [mm] | std over epochs [mm] | converged at epoch | missed > 1 cm (train / test) | wall [s] |\n|---|---|---|---|---|---|---|---|---|---|\n",
+        "| goal selection | reps | val. RMSE [mm] (paper) | test RMSE [mm] (paper) | RMSE std [mm] (paper) | median val. RMSE [mm] | std over epochs [mm] | converged at epoch | missed > 1 cm (train / test) | consistent | neurons | wall [s] |\n|---|---|---|---|---|---|---|---|---|---|---|---|\n",
     );
     for r in rows {
         let p = r.method.paper;
         s.push_str(&format!(
-            "| {} | {} | {:.1} ({}) | {:.1} ({}) | {:.1} ({}) | {:.1} | {:.1} | {} | {:.1} / {:.1} | {:.1} |\n",
+            "| {} | {} | {:.1} ({}) | {:.1} ({}) | {:.1} ({}) | {:.1} | {:.1} | {} | {:.1} / {:.1} | {} | {} | {:.1} |\n",
             r.method.label,
             r.reps,
             r.val_rmse_mm,
@@ -212,6 +255,8 @@ pub fn markdown(rows: &[Row], targets: (usize, usize)) -> String {
             r.converge_epoch,
             r.missed_targets,
             r.missed_test,
+            r.consistency.map(|c| format!("{:.1} %", 100.0 * c)).unwrap_or_else(|| "–".into()),
+            r.neurons.map(|k| format!("{k:.0}")).unwrap_or_else(|| "–".into()),
             r.wall_s
         ));
     }

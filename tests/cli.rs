@@ -289,10 +289,17 @@ fn repetitions_write_one_folder_each_and_their_means() {
 }
 
 fn without_wall(csv: &str) -> Vec<String> {
+    let wall = csv
+        .lines()
+        .next()
+        .unwrap()
+        .split(',')
+        .position(|c| c == "wall_s")
+        .unwrap();
     csv.lines()
         .map(|l| {
             let mut f: Vec<&str> = l.split(',').collect();
-            f.remove(12); // wall_s
+            f.remove(wall);
             f.join(",")
         })
         .collect()

@@ -7,6 +7,7 @@ use std::path::Path;
 use anyhow::{bail, Context, Result};
 
 use goalbabble::config;
+use goalbabble::learner::Oarbf;
 use goalbabble::output::ModelFile;
 use goalbabble::points;
 
@@ -26,25 +27,50 @@ pub fn fk(robot: &str, q_file: &Path) -> Result<()> {
     Ok(())
 }
 
-/// `goalbabble reach`.
-pub fn reach(model_file: &Path, targets_file: &Path, robot: Option<&str>) -> Result<()> {
+/// `goalbabble reach`: the LLM's answer per target, or with `start` the OARBF's fixed point from
+/// each start posture (with its convergence and iterations).
+pub fn reach(model_file: &Path, targets_file: &Path, robot: Option<&str>, start: Option<&Path>) -> Result<()> {
     let text =
         std::fs::read_to_string(model_file).with_context(|| format!("cannot read --model {}", model_file.display()))?;
-    let (_, llm) = ModelFile::parse(&text)
+    let (file, llm) = ModelFile::parse(&text)
         .map_err(anyhow::Error::msg)
         .with_context(|| format!("--model {}", model_file.display()))?;
-    let targets = points::read_file(targets_file, Some(llm.n()))
-        .with_context(|| format!("--targets {} (the model has n = {})", targets_file.display(), llm.n()))?;
+    let (m, n) = (llm.m(), llm.n());
+    let targets = points::read_file(targets_file, Some(n))
+        .with_context(|| format!("--targets {} (the model has n = {n})", targets_file.display()))?;
+    let mut oarbf = match start {
+        Some(path) => {
+            let model = file.oarbf.as_ref().with_context(|| {
+                format!(
+                    "--start needs a model with an OARBF, but {} has none (run with oarbf.enabled = true)",
+                    model_file.display()
+                )
+            })?;
+            let net = Oarbf::from_model(model)
+                .map_err(anyhow::Error::msg)
+                .with_context(|| format!("--model {}", model_file.display()))?;
+            let starts = points::read_file(path, Some(m))
+                .with_context(|| format!("--start {} (the model has m = {m})", path.display()))?;
+            if starts.len() != 1 && starts.len() != targets.len() {
+                bail!(
+                    "--start {} has {} rows, but there are {} targets: give one row per target or a single row for all",
+                    path.display(),
+                    starts.len(),
+                    targets.len()
+                );
+            }
+            Some((net, starts))
+        }
+        None => None,
+    };
     let body = match robot {
         Some(r) => {
             let b = config::body_preset(r).with_context(|| format!("--robot {r}"))?;
-            if b.model.m() != llm.m() || b.model.n() != llm.n() {
+            if b.model.m() != m || b.model.n() != n {
                 bail!(
-                    "--robot {r} has m = {}, n = {}, but the model was learned for m = {}, n = {}",
+                    "--robot {r} has m = {}, n = {}, but the model was learned for m = {m}, n = {n}",
                     b.model.m(),
-                    b.model.n(),
-                    llm.m(),
-                    llm.n()
+                    b.model.n()
                 );
             }
             Some(b.model)
@@ -53,17 +79,31 @@ pub fn reach(model_file: &Path, targets_file: &Path, robot: Option<&str>) -> Res
     };
     let mut out = std::io::stdout().lock();
     let axes = ["x", "y", "z"];
-    let mut head: Vec<String> = (1..=llm.m()).map(|j| format!("q{j}")).collect();
+    let mut head: Vec<String> = (1..=m).map(|j| format!("q{j}")).collect();
     if body.is_some() {
-        head.extend(axes[..llm.n().min(3)].iter().map(|a| a.to_string()));
+        head.extend(axes[..n.min(3)].iter().map(|a| a.to_string()));
         head.push("error_m".into());
     }
+    if oarbf.is_some() {
+        head.push("converged".into());
+        head.push("iterations".into());
+    }
     writeln!(out, "{}", head.join(","))?;
-    let mut q = vec![0.0; llm.m()];
-    let mut x = vec![0.0; llm.n()];
+    let mut q = vec![0.0; m];
+    let mut x = vec![0.0; n];
     let mut scratch = Default::default();
-    for t in targets {
-        llm.predict(&t, &mut q, &mut scratch)?;
+    for (i, t) in targets.iter().enumerate() {
+        let mut tail: Vec<String> = Vec::new();
+        match oarbf.as_mut() {
+            Some((net, starts)) => {
+                let (tol, iters) = (1e-6, 200);
+                let fb = net.inverse(t, &starts[if starts.len() == 1 { 0 } else { i }], tol, iters);
+                q.copy_from_slice(&fb.value);
+                tail.push(fb.converged.to_string());
+                tail.push(fb.iterations.to_string());
+            }
+            None => llm.predict(t, &mut q, &mut scratch)?,
+        }
         let mut row: Vec<String> = Vec::new();
         if let Some(model) = &body {
             model.limits().clip(&mut q);
@@ -72,9 +112,9 @@ pub fn reach(model_file: &Path, targets_file: &Path, robot: Option<&str>) -> Res
         row.extend(q.iter().map(f64::to_string));
         if body.is_some() {
             row.extend(x.iter().map(f64::to_string));
-            let e = x.iter().zip(&t).map(|(a, b)| (a - b) * (a - b)).sum::<f64>().sqrt();
-            row.push(e.to_string());
+            row.push(goalbabble::distance(&x, t).to_string());
         }
+        row.extend(tail);
         writeln!(out, "{}", row.join(","))?;
     }
     Ok(())

@@ -32,7 +32,7 @@ pub struct TableArgs {
     /// Override a config field of every row, e.g. --set schedule.epochs=100 (repeatable).
     #[arg(long = "set", value_name = "KEY=VALUE")]
     pub set: Vec<String>,
-    /// Only these rows (comma-separated keys: random, re-prog, re-reg, re-prog-reg, competence).
+    /// Only these rows (comma-separated keys: random, re-prog, re-reg, re-prog-reg, competence, agb-random, agb-interest).
     #[arg(long, value_delimiter = ',')]
     pub methods: Vec<String>,
     /// No progress bar and no table on stdout.

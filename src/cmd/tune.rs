@@ -1,5 +1,6 @@
 //! `goalbabble tune`: pattern search over named continuous config fields, minimising the mean
-//! final validation RMSE over a few seeds (the paper found its parameters so).
+//! final validation RMSE over a few seeds (the paper found its parameters so): the LLM's, or with
+//! an OARBF the RMSE of its feedback queries from every phase's home.
 
 use std::path::PathBuf;
 
@@ -130,7 +131,7 @@ pub fn tune(args: TuneArgs) -> Result<()> {
         let vals: Vec<f64> = args
             .seeds
             .par_iter()
-            .map(|&s| experiment::run(&prepared, s, 0, &mut |_| {}).map(|r| r.train.rmse()))
+            .map(|&s| experiment::run(&prepared, s, 0, &mut |_| {}).map(|r| r.validation_rmse()))
             .collect::<Result<_, _>>()?;
         let mean = vals.iter().sum::<f64>() / vals.len() as f64;
         bar.inc(1);

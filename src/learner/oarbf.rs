@@ -342,6 +342,75 @@ impl Oarbf {
     }
 }
 
+/// An [`Oarbf`] as saved in `model.json`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct OarbfModel {
+    /// Task dimensions.
+    pub n: usize,
+    /// Joints.
+    pub m: usize,
+    /// Hyperparameters.
+    pub params: OarbfParams,
+    /// The normalisation of `[x; q]`.
+    pub norm: Normaliser,
+    /// Normalised centres, one per neuron.
+    pub centers: Vec<Vec<f64>>,
+    /// Output weights (normalised), one column per neuron.
+    pub weights: Vec<Vec<f64>>,
+}
+
+impl Oarbf {
+    /// The network as plain data, for saving.
+    pub fn to_model(&self) -> OarbfModel {
+        let d = self.n + self.m;
+        OarbfModel {
+            n: self.n,
+            m: self.m,
+            params: self.params,
+            norm: self.norm.clone(),
+            centers: self.centers.chunks_exact(d).map(<[f64]>::to_vec).collect(),
+            weights: self.weights.chunks_exact(d).map(<[f64]>::to_vec).collect(),
+        }
+    }
+
+    /// Rebuilds a network from saved data, checking every size and value.
+    pub fn from_model(model: &OarbfModel) -> Result<Self, OarbfError> {
+        let (n, m) = (model.n, model.m);
+        let d = n + m;
+        let norm = Normaliser::new(model.norm.lo.clone(), model.norm.hi.clone())?;
+        if model.centers.is_empty() || model.centers.len() != model.weights.len() {
+            return Err(OarbfError::Shape(format!(
+                "{} centres and {} weight columns: expected the same number, at least one",
+                model.centers.len(),
+                model.weights.len()
+            )));
+        }
+        let mut x0 = vec![0.0; n];
+        let mut q0 = vec![0.0; m];
+        let mut raw = vec![0.0; d];
+        let first = model.centers[0]
+            .get(..d)
+            .ok_or_else(|| OarbfError::Shape(format!("centre 0 should have {d} values")))?;
+        norm.backward(first, &mut raw);
+        x0.copy_from_slice(&raw[..n]);
+        q0.copy_from_slice(&raw[n..]);
+        let mut net = Self::new(model.params, norm, &x0, &q0)?;
+        net.centers.clear();
+        net.weights.clear();
+        for (i, (c, w)) in model.centers.iter().zip(&model.weights).enumerate() {
+            if c.len() != d || w.len() != d || c.iter().chain(w).any(|v| !v.is_finite()) {
+                return Err(OarbfError::Shape(format!(
+                    "neuron {i} should have {d} finite centre and weight values"
+                )));
+            }
+            net.centers.extend_from_slice(c);
+            net.weights.extend_from_slice(w);
+        }
+        Ok(net)
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -402,6 +471,18 @@ mod tests {
         )
         .unwrap();
         assert!((net7.beta_q() - 5.0 * 3.0 / 7.0).abs() < 1e-15);
+    }
+
+    #[test]
+    fn model_round_trips() {
+        let (_, mut net, data) = trained_2r();
+        let json = serde_json::to_string(&net.to_model()).unwrap();
+        let mut back = Oarbf::from_model(&serde_json::from_str(&json).unwrap()).unwrap();
+        let (x, up, _) = data[3];
+        assert_eq!(net.recall(&x, &up), back.recall(&x, &up));
+        let mut bad = net.to_model();
+        bad.weights[2].pop();
+        assert!(Oarbf::from_model(&bad).unwrap_err().to_string().contains("neuron 2"));
     }
 
     #[test]

@@ -1,0 +1,57 @@
+//! Associative goal babbling on the 10R arm (preset planar10-agb) on fixed seeds: after babbling
+//! from the curvature-up home and then from the mirrored curvature-down home, the OARBF, queried by
+//! output feedback from each home, reaches the test targets in that home's solution branch.
+
+use goalbabble::config;
+use goalbabble::eval::curvature_sign;
+use goalbabble::experiment::{run, Prepared};
+
+#[test]
+fn agb_reaches_the_test_targets_from_both_homes_consistently() {
+    let cfg = config::load(None, Some("planar10-agb"), &[]).unwrap();
+    let p = Prepared::new(cfg).unwrap();
+    let homes: Vec<Vec<f64>> = p.config.phases.iter().map(|ph| ph.q_home.clone()).collect();
+    assert_eq!(curvature_sign(&homes[0]), 1.0);
+    assert_eq!(curvature_sign(&homes[1]), -1.0);
+    for seed in [1, 2] {
+        let res = run(&p, seed, 0, &mut |_| {}).unwrap();
+        let o = res.oarbf.expect("the preset learns an OARBF");
+        assert_eq!(o.test.len(), 2, "one evaluation per home");
+        for ev in &o.test {
+            let consistent = ev.consistent.iter().filter(|c| **c).count() as f64 / ev.consistent.len() as f64;
+            eprintln!(
+                "seed {seed}, home {}: test RMSE {:.1} mm, {:.1} % consistent",
+                ev.start,
+                ev.rmse() * 1e3,
+                100.0 * consistent
+            );
+            assert!(
+                consistent >= 0.95,
+                "seed {seed}, home {}: {consistent} consistent",
+                ev.start
+            );
+            assert!(
+                ev.rmse() < RMSE_BOUND,
+                "seed {seed}, home {}: test RMSE {} m",
+                ev.start,
+                ev.rmse()
+            );
+        }
+        // The two homes give different postures for the same target: two solutions are held.
+        let differ = o.test[0]
+            .postures
+            .iter()
+            .zip(&o.test[1].postures)
+            .filter(|(a, b)| curvature_sign(a) != curvature_sign(b))
+            .count();
+        assert!(
+            differ as f64 >= 0.95 * o.test[0].postures.len() as f64,
+            "{differ} targets with two branches"
+        );
+        // Parameter sharing: one neuron per LLM prototype of either phase, plus the two homes.
+        assert!(o.net.neurons() > res.llm.prototypes());
+    }
+}
+
+/// Measured 14–20 mm on these seeds (the paper: 9 mm).
+const RMSE_BOUND: f64 = 0.03;
