@@ -395,3 +395,115 @@ fn tune_searches_and_writes_its_trace() {
     let e = fails(tmp.path(), &["tune", "--param", "selector.kind=0..1"]);
     assert!(e.contains("not a number"), "{e}");
 }
+
+#[test]
+fn reach_queries_an_oarbf_from_start_postures() {
+    let tmp = tempfile::tempdir().unwrap();
+    let up = "[-0.695,-0.695,0.378,0.378,0.378,0.378,0.378,0.378,0.378,0.378]";
+    let down = "[0.695,0.695,-0.378,-0.378,-0.378,-0.378,-0.378,-0.378,-0.378,-0.378]";
+    let phases = format!("phase=[{{q_home={up},epochs=60}},{{q_home={down},epochs=60}}]");
+    let stdout = ok(
+        tmp.path(),
+        &[
+            "run",
+            "--preset",
+            "planar10-agb",
+            "--set",
+            "schedule.epochs=120",
+            "--set",
+            &phases,
+            "--out",
+            "agb",
+        ],
+    );
+    assert!(stdout.contains("OARBF:") && stdout.contains("consistent"), "{stdout}");
+    let summary: serde_json::Value = serde_json::from_str(&read(tmp.path().join("agb/summary.json"))).unwrap();
+    for key in ["neurons", "oarbf_train_rmse_m", "oarbf_test_rmse_m", "consistency"] {
+        assert!(summary.get(key).is_some(), "summary.json lacks {key}");
+    }
+    assert!(read(tmp.path().join("agb/oarbf_queries.csv"))
+        .starts_with("set,target,start,error_m,consistent,converged,iterations,q1"));
+    std::fs::write(tmp.path().join("t.csv"), "0,0.6\n0.3,0.5\n-0.3,0.5\n").unwrap();
+    std::fs::write(
+        tmp.path().join("up.csv"),
+        up.trim_matches(['[', ']']).to_string() + "\n",
+    )
+    .unwrap();
+    std::fs::write(
+        tmp.path().join("down.csv"),
+        down.trim_matches(['[', ']']).to_string() + "\n",
+    )
+    .unwrap();
+    let query = |start: &str| {
+        ok(
+            tmp.path(),
+            &[
+                "reach",
+                "--model",
+                "agb/model.json",
+                "--targets",
+                "t.csv",
+                "--robot",
+                "planar10",
+                "--start",
+                start,
+            ],
+        )
+    };
+    let (a, b) = (query("up.csv"), query("down.csv"));
+    assert!(a.lines().next().unwrap().ends_with("error_m,converged,iterations"));
+    let curvature = |row: &str| {
+        row.split(',')
+            .skip(1)
+            .take(9)
+            .map(|v| v.parse::<f64>().unwrap())
+            .sum::<f64>()
+    };
+    for (ra, rb) in a.lines().skip(1).zip(b.lines().skip(1)) {
+        // Same target, two starts: the two solution branches.
+        assert!(curvature(ra) > 0.0 && curvature(rb) < 0.0, "{ra}\n{rb}");
+    }
+    std::fs::write(
+        tmp.path().join("two.csv"),
+        format!("{}\n{}\n", up.trim_matches(['[', ']']), down.trim_matches(['[', ']'])),
+    )
+    .unwrap();
+    let e = fails(
+        tmp.path(),
+        &[
+            "reach",
+            "--model",
+            "agb/model.json",
+            "--targets",
+            "t.csv",
+            "--start",
+            "two.csv",
+        ],
+    );
+    assert!(e.contains("has 2 rows, but there are 3 targets"), "{e}");
+    ok(
+        tmp.path(),
+        &["run", "--set", "schedule.epochs=2", "--out", "plain", "-q"],
+    );
+    let e = fails(
+        tmp.path(),
+        &[
+            "reach",
+            "--model",
+            "plain/model.json",
+            "--targets",
+            "t.csv",
+            "--start",
+            "up.csv",
+        ],
+    );
+    assert!(e.contains("needs a model with an OARBF"), "{e}");
+    let e = fails(
+        tmp.path(),
+        &["run", "--preset", "planar10-agb", "--set", "schedule.epochs=100"],
+    );
+    assert!(
+        e.contains("schedule.epochs should be the phases' total (500), but is 100"),
+        "{e}"
+    );
+}
