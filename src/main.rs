@@ -82,7 +82,7 @@ fn main() {
         Some(Command::Config { preset }) => config::preset_toml(&preset).map(|t| print!("{t}")).map_err(Into::into),
         Some(Command::Presets) => {
             for p in PRESETS {
-                println!("{:<12} {}", p.name, p.description);
+                println!("{:<22} {}", p.name, p.description);
             }
             Ok(())
         }
