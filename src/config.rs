@@ -418,11 +418,35 @@ pub struct RawConfig {
     /// `home.q` for `schedule.epochs`).
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub phase: Vec<RawPhase>,
+    /// Online episodic mental replay (off by default).
+    #[serde(default)]
+    pub replay: RawReplay,
 }
 
-/// The `[oarbf]` table: the OARBF (DESIGN §6), sharing the LLM's `η` and clustering.
+/// The `[replay]` table: online episodic mental replay (DESIGN §7). Missing fields take their
+/// defaults.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
+#[serde(deny_unknown_fields, default)]
+pub struct RawReplay {
+    /// Replay each epoch's samples at its end.
+    pub enabled: bool,
+    /// How many times each sample is replayed.
+    pub passes: usize,
+}
+
+impl Default for RawReplay {
+    fn default() -> Self {
+        Self {
+            enabled: false,
+            passes: 1,
+        }
+    }
+}
+
+/// The `[oarbf]` table: the OARBF (DESIGN §6), sharing the LLM's `η` and clustering. Missing
+/// fields take their defaults.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
 pub struct RawOarbf {
     /// Learn an OARBF alongside the LLM.
     pub enabled: bool,
@@ -539,6 +563,8 @@ pub struct Config {
     pub oarbf: Option<OarbfConfig>,
     /// The phases (at least one; the first starts from `q_home`).
     pub phases: Vec<Phase>,
+    /// Replay passes at the end of every epoch (0: no replay).
+    pub replay_passes: usize,
 }
 
 fn check_nonneg(field: &str, v: f64) -> Result<(), ConfigError> {
@@ -821,7 +847,15 @@ impl RawConfig {
             }
             phases
         };
+        if self.replay.enabled && (self.replay.passes == 0 || self.replay.passes > 1000) {
+            return invalid(format!(
+                "replay.passes should be between 1 and 1000, but is {}",
+                self.replay.passes
+            ));
+        }
+        let replay_passes = if self.replay.enabled { self.replay.passes } else { 0 };
         Ok(Config {
+            replay_passes,
             oarbf,
             phases,
             body,
@@ -1067,6 +1101,12 @@ mod tests {
         assert!(err("[llm]\nradius = -0.1\n").contains("llm.radius should be finite and > 0, but is -0.1"));
         assert!(err("[llm]\neta = nan\n").contains("llm.eta should be finite and > 0, but is NaN"));
         assert!(err("[llm]\nspeed = 1\n").contains("unknown field `speed`"));
+        assert!(err("[oarbf]\nenabled = true\nbeta_x = -1.0\n")
+            .contains("oarbf.beta_x should be finite and > 0, but is -1"));
+        assert!(err("[replay]\nenabled = true\npasses = 0\n")
+            .contains("replay.passes should be between 1 and 1000, but is 0"));
+        assert!(err("[[phase]]\nq_home = 0.0\nepochs = 500\n").contains("phase[0].q_home should equal home.q"));
+        assert!(err("[replay]\nspeed = 1\n").contains("unknown field `speed`"));
         assert!(err("[explore]\np_home = 1.5\n").contains("explore.p_home should be in [0, 1], but is 1.5"));
         assert!(err("[home]\nq = [0.0, 0.0]\n").contains("home.q should have 10 values (one per joint), but has 2"));
         assert!(err("[home]\nq = 2.0\n").contains("home.q[0] should be within the joint limits"));

@@ -16,6 +16,7 @@ use crate::eval::{evaluate, evaluate_feedback, Evaluation, FeedbackEval};
 use crate::explore::Babbler;
 use crate::goal::{CompetenceSelector, GoalSelector, InterestSelector, RandomSelector, TargetError, Targets};
 use crate::learner::{Llm, Normaliser, Oarbf};
+use crate::replay::Replay;
 use crate::rng::{stream, Stream};
 
 /// Why a run could not start.
@@ -322,6 +323,7 @@ pub fn run_on(
     let evaluate_on = |llm: &Llm, targets: &Targets, rng: &mut crate::rng::Rng| {
         evaluate(llm, model, targets, (sigma > 0.0).then_some((sigma, rng)))
     };
+    let mut replay = Replay::new(model.n(), model.m());
     let mut epochs = Vec::with_capacity(cfg.epochs + 1);
     let mut interest = Vec::new();
     let mut stopped = None;
@@ -352,9 +354,12 @@ pub fn run_on(
                     Ok(info) => {
                         wsum += info.weight;
                         done += 1;
+                        let (q, x) = babbler.current();
+                        if cfg.replay_passes > 0 {
+                            replay.push(x, q, info.weight);
+                        }
                         if let Some(net) = oarbf.as_mut() {
                             // Parameter sharing: a neuron exactly when the LLM adds a prototype.
-                            let (q, x) = babbler.current();
                             if info.grew {
                                 net.add_neuron(x, q);
                             }
@@ -367,6 +372,9 @@ pub fn run_on(
                     }
                 }
             }
+        }
+        if cfg.replay_passes > 0 {
+            replay.replay(&mut llm, oarbf.as_mut(), cfg.replay_passes);
         }
         let ev = evaluate_on(&llm, &prepared.train, &mut eval_rng);
         let rec = EpochRecord {

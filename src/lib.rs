@@ -11,6 +11,7 @@ pub mod goal;
 pub mod learner;
 pub mod output;
 pub mod points;
+pub mod replay;
 pub mod rng;
 pub mod table1;
 pub mod tune;
