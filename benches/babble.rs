@@ -111,6 +111,13 @@ fn benches(c: &mut Criterion) {
             })
         },
     );
+    // Chain forward kinematics of the built-in 7-DoF Baxter arm (target: < 200 ns per call).
+    let baxter = goalbabble::body::chain::baxter_left();
+    let q7 = [0.1, -0.4, 0.2, 1.0, -0.3, 0.8, 0.5];
+    let mut x3 = [0.0; 3];
+    c.bench_function("baxter-left chain fk", |b| {
+        b.iter(|| goalbabble::body::Kinematics::fk_unchecked(&baxter, black_box(&q7), &mut x3))
+    });
     let p = prepared(&[]);
     let mut group = c.benchmark_group("run");
     group.sample_size(10);

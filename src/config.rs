@@ -168,6 +168,30 @@ pub enum RawBody {
         /// Gaussian observation noise per coordinate (m).
         noise_sigma: f64,
     },
+    /// A serial chain from a URDF file (relative to the config file's folder).
+    Urdf {
+        /// The URDF file (plain URDF; expand xacro first).
+        path: PathBuf,
+        /// The link whose position is the task space.
+        end_link: String,
+        /// A tool offset in the end link's frame (m).
+        #[serde(default)]
+        tool: [f64; 3],
+        /// Gaussian observation noise per coordinate (m).
+        #[serde(default)]
+        noise_sigma: f64,
+    },
+    /// Baxter's left arm, built in (DESIGN §2), end link `left_hand`.
+    BaxterLeft {
+        /// Gaussian observation noise per coordinate (m); the real arm repeats to about ±5 mm,
+        /// modelled as σ = 2.5 mm per coordinate (±5 mm ≈ 2σ).
+        #[serde(default = "default_baxter_noise")]
+        noise_sigma: f64,
+    },
+}
+
+fn default_baxter_noise() -> f64 {
+    0.0025
 }
 
 /// A checked body: the noise-free model and the observation noise.
@@ -192,9 +216,39 @@ impl std::fmt::Debug for BodySpec {
 }
 
 impl RawBody {
-    /// Checks the description and builds the model.
-    pub fn build(&self) -> Result<BodySpec, ConfigError> {
+    /// Checks the description and builds the model; `base_dir` resolves a relative URDF path.
+    pub fn build(&self, base_dir: &Path) -> Result<BodySpec, ConfigError> {
         match self {
+            RawBody::Urdf {
+                path,
+                end_link,
+                tool,
+                noise_sigma,
+            } => {
+                check_nonneg("body.noise_sigma", *noise_sigma)?;
+                let full = if path.is_absolute() {
+                    path.clone()
+                } else {
+                    base_dir.join(path)
+                };
+                let text = std::fs::read_to_string(&full).map_err(|e| ConfigError::File {
+                    field: "body.path".into(),
+                    message: format!("cannot read {}: {e}", full.display()),
+                })?;
+                let chain = crate::body::urdf::chain_from_urdf(&text, &full.display().to_string(), end_link, *tool)
+                    .map_err(|e| ConfigError::Invalid(format!("body: {e}")))?;
+                Ok(BodySpec {
+                    model: Arc::new(chain),
+                    noise_sigma: *noise_sigma,
+                })
+            }
+            RawBody::BaxterLeft { noise_sigma } => {
+                check_nonneg("body.noise_sigma", *noise_sigma)?;
+                Ok(BodySpec {
+                    model: Arc::new(crate::body::chain::baxter_left()),
+                    noise_sigma: *noise_sigma,
+                })
+            }
             RawBody::Planar {
                 joints,
                 link_length,
@@ -663,7 +717,7 @@ impl RawConfig {
     /// Checks every field into a [`Config`]. `base_dir` resolves relative file names (the config
     /// file's folder). Reads CSV target files; nothing else.
     pub fn check(self, base_dir: &Path) -> Result<Config, ConfigError> {
-        let body = self.body.build()?;
+        let body = self.body.build(base_dir)?;
         let (m, n) = (body.model.m(), body.model.n());
         let q_home = self.home.q.expand(m, "home.q")?;
         if !body.model.limits().contains(&q_home) {
@@ -1015,7 +1069,29 @@ pub fn load(path: Option<&Path>, base_preset: Option<&str>, overrides: &[String]
 
 /// The body of a preset, by name (for `goalbabble fk --robot NAME`).
 pub fn body_preset(name: &str) -> Result<BodySpec, ConfigError> {
-    parse(None, Some(name), &[])?.body.build()
+    parse(None, Some(name), &[])?.body.build(Path::new("."))
+}
+
+/// A body from a `--robot` spec: `baxter-left`, `urdf:PATH#END_LINK`, or a preset's name (its body).
+pub fn body_spec(spec: &str) -> Result<BodySpec, ConfigError> {
+    if spec == "baxter-left" {
+        return RawBody::BaxterLeft { noise_sigma: 0.0 }.build(Path::new("."));
+    }
+    if let Some(rest) = spec.strip_prefix("urdf:") {
+        let Some((path, end_link)) = rest.rsplit_once('#') else {
+            return Err(ConfigError::Invalid(format!(
+                "--robot {spec:?} should be urdf:PATH#END_LINK, e.g. urdf:arm.urdf#tool0"
+            )));
+        };
+        return RawBody::Urdf {
+            path: path.into(),
+            end_link: end_link.into(),
+            tool: [0.0; 3],
+            noise_sigma: 0.0,
+        }
+        .build(Path::new("."));
+    }
+    body_preset(spec)
 }
 
 #[cfg(test)]

@@ -43,7 +43,7 @@ enum Command {
     Presets,
     /// Forward kinematics: the end-effector position for each row of joint values (CSV to stdout).
     Fk {
-        /// The robot: a preset name (planar10, explauto50).
+        /// The robot: a preset's name (planar10, explauto50, ...), baxter-left, or urdf:PATH#END_LINK.
         #[arg(long)]
         robot: String,
         /// CSV file with one joint vector per row (rad).
@@ -58,7 +58,7 @@ enum Command {
         /// CSV file with one target per row (m).
         #[arg(long)]
         targets: PathBuf,
-        /// Also compute the position reached and the error on this robot (a preset name).
+        /// Also compute the position reached and the error on this robot (a --robot spec as for fk).
         #[arg(long)]
         robot: Option<String>,
         /// Query the model's OARBF by output feedback from these start postures: a CSV with one

@@ -507,3 +507,44 @@ fn reach_queries_an_oarbf_from_start_postures() {
         "{e}"
     );
 }
+
+#[test]
+fn fk_on_urdf_files_and_the_built_in_baxter() {
+    let tmp = tempfile::tempdir().unwrap();
+    let urdf = r#"<robot name="two"><link name="base"/><link name="a"/><link name="b"/>
+<joint name="j1" type="revolute"><parent link="base"/><child link="a"/><axis xyz="0 0 1"/><limit lower="-3" upper="3" effort="1" velocity="1"/></joint>
+<joint name="j2" type="revolute"><parent link="a"/><child link="b"/><origin xyz="0.5 0 0"/><axis xyz="0 0 1"/><limit lower="-3" upper="3" effort="1" velocity="1"/></joint>
+</robot>"#;
+    std::fs::write(tmp.path().join("two.urdf"), urdf).unwrap();
+    std::fs::write(tmp.path().join("q2.csv"), "q1,q2\n1.5707963267948966,0\n").unwrap();
+    let out = ok(tmp.path(), &["fk", "--robot", "urdf:two.urdf#b", "--q", "q2.csv"]);
+    let row: Vec<f64> = out
+        .lines()
+        .nth(1)
+        .unwrap()
+        .split(',')
+        .map(|v| v.parse().unwrap())
+        .collect();
+    assert_eq!(out.lines().next(), Some("x,y,z"));
+    assert!(
+        row[0].abs() < 1e-12 && (row[1] - 0.5).abs() < 1e-12 && row[2].abs() < 1e-12,
+        "{row:?}"
+    );
+    let e = fails(tmp.path(), &["fk", "--robot", "urdf:two.urdf#hand", "--q", "q2.csv"]);
+    assert!(e.contains("no link named \"hand\"; the links are: base, a, b"), "{e}");
+    let e = fails(tmp.path(), &["fk", "--robot", "urdf:two.urdf", "--q", "q2.csv"]);
+    assert!(e.contains("should be urdf:PATH#END_LINK"), "{e}");
+    std::fs::write(tmp.path().join("arm.urdf.xacro"), "<robot/>").unwrap();
+    let e = fails(tmp.path(), &["fk", "--robot", "urdf:arm.urdf.xacro#b", "--q", "q2.csv"]);
+    assert!(e.contains("expand it to plain URDF first"), "{e}");
+    std::fs::write(tmp.path().join("q7.csv"), "0,0,0,0,0,0,0\n").unwrap();
+    let out = ok(tmp.path(), &["fk", "--robot", "baxter-left", "--q", "q7.csv"]);
+    let row: Vec<f64> = out
+        .lines()
+        .nth(1)
+        .unwrap()
+        .split(',')
+        .map(|v| v.parse().unwrap())
+        .collect();
+    assert!(row[0] > 0.5 && row[1] > 0.5, "{row:?}");
+}

@@ -2,8 +2,10 @@
 //! end-effector position (DESIGN §2); a [`Kinematics`] is a noise-free forward model `f(q) = x`,
 //! known for simulated bodies and used for evaluation.
 
+pub mod chain;
 pub mod ik;
 pub mod planar;
+pub mod urdf;
 
 use std::sync::Arc;
 

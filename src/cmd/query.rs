@@ -13,7 +13,7 @@ use goalbabble::points;
 
 /// `goalbabble fk`.
 pub fn fk(robot: &str, q_file: &Path) -> Result<()> {
-    let body = config::body_preset(robot).with_context(|| format!("--robot {robot}"))?;
+    let body = config::body_spec(robot).with_context(|| format!("--robot {robot}"))?;
     let model = body.model;
     let rows = points::read_file(q_file, Some(model.m())).with_context(|| format!("--q {}", q_file.display()))?;
     let mut out = std::io::stdout().lock();
@@ -65,7 +65,7 @@ pub fn reach(model_file: &Path, targets_file: &Path, robot: Option<&str>, start:
     };
     let body = match robot {
         Some(r) => {
-            let b = config::body_preset(r).with_context(|| format!("--robot {r}"))?;
+            let b = config::body_spec(r).with_context(|| format!("--robot {r}"))?;
             if b.model.m() != m || b.model.n() != n {
                 bail!(
                     "--robot {r} has m = {}, n = {}, but the model was learned for m = {m}, n = {n}",

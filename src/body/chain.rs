@@ -1,0 +1,377 @@
+//! Serial kinematic chains (DESIGN §2): each joint's transform is
+//! `T(origin xyz) · R(rpy) · motion(axis, q)` with `R = Rz(yaw) · Ry(pitch) · Rx(roll)`; fixed
+//! joints are folded into the next moving joint's origin (or into the tail), so forward kinematics
+//! touches only the moving joints and never allocates. The position of the end link, plus an
+//! optional tool offset in its frame, is expressed in the chain's root frame.
+
+use nalgebra::{Matrix3, Rotation3, Unit, Vector3};
+
+use super::{BodyError, JointLimits, Kinematics};
+
+/// How a joint moves.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum JointKind {
+    /// Rotation about its axis by `q` radians (revolute or continuous).
+    Revolute,
+    /// Translation along its axis by `q` metres.
+    Prismatic,
+    /// No motion (folded away when the chain is built).
+    Fixed,
+}
+
+/// One joint as described: origin (xyz, rpy), axis and kind.
+#[derive(Debug, Clone, PartialEq)]
+pub struct JointSpec {
+    /// The joint's name.
+    pub name: String,
+    /// Origin translation (m).
+    pub xyz: [f64; 3],
+    /// Origin rotation (roll, pitch, yaw; rad).
+    pub rpy: [f64; 3],
+    /// Motion axis in the joint frame (normalised when built).
+    pub axis: [f64; 3],
+    /// How it moves.
+    pub kind: JointKind,
+}
+
+#[derive(Debug, Clone, PartialEq)]
+enum Axis {
+    X,
+    Y,
+    Z,
+    Any(Vector3<f64>),
+}
+
+#[derive(Debug, Clone, PartialEq)]
+struct MovingJoint {
+    rot: Matrix3<f64>,
+    trans: Vector3<f64>,
+    axis: Axis,
+    unit: Vector3<f64>,
+    kind: JointKind,
+}
+
+/// A serial chain of moving joints with its limits.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SerialChain {
+    joints: Vec<MovingJoint>,
+    names: Vec<String>,
+    tail: Vector3<f64>,
+    tail_rot: Matrix3<f64>,
+    limits: JointLimits,
+}
+
+fn origin(xyz: &[f64; 3], rpy: &[f64; 3]) -> (Matrix3<f64>, Vector3<f64>) {
+    let r = Rotation3::from_euler_angles(rpy[0], rpy[1], rpy[2]);
+    (*r.matrix(), Vector3::new(xyz[0], xyz[1], xyz[2]))
+}
+
+impl SerialChain {
+    /// A chain from root to end: `joints` in order (fixed ones included), `limits` for the moving
+    /// ones in order, and a tool offset in the end link's frame.
+    pub fn new(joints: &[JointSpec], limits: JointLimits, tool: [f64; 3]) -> Result<Self, BodyError> {
+        // Accumulated fixed transform since the last moving joint: (R, p).
+        let mut acc_r = Matrix3::identity();
+        let mut acc_p = Vector3::zeros();
+        let mut moving = Vec::new();
+        let mut names = Vec::new();
+        for j in joints {
+            if j.xyz.iter().chain(&j.rpy).chain(&j.axis).any(|v| !v.is_finite()) {
+                return Err(BodyError::Invalid(format!(
+                    "joint {}: origin and axis should be finite",
+                    j.name
+                )));
+            }
+            let (r, p) = origin(&j.xyz, &j.rpy);
+            // Compose acc · T(origin).
+            acc_p += acc_r * p;
+            acc_r *= r;
+            if j.kind == JointKind::Fixed {
+                continue;
+            }
+            let a = Vector3::new(j.axis[0], j.axis[1], j.axis[2]);
+            let norm = a.norm();
+            if norm == 0.0 {
+                return Err(BodyError::Invalid(format!(
+                    "joint {}: the axis should not be zero",
+                    j.name
+                )));
+            }
+            let unit = a / norm;
+            let axis = if unit == Vector3::x() {
+                Axis::X
+            } else if unit == Vector3::y() {
+                Axis::Y
+            } else if unit == Vector3::z() {
+                Axis::Z
+            } else {
+                Axis::Any(unit)
+            };
+            moving.push(MovingJoint {
+                rot: acc_r,
+                trans: acc_p,
+                axis,
+                unit,
+                kind: j.kind,
+            });
+            names.push(j.name.clone());
+            acc_r = Matrix3::identity();
+            acc_p = Vector3::zeros();
+        }
+        if moving.is_empty() {
+            return Err(BodyError::Invalid("the chain has no moving joint".into()));
+        }
+        if moving.len() != limits.m() {
+            return Err(BodyError::Invalid(format!(
+                "{} moving joints but {} joint limits",
+                moving.len(),
+                limits.m()
+            )));
+        }
+        if tool.iter().any(|v| !v.is_finite()) {
+            return Err(BodyError::Invalid("the tool offset should be finite".into()));
+        }
+        let tail = acc_p + acc_r * Vector3::new(tool[0], tool[1], tool[2]);
+        Ok(Self {
+            joints: moving,
+            names,
+            tail,
+            tail_rot: acc_r,
+            limits,
+        })
+    }
+
+    /// Names of the moving joints, root first.
+    pub fn joint_names(&self) -> &[String] {
+        &self.names
+    }
+
+    /// Orientation of the end link relative to the last moving joint's frame (for tests and tools).
+    pub fn tail_rotation(&self) -> &Matrix3<f64> {
+        &self.tail_rot
+    }
+}
+
+/// `r ← r · Rot(axis, q)` for a principal axis, touching two columns only.
+fn rotate_columns(r: &mut Matrix3<f64>, a: usize, b: usize, c: f64, s: f64) {
+    for row in 0..3 {
+        let (ra, rb) = (r[(row, a)], r[(row, b)]);
+        r[(row, a)] = c * ra + s * rb;
+        r[(row, b)] = -s * ra + c * rb;
+    }
+}
+
+impl Kinematics for SerialChain {
+    fn m(&self) -> usize {
+        self.joints.len()
+    }
+    fn n(&self) -> usize {
+        3
+    }
+    fn limits(&self) -> &JointLimits {
+        &self.limits
+    }
+    fn fk_unchecked(&self, q: &[f64], x: &mut [f64]) {
+        let mut r = Matrix3::identity();
+        let mut p = Vector3::zeros();
+        for (j, &qi) in self.joints.iter().zip(q) {
+            p += r * j.trans;
+            r *= j.rot;
+            match j.kind {
+                JointKind::Prismatic => p += r * (j.unit * qi),
+                _ => {
+                    let (s, c) = qi.sin_cos();
+                    match &j.axis {
+                        Axis::X => rotate_columns(&mut r, 1, 2, c, s),
+                        Axis::Y => rotate_columns(&mut r, 2, 0, c, s),
+                        Axis::Z => rotate_columns(&mut r, 0, 1, c, s),
+                        Axis::Any(u) => r *= *Rotation3::from_axis_angle(&Unit::new_unchecked(*u), qi).matrix(),
+                    }
+                }
+            }
+        }
+        p += r * self.tail;
+        x[0] = p[0];
+        x[1] = p[1];
+        x[2] = p[2];
+    }
+}
+
+/// Baxter's left arm as built in (DESIGN §2, from Rethink Robotics' `baxter_description`): root
+/// frame `base`, the fixed mount `left_torso_arm_mount`, seven revolute joints about their local z
+/// axes, and the fixed `left_hand`.
+pub fn baxter_left_joints() -> (Vec<JointSpec>, JointLimits) {
+    let h = 1.57079632679;
+    let z = [0.0, 0.0, 1.0];
+    let rev = |name: &str, xyz: [f64; 3], rpy: [f64; 3]| JointSpec {
+        name: name.into(),
+        xyz,
+        rpy,
+        axis: z,
+        kind: JointKind::Revolute,
+    };
+    let fixed = |name: &str, xyz: [f64; 3], rpy: [f64; 3]| JointSpec {
+        name: name.into(),
+        xyz,
+        rpy,
+        axis: z,
+        kind: JointKind::Fixed,
+    };
+    let joints = vec![
+        fixed(
+            "left_torso_arm_mount",
+            [0.024645, 0.219645, 0.118588],
+            [0.0, 0.0, 0.7854],
+        ),
+        rev("left_s0", [0.055695, 0.0, 0.011038], [0.0, 0.0, 0.0]),
+        rev("left_s1", [0.069, 0.0, 0.27035], [-h, 0.0, 0.0]),
+        rev("left_e0", [0.102, 0.0, 0.0], [h, 0.0, h]),
+        rev("left_e1", [0.069, 0.0, 0.26242], [-h, -h, 0.0]),
+        rev("left_w0", [0.10359, 0.0, 0.0], [h, 0.0, h]),
+        rev("left_w1", [0.01, 0.0, 0.2707], [-h, -h, 0.0]),
+        rev("left_w2", [0.115975, 0.0, 0.0], [h, 0.0, h]),
+        fixed("left_hand", [0.0, 0.0, 0.11355], [0.0, 0.0, 0.0]),
+    ];
+    let lo = vec![
+        -1.70167993878,
+        -2.147,
+        -3.05417993878,
+        -0.05,
+        -3.059,
+        -1.57079632679,
+        -3.059,
+    ];
+    let hi = vec![1.70167993878, 1.047, 3.05417993878, 2.618, 3.059, 2.094, 3.059];
+    (joints, JointLimits::new(lo, hi).expect("Baxter's limits are valid"))
+}
+
+/// Baxter's left arm, end link `left_hand`.
+pub fn baxter_left() -> SerialChain {
+    let (joints, limits) = baxter_left_joints();
+    SerialChain::new(&joints, limits, [0.0; 3]).expect("the built-in Baxter chain is valid")
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::f64::consts::FRAC_PI_2;
+
+    fn joint(name: &str, xyz: [f64; 3], rpy: [f64; 3], axis: [f64; 3], kind: JointKind) -> JointSpec {
+        JointSpec {
+            name: name.into(),
+            xyz,
+            rpy,
+            axis,
+            kind,
+        }
+    }
+
+    #[test]
+    fn hand_computed_positions() {
+        // Base → fixed offset up 0.1 → revolute about z at (0,0,0.1) → link 0.5 along x →
+        // prismatic along x → fixed tool 0.1 along x.
+        let joints = vec![
+            joint(
+                "mount",
+                [0.0, 0.0, 0.1],
+                [0.0, 0.0, 0.0],
+                [0.0, 0.0, 1.0],
+                JointKind::Fixed,
+            ),
+            joint(
+                "yaw",
+                [0.0, 0.0, 0.0],
+                [0.0, 0.0, 0.0],
+                [0.0, 0.0, 1.0],
+                JointKind::Revolute,
+            ),
+            joint(
+                "slide",
+                [0.5, 0.0, 0.0],
+                [0.0, 0.0, 0.0],
+                [1.0, 0.0, 0.0],
+                JointKind::Prismatic,
+            ),
+        ];
+        let chain = SerialChain::new(
+            &joints,
+            JointLimits::new(vec![-3.0, 0.0], vec![3.0, 0.5]).unwrap(),
+            [0.1, 0.0, 0.0],
+        )
+        .unwrap();
+        let mut x = [0.0; 3];
+        chain.fk(&[0.0, 0.0], &mut x).unwrap();
+        assert!((x[0] - 0.6).abs() < 1e-12 && x[1].abs() < 1e-12 && (x[2] - 0.1).abs() < 1e-12);
+        chain.fk(&[FRAC_PI_2, 0.2], &mut x).unwrap();
+        assert!(
+            x[0].abs() < 1e-12 && (x[1] - 0.8).abs() < 1e-12 && (x[2] - 0.1).abs() < 1e-12,
+            "{x:?}"
+        );
+        // A general axis: rotation about (1,1,0)/√2 by π of the point (1,0,0) gives (0,1,0).
+        let j = vec![
+            joint("a", [0.0; 3], [0.0; 3], [1.0, 1.0, 0.0], JointKind::Revolute),
+            joint("tip", [1.0, 0.0, 0.0], [0.0; 3], [0.0, 0.0, 1.0], JointKind::Fixed),
+        ];
+        let c = SerialChain::new(&j, JointLimits::new(vec![-4.0], vec![4.0]).unwrap(), [0.0; 3]).unwrap();
+        c.fk(&[std::f64::consts::PI], &mut x).unwrap();
+        assert!(
+            x[0].abs() < 1e-12 && (x[1] - 1.0).abs() < 1e-12 && x[2].abs() < 1e-12,
+            "{x:?}"
+        );
+        // rpy: yaw of π/2 on the origin turns the following x offset into y.
+        let j = vec![
+            joint(
+                "r",
+                [0.0; 3],
+                [0.0, 0.0, FRAC_PI_2],
+                [1.0, 0.0, 0.0],
+                JointKind::Revolute,
+            ),
+            joint("tip", [1.0, 0.0, 0.0], [0.0; 3], [0.0, 0.0, 1.0], JointKind::Fixed),
+        ];
+        let c = SerialChain::new(&j, JointLimits::new(vec![-4.0], vec![4.0]).unwrap(), [0.0; 3]).unwrap();
+        c.fk(&[0.3], &mut x).unwrap();
+        assert!(
+            x[0].abs() < 1e-12 && (x[1] - 1.0).abs() < 1e-12 && x[2].abs() < 1e-12,
+            "{x:?}"
+        );
+    }
+
+    #[test]
+    fn principal_axes_agree_with_the_general_rotation() {
+        for axis in [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]] {
+            // Off the principal axis by 1e-17 rad: the general rotation's path.
+            let tilted = [
+                axis[0] + 1e-17 * axis[1],
+                axis[1] + 1e-17 * axis[2],
+                axis[2] + 1e-17 * axis[0],
+            ];
+            let make = |a: [f64; 3]| {
+                let j = vec![
+                    joint("j", [0.1, 0.2, 0.3], [0.3, -0.2, 0.5], a, JointKind::Revolute),
+                    joint("tip", [0.4, -0.1, 0.2], [0.0; 3], [0.0, 0.0, 1.0], JointKind::Fixed),
+                ];
+                SerialChain::new(&j, JointLimits::new(vec![-4.0], vec![4.0]).unwrap(), [0.0; 3]).unwrap()
+            };
+            let (a, b) = (make(axis), make(tilted));
+            let (mut xa, mut xb) = ([0.0; 3], [0.0; 3]);
+            a.fk(&[0.7], &mut xa).unwrap();
+            b.fk(&[0.7], &mut xb).unwrap();
+            for i in 0..3 {
+                assert!((xa[i] - xb[i]).abs() < 1e-12, "{axis:?}: {xa:?} vs {xb:?}");
+            }
+        }
+    }
+
+    #[test]
+    fn baxter_is_built_in() {
+        let b = baxter_left();
+        assert_eq!(b.m(), 7);
+        assert_eq!(b.joint_names()[0], "left_s0");
+        let mut x = [0.0; 3];
+        b.fk(&[0.0; 7], &mut x).unwrap();
+        // At q = 0 the arm stretches out in front-left of the torso, about 1.2 m from the mount.
+        let d = ((x[0] - 0.024645).powi(2) + (x[1] - 0.219645).powi(2)).sqrt();
+        assert!(d > 1.0 && d < 1.3 && x[0] > 0.0 && x[1] > 0.0, "{x:?}");
+    }
+}

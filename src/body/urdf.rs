@@ -1,0 +1,238 @@
+//! Serial chains from URDF (parsed by urdf-rs; the one place URDF is handled): the chain from the
+//! root link to a named end link, with revolute, continuous, prismatic and fixed joints, joint
+//! limits from the file (continuous joints get `[−π, π]`) and an optional tool offset.
+
+use std::collections::HashMap;
+
+use super::chain::{JointKind, JointSpec, SerialChain};
+use super::{BodyError, JointLimits};
+
+/// Builds the chain from the root of the URDF in `text` to `end_link`. `source` names the file in
+/// messages.
+pub fn chain_from_urdf(text: &str, source: &str, end_link: &str, tool: [f64; 3]) -> Result<SerialChain, BodyError> {
+    let bad = |msg: String| BodyError::Invalid(format!("{source}: {msg}"));
+    if source.ends_with(".xacro") || text.contains("xmlns:xacro") || text.contains("<xacro:") {
+        return Err(bad(
+            "this is a xacro file: expand it to plain URDF first (e.g. `xacro robot.urdf.xacro > robot.urdf`)".into(),
+        ));
+    }
+    let robot = urdf_rs::read_from_string(text).map_err(|e| bad(format!("not a valid URDF: {e}")))?;
+    if !robot.links.iter().any(|l| l.name == end_link) {
+        let names: Vec<&str> = robot.links.iter().map(|l| l.name.as_str()).collect();
+        return Err(bad(format!(
+            "no link named {end_link:?}; the links are: {}",
+            names.join(", ")
+        )));
+    }
+    let by_child: HashMap<&str, &urdf_rs::Joint> = robot.joints.iter().map(|j| (j.child.link.as_str(), j)).collect();
+    let children: std::collections::HashSet<&str> = robot.joints.iter().map(|j| j.child.link.as_str()).collect();
+    let roots: Vec<&str> = robot
+        .links
+        .iter()
+        .map(|l| l.name.as_str())
+        .filter(|l| !children.contains(l))
+        .collect();
+    // Walk up from the end link.
+    let mut path = Vec::new();
+    let mut link = end_link;
+    while let Some(j) = by_child.get(link) {
+        if path.len() > robot.joints.len() {
+            return Err(bad("the joints form a cycle".into()));
+        }
+        path.push(*j);
+        link = j.parent.link.as_str();
+    }
+    if roots.len() != 1 || roots[0] != link {
+        return Err(bad(format!(
+            "no path from the root link {} to {end_link:?} (the walk up from it ends at {link:?})",
+            roots.first().map_or("(none)".to_string(), |r| format!("{r:?}"))
+        )));
+    }
+    path.reverse();
+    let mut specs = Vec::with_capacity(path.len());
+    let (mut lo, mut hi) = (Vec::new(), Vec::new());
+    for j in path {
+        let kind = match j.joint_type {
+            urdf_rs::JointType::Revolute | urdf_rs::JointType::Continuous => JointKind::Revolute,
+            urdf_rs::JointType::Prismatic => JointKind::Prismatic,
+            urdf_rs::JointType::Fixed => JointKind::Fixed,
+            ref other => {
+                return Err(bad(format!(
+                    "joint {:?} is of type {other:?}; supported are revolute, continuous, prismatic and fixed",
+                    j.name
+                )))
+            }
+        };
+        if kind != JointKind::Fixed {
+            let (l, u) = if j.joint_type == urdf_rs::JointType::Continuous {
+                (-std::f64::consts::PI, std::f64::consts::PI)
+            } else {
+                (j.limit.lower, j.limit.upper)
+            };
+            if !(l.is_finite() && u.is_finite() && l < u) {
+                return Err(bad(format!(
+                    "joint {:?} ({:?}) needs finite limits with lower < upper, but has [{l}, {u}] (a missing <limit> reads as [0, 0])",
+                    j.name, j.joint_type
+                )));
+            }
+            lo.push(l);
+            hi.push(u);
+        }
+        specs.push(JointSpec {
+            name: j.name.clone(),
+            xyz: *j.origin.xyz,
+            rpy: *j.origin.rpy,
+            axis: *j.axis.xyz,
+            kind,
+        });
+    }
+    let limits = JointLimits::new(lo, hi).map_err(|e| bad(e.to_string()))?;
+    SerialChain::new(&specs, limits, tool).map_err(|e| bad(e.to_string()))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::body::chain::{baxter_left, baxter_left_joints};
+    use crate::body::Kinematics;
+
+    /// A hand-written test URDF: base → (fixed up 0.1) → shoulder (revolute z, ±2) → link 0.5 →
+    /// elbow (revolute y) → link 0.4 → slide (prismatic x) → tip (fixed, 0.05 along x).
+    const TEST: &str = r#"<?xml version="1.0"?>
+<robot name="test">
+  <link name="base"/><link name="torso"/><link name="upper"/><link name="fore"/><link name="slider"/><link name="tip"/>
+  <link name="camera"/>
+  <joint name="mount" type="fixed"><parent link="base"/><child link="torso"/><origin xyz="0 0 0.1" rpy="0 0 0"/></joint>
+  <joint name="shoulder" type="revolute"><parent link="torso"/><child link="upper"/><axis xyz="0 0 1"/>
+    <limit lower="-2" upper="2" effort="1" velocity="1"/></joint>
+  <joint name="elbow" type="revolute"><parent link="upper"/><child link="fore"/><origin xyz="0.5 0 0"/><axis xyz="0 1 0"/>
+    <limit lower="-2" upper="2" effort="1" velocity="1"/></joint>
+  <joint name="slide" type="prismatic"><parent link="fore"/><child link="slider"/><origin xyz="0.4 0 0"/><axis xyz="1 0 0"/>
+    <limit lower="0" upper="0.2" effort="1" velocity="1"/></joint>
+  <joint name="tipj" type="fixed"><parent link="slider"/><child link="tip"/><origin xyz="0.05 0 0"/></joint>
+  <joint name="cam" type="fixed"><parent link="torso"/><child link="camera"/><origin xyz="0 0 0.3"/></joint>
+</robot>"#;
+
+    #[test]
+    fn chain_fk_matches_hand_computed_positions() {
+        let c = chain_from_urdf(TEST, "test.urdf", "tip", [0.0; 3]).unwrap();
+        assert_eq!(c.joint_names(), ["shoulder", "elbow", "slide"]);
+        let mut x = [0.0; 3];
+        let at = |q: [f64; 3], x: &mut [f64; 3]| c.fk(&q, x).unwrap();
+        at([0.0, 0.0, 0.0], &mut x);
+        assert!(
+            (x[0] - 0.95).abs() < 1e-9 && x[1].abs() < 1e-9 && (x[2] - 0.1).abs() < 1e-9,
+            "{x:?}"
+        );
+        // Shoulder π/2: everything swings to +y.
+        at([std::f64::consts::FRAC_PI_2, 0.0, 0.1], &mut x);
+        assert!(
+            x[0].abs() < 1e-9 && (x[1] - 1.05).abs() < 1e-9 && (x[2] - 0.1).abs() < 1e-9,
+            "{x:?}"
+        );
+        // Elbow about y by θ: the forearm (0.4 + d + 0.05) tilts down: x = 0.5 + L cos θ, z = 0.1 − L sin θ.
+        let (th, d) = (0.6f64, 0.15);
+        at([0.0, th, d], &mut x);
+        let l = 0.4 + d + 0.05;
+        assert!(
+            (x[0] - (0.5 + l * th.cos())).abs() < 1e-9
+                && x[1].abs() < 1e-9
+                && (x[2] - (0.1 - l * th.sin())).abs() < 1e-9,
+            "{x:?}"
+        );
+        // A tool offset in the end link's frame.
+        let t = chain_from_urdf(TEST, "test.urdf", "tip", [0.0, 0.0, 0.2]).unwrap();
+        t.fk(&[0.0, 0.0, 0.0], &mut x).unwrap();
+        assert!((x[0] - 0.95).abs() < 1e-9 && (x[2] - 0.3).abs() < 1e-9, "{x:?}");
+        assert_eq!(c.limits().max(), &[2.0, 2.0, 0.2]);
+    }
+
+    /// The built-in Baxter as URDF text, from the same table.
+    fn baxter_urdf() -> String {
+        let (joints, limits) = baxter_left_joints();
+        let mut s = String::from("<robot name=\"baxter\">\n<link name=\"base\"/>\n");
+        let mut parent = "base".to_string();
+        let mut k = 0;
+        for j in &joints {
+            let child = if j.name == "left_hand" {
+                "left_hand".to_string()
+            } else {
+                format!("{}_link", j.name)
+            };
+            s.push_str(&format!("<link name=\"{child}\"/>\n"));
+            let (ty, lim) = match j.kind {
+                JointKind::Fixed => ("fixed", String::new()),
+                _ => {
+                    let l = format!(
+                        "<limit lower=\"{}\" upper=\"{}\" effort=\"1\" velocity=\"1\"/>",
+                        limits.min()[k],
+                        limits.max()[k]
+                    );
+                    k += 1;
+                    ("revolute", l)
+                }
+            };
+            s.push_str(&format!(
+                "<joint name=\"{}\" type=\"{ty}\"><parent link=\"{parent}\"/><child link=\"{child}\"/><origin xyz=\"{} {} {}\" rpy=\"{} {} {}\"/><axis xyz=\"0 0 1\"/>{lim}</joint>\n",
+                j.name, j.xyz[0], j.xyz[1], j.xyz[2], j.rpy[0], j.rpy[1], j.rpy[2]
+            ));
+            parent = child;
+        }
+        s.push_str("</robot>\n");
+        s
+    }
+
+    #[test]
+    fn the_built_in_baxter_matches_its_urdf() {
+        let from_file = chain_from_urdf(&baxter_urdf(), "baxter.urdf", "left_hand", [0.0; 3]).unwrap();
+        let built_in = baxter_left();
+        assert_eq!(from_file.limits(), built_in.limits());
+        let mut rng = crate::rng::stream(3, 0, crate::rng::Stream::Targets);
+        use rand::Rng as _;
+        let (mut a, mut b) = ([0.0; 3], [0.0; 3]);
+        for _ in 0..100 {
+            let q: Vec<f64> = (0..7)
+                .map(|j| rng.random_range(built_in.limits().min()[j]..built_in.limits().max()[j]))
+                .collect();
+            from_file.fk(&q, &mut a).unwrap();
+            built_in.fk(&q, &mut b).unwrap();
+            for i in 0..3 {
+                assert!((a[i] - b[i]).abs() < 1e-12, "{a:?} vs {b:?}");
+            }
+        }
+    }
+
+    #[test]
+    fn every_error_case_has_its_message() {
+        let e = |text: &str, end: &str| chain_from_urdf(text, "r.urdf", end, [0.0; 3]).unwrap_err().to_string();
+        assert!(e(TEST, "hand")
+            .contains("no link named \"hand\"; the links are: base, torso, upper, fore, slider, tip, camera"));
+        let floating = TEST.replace("type=\"prismatic\"", "type=\"floating\"");
+        assert!(e(&floating, "tip")
+            .contains("joint \"slide\" is of type Floating; supported are revolute, continuous, prismatic and fixed"));
+        let unlimited = TEST.replace(
+            "<limit lower=\"-2\" upper=\"2\" effort=\"1\" velocity=\"1\"/></joint>\n  <joint name=\"slide\"",
+            "</joint>\n  <joint name=\"slide\"",
+        );
+        assert!(
+            e(&unlimited, "tip").contains("joint \"elbow\" (Revolute) needs finite limits"),
+            "{}",
+            e(&unlimited, "tip")
+        );
+        let continuous = unlimited.replace("name=\"elbow\" type=\"revolute\"", "name=\"elbow\" type=\"continuous\"");
+        assert!(chain_from_urdf(&continuous, "r.urdf", "tip", [0.0; 3]).is_ok());
+        assert!(e("<robot name=\"x\"><link name=\"a\"></robot>", "a").contains("not a valid URDF"));
+        assert!(e("<robot name=\"x\"", "a").contains("not a valid URDF"));
+        let two_roots = TEST.replace(
+            "<link name=\"camera\"/>",
+            "<link name=\"camera\"/><link name=\"island\"/>",
+        );
+        assert!(e(&two_roots, "tip").contains("no path from the root link"));
+        assert!(e("<robot xmlns:xacro=\"http://ros.org/wiki/xacro\"></robot>", "a")
+            .contains("expand it to plain URDF first"));
+        assert!(chain_from_urdf(TEST, "arm.urdf.xacro", "tip", [0.0; 3])
+            .unwrap_err()
+            .to_string()
+            .contains("xacro"));
+    }
+}
