@@ -199,7 +199,9 @@ impl Kinematics for SerialChain {
 
 /// Baxter's left arm as built in (DESIGN §2, from Rethink Robotics' `baxter_description`): root
 /// frame `base`, the fixed mount `left_torso_arm_mount`, seven revolute joints about their local z
-/// axes, and the fixed `left_hand`.
+/// axes, and the fixed `left_hand`. The numbers are the URDF's own (it writes π/2 as
+/// 1.57079632679 and the mount's yaw as 0.7854, not π/4).
+#[allow(clippy::approx_constant)]
 pub fn baxter_left_joints() -> (Vec<JointSpec>, JointLimits) {
     let h = 1.57079632679;
     let z = [0.0, 0.0, 1.0];
