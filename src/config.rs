@@ -102,6 +102,11 @@ pub const PRESETS: &[Preset] = &[
         toml: include_str!("../presets/planar10-agb-interest.toml"),
     },
     Preset {
+        name: "baxter",
+        description: "Baxter's left arm (simulated, ±5 mm), interest-driven GB with replay: the paper's Sec. IV-B.1",
+        toml: include_str!("../presets/baxter.toml"),
+    },
+    Preset {
         name: "explauto50",
         description: "explauto's 50-joint planar arm (0.02 m links, limits ±π/12, noise 0.02), goals in the unit disc",
         toml: include_str!("../presets/explauto50.toml"),
@@ -432,6 +437,21 @@ pub enum RawTargets {
         /// Drop points the body cannot reach (and draw until `count` reachable ones are found).
         reachable_only: bool,
     },
+    /// The workspace an experimenter shows by moving the arm (the paper's Sec. IV-B): the box
+    /// around the hand positions of the demonstrated `postures`, filled with a grid of `spacing`
+    /// or with `count` uniform random points (give exactly one of the two).
+    Demonstration {
+        /// Joint vectors the arm was moved through (rad).
+        postures: Vec<Vec<f64>>,
+        /// Grid spacing (m).
+        #[serde(default)]
+        spacing: Option<f64>,
+        /// Number of random points.
+        #[serde(default)]
+        count: Option<usize>,
+        /// Drop points the body cannot reach.
+        reachable_only: bool,
+    },
 }
 
 /// A whole config as written in TOML. Every field is required after merging over the base preset.
@@ -475,6 +495,22 @@ pub struct RawConfig {
     /// Online episodic mental replay (off by default).
     #[serde(default)]
     pub replay: RawReplay,
+    /// The paper's figures for this experiment, printed beside ours (informative only).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub paper: Option<PaperFigures>,
+}
+
+/// The `[paper]` table: what the paper reports for the experiment a config reproduces.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PaperFigures {
+    /// The paper's validation (training-target) RMSE (mm).
+    pub validation_rmse_mm: Option<f64>,
+    /// The paper's test RMSE (mm).
+    pub test_rmse_mm: Option<f64>,
+    /// Where in the paper, and under which conditions.
+    #[serde(default)]
+    pub note: String,
 }
 
 /// The `[replay]` table: online episodic mental replay (DESIGN §7). Missing fields take their
@@ -638,9 +674,54 @@ fn check_pos(field: &str, v: f64) -> Result<(), ConfigError> {
 }
 
 impl RawTargets {
-    fn check(&self, field: &str, n: usize, base_dir: &Path) -> Result<TargetSource, ConfigError> {
+    fn check(&self, field: &str, model: &dyn Kinematics, base_dir: &Path) -> Result<TargetSource, ConfigError> {
+        let n = model.n();
         let region_err = |e: crate::goal::TargetError| ConfigError::Invalid(e.to_string());
         let (spec, reachable_only) = match self {
+            RawTargets::Demonstration {
+                postures,
+                spacing,
+                count,
+                reachable_only,
+            } => {
+                if postures.is_empty() {
+                    return invalid(format!(
+                        "{field}.postures is empty, but a demonstration needs at least one posture"
+                    ));
+                }
+                let (mut lo, mut hi) = (vec![f64::INFINITY; n], vec![f64::NEG_INFINITY; n]);
+                let mut x = vec![0.0; n];
+                for (i, q) in postures.iter().enumerate() {
+                    model
+                        .fk(q, &mut x)
+                        .map_err(|e| ConfigError::Invalid(format!("{field}.postures[{i}]: {e}")))?;
+                    for k in 0..n {
+                        lo[k] = lo[k].min(x[k]);
+                        hi[k] = hi[k].max(x[k]);
+                    }
+                }
+                if let Some(k) = (0..n).find(|&k| hi[k] - lo[k] < 1e-6) {
+                    return invalid(format!(
+                        "{field}.postures span no volume: every hand position has coordinate {k} = {}",
+                        lo[k]
+                    ));
+                }
+                let region = Region::Box { min: lo, max: hi };
+                match (spacing, count) {
+                    (Some(sp), None) => {
+                        check_pos(&format!("{field}.spacing"), *sp)?;
+                        (TargetSpec::Grid { region, spacing: *sp }, *reachable_only)
+                    }
+                    (None, Some(c)) if *c >= 1 && *c <= 1_000_000 => {
+                        (TargetSpec::Random { region, count: *c }, *reachable_only)
+                    }
+                    _ => {
+                        return invalid(format!(
+                            "{field} should have exactly one of spacing (> 0) and count (1 to 1000000)"
+                        ))
+                    }
+                }
+            }
             RawTargets::List { points, reachable_only } => {
                 check_points(field, points, n)?;
                 (TargetSpec::List(points.clone()), *reachable_only)
@@ -718,7 +799,7 @@ impl RawConfig {
     /// file's folder). Reads CSV target files; nothing else.
     pub fn check(self, base_dir: &Path) -> Result<Config, ConfigError> {
         let body = self.body.build(base_dir)?;
-        let (m, n) = (body.model.m(), body.model.n());
+        let m = body.model.m();
         let q_home = self.home.q.expand(m, "home.q")?;
         if !body.model.limits().contains(&q_home) {
             let l = body.model.limits();
@@ -837,8 +918,10 @@ impl RawConfig {
                 )
             }
         };
-        let train = self.train_targets.check("train_targets", n, base_dir)?;
-        let test = self.test_targets.check("test_targets", n, base_dir)?;
+        let train = self
+            .train_targets
+            .check("train_targets", body.model.as_ref(), base_dir)?;
+        let test = self.test_targets.check("test_targets", body.model.as_ref(), base_dir)?;
         let o = &self.oarbf;
         let oarbf = if o.enabled {
             check_pos("oarbf.beta_x", o.beta_x)?;
@@ -1183,6 +1266,21 @@ mod tests {
             .contains("replay.passes should be between 1 and 1000, but is 0"));
         assert!(err("[[phase]]\nq_home = 0.0\nepochs = 500\n").contains("phase[0].q_home should equal home.q"));
         assert!(err("[replay]\nspeed = 1\n").contains("unknown field `speed`"));
+        let demo = |extra: &str| format!("[train_targets]\nkind = \"demonstration\"\nreachable_only = true\n{extra}\n");
+        assert!(err(&demo(
+            "postures = [[0.0,0.0,0.0,0.0,0.0,0.0,0.0,0.0,0.0,0.0]]\nspacing = 0.1"
+        ))
+        .contains("span no volume"));
+        assert!(err(&demo(
+            "postures = [[0.0,0.0,0.0,0.0,0.0,0.0,0.0,0.0,0.0,0.0], [0.5,0.0,0.0,0.0,0.0,0.0,0.0,0.0,0.0,0.0]]"
+        ))
+        .contains("exactly one of spacing"));
+        assert!(err(&demo("postures = [[0.0]]\ncount = 3"))
+            .contains("train_targets.postures[0]: the command has 1 joint values, but the body has 10 joints"));
+        assert!(
+            err("[body]\nkind = \"urdf\"\npath = \"nope.urdf\"\nend_link = \"tip\"\n")
+                .contains("body.path: cannot read")
+        );
         assert!(err("[explore]\np_home = 1.5\n").contains("explore.p_home should be in [0, 1], but is 1.5"));
         assert!(err("[home]\nq = [0.0, 0.0]\n").contains("home.q should have 10 values (one per joint), but has 2"));
         assert!(err("[home]\nq = 2.0\n").contains("home.q[0] should be within the joint limits"));

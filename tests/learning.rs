@@ -84,3 +84,28 @@ fn a_noisy_body_reports_observed_errors_too() {
     let quiet = run(&prepared(&["schedule.epochs=10"]), 1, 0, &mut |_| {}).unwrap();
     assert!(quiet.test.observed_rmse().is_none());
 }
+
+/// The paper's Sec. IV-B.1 in simulation (preset baxter: Baxter's left arm with ±5 mm noise,
+/// interest-driven GB with replay, 5 epochs of 1000 samples). Over 20 repetitions the median
+/// validation RMSE after 5 epochs was 7.6 mm (paper: 6.7 mm after 4 on the real arm); a few runs
+/// stall, so the bound is on the median of 8.
+#[test]
+fn baxter_learns_its_workspace_in_five_epochs_of_replayed_goal_babbling() {
+    let p = Prepared::new(config::load(None, Some("baxter"), &[]).unwrap()).unwrap();
+    assert!((40..=60).contains(&p.train.len()), "{} grid targets", p.train.len());
+    assert_eq!(p.test.len(), 93);
+    let reps: Vec<u64> = (0..8).collect();
+    let out = goalbabble::experiment::run_reps(&p, 1, &reps, &|_, _| {}).unwrap();
+    let vals: Vec<f64> = out.iter().map(|o| o.result.train.rmse()).collect();
+    let median = goalbabble::table1::median(&vals);
+    eprintln!(
+        "baxter: median validation RMSE {:.1} mm over 8 repetitions",
+        median * 1e3
+    );
+    assert!(median < 0.012, "median validation RMSE {median} m");
+    assert!(out.iter().all(|o| o.result.samples == 5000));
+    assert!(
+        out.iter().all(|o| o.result.train.observed_rmse().is_some()),
+        "a noisy body is also scored as observed"
+    );
+}

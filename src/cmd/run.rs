@@ -152,6 +152,15 @@ fn print_one(prepared: &Prepared, seed: u64, result: &experiment::RunResult, wal
             100.0 * o.converged()
         );
     }
+    if let Some(p) = &cfg.raw.paper {
+        let f = |v: Option<f64>| v.map_or("–".to_string(), |v| format!("{v} mm"));
+        println!(
+            "  paper: validation {}, test {} ({})",
+            f(p.validation_rmse_mm),
+            f(p.test_rmse_mm),
+            p.note
+        );
+    }
     if let Some(why) = &result.stopped {
         println!("  stopped early: {why}");
     }
