@@ -107,6 +107,11 @@ pub const PRESETS: &[Preset] = &[
         toml: include_str!("../presets/baxter.toml"),
     },
     Preset {
+        name: "baxter-agb",
+        description: "Baxter's left arm (simulated), AGB from the paper's two home postures: Sec. IV-B.2",
+        toml: include_str!("../presets/baxter-agb.toml"),
+    },
+    Preset {
         name: "explauto50",
         description: "explauto's 50-joint planar arm (0.02 m links, limits ±π/12, noise 0.02), goals in the unit disc",
         toml: include_str!("../presets/explauto50.toml"),
@@ -439,19 +444,38 @@ pub enum RawTargets {
     },
     /// The workspace an experimenter shows by moving the arm (the paper's Sec. IV-B): the box
     /// around the hand positions of the demonstrated `postures`, filled with a grid of `spacing`
-    /// or with `count` uniform random points (give exactly one of the two).
+    /// (`fill = "grid"`) or with `count` uniform random points (`fill = "random"`).
     Demonstration {
         /// Joint vectors the arm was moved through (rad).
         postures: Vec<Vec<f64>>,
-        /// Grid spacing (m).
-        #[serde(default)]
-        spacing: Option<f64>,
-        /// Number of random points.
-        #[serde(default)]
-        count: Option<usize>,
+        /// `"grid"` or `"random"`.
+        fill: Fill,
+        /// Grid spacing (m), for `fill = "grid"` (default 0.1).
+        #[serde(default = "default_spacing")]
+        spacing: f64,
+        /// Number of random points, for `fill = "random"` (default 100).
+        #[serde(default = "default_count")]
+        count: usize,
         /// Drop points the body cannot reach.
         reachable_only: bool,
     },
+}
+
+/// How a demonstrated workspace is filled with targets.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Fill {
+    /// A grid of `spacing`.
+    Grid,
+    /// `count` uniform random points.
+    Random,
+}
+
+fn default_spacing() -> f64 {
+    0.1
+}
+fn default_count() -> usize {
+    100
 }
 
 /// A whole config as written in TOML. Every field is required after merging over the base preset.
@@ -504,7 +528,8 @@ pub struct RawConfig {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct PaperFigures {
-    /// The paper's validation (training-target) RMSE (mm).
+    /// The paper's validation (training-target) RMSE (mm); `nan` for "not given" (to override a
+    /// base preset's figure).
     pub validation_rmse_mm: Option<f64>,
     /// The paper's test RMSE (mm).
     pub test_rmse_mm: Option<f64>,
@@ -680,6 +705,7 @@ impl RawTargets {
         let (spec, reachable_only) = match self {
             RawTargets::Demonstration {
                 postures,
+                fill,
                 spacing,
                 count,
                 reachable_only,
@@ -707,18 +733,22 @@ impl RawTargets {
                     ));
                 }
                 let region = Region::Box { min: lo, max: hi };
-                match (spacing, count) {
-                    (Some(sp), None) => {
-                        check_pos(&format!("{field}.spacing"), *sp)?;
-                        (TargetSpec::Grid { region, spacing: *sp }, *reachable_only)
+                match fill {
+                    Fill::Grid => {
+                        check_pos(&format!("{field}.spacing"), *spacing)?;
+                        (
+                            TargetSpec::Grid {
+                                region,
+                                spacing: *spacing,
+                            },
+                            *reachable_only,
+                        )
                     }
-                    (None, Some(c)) if *c >= 1 && *c <= 1_000_000 => {
-                        (TargetSpec::Random { region, count: *c }, *reachable_only)
+                    Fill::Random if (1..=1_000_000).contains(count) => {
+                        (TargetSpec::Random { region, count: *count }, *reachable_only)
                     }
-                    _ => {
-                        return invalid(format!(
-                            "{field} should have exactly one of spacing (> 0) and count (1 to 1000000)"
-                        ))
+                    Fill::Random => {
+                        return invalid(format!("{field}.count should be between 1 and 1000000, but is {count}"))
                     }
                 }
             }
@@ -1267,15 +1297,14 @@ mod tests {
         assert!(err("[[phase]]\nq_home = 0.0\nepochs = 500\n").contains("phase[0].q_home should equal home.q"));
         assert!(err("[replay]\nspeed = 1\n").contains("unknown field `speed`"));
         let demo = |extra: &str| format!("[train_targets]\nkind = \"demonstration\"\nreachable_only = true\n{extra}\n");
-        assert!(err(&demo(
-            "postures = [[0.0,0.0,0.0,0.0,0.0,0.0,0.0,0.0,0.0,0.0]]\nspacing = 0.1"
-        ))
-        .contains("span no volume"));
-        assert!(err(&demo(
-            "postures = [[0.0,0.0,0.0,0.0,0.0,0.0,0.0,0.0,0.0,0.0], [0.5,0.0,0.0,0.0,0.0,0.0,0.0,0.0,0.0,0.0]]"
-        ))
-        .contains("exactly one of spacing"));
-        assert!(err(&demo("postures = [[0.0]]\ncount = 3"))
+        let one = "postures = [[0.0,0.0,0.0,0.0,0.0,0.0,0.0,0.0,0.0,0.0]]";
+        let two = "postures = [[0.0,0.0,0.0,0.0,0.0,0.0,0.0,0.0,0.0,0.0], [0.5,0.0,0.0,0.0,0.0,0.0,0.0,0.0,0.0,0.0]]";
+        assert!(err(&demo(&format!("fill = \"grid\"\n{one}"))).contains("span no volume"));
+        assert!(err(&demo(&format!("fill = \"random\"\ncount = 0\n{two}")))
+            .contains("train_targets.count should be between 1 and 1000000, but is 0"));
+        assert!(err(&demo(&format!("fill = \"grid\"\nspacing = -1.0\n{two}")))
+            .contains("train_targets.spacing should be finite and > 0"));
+        assert!(err(&demo("fill = \"random\"\npostures = [[0.0]]"))
             .contains("train_targets.postures[0]: the command has 1 joint values, but the body has 10 joints"));
         assert!(
             err("[body]\nkind = \"urdf\"\npath = \"nope.urdf\"\nend_link = \"tip\"\n")

@@ -110,6 +110,32 @@ pub fn curvature_sign(q: &[f64]) -> f64 {
     q.iter().skip(1).sum::<f64>().signum()
 }
 
+/// How the solution branch of a posture is told, for the consistency of associative goal babbling.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Branch {
+    /// Planar arms: the sign of the curvature ([`curvature_sign`]).
+    Curvature,
+    /// Any arm: the index of the nearest of these home postures (joint-space distance).
+    NearestHome(Vec<Vec<f64>>),
+}
+
+impl Branch {
+    /// The branch of `q` as a number that two postures share when they are in the same branch.
+    pub fn of(&self, q: &[f64]) -> i64 {
+        match self {
+            Branch::Curvature => curvature_sign(q) as i64,
+            Branch::NearestHome(homes) => {
+                homes
+                    .iter()
+                    .enumerate()
+                    .map(|(k, h)| (k, distance(h, q)))
+                    .fold((0, f64::INFINITY), |best, cur| if cur.1 < best.1 { cur } else { best })
+                    .0 as i64
+            }
+        }
+    }
+}
+
 /// Output-feedback queries of an OARBF from one start posture over a target set.
 #[derive(Debug, Clone, PartialEq)]
 pub struct FeedbackEval {
@@ -117,7 +143,7 @@ pub struct FeedbackEval {
     pub start: usize,
     /// `‖f(q) − x*‖` per target (m), `q` the fixed point reached (clipped to the limits).
     pub errors: Vec<f64>,
-    /// Whether `q` lies in the start posture's branch ([`curvature_sign`]).
+    /// Whether `q` lies in the start posture's branch ([`Branch`]).
     pub consistent: Vec<bool>,
     /// Whether the query converged within its iteration cap.
     pub converged: Vec<bool>,
@@ -134,18 +160,19 @@ impl FeedbackEval {
     }
 }
 
-/// Queries `net` for every target from `q_start` (inverse feedback, `tol`, `max_iter`) and scores
-/// the postures with the noise-free model.
+/// Queries `net` for every target from start posture `start = (index, q_start)` (inverse
+/// feedback, `tol`, `max_iter`), scores the postures with the noise-free model and judges their
+/// branch by `criterion`.
 pub fn evaluate_feedback(
     net: &mut Oarbf,
     kin: &dyn Kinematics,
     targets: &Targets,
-    start: usize,
-    q_start: &[f64],
+    (start, q_start): (usize, &[f64]),
+    criterion: &Branch,
     tol: f64,
     max_iter: usize,
 ) -> FeedbackEval {
-    let branch = curvature_sign(q_start);
+    let branch = criterion.of(q_start);
     let mut x = vec![0.0; kin.n()];
     let mut ev = FeedbackEval {
         start,
@@ -161,7 +188,7 @@ pub fn evaluate_feedback(
         kin.limits().clip(&mut q);
         kin.fk_unchecked(&q, &mut x);
         ev.errors.push(distance(&x, t));
-        ev.consistent.push(curvature_sign(&q) == branch);
+        ev.consistent.push(criterion.of(&q) == branch);
         ev.converged.push(fb.converged);
         ev.iterations.push(fb.iterations);
         ev.postures.push(q);

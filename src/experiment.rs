@@ -11,8 +11,9 @@ use rayon::prelude::*;
 use thiserror::Error;
 
 use crate::body::{Body, Kinematics, SimBody};
+use crate::config::RawBody;
 use crate::config::{Config, SelectorKind};
-use crate::eval::{evaluate, evaluate_feedback, Evaluation, FeedbackEval};
+use crate::eval::{evaluate, evaluate_feedback, Branch, Evaluation, FeedbackEval};
 use crate::explore::Babbler;
 use crate::goal::{CompetenceSelector, GoalSelector, InterestSelector, RandomSelector, TargetError, Targets};
 use crate::learner::{Llm, Normaliser, Oarbf};
@@ -399,12 +400,24 @@ pub fn run_on(
     let test = evaluate_on(&llm, &prepared.test, &mut eval_rng);
     let oarbf = match (oarbf, &cfg.oarbf) {
         (Some(mut net), Some(o)) => {
+            let criterion = match cfg.raw.body {
+                RawBody::Planar { .. } => Branch::Curvature,
+                _ => Branch::NearestHome(cfg.phases.iter().map(|p| p.q_home.clone()).collect()),
+            };
             let mut queries = |targets: &Targets| -> Vec<FeedbackEval> {
                 cfg.phases
                     .iter()
                     .enumerate()
                     .map(|(k, ph)| {
-                        evaluate_feedback(&mut net, model, targets, k, &ph.q_home, o.tolerance, o.max_iterations)
+                        evaluate_feedback(
+                            &mut net,
+                            model,
+                            targets,
+                            (k, &ph.q_home),
+                            &criterion,
+                            o.tolerance,
+                            o.max_iterations,
+                        )
                     })
                     .collect()
             };

@@ -153,7 +153,10 @@ fn print_one(prepared: &Prepared, seed: u64, result: &experiment::RunResult, wal
         );
     }
     if let Some(p) = &cfg.raw.paper {
-        let f = |v: Option<f64>| v.map_or("–".to_string(), |v| format!("{v} mm"));
+        let f = |v: Option<f64>| {
+            v.filter(|v| v.is_finite())
+                .map_or("–".to_string(), |v| format!("{v} mm"))
+        };
         println!(
             "  paper: validation {}, test {} ({})",
             f(p.validation_rmse_mm),
