@@ -15,8 +15,12 @@ use goalbabble::learner::{Llm, LlmScratch};
 use goalbabble::rng::{stream, Stream};
 
 fn prepared(overrides: &[&str]) -> Prepared {
+    prepared_from("planar10", overrides)
+}
+
+fn prepared_from(preset: &str, overrides: &[&str]) -> Prepared {
     let ov: Vec<String> = overrides.iter().map(|s| s.to_string()).collect();
-    Prepared::new(config::load(None, Some("planar10"), &ov).expect("preset")).expect("targets")
+    Prepared::new(config::load(None, Some(preset), &ov).expect("preset")).expect("targets")
 }
 
 /// A babbling robot after `warm` samples, ready to step on.
@@ -32,7 +36,11 @@ struct Rig {
 
 impl Rig {
     fn new(overrides: &[&str], warm: usize) -> Self {
-        let p = prepared(overrides);
+        Self::from_preset("planar10", overrides, warm)
+    }
+
+    fn from_preset(preset: &str, overrides: &[&str], warm: usize) -> Self {
+        let p = prepared_from(preset, overrides);
         let cfg = &p.config;
         let body = SimBody::new(cfg.body.model.clone(), 0.0, stream(1, 0, Stream::Body)).expect("body");
         let llm = Llm::new(cfg.llm, &p.x_home, &cfg.q_home).expect("llm");
@@ -117,6 +125,11 @@ fn benches(c: &mut Criterion) {
     let mut x3 = [0.0; 3];
     c.bench_function("baxter-left chain fk", |b| {
         b.iter(|| goalbabble::body::Kinematics::fk_unchecked(&baxter, black_box(&q7), &mut x3))
+    });
+    let mut brig = Rig::from_preset("baxter", &[], 5000);
+    let k = brig.llm.prototypes();
+    c.bench_function(&format!("babble step, baxter-left, {k} prototypes"), |b| {
+        b.iter(|| brig.step())
     });
     let p = prepared(&[]);
     let mut group = c.benchmark_group("run");
