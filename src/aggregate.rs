@@ -323,21 +323,10 @@ mod tests {
 
     fn rep(vals: &[f64]) -> RepRecord {
         RepRecord {
-            rep: 0,
             seed: 1,
-            wall_s: 0.0,
-            samples: 0,
-            prototypes: 0,
             val_rmse: *vals.last().unwrap(),
-            test_rmse: 0.0,
-            val_observed_rmse: None,
-            test_observed_rmse: None,
-            train_missed: 0,
-            test_missed: 0,
-            targets: (0, 0),
-            neurons: None,
-            consistency: None,
             epochs: vals.iter().enumerate().map(|(e, v)| rec(e, *v, 10 + e)).collect(),
+            ..RepRecord::empty()
         }
     }
 
