@@ -9,6 +9,7 @@ use std::collections::VecDeque;
 
 use rand::Rng as _;
 
+use super::interest::draw_proportional;
 use super::GoalSelector;
 use crate::rng::Rng;
 
@@ -87,21 +88,7 @@ impl GoalSelector for CompetenceSelector {
             allowed[rng.random_range(0..allowed.len())]
         } else {
             let interests = self.interests();
-            let total: f64 = allowed.iter().map(|&i| interests[i]).sum();
-            if total > 0.0 && total.is_finite() {
-                let mut u = rng.random::<f64>() * total;
-                let mut chosen = *allowed.last().unwrap_or(&0);
-                for &i in &allowed {
-                    u -= interests[i];
-                    if u < 0.0 {
-                        chosen = i;
-                        break;
-                    }
-                }
-                chosen
-            } else {
-                allowed[rng.random_range(0..allowed.len())]
-            }
+            draw_proportional(&allowed, &interests, rng)
         };
         self.previous = Some(choice);
         choice
