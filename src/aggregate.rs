@@ -288,6 +288,12 @@ pub fn reps_csv(reps: &[RepRecord]) -> String {
     s
 }
 
+/// Executed samples at the end of the first epoch whose validation RMSE is below `threshold` (m);
+/// `None` if no epoch got there. The replay ablation's "samples to 1 cm" (issue 5).
+pub fn samples_to(epochs: &[EpochRecord], threshold: f64) -> Option<u64> {
+    epochs.iter().find(|e| e.val_rmse < threshold).map(|e| e.samples)
+}
+
 /// The first epoch from which the mean validation RMSE stays within 10 % of its final value.
 pub fn converge_epoch(stats: &[EpochStats]) -> usize {
     let Some(last) = stats.last() else { return 0 };
@@ -345,6 +351,9 @@ mod tests {
         assert!((st[1].val_rmse_std - (0.02f64).sqrt()).abs() < 1e-12);
         // Final 0.20: within 10 % (≤ 0.22) from epoch 3 on.
         assert_eq!(converge_epoch(&st), 3);
+        let recs = [rec(0, 0.5, 1), rec(1, 0.009, 2), rec(2, 0.002, 3)];
+        assert_eq!(samples_to(&recs, 0.01), Some(recs[1].samples));
+        assert_eq!(samples_to(&recs, 0.001), None);
         let csv = epochs_csv(&st);
         assert!(csv.starts_with(EPOCHS_HEADER));
         let back = parse_epochs_csv(&csv).unwrap();

@@ -112,6 +112,11 @@ pub const PRESETS: &[Preset] = &[
         toml: include_str!("../presets/baxter-agb.toml"),
     },
     Preset {
+        name: "baxter-agb-tuned",
+        description: "Baxter AGB (simulated) with random selection, r = 0.05, β_x = 20 (measured better)",
+        toml: include_str!("../presets/baxter-agb-tuned.toml"),
+    },
+    Preset {
         name: "explauto50",
         description: "explauto's 50-joint planar arm (0.02 m links, limits ±π/12, noise 0.02), goals in the unit disc",
         toml: include_str!("../presets/explauto50.toml"),
@@ -567,6 +572,9 @@ pub struct RawOarbf {
     pub enabled: bool,
     /// `β_x` of the activations (`β_q = (n/m) β_x`), in normalised units.
     pub beta_x: f64,
+    /// `β_q` of the activations; when absent, `(n/m) β_x` (DESIGN §6).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub beta_q: Option<f64>,
     /// Output weights of a new neuron: `"copy_nearest"` (the paper's rule) or `"sample"`.
     pub init: NeuronInit,
     /// A feedback query has converged when a step moves less than this (normalised units).
@@ -583,6 +591,7 @@ impl Default for RawOarbf {
         Self {
             enabled: false,
             beta_x: 5.0,
+            beta_q: None,
             init: NeuronInit::CopyNearest,
             tolerance: 1e-6,
             max_iterations: 200,
@@ -955,6 +964,9 @@ impl RawConfig {
         let o = &self.oarbf;
         let oarbf = if o.enabled {
             check_pos("oarbf.beta_x", o.beta_x)?;
+            if let Some(b) = o.beta_q {
+                check_pos("oarbf.beta_q", b)?;
+            }
             check_pos("oarbf.tolerance", o.tolerance)?;
             check_nonneg("oarbf.margin", o.margin)?;
             if o.max_iterations == 0 {
@@ -964,6 +976,7 @@ impl RawConfig {
                 params: OarbfParams {
                     eta: self.llm.eta,
                     beta_x: o.beta_x,
+                    beta_q: o.beta_q,
                     init: o.init,
                 },
                 tolerance: o.tolerance,

@@ -113,23 +113,39 @@ pub fn curvature_sign(q: &[f64]) -> f64 {
 /// How the solution branch of a posture is told, for the consistency of associative goal babbling.
 #[derive(Debug, Clone, PartialEq)]
 pub enum Branch {
-    /// Planar arms: the sign of the curvature ([`curvature_sign`]).
+    /// Planar arms: the sign of the curvature ([`curvature_sign`]); a query's branch is its start
+    /// posture's.
     Curvature,
-    /// Any arm: the index of the nearest of these home postures (joint-space distance).
-    NearestHome(Vec<Vec<f64>>),
+    /// Any arm: `solutions[t][k]` is the posture phase `k`'s own inverse estimate gave for target
+    /// `t` at the end of that phase; a query started from phase `k`'s home is in its branch when
+    /// its posture is nearer (joint space) to `solutions[t][k]` than to every other phase's.
+    PhaseSolutions(Vec<Vec<Vec<f64>>>),
 }
 
 impl Branch {
-    /// The branch of `q` as a number that two postures share when they are in the same branch.
-    pub fn of(&self, q: &[f64]) -> i64 {
+    /// The branch of a query's start: phase `start`, posture `q_start`.
+    pub fn of_start(&self, start: usize, q_start: &[f64]) -> i64 {
+        match self {
+            Branch::Curvature => curvature_sign(q_start) as i64,
+            Branch::PhaseSolutions(_) => start as i64,
+        }
+    }
+
+    /// The branch of posture `q` reached for target `target`, comparable with
+    /// [`Branch::of_start`].
+    pub fn of(&self, target: usize, q: &[f64]) -> i64 {
         match self {
             Branch::Curvature => curvature_sign(q) as i64,
-            Branch::NearestHome(homes) => {
-                homes
-                    .iter()
+            Branch::PhaseSolutions(sol) => {
+                sol.get(target)
+                    .into_iter()
+                    .flatten()
                     .enumerate()
-                    .map(|(k, h)| (k, distance(h, q)))
-                    .fold((0, f64::INFINITY), |best, cur| if cur.1 < best.1 { cur } else { best })
+                    .map(|(k, s)| (k, distance(s, q)))
+                    .fold(
+                        (usize::MAX, f64::INFINITY),
+                        |best, cur| if cur.1 < best.1 { cur } else { best },
+                    )
                     .0 as i64
             }
         }
@@ -172,7 +188,7 @@ pub fn evaluate_feedback(
     tol: f64,
     max_iter: usize,
 ) -> FeedbackEval {
-    let branch = criterion.of(q_start);
+    let branch = criterion.of_start(start, q_start);
     let mut x = vec![0.0; kin.n()];
     let mut ev = FeedbackEval {
         start,
@@ -182,13 +198,13 @@ pub fn evaluate_feedback(
         iterations: vec![],
         postures: vec![],
     };
-    for t in targets.iter() {
+    for (i, t) in targets.iter().enumerate() {
         let fb = net.inverse(t, q_start, tol, max_iter);
         let mut q = fb.value;
         kin.limits().clip(&mut q);
         kin.fk_unchecked(&q, &mut x);
         ev.errors.push(distance(&x, t));
-        ev.consistent.push(criterion.of(&q) == branch);
+        ev.consistent.push(criterion.of(i, &q) == branch);
         ev.converged.push(fb.converged);
         ev.iterations.push(fb.iterations);
         ev.postures.push(q);
@@ -235,5 +251,19 @@ mod tests {
         let noisy = evaluate(&llm, &arm, &targets, Some((0.01, &mut rng)));
         assert!(noisy.observed_errors.as_ref().unwrap()[0] > 0.0);
         assert_eq!(noisy.errors, ev.errors);
+    }
+
+    #[test]
+    fn phase_solutions_judge_by_the_nearer_phase_posture() {
+        // Target 0: phase 0 gave (0, 0), phase 1 gave (1, 1).
+        let b = Branch::PhaseSolutions(vec![vec![vec![0.0, 0.0], vec![1.0, 1.0]]]);
+        assert_eq!(b.of_start(1, &[5.0, 5.0]), 1);
+        assert_eq!(b.of(0, &[0.2, 0.1]), 0);
+        assert_eq!(b.of(0, &[0.8, 0.7]), 1);
+        // A posture midway but nearer phase 1's.
+        assert_eq!(b.of(0, &[0.55, 0.5]), 1);
+        let c = Branch::Curvature;
+        assert_eq!(c.of_start(3, &[0.0, 0.5, -0.1]), 1);
+        assert_eq!(c.of(0, &[0.0, -0.5, 0.1]), -1);
     }
 }

@@ -328,12 +328,17 @@ pub fn run_on(
     let mut epochs = Vec::with_capacity(cfg.epochs + 1);
     let mut interest = Vec::new();
     let mut stopped = None;
+    // Each finished phase's LLM, for judging the OARBF's consistency.
+    let mut phase_llms: Vec<Llm> = Vec::with_capacity(cfg.phases.len());
     for epoch in 0..=cfg.epochs {
         let (mut wsum, mut done) = (0.0, 0usize);
         if let Some(k) = (1..cfg.phases.len()).find(|&k| epoch > 0 && phase_starts[k] == epoch - 1) {
             // A new phase: a new home posture, and (by default) a fresh LLM there, whose first
             // prototype the OARBF shares as a neuron.
             let ph = &cfg.phases[k];
+            if oarbf.is_some() {
+                phase_llms.push(llm.clone());
+            }
             babbler.set_home(&homes[k], &ph.q_home);
             if ph.restart_llm {
                 llm = Llm::new(cfg.llm, &homes[k], &ph.q_home).map_err(|e| setup(&e))?;
@@ -400,11 +405,23 @@ pub fn run_on(
     let test = evaluate_on(&llm, &prepared.test, &mut eval_rng);
     let oarbf = match (oarbf, &cfg.oarbf) {
         (Some(mut net), Some(o)) => {
-            let criterion = match cfg.raw.body {
+            phase_llms.push(llm.clone());
+            let criterion = |targets: &Targets| match cfg.raw.body {
                 RawBody::Planar { .. } => Branch::Curvature,
-                _ => Branch::NearestHome(cfg.phases.iter().map(|p| p.q_home.clone()).collect()),
+                _ => {
+                    let per_phase: Vec<Vec<Vec<f64>>> = phase_llms
+                        .iter()
+                        .map(|l| evaluate(l, model, targets, None).postures)
+                        .collect();
+                    Branch::PhaseSolutions(
+                        (0..targets.len())
+                            .map(|t| per_phase.iter().map(|p| p[t].clone()).collect())
+                            .collect(),
+                    )
+                }
             };
             let mut queries = |targets: &Targets| -> Vec<FeedbackEval> {
+                let criterion = criterion(targets);
                 cfg.phases
                     .iter()
                     .enumerate()

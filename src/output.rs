@@ -213,6 +213,8 @@ pub struct Summary<'a> {
     pub train_targets: usize,
     /// Number of test targets.
     pub test_targets: usize,
+    /// Executed samples until the validation RMSE first fell below 1 cm (end of that epoch).
+    pub samples_to_1cm: Option<u64>,
     /// Why the run stopped early, if it did.
     pub stopped: Option<&'a str>,
     /// OARBF neurons, when the OARBF learned alongside.
@@ -236,6 +238,10 @@ pub struct Summary<'a> {
     /// OARBF queries of test targets (all homes) missed by more than 1 cm.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub oarbf_test_missed_1cm: Option<usize>,
+    /// OARBF queries of test targets (all homes) missed by more than 8 mm (the paper's Baxter
+    /// AGB figure).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub oarbf_test_missed_8mm: Option<usize>,
     /// The whole config.
     pub config: &'a RawConfig,
 }
@@ -263,6 +269,7 @@ pub fn summary<'a>(raw: &'a RawConfig, seed: u64, rep: u64, res: &'a RunResult, 
         test_missed_1cm: res.test.missed(0.01),
         train_targets: res.train.errors.len(),
         test_targets: res.test.errors.len(),
+        samples_to_1cm: aggregate::samples_to(&res.epochs, 0.01),
         stopped: res.stopped.as_deref(),
         neurons: res.oarbf.as_ref().map(|o| o.net.neurons()),
         oarbf_train_rmse_m: res.oarbf.as_ref().map(|o| o.train_rmse()),
@@ -271,6 +278,7 @@ pub fn summary<'a>(raw: &'a RawConfig, seed: u64, rep: u64, res: &'a RunResult, 
         oarbf_converged: res.oarbf.as_ref().map(|o| o.converged()),
         oarbf_train_missed_1cm: res.oarbf.as_ref().map(|o| o.train_missed(0.01)),
         oarbf_test_missed_1cm: res.oarbf.as_ref().map(|o| o.test_missed(0.01)),
+        oarbf_test_missed_8mm: res.oarbf.as_ref().map(|o| o.test_missed(0.008)),
         config: raw,
     }
 }
@@ -346,6 +354,10 @@ pub struct RepsSummary<'a> {
     pub test_missed_1cm: f64,
     /// First epoch from which the mean validation RMSE stays within 10 % of its final value.
     pub converge_epoch: usize,
+    /// Repetitions whose validation RMSE fell below 1 cm.
+    pub reached_1cm: usize,
+    /// Median over those repetitions of the executed samples until then.
+    pub samples_to_1cm_median: Option<f64>,
     /// The whole config (as in the repetitions' `summary.json`).
     pub config: &'a serde_json::Value,
 }
@@ -366,6 +378,11 @@ pub fn write_reps(
     let col = |f: &dyn Fn(&RepRecord) -> f64| reps.iter().map(f).collect::<Vec<f64>>();
     let (val, val_sd) = mean_std(&col(&|r| r.val_rmse));
     let (test, test_sd) = mean_std(&col(&|r| r.test_rmse));
+    let to_1cm: Vec<f64> = reps
+        .iter()
+        .filter_map(|r| aggregate::samples_to(&r.epochs, 0.01))
+        .map(|s| s as f64)
+        .collect();
     let sum = RepsSummary {
         goalbabble_version: env!("CARGO_PKG_VERSION"),
         name,
@@ -381,6 +398,8 @@ pub fn write_reps(
         train_missed_1cm: mean_std(&col(&|r| r.train_missed as f64)).0,
         test_missed_1cm: mean_std(&col(&|r| r.test_missed as f64)).0,
         converge_epoch: aggregate::converge_epoch(&stats),
+        reached_1cm: to_1cm.len(),
+        samples_to_1cm_median: (!to_1cm.is_empty()).then(|| crate::table1::median(&to_1cm)),
         config,
     };
     let json = serde_json::to_string_pretty(&sum).map_err(std::io::Error::other)?;

@@ -55,3 +55,39 @@ fn agb_reaches_the_test_targets_from_both_homes_consistently() {
 
 /// Measured 14–20 mm on these seeds (the paper: 9 mm).
 const RMSE_BOUND: f64 = 0.03;
+
+/// Baxter AGB (issue 5): what holds on 8 fixed repetitions, not the paper's figures. The tuned
+/// preset's OARBF reaches the test targets from both homes to a median RMSE well under the paper
+/// parameters', and keeps the two phases' solutions apart more often.
+#[test]
+fn baxter_agb_tuned_beats_the_paper_parameters() {
+    let stats = |preset: &str| {
+        let p = Prepared::new(config::load(None, Some(preset), &[]).unwrap()).unwrap();
+        let out = goalbabble::experiment::run_reps(&p, 1, &(0..8).collect::<Vec<_>>(), &|_, _| {}).unwrap();
+        let rmse: Vec<f64> = out
+            .iter()
+            .map(|o| o.result.oarbf.as_ref().unwrap().test_rmse())
+            .collect();
+        let consistency = out
+            .iter()
+            .map(|o| o.result.oarbf.as_ref().unwrap().consistency())
+            .sum::<f64>()
+            / out.len() as f64;
+        (goalbabble::table1::median(&rmse), consistency)
+    };
+    let (paper_rmse, paper_cons) = stats("baxter-agb");
+    let (tuned_rmse, tuned_cons) = stats("baxter-agb-tuned");
+    eprintln!(
+        "baxter-agb: {:.1} mm, {:.1} % consistent; tuned: {:.1} mm, {:.1} %",
+        paper_rmse * 1e3,
+        paper_cons * 100.0,
+        tuned_rmse * 1e3,
+        tuned_cons * 100.0
+    );
+    assert!(
+        tuned_rmse < 0.02,
+        "tuned median test RMSE {tuned_rmse} (measured 14.9 mm)"
+    );
+    assert!(tuned_rmse < 0.6 * paper_rmse);
+    assert!(tuned_cons > paper_cons + 0.1, "{tuned_cons} vs {paper_cons}");
+}

@@ -108,6 +108,19 @@ pub fn run(args: RunArgs) -> Result<()> {
             mm(&|r| r.val_rmse)
         );
         println!("  test RMSE {}", mm(&|r| r.test_rmse));
+        let to_1cm: Vec<f64> = records
+            .iter()
+            .filter_map(|r| goalbabble::aggregate::samples_to(&r.epochs, 0.01))
+            .map(|s| s as f64)
+            .collect();
+        if !to_1cm.is_empty() {
+            println!(
+                "  below 1 cm in {} of {} repetitions, after {} samples (median)",
+                to_1cm.len(),
+                records.len(),
+                goalbabble::table1::median(&to_1cm)
+            );
+        }
         println!(
             "results in {} (one folder per repetition, means in epochs.csv, reps.csv)",
             out.display()
@@ -141,15 +154,20 @@ fn print_one(prepared: &Prepared, seed: u64, result: &experiment::RunResult, wal
         obs(result.test.observed_rmse()),
         prepared.test.len()
     );
+    if let Some(s) = goalbabble::aggregate::samples_to(&result.epochs, 0.01) {
+        println!("  validation RMSE below 1 cm after {s} samples");
+    }
     if let Some(o) = &result.oarbf {
         println!(
-            "  OARBF: {} neurons; feedback queries from {} home postures: training RMSE {:.1} mm, test RMSE {:.1} mm, {:.1} % consistent, {:.1} % converged",
+            "  OARBF: {} neurons; feedback queries from {} home postures: training RMSE {:.1} mm, test RMSE {:.1} mm, {:.1} % consistent, {:.1} % converged; {} of {} test queries worse than 8 mm",
             o.net.neurons(),
             o.train.len(),
             mm(o.train_rmse()),
             mm(o.test_rmse()),
             100.0 * o.consistency(),
-            100.0 * o.converged()
+            100.0 * o.converged(),
+            o.test_missed(0.008),
+            o.test.iter().map(|e| e.errors.len()).sum::<usize>()
         );
     }
     if let Some(p) = &cfg.raw.paper {

@@ -106,8 +106,11 @@ pub enum NeuronInit {
 pub struct OarbfParams {
     /// Learning rate `η` (shared with the LLM in the paper's scheme).
     pub eta: f64,
-    /// `β_x`; `β_q = (n/m) β_x`.
+    /// `β_x` (eq. 9).
     pub beta_x: f64,
+    /// `β_q` (eq. 9); `None` is DESIGN §6's `β_q = (n/m) β_x`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub beta_q: Option<f64>,
     /// Initial output weights of new neurons.
     pub init: NeuronInit,
 }
@@ -144,7 +147,10 @@ impl Oarbf {
     /// A network with one neuron at `(x_home, q_home)`, its output weights equal to its centre.
     /// `norm` covers `[x; q]` (the task bounds, then the joint limits).
     pub fn new(params: OarbfParams, norm: Normaliser, x_home: &[f64], q_home: &[f64]) -> Result<Self, OarbfError> {
-        for (name, value) in [("eta", params.eta), ("beta_x", params.beta_x)] {
+        let beta_q = params
+            .beta_q
+            .unwrap_or(params.beta_x * x_home.len() as f64 / q_home.len().max(1) as f64);
+        for (name, value) in [("eta", params.eta), ("beta_x", params.beta_x), ("beta_q", beta_q)] {
             if !(value.is_finite() && value > 0.0) {
                 return Err(OarbfError::Param {
                     name,
@@ -164,7 +170,7 @@ impl Oarbf {
             n,
             m,
             params,
-            beta_q: params.beta_x * n as f64 / m as f64,
+            beta_q,
             norm,
             centers: Vec::new(),
             weights: Vec::new(),
@@ -426,6 +432,7 @@ mod tests {
         OarbfParams {
             eta: 0.5,
             beta_x,
+            beta_q: None,
             init: NeuronInit::CopyNearest,
         }
     }
@@ -537,6 +544,7 @@ mod tests {
             OarbfParams {
                 eta: 0.5,
                 beta_x: 20.0,
+                beta_q: None,
                 init: NeuronInit::Sample,
             },
             norm2r(),
