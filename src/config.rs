@@ -1090,7 +1090,7 @@ fn parse_value(text: &str) -> toml::Value {
 
 /// Applies `key.path=value` overrides to a table.
 pub fn apply_overrides(table: &mut toml::Table, overrides: &[String]) -> Result<(), ConfigError> {
-    for ov in overrides {
+    'next: for ov in overrides {
         let Some((key, value)) = ov.split_once('=') else {
             return Err(ConfigError::Override(ov.clone()));
         };
@@ -1104,13 +1104,52 @@ pub fn apply_overrides(table: &mut toml::Table, overrides: &[String]) -> Result<
             let entry = t
                 .entry(p.to_string())
                 .or_insert_with(|| toml::Value::Table(toml::Table::new()));
-            match entry {
-                toml::Value::Table(inner) => t = inner,
+            t = match entry {
+                toml::Value::Table(inner) => inner,
+                // `phase.1.epochs`: an element of an array of tables, by index.
+                toml::Value::Array(items) => {
+                    set_in_array(items, &parts, p, value.trim(), key)?;
+                    continue 'next;
+                }
                 _ => return Err(ConfigError::Parse(format!("--set {key}: {p} is a value, not a table"))),
-            }
+            };
         }
         t.insert(parts[parts.len() - 1].to_string(), parse_value(value.trim()));
     }
+    Ok(())
+}
+
+/// `--set a.K.rest=value` where `a` is an array of tables: sets `rest` in element `K`.
+fn set_in_array(
+    items: &mut [toml::Value],
+    parts: &[&str],
+    array: &str,
+    value: &str,
+    key: &str,
+) -> Result<(), ConfigError> {
+    let at = parts.iter().position(|p| p == &array).unwrap_or(0);
+    let bad = |why: String| Err(ConfigError::Parse(format!("--set {key}: {why}")));
+    let Some(index) = parts.get(at + 1) else {
+        return bad(format!("{array} is an array; name an element, e.g. {array}.0.<field>"));
+    };
+    let Ok(k) = index.parse::<usize>() else {
+        return bad(format!(
+            "{array} is an array; {index} should be an index 0..{}",
+            items.len()
+        ));
+    };
+    let len = items.len();
+    let Some(toml::Value::Table(t)) = items.get_mut(k) else {
+        return bad(format!("{array} has {len} elements, so index {k} is out of range"));
+    };
+    let rest = &parts[at + 2..];
+    if rest.is_empty() {
+        return bad(format!("name a field of {array}.{k}"));
+    }
+    let rest_key = rest.join(".");
+    let mut sub = t.clone();
+    apply_overrides(&mut sub, &[format!("{rest_key}={value}")])?;
+    *t = sub;
     Ok(())
 }
 

@@ -11,14 +11,12 @@ use rayon::prelude::*;
 use thiserror::Error;
 
 use crate::body::{Body, Kinematics, SimBody};
-use crate::config::RawBody;
 use crate::config::{Config, SelectorKind};
-use crate::eval::{evaluate, evaluate_feedback, Branch, Evaluation, FeedbackEval};
-use crate::explore::Babbler;
+use crate::eval::{Evaluation, FeedbackEval};
 use crate::goal::{CompetenceSelector, GoalSelector, InterestSelector, RandomSelector, TargetError, Targets};
 use crate::learner::{Llm, Normaliser, Oarbf};
-use crate::replay::Replay;
 use crate::rng::{stream, Stream};
+use crate::session::{Advance, Session};
 
 /// Why a run could not start.
 #[derive(Debug, Error)]
@@ -82,7 +80,7 @@ impl Prepared {
 }
 
 /// What one epoch ended with.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct EpochRecord {
     /// Epoch number (0: before learning).
     pub epoch: usize,
@@ -211,7 +209,7 @@ impl OarbfOutcome {
 
 /// The task bounds of the OARBF's normalisation: the box around the targets and every phase's home
 /// position, widened by `margin`; then the joint limits.
-fn oarbf_normaliser(prepared: &Prepared, homes: &[Vec<f64>], margin: f64) -> Result<Normaliser, RunError> {
+pub(crate) fn oarbf_normaliser(prepared: &Prepared, homes: &[Vec<f64>], margin: f64) -> Result<Normaliser, RunError> {
     let n = prepared.train.n();
     let mut lo = vec![f64::INFINITY; n];
     let mut hi = vec![f64::NEG_INFINITY; n];
@@ -240,7 +238,7 @@ fn oarbf_normaliser(prepared: &Prepared, homes: &[Vec<f64>], margin: f64) -> Res
     Normaliser::new(lo, hi).map_err(|e| RunError::Setup(e.to_string()))
 }
 
-fn selector_for(kind: &SelectorKind, goals: usize) -> Box<dyn GoalSelector> {
+pub(crate) fn selector_for(kind: &SelectorKind, goals: usize) -> Box<dyn GoalSelector> {
     match kind {
         SelectorKind::Random => Box::new(RandomSelector::new(goals)),
         SelectorKind::Interest(p) => Box::new(InterestSelector::new(goals, *p)),
@@ -260,19 +258,19 @@ pub fn run(
     let model: Arc<dyn Kinematics> = cfg.body.model.clone();
     let mut body = SimBody::new(model.clone(), cfg.body.noise_sigma, stream(seed, rep, Stream::Body))
         .map_err(|e| RunError::Setup(e.to_string()))?;
-    run_on(prepared, &mut body, model.as_ref(), seed, rep, on_epoch)
+    run_on(prepared, &mut body, seed, rep, on_epoch)
 }
 
-/// Runs on any body; `model` is the noise-free kinematics used for evaluation.
+/// Runs on any body with the dimensions of the config's; the config's model (noise-free) is what
+/// evaluation uses.
 pub fn run_on(
     prepared: &Prepared,
     body: &mut dyn Body,
-    model: &dyn Kinematics,
     seed: u64,
     rep: u64,
     on_epoch: &mut dyn FnMut(&EpochRecord),
 ) -> Result<RunResult, RunError> {
-    let cfg = &prepared.config;
+    let model = prepared.config.body.model.as_ref();
     if body.m() != model.m() || body.n() != model.n() {
         return Err(RunError::Setup(format!(
             "the body has m = {}, n = {} but its model has m = {}, n = {}",
@@ -282,179 +280,11 @@ pub fn run_on(
             model.n()
         )));
     }
-    let setup = |e: &dyn std::fmt::Display| RunError::Setup(e.to_string());
-    let mut llm = Llm::new(cfg.llm, &prepared.x_home, &cfg.q_home).map_err(|e| setup(&e))?;
-    // Every phase's home position, and the epoch at which each phase after the first begins.
-    let homes: Vec<Vec<f64>> = cfg
-        .phases
-        .iter()
-        .map(|p| {
-            let mut x = vec![0.0; model.n()];
-            model.fk_unchecked(&p.q_home, &mut x);
-            x
-        })
-        .collect();
-    let phase_starts: Vec<usize> = cfg
-        .phases
-        .iter()
-        .scan(0, |e, p| {
-            let start = *e;
-            *e += p.epochs;
-            Some(start)
-        })
-        .collect();
-    let mut oarbf = match &cfg.oarbf {
-        Some(o) => Some(
-            Oarbf::new(
-                o.params,
-                oarbf_normaliser(prepared, &homes, o.margin)?,
-                &prepared.x_home,
-                &cfg.q_home,
-            )
-            .map_err(|e| setup(&e))?,
-        ),
-        None => None,
-    };
-    let mut noise_rng = stream(seed, rep, Stream::Noise);
-    let mut goal_rng = stream(seed, rep, Stream::Goals);
-    let mut eval_rng = stream(seed, rep, Stream::Evaluation);
-    let mut babbler = Babbler::new(cfg.babble, &prepared.x_home, &cfg.q_home, &mut noise_rng);
-    let mut selector = selector_for(&cfg.selector, prepared.goals.len());
-    let sigma = body.observation_noise();
-    let evaluate_on = |llm: &Llm, targets: &Targets, rng: &mut crate::rng::Rng| {
-        evaluate(llm, model, targets, (sigma > 0.0).then_some((sigma, rng)))
-    };
-    let mut replay = Replay::new(model.n(), model.m());
-    let mut epochs = Vec::with_capacity(cfg.epochs + 1);
-    let mut interest = Vec::new();
-    let mut stopped = None;
-    // Each finished phase's LLM, for judging the OARBF's consistency.
-    let mut phase_llms: Vec<Llm> = Vec::with_capacity(cfg.phases.len());
-    for epoch in 0..=cfg.epochs {
-        let (mut wsum, mut done) = (0.0, 0usize);
-        if let Some(k) = (1..cfg.phases.len()).find(|&k| epoch > 0 && phase_starts[k] == epoch - 1) {
-            // A new phase: a new home posture, and (by default) a fresh LLM there, whose first
-            // prototype the OARBF shares as a neuron.
-            let ph = &cfg.phases[k];
-            if oarbf.is_some() {
-                phase_llms.push(llm.clone());
-            }
-            babbler.set_home(&homes[k], &ph.q_home);
-            if ph.restart_llm {
-                llm = Llm::new(cfg.llm, &homes[k], &ph.q_home).map_err(|e| setup(&e))?;
-                if let Some(net) = oarbf.as_mut() {
-                    net.add_neuron(&homes[k], &ph.q_home);
-                }
-            }
-        }
-        if epoch > 0 {
-            for _ in 0..cfg.samples_per_epoch {
-                match babbler.step(
-                    body,
-                    &mut llm,
-                    selector.as_mut(),
-                    &prepared.goals,
-                    &mut goal_rng,
-                    &mut noise_rng,
-                ) {
-                    Ok(info) => {
-                        wsum += info.weight;
-                        done += 1;
-                        let (q, x) = babbler.current();
-                        if cfg.replay_passes > 0 {
-                            replay.push(x, q, info.weight);
-                        }
-                        if let Some(net) = oarbf.as_mut() {
-                            // Parameter sharing: a neuron exactly when the LLM adds a prototype.
-                            if info.grew {
-                                net.add_neuron(x, q);
-                            }
-                            net.learn(x, q, info.weight);
-                        }
-                    }
-                    Err(e) => {
-                        stopped = Some(format!("epoch {epoch}: {e}"));
-                        break;
-                    }
-                }
-            }
-        }
-        if cfg.replay_passes > 0 {
-            replay.replay(&mut llm, oarbf.as_mut(), cfg.replay_passes);
-        }
-        let ev = evaluate_on(&llm, &prepared.train, &mut eval_rng);
-        let rec = EpochRecord {
-            epoch,
-            samples: babbler.samples(),
-            refused: babbler.refused(),
-            trials: babbler.trials(),
-            prototypes: llm.prototypes(),
-            val_rmse: ev.rmse(),
-            val_max: ev.max(),
-            val_observed_rmse: ev.observed_rmse(),
-            mean_weight: wsum / done.max(1) as f64,
-        };
+    let mut session = Session::new(prepared, seed, rep)?;
+    while let Advance::Epoch(rec) = session.next_epoch(body, &|| false) {
         on_epoch(&rec);
-        epochs.push(rec);
-        interest.extend(selector.interest());
-        if stopped.is_some() {
-            break;
-        }
     }
-    let train = evaluate_on(&llm, &prepared.train, &mut eval_rng);
-    let test = evaluate_on(&llm, &prepared.test, &mut eval_rng);
-    let oarbf = match (oarbf, &cfg.oarbf) {
-        (Some(mut net), Some(o)) => {
-            phase_llms.push(llm.clone());
-            let criterion = |targets: &Targets| match cfg.raw.body {
-                RawBody::Planar { .. } => Branch::Curvature,
-                _ => {
-                    let per_phase: Vec<Vec<Vec<f64>>> = phase_llms
-                        .iter()
-                        .map(|l| evaluate(l, model, targets, None).postures)
-                        .collect();
-                    Branch::PhaseSolutions(
-                        (0..targets.len())
-                            .map(|t| per_phase.iter().map(|p| p[t].clone()).collect())
-                            .collect(),
-                    )
-                }
-            };
-            let mut queries = |targets: &Targets| -> Vec<FeedbackEval> {
-                let criterion = criterion(targets);
-                cfg.phases
-                    .iter()
-                    .enumerate()
-                    .map(|(k, ph)| {
-                        evaluate_feedback(
-                            &mut net,
-                            model,
-                            targets,
-                            (k, &ph.q_home),
-                            &criterion,
-                            o.tolerance,
-                            o.max_iterations,
-                        )
-                    })
-                    .collect()
-            };
-            let (train, test) = (queries(&prepared.train), queries(&prepared.test));
-            Some(OarbfOutcome { net, train, test })
-        }
-        _ => None,
-    };
-    Ok(RunResult {
-        oarbf,
-        epochs,
-        llm,
-        train,
-        test,
-        samples: babbler.samples(),
-        refused: babbler.refused(),
-        trials: babbler.trials(),
-        stopped,
-        interest,
-    })
+    Ok(session.finish())
 }
 
 /// One finished repetition.

@@ -9,10 +9,12 @@ pub mod experiment;
 pub mod explore;
 pub mod goal;
 pub mod learner;
+mod nonfinite;
 pub mod output;
 pub mod points;
 pub mod replay;
 pub mod rng;
+pub mod session;
 pub mod table1;
 pub mod tune;
 

@@ -6,7 +6,7 @@
 use crate::learner::{Llm, Oarbf};
 
 /// The replay buffer of one epoch.
-#[derive(Debug, Clone, Default)]
+#[derive(Debug, Clone, Default, serde::Serialize, serde::Deserialize)]
 pub struct Replay {
     n: usize,
     m: usize,

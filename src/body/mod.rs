@@ -42,6 +42,22 @@ pub enum BodyError {
     /// The body description is inconsistent (limits, link lengths, ...).
     #[error("invalid body: {0}")]
     Invalid(String),
+    /// This one command failed (the robot reported an error, gave an unusable reply, or did not
+    /// answer in time); like a refusal, the learner skips it and goes on.
+    #[error("the command failed: {0}")]
+    Failed(String),
+    /// The body can no longer be reached (a lost connection that could not be re-established);
+    /// the run stops, keeping what it learned.
+    #[error("the robot is unreachable: {0}")]
+    Lost(String),
+}
+
+impl BodyError {
+    /// Whether the learner skips this error and goes on ([`BodyError::Refused`],
+    /// [`BodyError::Failed`]).
+    pub fn is_skippable(&self) -> bool {
+        matches!(self, BodyError::Refused(_) | BodyError::Failed(_))
+    }
 }
 
 /// Joint limits `[q_min, q_max]`, one interval per joint, each with `min < max`.
@@ -204,6 +220,16 @@ impl SimBody {
     /// The noise-free model behind this body.
     pub fn model(&self) -> &Arc<dyn Kinematics> {
         &self.model
+    }
+
+    /// The state of the observation-noise stream (for checkpoints).
+    pub fn rng(&self) -> &Rng {
+        &self.rng
+    }
+
+    /// Continues the observation noise from a saved stream state.
+    pub fn set_rng(&mut self, rng: Rng) {
+        self.rng = rng;
     }
 }
 

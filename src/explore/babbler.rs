@@ -4,6 +4,7 @@
 //! (a straight line in joint space, no noise, samples weighted by `w_eff` alone).
 
 use rand::Rng as _;
+use serde::{Deserialize, Serialize};
 use thiserror::Error;
 
 use super::noise::ExploratoryNoise;
@@ -15,7 +16,7 @@ use crate::learner::{Llm, LlmScratch};
 use crate::rng::Rng;
 
 /// Exploration parameters (plain data, checked by the config).
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct BabbleParams {
     /// `σ`: standard deviation of every entry of `A_t`, `b_t`.
     pub sigma: f64,
@@ -44,7 +45,7 @@ pub enum BabbleError {
     #[error("the body failed: {0}")]
     Body(BodyError),
     /// Too many commands in a row were refused.
-    #[error("the body refused {0} commands in a row; the last reason: {1}")]
+    #[error("the body refused or failed {0} commands in a row; the last reason: {1}")]
     Refusals(usize, String),
 }
 
@@ -75,7 +76,7 @@ pub struct StepInfo {
     pub refused: usize,
 }
 
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, Serialize, Deserialize)]
 enum Movement {
     Idle {
         after_goal: bool,
@@ -94,7 +95,7 @@ enum Movement {
 }
 
 /// The state of the babbling robot: its noise, where it is and what it is doing.
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct Babbler {
     params: BabbleParams,
     x_home: Vec<f64>,
@@ -109,6 +110,7 @@ pub struct Babbler {
     target: Vec<f64>,
     q: Vec<f64>,
     x: Vec<f64>,
+    #[serde(skip)]
     scratch: LlmScratch,
     samples: u64,
     refused: u64,
@@ -165,6 +167,42 @@ impl Babbler {
             steps: self.params.home_steps.max(1),
             i: 0,
         };
+    }
+
+    /// Continues from `saved`, the state of a babbler with the same dimensions (from a
+    /// checkpoint) for `goals` goals; keeps this babbler's parameters. On error nothing changes.
+    pub fn restore(&mut self, saved: &Babbler, goals: usize) -> Result<(), String> {
+        let (n, m) = (self.x_home.len(), self.q_home.len());
+        let lens = [
+            (saved.x_home.len(), n),
+            (saved.q_home.len(), m),
+            (saved.start_x.len(), n),
+            (saved.start_q.len(), m),
+            (saved.prev_target.len(), n),
+            (saved.prev_x.len(), n),
+            (saved.prev_q.len(), m),
+            (saved.target.len(), n),
+            (saved.q.len(), m),
+            (saved.x.len(), n),
+        ];
+        if lens.iter().any(|(a, b)| a != b) || !saved.noise.fits(m, n) {
+            return Err(format!("the saved babbler is not for n = {n}, m = {m}"));
+        }
+        match saved.movement {
+            Movement::ToGoal { goal, .. } if goal >= goals => {
+                return Err(format!(
+                    "the saved babbler aims at goal {goal}, but there are {goals} goals"
+                ));
+            }
+            Movement::ToGoal { steps, i, .. } | Movement::Home { steps, i } if i > steps => {
+                return Err(format!("the saved movement is at step {i} of {steps}"));
+            }
+            _ => {}
+        }
+        let params = self.params;
+        *self = saved.clone();
+        self.params = params;
+        Ok(())
     }
 
     /// The last executed posture `q⁺` and observed position `x⁺`.
@@ -234,7 +272,11 @@ impl Babbler {
             }
             match outcome {
                 Ok(()) => {}
-                Err(BodyError::Refused(reason)) => {
+                Err(e) if e.is_skippable() => {
+                    let reason = match e {
+                        BodyError::Refused(r) => r,
+                        other => other.to_string(),
+                    };
                     self.refused += 1;
                     refused += 1;
                     // Not learned; the trial still ends, scored from the last observed position.

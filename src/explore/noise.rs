@@ -22,6 +22,11 @@ pub struct ExploratoryNoise {
 }
 
 impl ExploratoryNoise {
+    /// Whether this noise is for `m` joints and `n` task dimensions, with matching matrices.
+    pub fn fits(&self, m: usize, n: usize) -> bool {
+        self.m == m && self.n == n && self.a.len() == m * n && self.b.len() == m
+    }
+
     /// Fresh noise for `m` joints and `n` task dimensions, entries drawn from `N(0, σ²)`.
     /// `sigma` and `sigma_delta` must be finite and ≥ 0 (the caller's checked config ensures it).
     pub fn new(m: usize, n: usize, sigma: f64, sigma_delta: f64, rng: &mut Rng) -> Self {

@@ -14,7 +14,7 @@ use super::GoalSelector;
 use crate::rng::Rng;
 
 /// Parameters of competence-progress selection (checked by the config).
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct CompetenceParams {
     /// Window `ζ` of competences per goal (≥ 2).
     pub window: usize,
@@ -38,12 +38,13 @@ pub fn competence_progress(window: &[f64]) -> f64 {
 }
 
 /// The competence-progress goal selector.
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, serde::Serialize, serde::Deserialize)]
 pub struct CompetenceSelector {
     params: CompetenceParams,
     windows: Vec<VecDeque<f64>>,
     trials: Vec<u64>,
     previous: Option<usize>,
+    #[serde(skip)]
     buf: Vec<f64>,
 }
 
@@ -73,6 +74,16 @@ impl CompetenceSelector {
 }
 
 impl GoalSelector for CompetenceSelector {
+    fn save(&self) -> serde_json::Value {
+        super::save_state(self)
+    }
+
+    fn restore(&mut self, state: serde_json::Value) -> Result<(), String> {
+        let count = self.windows.len();
+        *self = super::restore_state(state, "competence", |s: &Self| s.windows.len(), count)?;
+        Ok(())
+    }
+
     fn select(&mut self, rng: &mut Rng) -> usize {
         let count = self.windows.len();
         let prev = self.previous;

@@ -21,7 +21,7 @@ use super::GoalSelector;
 use crate::rng::Rng;
 
 /// Parameters of the interest measure (checked by the config).
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct InterestParams {
     /// Sliding-window length `n` (even, ≥ 2).
     pub window: usize,
@@ -114,21 +114,23 @@ pub fn interest(re: f64, prog: f64, reg: f64, lambda: f64, gamma: f64) -> f64 {
     lambda * re + (1.0 - lambda) * (gamma * prog + (1.0 - gamma) * reg)
 }
 
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, serde::Serialize, serde::Deserialize)]
 struct GoalStats {
     latest: Option<f64>,
     window: VecDeque<f64>,
     trials: u64,
+    #[serde(with = "crate::nonfinite")]
     hist_min: f64,
     hist_max: f64,
 }
 
 /// The interest-driven goal selector.
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, serde::Serialize, serde::Deserialize)]
 pub struct InterestSelector {
     params: InterestParams,
     goals: Vec<GoalStats>,
     previous: Option<usize>,
+    #[serde(skip)]
     window_buf: Vec<f64>,
 }
 
@@ -198,6 +200,16 @@ fn pick(candidates: &[usize], rng: &mut Rng) -> usize {
 }
 
 impl GoalSelector for InterestSelector {
+    fn save(&self) -> serde_json::Value {
+        super::save_state(self)
+    }
+
+    fn restore(&mut self, state: serde_json::Value) -> Result<(), String> {
+        let count = self.goals.len();
+        *self = super::restore_state(state, "interest", |s: &Self| s.goals.len(), count)?;
+        Ok(())
+    }
+
     fn select(&mut self, rng: &mut Rng) -> usize {
         let count = self.goals.len();
         let prev = self.previous;

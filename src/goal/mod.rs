@@ -24,11 +24,37 @@ pub trait GoalSelector {
     fn interest(&mut self) -> Option<Vec<f64>> {
         None
     }
+    /// The selector's whole state (statistics, previous goal), for checkpoints.
+    fn save(&self) -> serde_json::Value;
+    /// Continues from a state [`GoalSelector::save`] wrote; on error the selector is unchanged.
+    fn restore(&mut self, state: serde_json::Value) -> Result<(), String>;
+}
+
+/// A selector's state as JSON (its fields are plain numbers; cannot fail).
+fn save_state<T: serde::Serialize>(selector: &T) -> serde_json::Value {
+    serde_json::to_value(selector).unwrap_or(serde_json::Value::Null)
+}
+
+/// Reads a selector's state and checks that it is for `count` goals.
+fn restore_state<T: serde::de::DeserializeOwned>(
+    state: serde_json::Value,
+    kind: &str,
+    goals_of: impl Fn(&T) -> usize,
+    count: usize,
+) -> Result<T, String> {
+    let s: T = serde_json::from_value(state).map_err(|e| format!("not a {kind} selector's state: {e}"))?;
+    if goals_of(&s) != count {
+        return Err(format!(
+            "the saved {kind} selector has {} goals, but this run has {count}",
+            goals_of(&s)
+        ));
+    }
+    Ok(s)
 }
 
 /// The original goal babbling's selection: uniform over the goals, never the same goal twice in a
 /// row (when there are at least two).
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, serde::Serialize, serde::Deserialize)]
 pub struct RandomSelector {
     count: usize,
     previous: Option<usize>,
@@ -43,6 +69,15 @@ impl RandomSelector {
 }
 
 impl GoalSelector for RandomSelector {
+    fn save(&self) -> serde_json::Value {
+        save_state(self)
+    }
+
+    fn restore(&mut self, state: serde_json::Value) -> Result<(), String> {
+        *self = restore_state(state, "random", |s: &Self| s.count, self.count)?;
+        Ok(())
+    }
+
     fn select(&mut self, rng: &mut Rng) -> usize {
         let pick = match self.previous {
             Some(p) if self.count > 1 => {
