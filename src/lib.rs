@@ -12,6 +12,7 @@ pub mod learner;
 mod nonfinite;
 pub mod output;
 pub mod points;
+pub mod remote;
 pub mod replay;
 pub mod rng;
 pub mod session;

@@ -7,7 +7,8 @@ use std::path::PathBuf;
 
 use clap::{Parser, Subcommand};
 
-use cmd::run::RunArgs;
+use cmd::run::{ResumeArgs, RunArgs};
+use cmd::serve::ServeArgs;
 use cmd::table::{MergeArgs, TableArgs};
 use cmd::tune::TuneArgs;
 use goalbabble::config::{self, PRESETS};
@@ -27,6 +28,10 @@ struct Cli {
 enum Command {
     /// Learn a body's inverse kinematics by goal babbling and write the results.
     Run(RunArgs),
+    /// Continue an interrupted run from its folder's checkpoint.
+    Resume(ResumeArgs),
+    /// Serve a simulated body over the robot line protocol (TCP or stdin/stdout).
+    ServeSim(ServeArgs),
     /// The paper's Table I (goal-selection rows) over repetitions, beside the paper's figures.
     Table1(TableArgs),
     /// Combine the folders of sharded `table1` runs into one table.
@@ -76,6 +81,8 @@ fn main() {
             ..RunArgs::default()
         }),
         Some(Command::Run(args)) => cmd::run::run(args),
+        Some(Command::Resume(args)) => cmd::run::resume(args),
+        Some(Command::ServeSim(args)) => cmd::serve::serve_sim(args),
         Some(Command::Table1(args)) => cmd::table::table1(args),
         Some(Command::Merge(args)) => cmd::table::merge(args),
         Some(Command::Tune(args)) => cmd::tune::tune(args),

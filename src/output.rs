@@ -405,3 +405,89 @@ pub fn write_reps(
     let json = serde_json::to_string_pretty(&sum).map_err(std::io::Error::other)?;
     write_atomic(&dir.join("summary.json"), (json + "\n").as_bytes())
 }
+
+/// `checkpoint.json`: the whole state of a single run, written after every epoch and on
+/// interruption; `goalbabble resume DIR` continues from it.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CheckpointFile {
+    /// Always `"goalbabble-checkpoint"`.
+    pub format: String,
+    /// Format version.
+    pub version: u32,
+    /// The goalbabble that wrote it.
+    pub goalbabble_version: String,
+    /// The whole merged config, as TOML (which, unlike JSON, has `inf` and `nan`).
+    pub config: String,
+    /// The folder relative paths in the config are resolved against.
+    pub base_dir: std::path::PathBuf,
+    /// The remote robot (`--robot`), if the run learned on one.
+    pub robot: Option<String>,
+    /// The simulated body's observation-noise stream, for a simulated body.
+    pub body_rng: Option<crate::rng::Rng>,
+    /// Whether the run had finished (its results are written).
+    pub finished: bool,
+    /// The run's state.
+    pub session: crate::session::Checkpoint,
+}
+
+impl CheckpointFile {
+    /// The `format` tag.
+    pub const FORMAT: &'static str = "goalbabble-checkpoint";
+    /// The version this build writes and reads.
+    pub const VERSION: u32 = 1;
+
+    /// The config of the run.
+    pub fn raw_config(&self) -> Result<RawConfig, String> {
+        toml::from_str(&self.config).map_err(|e| format!("the checkpoint's config: {e}"))
+    }
+
+    /// Parses and checks a checkpoint's text.
+    pub fn parse(text: &str) -> Result<Self, String> {
+        let head: serde_json::Value =
+            serde_json::from_str(text).map_err(|e| format!("not JSON (truncated or corrupt?): {e}"))?;
+        match head.get("format").and_then(|f| f.as_str()) {
+            Some(Self::FORMAT) => {}
+            other => {
+                return Err(format!(
+                    "not a goalbabble checkpoint (format is {other:?}, expected {:?})",
+                    Self::FORMAT
+                ))
+            }
+        }
+        match head.get("version").and_then(|v| v.as_u64()) {
+            Some(v) if v == Self::VERSION as u64 => {}
+            other => {
+                return Err(format!(
+                    "checkpoint version {other:?} is not supported (this build reads version {})",
+                    Self::VERSION
+                ))
+            }
+        }
+        serde_json::from_value(head).map_err(|e| format!("malformed checkpoint: {e}"))
+    }
+
+    /// Writes the checkpoint to `dir/checkpoint.json`: to a temporary file first (synced), then
+    /// the one it replaces becomes `dir/checkpoint.prev.json` and the new one takes its name. At
+    /// every moment one complete checkpoint exists under one of the two names.
+    pub fn write(&self, dir: &Path) -> std::io::Result<()> {
+        let json = serde_json::to_string(self).map_err(std::io::Error::other)?;
+        std::fs::create_dir_all(dir)?;
+        let tmp = dir.join(format!(".{CHECKPOINT}.tmp{}", std::process::id()));
+        {
+            let mut f = std::fs::File::create(&tmp)?;
+            f.write_all(json.as_bytes())?;
+            f.sync_all()?;
+        }
+        let path = dir.join(CHECKPOINT);
+        if path.exists() {
+            std::fs::rename(&path, dir.join(CHECKPOINT_PREV))?;
+        }
+        std::fs::rename(&tmp, &path)
+    }
+}
+
+/// The checkpoint's file name in a run's folder.
+pub const CHECKPOINT: &str = "checkpoint.json";
+/// The checkpoint before it.
+pub const CHECKPOINT_PREV: &str = "checkpoint.prev.json";

@@ -255,6 +255,12 @@ impl<'p> Session<'p> {
         self.stopped.as_deref()
     }
 
+    /// Forgets why the run stopped early, so that it goes on with the next epoch (after the cause,
+    /// say an unreachable robot, is fixed). Returns the reason.
+    pub fn clear_stop(&mut self) -> Option<String> {
+        self.stopped.take()
+    }
+
     /// Whether every epoch has run or the run has stopped.
     pub fn is_done(&self) -> bool {
         self.epoch > self.prepared.config.epochs || self.stopped.is_some()
@@ -293,7 +299,6 @@ impl<'p> Session<'p> {
                 }
             }
         }
-        let mut failed = false;
         if epoch > 0 {
             while self.done < cfg.samples_per_epoch {
                 if stop() {
@@ -324,7 +329,6 @@ impl<'p> Session<'p> {
                     }
                     Err(e) => {
                         self.stopped = Some(format!("epoch {epoch}: {e}"));
-                        failed = true;
                         break;
                     }
                 }
@@ -352,10 +356,7 @@ impl<'p> Session<'p> {
         self.started = false;
         self.done = 0;
         self.wsum = 0.0;
-        if failed {
-            // The epoch that failed is recorded as far as it got; nothing more runs.
-            self.epoch = self.prepared.config.epochs + 1;
-        }
+        // An epoch that failed is recorded as far as it got; `stopped` ends the run.
         Advance::Epoch(rec)
     }
 

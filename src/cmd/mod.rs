@@ -3,5 +3,6 @@
 pub mod progress;
 pub mod query;
 pub mod run;
+pub mod serve;
 pub mod table;
 pub mod tune;
