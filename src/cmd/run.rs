@@ -68,6 +68,10 @@ pub struct RobotArgs {
     /// Do not write checkpoint.json (single runs write one after every epoch by default).
     #[arg(long)]
     pub no_checkpoint: bool,
+    /// Write the checkpoint after an epoch only if this many seconds have passed since the last
+    /// one (0: after every epoch). It is always written on Ctrl-C, on an early stop and at the end.
+    #[arg(long, default_value_t = 1.0)]
+    pub checkpoint_interval: f64,
 }
 
 /// Flags of `goalbabble resume`.
@@ -384,6 +388,7 @@ fn single(
     bar.set_position(done_epochs.min(cfg.epochs as u64));
     let start = Instant::now();
     let samples_at_start = session.samples();
+    let mut last_checkpoint: Option<Instant> = None;
     loop {
         match session.next_epoch(body.as_body(), &|| stop.load(Ordering::SeqCst)) {
             Advance::Epoch(rec) => {
@@ -395,7 +400,10 @@ fn single(
                     rec.val_rmse * 1e3,
                     rec.prototypes
                 ));
-                checkpoint(&session, &body, false)?;
+                if last_checkpoint.is_none_or(|t| t.elapsed().as_secs_f64() >= flags.checkpoint_interval) {
+                    checkpoint(&session, &body, false)?;
+                    last_checkpoint = Some(Instant::now());
+                }
             }
             Advance::Interrupted => {
                 bar.finish_and_clear();

@@ -43,7 +43,7 @@ pub struct ServeArgs {
     /// the refusals.
     #[arg(long, default_value_t = 1)]
     pub seed: u64,
-    /// Exit after the first session instead of waiting for the next connection.
+    /// Exit after the first session (however it ends) instead of waiting for the next connection.
     #[arg(long)]
     pub once: bool,
 }
@@ -90,13 +90,12 @@ pub fn serve_sim(args: ServeArgs) -> Result<()> {
         let mut reader = BufReader::new(stream.try_clone()?);
         let end = serve(&mut body, &hello, &mut reader, &mut writer, &mut opts);
         let _ = stream.shutdown(std::net::Shutdown::Both);
-        let dropped = matches!(end, Ok(ServeEnd::Dropped));
         match end {
             Ok(ServeEnd::Dropped) => eprintln!("serve-sim: dropped the connection from {peer} (--drop-after)"),
             Ok(end) => eprintln!("serve-sim: session with {peer} ended ({end:?})"),
             Err(e) => eprintln!("serve-sim: session with {peer} failed: {e}"),
         }
-        if args.once && !dropped {
+        if args.once {
             break;
         }
     }

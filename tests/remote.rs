@@ -1,0 +1,248 @@
+//! Learning on a remote robot for real, over loopback: the `goalbabble serve-sim` robot server
+//! and the Python example robot, driven by the `goalbabble` binary; faults, SIGKILL, Ctrl-C and
+//! damaged checkpoints.
+
+#![cfg(unix)]
+
+use std::io::{BufRead, BufReader};
+use std::path::Path;
+use std::process::{Child, Command, Output, Stdio};
+use std::time::{Duration, Instant};
+
+const BIN: &str = env!("CARGO_BIN_EXE_goalbabble");
+
+/// A `serve-sim` process, killed when dropped.
+struct Server {
+    child: Child,
+    addr: String,
+}
+
+impl Server {
+    fn start(args: &[&str]) -> Self {
+        let mut child = Command::new(BIN)
+            .arg("serve-sim")
+            .args(["--listen", "127.0.0.1:0"])
+            .args(args)
+            .stdout(Stdio::piped())
+            .stderr(Stdio::null())
+            .spawn()
+            .expect("serve-sim starts");
+        let mut line = String::new();
+        BufReader::new(child.stdout.take().unwrap()).read_line(&mut line).unwrap();
+        let addr = line.trim().strip_prefix("listening on ").expect(&line).to_string();
+        Self { child, addr }
+    }
+
+    fn url(&self) -> String {
+        format!("tcp://{}", self.addr)
+    }
+}
+
+impl Drop for Server {
+    fn drop(&mut self) {
+        let _ = self.child.kill();
+        let _ = self.child.wait();
+    }
+}
+
+fn goalbabble(args: &[&str]) -> Output {
+    Command::new(BIN).args(args).output().expect("the binary runs")
+}
+
+fn ok(args: &[&str]) -> String {
+    let out = goalbabble(args);
+    assert!(
+        out.status.success(),
+        "goalbabble {args:?} failed:\n{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    String::from_utf8(out.stdout).unwrap()
+}
+
+fn read(p: impl AsRef<Path>) -> String {
+    std::fs::read_to_string(p.as_ref()).unwrap_or_else(|e| panic!("{}: {e}", p.as_ref().display()))
+}
+
+fn summary(dir: &Path) -> serde_json::Value {
+    serde_json::from_str(&read(dir.join("summary.json"))).unwrap()
+}
+
+#[test]
+fn a_run_against_serve_sim_learns_what_the_in_process_body_learns() {
+    let tmp = tempfile::tempdir().unwrap();
+    let (remote, local) = (tmp.path().join("remote"), tmp.path().join("local"));
+    // Baxter with its observation noise: the server draws it from the stream the run would.
+    let server = Server::start(&["--robot", "baxter", "--seed", "1"]);
+    let stdout = ok(&[
+        "run",
+        "--preset",
+        "baxter",
+        "--robot",
+        &server.url(),
+        "--out",
+        remote.to_str().unwrap(),
+    ]);
+    assert!(stdout.contains("5000 positions, 0 refused"), "{stdout}");
+    ok(&["run", "--preset", "baxter", "--out", local.to_str().unwrap(), "-q"]);
+    assert_eq!(read(remote.join("model.json")), read(local.join("model.json")));
+    assert_eq!(read(remote.join("epochs.csv")), read(local.join("epochs.csv")));
+}
+
+#[test]
+fn refusals_and_a_dropped_connection_do_not_stop_learning() {
+    let tmp = tempfile::tempdir().unwrap();
+    let out = tmp.path().join("faulty");
+    let server = Server::start(&["--robot", "baxter", "--refuse-rate", "0.1", "--drop-after", "2500"]);
+    let run = goalbabble(&["run", "--preset", "baxter", "--robot", &server.url(), "--out", out.to_str().unwrap()]);
+    let stdout = String::from_utf8_lossy(&run.stdout);
+    let stderr = String::from_utf8_lossy(&run.stderr);
+    assert!(run.status.success(), "{stderr}");
+    assert!(stderr.contains("refused: simulated refusal"), "refusals are logged");
+    assert!(stderr.contains("reconnected"), "{stderr}");
+    assert!(stdout.contains("2 reconnections"), "{stdout}");
+    let s = summary(&out);
+    assert_eq!(s["samples"], 5000, "refused commands are not samples");
+    let refused = s["refused"].as_u64().unwrap();
+    assert!((350..=700).contains(&refused), "about 10 % refused: {refused}");
+    // Measured 7.5 mm (the fault-free run: 9.4 mm; the paper's 6.7 mm).
+    let rmse = s["validation_rmse_m"].as_f64().unwrap();
+    assert!(rmse < 0.02, "validation RMSE {rmse}");
+}
+
+#[test]
+fn an_unreachable_robot_stops_the_run_cleanly_with_everything_saved() {
+    let tmp = tempfile::tempdir().unwrap();
+    let out = tmp.path().join("lost");
+    // Every connection is dropped at its 300th command and no robot comes back.
+    let mut server = Server::start(&["--robot", "planar10", "--drop-after", "300", "--once"]);
+    let run = goalbabble(&[
+        "run",
+        "--robot",
+        &server.url(),
+        "--out",
+        out.to_str().unwrap(),
+        "--set",
+        "schedule.epochs=10",
+        "--reconnects",
+        "2",
+    ]);
+    let _ = server.child.wait();
+    let stderr = String::from_utf8_lossy(&run.stderr);
+    assert!(!run.status.success());
+    assert!(stderr.contains("stopped early") && stderr.contains("unreachable"), "{stderr}");
+    assert!(stderr.contains("goalbabble resume"), "{stderr}");
+    let s = summary(&out);
+    assert_eq!(s["samples"], 300, "everything before the loss is learned and saved");
+    assert!(out.join("model.json").exists() && out.join("checkpoint.json").exists());
+}
+
+/// Waits until `dir/checkpoint.json` holds at least `epochs` finished epochs.
+fn wait_for_checkpoint(dir: &Path, epochs: u64) {
+    let start = Instant::now();
+    loop {
+        if let Ok(text) = std::fs::read_to_string(dir.join("checkpoint.json")) {
+            let v: serde_json::Value = serde_json::from_str(&text).unwrap();
+            if v["session"]["epoch"].as_u64().unwrap() >= epochs {
+                return;
+            }
+        }
+        assert!(start.elapsed() < Duration::from_secs(60), "no checkpoint");
+        std::thread::sleep(Duration::from_millis(20));
+    }
+}
+
+fn slow_run(server: &Server, out: &Path) -> Child {
+    Command::new(BIN)
+        .args(["run", "--robot", &server.url(), "--out", out.to_str().unwrap(), "-q"])
+        .args(["--set", "schedule.epochs=30", "--checkpoint-interval", "0"])
+        .stdout(Stdio::null())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap()
+}
+
+#[test]
+fn a_run_killed_mid_epoch_resumes_to_the_uninterrupted_model() {
+    let tmp = tempfile::tempdir().unwrap();
+    let (out, whole) = (tmp.path().join("killed"), tmp.path().join("whole"));
+    let server = Server::start(&["--robot", "planar10", "--delay-ms", "1"]);
+    let mut run = slow_run(&server, &out);
+    wait_for_checkpoint(&out, 4);
+    std::thread::sleep(Duration::from_millis(50));
+    run.kill().unwrap(); // SIGKILL
+    run.wait().unwrap();
+    let cp: serde_json::Value = serde_json::from_str(&read(out.join("checkpoint.json"))).unwrap();
+    assert!(!cp["finished"].as_bool().unwrap());
+    let at = cp["session"]["epoch"].as_u64().unwrap();
+    assert!((4..30).contains(&at), "killed at epoch {at}");
+    ok(&["resume", out.to_str().unwrap(), "-q"]);
+    ok(&["run", "--out", whole.to_str().unwrap(), "--set", "schedule.epochs=30", "-q"]);
+    assert_eq!(read(out.join("model.json")), read(whole.join("model.json")));
+    assert_eq!(read(out.join("epochs.csv")), read(whole.join("epochs.csv")));
+    let again = goalbabble(&["resume", out.to_str().unwrap()]);
+    assert!(String::from_utf8_lossy(&again.stderr).contains("has finished"));
+}
+
+#[test]
+fn ctrl_c_saves_the_state_mid_epoch_and_resume_continues_it() {
+    let tmp = tempfile::tempdir().unwrap();
+    let (out, whole) = (tmp.path().join("interrupted"), tmp.path().join("whole"));
+    let server = Server::start(&["--robot", "planar10", "--delay-ms", "1"]);
+    let mut run = slow_run(&server, &out);
+    wait_for_checkpoint(&out, 3);
+    let pid = run.id().to_string();
+    assert!(Command::new("kill").args(["-INT", &pid]).status().unwrap().success());
+    let res = run.wait_with_output().unwrap();
+    assert_eq!(res.status.code(), Some(130));
+    assert!(String::from_utf8_lossy(&res.stderr).contains("goalbabble resume"));
+    ok(&["resume", out.to_str().unwrap(), "-q"]);
+    ok(&["run", "--out", whole.to_str().unwrap(), "--set", "schedule.epochs=30", "-q"]);
+    assert_eq!(read(out.join("model.json")), read(whole.join("model.json")));
+}
+
+#[test]
+fn damaged_checkpoints_get_clear_errors_and_the_previous_one_is_kept() {
+    let tmp = tempfile::tempdir().unwrap();
+    let out = tmp.path().join("run");
+    let dir = out.to_str().unwrap();
+    // Stopped after 2 epochs by a lost robot: the checkpoint is not finished.
+    let mut server = Server::start(&["--robot", "planar10", "--drop-after", "250", "--once"]);
+    let _ = goalbabble(&["run", "--robot", &server.url(), "--out", dir, "--reconnects", "0", "--checkpoint-interval", "0"]);
+    let _ = server.child.wait();
+    let good = read(out.join("checkpoint.json"));
+    assert!(out.join("checkpoint.prev.json").exists());
+    let cases = [
+        (good[..good.len() / 2].to_string(), "truncated or corrupt"),
+        ("{\"format\":\"goalbabble-model\",\"version\":1}".to_string(), "not a goalbabble checkpoint"),
+        (good.replacen("\"version\":1", "\"version\":99", 1), "version Some(99) is not supported"),
+        ("\u{0}\u{1}garbage".to_string(), "not JSON"),
+    ];
+    for (text, want) in cases {
+        std::fs::write(out.join("checkpoint.json"), &text).unwrap();
+        let res = goalbabble(&["resume", dir]);
+        let err = String::from_utf8_lossy(&res.stderr);
+        assert!(!res.status.success());
+        assert!(err.contains(want), "{want}: {err}");
+        assert!(err.contains("checkpoint.prev.json is intact"), "{err}");
+        assert_eq!(read(out.join("checkpoint.json")), text, "a damaged checkpoint is left as it is");
+    }
+}
+
+#[test]
+fn the_python_example_robot_drives_goalbabble() {
+    if Command::new("python3").arg("--version").output().is_err() {
+        eprintln!("python3 not found: skipping the Python client test");
+        return;
+    }
+    let tmp = tempfile::tempdir().unwrap();
+    let (py, local) = (tmp.path().join("py"), tmp.path().join("local"));
+    let script = concat!(env!("CARGO_MANIFEST_DIR"), "/examples/robot.py");
+    let robot = format!("exec:python3 {script}");
+    let stdout = ok(&["run", "--robot", &robot, "--out", py.to_str().unwrap(), "--set", "schedule.epochs=100"]);
+    assert!(stdout.contains("10000 positions"), "{stdout}");
+    ok(&["run", "--out", local.to_str().unwrap(), "--set", "schedule.epochs=100", "-q"]);
+    // Python's float FK is the same IEEE arithmetic as ours: the same model.
+    assert_eq!(read(py.join("model.json")), read(local.join("model.json")));
+    let rmse = summary(&py)["validation_rmse_m"].as_f64().unwrap();
+    assert!(rmse < 0.03, "validation RMSE after 100 epochs {rmse}");
+}
