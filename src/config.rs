@@ -272,8 +272,8 @@ impl RawBody {
                 joint_max,
                 noise_sigma,
             } => {
-                if *joints == 0 {
-                    return invalid("body.joints should be >= 1, but is 0");
+                if !(1..=10_000).contains(joints) {
+                    return invalid(format!("body.joints should be between 1 and 10000, but is {joints}"));
                 }
                 let m = *joints;
                 let links = link_length.expand(m, "body.link_length")?;
@@ -562,6 +562,11 @@ impl Default for RawReplay {
         }
     }
 }
+
+/// Most epochs a run may have.
+pub const MAX_EPOCHS: usize = 10_000_000;
+/// Most samples an epoch may have.
+pub const MAX_SAMPLES_PER_EPOCH: usize = 1_000_000_000;
 
 /// The `[oarbf]` table: the OARBF (DESIGN §6), sharing the LLM's `η` and clustering. Missing
 /// fields take their defaults.
@@ -893,11 +898,17 @@ impl RawConfig {
             max_consecutive_refusals: e.max_consecutive_refusals,
             noise_at_goal: e.noise_at_goal,
         };
-        if self.schedule.epochs == 0 {
-            return invalid("schedule.epochs should be >= 1, but is 0");
+        if !(1..=MAX_EPOCHS).contains(&self.schedule.epochs) {
+            return invalid(format!(
+                "schedule.epochs should be between 1 and {MAX_EPOCHS}, but is {}",
+                self.schedule.epochs
+            ));
         }
-        if self.schedule.samples_per_epoch == 0 {
-            return invalid("schedule.samples_per_epoch should be >= 1, but is 0");
+        if !(1..=MAX_SAMPLES_PER_EPOCH).contains(&self.schedule.samples_per_epoch) {
+            return invalid(format!(
+                "schedule.samples_per_epoch should be between 1 and {MAX_SAMPLES_PER_EPOCH}, but is {}",
+                self.schedule.samples_per_epoch
+            ));
         }
         let check_window = |w: usize| {
             if w < 2 || !w.is_multiple_of(2) || w > 10_000 {
@@ -969,8 +980,11 @@ impl RawConfig {
             }
             check_pos("oarbf.tolerance", o.tolerance)?;
             check_nonneg("oarbf.margin", o.margin)?;
-            if o.max_iterations == 0 {
-                return invalid("oarbf.max_iterations should be >= 1, but is 0");
+            if !(1..=1_000_000).contains(&o.max_iterations) {
+                return invalid(format!(
+                    "oarbf.max_iterations should be between 1 and 1000000, but is {}",
+                    o.max_iterations
+                ));
             }
             Some(OarbfConfig {
                 params: OarbfParams {
@@ -1006,8 +1020,11 @@ impl RawConfig {
                         q[j]
                     ));
                 }
-                if ph.epochs == 0 {
-                    return invalid(format!("phase[{k}].epochs should be >= 1, but is 0"));
+                if !(1..=MAX_EPOCHS).contains(&ph.epochs) {
+                    return invalid(format!(
+                        "phase[{k}].epochs should be between 1 and {MAX_EPOCHS}, but is {}",
+                        ph.epochs
+                    ));
                 }
                 phases.push(Phase {
                     q_home: q,
@@ -1015,7 +1032,7 @@ impl RawConfig {
                     restart_llm: k > 0 && ph.restart_llm,
                 });
             }
-            let total: usize = phases.iter().map(|p| p.epochs).sum();
+            let total: usize = phases.iter().map(|p| p.epochs).fold(0, usize::saturating_add);
             if total != self.schedule.epochs {
                 return invalid(format!(
                     "schedule.epochs should be the phases' total ({total}), but is {}",
@@ -1365,7 +1382,7 @@ mod tests {
         assert!(err("[explore]\np_home = 1.5\n").contains("explore.p_home should be in [0, 1], but is 1.5"));
         assert!(err("[home]\nq = [0.0, 0.0]\n").contains("home.q should have 10 values (one per joint), but has 2"));
         assert!(err("[home]\nq = 2.0\n").contains("home.q[0] should be within the joint limits"));
-        assert!(err("[schedule]\nepochs = 0\n").contains("schedule.epochs should be >= 1, but is 0"));
+        assert!(err("[schedule]\nepochs = 0\n").contains("schedule.epochs should be between 1 and 10000000, but is 0"));
         assert!(
             err("[train_targets]\nkind = \"list\"\npoints = [[0.1, 0.2, 0.3]]\nreachable_only = true\n")
                 .contains("train_targets point 0 should have 2 coordinates (the body's task space), but has 3")

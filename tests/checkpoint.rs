@@ -34,12 +34,7 @@ fn interrupted(p: &Prepared, seed: u64, stops: &[u64]) -> goalbabble::RunResult 
             count.set(count.get() + 1);
             count.get() > after
         };
-        loop {
-            match session.next_epoch(&mut b, &stop) {
-                Advance::Epoch(_) => {}
-                Advance::Interrupted | Advance::Done => break,
-            }
-        }
+        while let Advance::Epoch(_) = session.next_epoch(&mut b, &stop) {}
         let json = serde_json::to_string(&(session.checkpoint(), b.rng().clone())).unwrap();
         let (cp, rng): (Checkpoint, Rng) = serde_json::from_str(&json).unwrap();
         session = Session::resume(p, &cp).unwrap();

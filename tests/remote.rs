@@ -28,7 +28,9 @@ impl Server {
             .spawn()
             .expect("serve-sim starts");
         let mut line = String::new();
-        BufReader::new(child.stdout.take().unwrap()).read_line(&mut line).unwrap();
+        BufReader::new(child.stdout.take().unwrap())
+            .read_line(&mut line)
+            .unwrap();
         let addr = line.trim().strip_prefix("listening on ").expect(&line).to_string();
         Self { child, addr }
     }
@@ -93,7 +95,15 @@ fn refusals_and_a_dropped_connection_do_not_stop_learning() {
     let tmp = tempfile::tempdir().unwrap();
     let out = tmp.path().join("faulty");
     let server = Server::start(&["--robot", "baxter", "--refuse-rate", "0.1", "--drop-after", "2500"]);
-    let run = goalbabble(&["run", "--preset", "baxter", "--robot", &server.url(), "--out", out.to_str().unwrap()]);
+    let run = goalbabble(&[
+        "run",
+        "--preset",
+        "baxter",
+        "--robot",
+        &server.url(),
+        "--out",
+        out.to_str().unwrap(),
+    ]);
     let stdout = String::from_utf8_lossy(&run.stdout);
     let stderr = String::from_utf8_lossy(&run.stderr);
     assert!(run.status.success(), "{stderr}");
@@ -129,7 +139,10 @@ fn an_unreachable_robot_stops_the_run_cleanly_with_everything_saved() {
     let _ = server.child.wait();
     let stderr = String::from_utf8_lossy(&run.stderr);
     assert!(!run.status.success());
-    assert!(stderr.contains("stopped early") && stderr.contains("unreachable"), "{stderr}");
+    assert!(
+        stderr.contains("stopped early") && stderr.contains("unreachable"),
+        "{stderr}"
+    );
     assert!(stderr.contains("goalbabble resume"), "{stderr}");
     let s = summary(&out);
     assert_eq!(s["samples"], 300, "everything before the loss is learned and saved");
@@ -176,7 +189,14 @@ fn a_run_killed_mid_epoch_resumes_to_the_uninterrupted_model() {
     let at = cp["session"]["epoch"].as_u64().unwrap();
     assert!((4..30).contains(&at), "killed at epoch {at}");
     ok(&["resume", out.to_str().unwrap(), "-q"]);
-    ok(&["run", "--out", whole.to_str().unwrap(), "--set", "schedule.epochs=30", "-q"]);
+    ok(&[
+        "run",
+        "--out",
+        whole.to_str().unwrap(),
+        "--set",
+        "schedule.epochs=30",
+        "-q",
+    ]);
     assert_eq!(read(out.join("model.json")), read(whole.join("model.json")));
     assert_eq!(read(out.join("epochs.csv")), read(whole.join("epochs.csv")));
     let again = goalbabble(&["resume", out.to_str().unwrap()]);
@@ -188,7 +208,7 @@ fn ctrl_c_saves_the_state_mid_epoch_and_resume_continues_it() {
     let tmp = tempfile::tempdir().unwrap();
     let (out, whole) = (tmp.path().join("interrupted"), tmp.path().join("whole"));
     let server = Server::start(&["--robot", "planar10", "--delay-ms", "1"]);
-    let mut run = slow_run(&server, &out);
+    let run = slow_run(&server, &out);
     wait_for_checkpoint(&out, 3);
     let pid = run.id().to_string();
     assert!(Command::new("kill").args(["-INT", &pid]).status().unwrap().success());
@@ -196,7 +216,14 @@ fn ctrl_c_saves_the_state_mid_epoch_and_resume_continues_it() {
     assert_eq!(res.status.code(), Some(130));
     assert!(String::from_utf8_lossy(&res.stderr).contains("goalbabble resume"));
     ok(&["resume", out.to_str().unwrap(), "-q"]);
-    ok(&["run", "--out", whole.to_str().unwrap(), "--set", "schedule.epochs=30", "-q"]);
+    ok(&[
+        "run",
+        "--out",
+        whole.to_str().unwrap(),
+        "--set",
+        "schedule.epochs=30",
+        "-q",
+    ]);
     assert_eq!(read(out.join("model.json")), read(whole.join("model.json")));
 }
 
@@ -207,14 +234,30 @@ fn damaged_checkpoints_get_clear_errors_and_the_previous_one_is_kept() {
     let dir = out.to_str().unwrap();
     // Stopped after 2 epochs by a lost robot: the checkpoint is not finished.
     let mut server = Server::start(&["--robot", "planar10", "--drop-after", "250", "--once"]);
-    let _ = goalbabble(&["run", "--robot", &server.url(), "--out", dir, "--reconnects", "0", "--checkpoint-interval", "0"]);
+    let _ = goalbabble(&[
+        "run",
+        "--robot",
+        &server.url(),
+        "--out",
+        dir,
+        "--reconnects",
+        "0",
+        "--checkpoint-interval",
+        "0",
+    ]);
     let _ = server.child.wait();
     let good = read(out.join("checkpoint.json"));
     assert!(out.join("checkpoint.prev.json").exists());
     let cases = [
         (good[..good.len() / 2].to_string(), "truncated or corrupt"),
-        ("{\"format\":\"goalbabble-model\",\"version\":1}".to_string(), "not a goalbabble checkpoint"),
-        (good.replacen("\"version\":1", "\"version\":99", 1), "version Some(99) is not supported"),
+        (
+            "{\"format\":\"goalbabble-model\",\"version\":1}".to_string(),
+            "not a goalbabble checkpoint",
+        ),
+        (
+            good.replacen("\"version\":1", "\"version\":99", 1),
+            "version Some(99) is not supported",
+        ),
         ("\u{0}\u{1}garbage".to_string(), "not JSON"),
     ];
     for (text, want) in cases {
@@ -224,7 +267,11 @@ fn damaged_checkpoints_get_clear_errors_and_the_previous_one_is_kept() {
         assert!(!res.status.success());
         assert!(err.contains(want), "{want}: {err}");
         assert!(err.contains("checkpoint.prev.json is intact"), "{err}");
-        assert_eq!(read(out.join("checkpoint.json")), text, "a damaged checkpoint is left as it is");
+        assert_eq!(
+            read(out.join("checkpoint.json")),
+            text,
+            "a damaged checkpoint is left as it is"
+        );
     }
 }
 
@@ -238,9 +285,24 @@ fn the_python_example_robot_drives_goalbabble() {
     let (py, local) = (tmp.path().join("py"), tmp.path().join("local"));
     let script = concat!(env!("CARGO_MANIFEST_DIR"), "/examples/robot.py");
     let robot = format!("exec:python3 {script}");
-    let stdout = ok(&["run", "--robot", &robot, "--out", py.to_str().unwrap(), "--set", "schedule.epochs=100"]);
+    let stdout = ok(&[
+        "run",
+        "--robot",
+        &robot,
+        "--out",
+        py.to_str().unwrap(),
+        "--set",
+        "schedule.epochs=100",
+    ]);
     assert!(stdout.contains("10000 positions"), "{stdout}");
-    ok(&["run", "--out", local.to_str().unwrap(), "--set", "schedule.epochs=100", "-q"]);
+    ok(&[
+        "run",
+        "--out",
+        local.to_str().unwrap(),
+        "--set",
+        "schedule.epochs=100",
+        "-q",
+    ]);
     // Python's float FK is the same IEEE arithmetic as ours: the same model.
     assert_eq!(read(py.join("model.json")), read(local.join("model.json")));
     let rmse = summary(&py)["validation_rmse_m"].as_f64().unwrap();

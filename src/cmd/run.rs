@@ -113,7 +113,10 @@ pub fn run(args: RunArgs) -> Result<()> {
         .unwrap_or_else(|| Path::new("results").join(&cfg.raw.name));
     let seed = cfg.raw.seed;
     if args.reps > 1 && args.robot.robot.is_some() {
-        bail!("--robot learns on one robot: it takes a single run, not --reps {}", args.reps);
+        bail!(
+            "--robot learns on one robot: it takes a single run, not --reps {}",
+            args.reps
+        );
     }
     let prepared = Prepared::new(cfg).context("building the target sets")?;
     if args.reps == 1 {
@@ -279,19 +282,27 @@ pub fn resume(args: ResumeArgs) -> Result<()> {
         .context("the checkpoint's config")?;
     let prepared = Prepared::new(config).context("building the target sets")?;
     let robot = args.robot.robot.clone().or(cp.robot.clone());
-    single(&prepared, &args.dir, &base_dir, robot, &args.robot, args.quiet, Some(cp))
+    single(
+        &prepared,
+        &args.dir,
+        &base_dir,
+        robot,
+        &args.robot,
+        args.quiet,
+        Some(cp),
+    )
 }
 
 /// The body of a single run: the config's simulated one, or a remote robot.
 enum RunBody {
-    Sim(SimBody),
+    Sim(Box<SimBody>),
     Remote(Box<RemoteBody>),
 }
 
 impl RunBody {
     fn as_body(&mut self) -> &mut dyn Body {
         match self {
-            RunBody::Sim(b) => b,
+            RunBody::Sim(b) => b.as_mut(),
             RunBody::Remote(b) => b.as_mut(),
         }
     }
@@ -341,11 +352,15 @@ fn single(
         Some(spec) => RunBody::Remote(Box::new(connect(spec, prepared, flags)?)),
         None => {
             let seed = resume.as_ref().map_or(cfg.raw.seed, |c| c.session.seed);
-            let mut b = SimBody::new(cfg.body.model.clone(), cfg.body.noise_sigma, stream(seed, 0, Stream::Body))?;
+            let mut b = SimBody::new(
+                cfg.body.model.clone(),
+                cfg.body.noise_sigma,
+                stream(seed, 0, Stream::Body),
+            )?;
             if let Some(rng) = resume.as_ref().and_then(|c| c.body_rng.clone()) {
                 b.set_rng(rng);
             }
-            RunBody::Sim(b)
+            RunBody::Sim(Box::new(b))
         }
     };
     let mut session = match &resume {

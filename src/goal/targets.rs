@@ -290,9 +290,9 @@ impl Targets {
                 let counts: Vec<usize> = lo
                     .iter()
                     .zip(&hi)
-                    .map(|(a, b)| ((b - a) / spacing).floor() as usize + 1)
+                    .map(|(a, b)| (((b - a) / spacing).floor() as usize).saturating_add(1))
                     .collect();
-                let total: usize = counts.iter().product();
+                let total: usize = counts.iter().fold(1usize, |a, &c| a.saturating_mul(c));
                 if total > 1_000_000 {
                     return Err(TargetError::Region(format!(
                         "a grid of spacing {spacing} has {total} points (at most 1000000)"

@@ -416,7 +416,10 @@ impl Body for RemoteBody {
                             self.opts.timeout, self.opts.retries
                         )));
                     }
-                    (self.log)(&format!("command {id}: no reply within {:?}; sending again", self.opts.timeout));
+                    (self.log)(&format!(
+                        "command {id}: no reply within {:?}; sending again",
+                        self.opts.timeout
+                    ));
                 }
                 Reply::Lost(e) => {
                     (self.log)(&format!("command {id}: connection lost ({e}); reconnecting"));

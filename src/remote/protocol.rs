@@ -250,7 +250,10 @@ pub fn read_line(r: &mut dyn std::io::BufRead, buf: &mut Vec<u8>) -> std::io::Re
     }
     match String::from_utf8(std::mem::take(buf)) {
         Ok(s) => Ok(Some(s)),
-        Err(_) => Err(std::io::Error::new(std::io::ErrorKind::InvalidData, "a line that is not UTF-8")),
+        Err(_) => Err(std::io::Error::new(
+            std::io::ErrorKind::InvalidData,
+            "a line that is not UTF-8",
+        )),
     }
 }
 
@@ -265,11 +268,20 @@ mod tests {
         let line = to_line(&hello);
         assert!(line.starts_with("{\"type\":\"hello\""), "{line}");
         assert_eq!(parse_robot_line(&line).unwrap(), hello);
-        let cmd = Command::Execute { id: 7, q: vec![0.1, -0.2] };
+        let cmd = Command::Execute {
+            id: 7,
+            q: vec![0.1, -0.2],
+        };
         assert_eq!(parse_command_line(&to_line(&cmd)).unwrap(), cmd);
         assert_eq!(parse_command_line("{\"type\":\"bye\"}").unwrap(), Command::Bye);
         let obs = parse_robot_line("{\"type\":\"observed\",\"id\":3,\"x\":[0.5,1e-3]}").unwrap();
-        assert_eq!(obs, RobotMessage::Observed { id: 3, x: vec![0.5, 1e-3] });
+        assert_eq!(
+            obs,
+            RobotMessage::Observed {
+                id: 3,
+                x: vec![0.5, 1e-3]
+            }
+        );
     }
 
     #[test]
@@ -278,8 +290,16 @@ mod tests {
         assert!(e.to_string().contains("malformed"), "{e}");
         let e = parse_robot_line("{\"type\":\"teleport\"}").unwrap_err();
         assert!(e.to_string().contains("teleport"), "{e}");
-        assert!(check_observed(&[1.0], 2).unwrap_err().to_string().contains("expected 2"));
-        let mut h = Hello::new("a", vec!["j".into()], &JointLimits::new(vec![0.0], vec![1.0]).unwrap(), 2);
+        assert!(check_observed(&[1.0], 2)
+            .unwrap_err()
+            .to_string()
+            .contains("expected 2"));
+        let mut h = Hello::new(
+            "a",
+            vec!["j".into()],
+            &JointLimits::new(vec![0.0], vec![1.0]).unwrap(),
+            2,
+        );
         h.version = 9;
         assert!(h.check().unwrap_err().to_string().contains("version 9"));
         h.version = VERSION;

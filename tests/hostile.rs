@@ -1,0 +1,247 @@
+//! Hostile input: configs, CSVs, URDFs, protocol lines, checkpoints and model files that are
+//! truncated, huge or nonsense never panic and never hang; they give errors. Property tests
+//! mutate the seed corpus in `tests/corpus/` (valid files of every kind) and random text; a failing
+//! case is kept by proptest in `proptest-regressions/`.
+
+use std::path::Path;
+
+use proptest::prelude::*;
+
+use goalbabble::body::urdf::chain_from_urdf;
+use goalbabble::config;
+use goalbabble::output::{CheckpointFile, ModelFile};
+use goalbabble::points;
+use goalbabble::remote::protocol::{parse_command_line, parse_robot_line, read_line};
+
+fn corpus(kind: &str) -> Vec<String> {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/corpus").join(kind);
+    let mut files: Vec<_> = std::fs::read_dir(&dir)
+        .unwrap_or_else(|e| panic!("{}: {e}", dir.display()))
+        .map(|e| e.unwrap().path())
+        .collect();
+    files.sort();
+    let texts: Vec<String> = files.iter().map(|p| std::fs::read_to_string(p).unwrap()).collect();
+    assert!(!texts.is_empty(), "no corpus in {}", dir.display());
+    texts
+}
+
+/// Pieces that tend to break parsers.
+const HOSTILE: &[&str] = &[
+    "\n[schedule]\nepochs = 99999999999999\n",
+    "\nsamples_per_epoch = 18446744073709551615\n",
+    "\n[[phase]]\nq_home = []\nepochs = 0\n",
+    "1e308",
+    "-1e308",
+    "nan",
+    "-inf",
+    "\u{0}",
+    "\u{feff}",
+    "]]]]",
+    "[[",
+    "= = =",
+    "\"",
+    "'''",
+    "99999999999999999999999999999999",
+    "-0",
+    ",,,,",
+    "\r\n",
+    "{\"type\":",
+    "[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[",
+    "<joint name=\"j\" type=\"revolute\"><parent link=\"base\"/><child link=\"base\"/></joint>",
+    "<link name=\"tip\"/>",
+    "</robot>",
+    "<!--",
+    "é€😀",
+];
+
+#[derive(Debug, Clone)]
+enum Edit {
+    Truncate(usize),
+    Delete(usize, usize),
+    Insert(usize, usize),
+    Byte(usize, u8),
+    Repeat(usize, usize, u8),
+}
+
+fn edit() -> impl Strategy<Value = Edit> {
+    prop_oneof![
+        any::<usize>().prop_map(Edit::Truncate),
+        (any::<usize>(), 0usize..64).prop_map(|(a, n)| Edit::Delete(a, n)),
+        (any::<usize>(), 0..HOSTILE.len()).prop_map(|(a, h)| Edit::Insert(a, h)),
+        (any::<usize>(), any::<u8>()).prop_map(|(a, b)| Edit::Byte(a, b)),
+        (any::<usize>(), 1usize..40, 1u8..6).prop_map(|(a, n, k)| Edit::Repeat(a, n, k)),
+    ]
+}
+
+/// Applies `edits` to `text` (bytewise; the result may be invalid UTF-8, repaired lossily).
+fn mutate(text: &str, edits: &[Edit]) -> String {
+    let mut b = text.as_bytes().to_vec();
+    for e in edits {
+        let at = |p: usize, len: usize| if len == 0 { 0 } else { p % (len + 1) };
+        match *e {
+            Edit::Truncate(p) => {
+                let k = at(p, b.len());
+                b.truncate(k);
+            }
+            Edit::Delete(p, n) => {
+                let k = at(p, b.len());
+                let end = (k + n).min(b.len());
+                b.drain(k..end);
+            }
+            Edit::Insert(p, h) => {
+                let k = at(p, b.len());
+                let piece = HOSTILE[h].as_bytes().to_vec();
+                b.splice(k..k, piece);
+            }
+            Edit::Byte(p, v) => {
+                if !b.is_empty() {
+                    let k = p % b.len();
+                    b[k] = v;
+                }
+            }
+            Edit::Repeat(p, n, k) => {
+                // Duplicate a span up to 10^k times (huge inputs), capped at 2 MB.
+                let s = at(p, b.len());
+                let end = (s + n).min(b.len());
+                let span = b[s..end].to_vec();
+                let times = 10usize.pow(k as u32).min(2_000_000 / span.len().max(1));
+                let rep: Vec<u8> = span.iter().copied().cycle().take(span.len() * times).collect();
+                b.splice(end..end, rep);
+            }
+        }
+    }
+    String::from_utf8_lossy(&b).into_owned()
+}
+
+fn input(kind: &'static str) -> impl Strategy<Value = String> {
+    let texts = corpus(kind);
+    let n = texts.len();
+    prop_oneof![
+        4 => (0..n, prop::collection::vec(edit(), 1..6)).prop_map(move |(i, e)| mutate(&texts[i], &e)),
+        1 => ".{0,400}",
+    ]
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 3000, ..ProptestConfig::default() })]
+
+    #[test]
+    fn configs_never_panic(text in input("config")) {
+        if let Ok(raw) = config::parse(Some(&text), None, &[]) {
+            let _ = raw.check(Path::new("/nonexistent"));
+        }
+    }
+
+}
+
+proptest! {
+    // URDF parsing of multi-megabyte inputs takes ~0.3 s each: fewer cases.
+    #![proptest_config(ProptestConfig { cases: 600, ..ProptestConfig::default() })]
+
+    #[test]
+    fn urdfs_never_panic(text in input("urdf")) {
+        let _ = chain_from_urdf(&text, "fuzz.urdf", "tip", [0.0; 3]);
+    }
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 10000, ..ProptestConfig::default() })]
+
+    #[test]
+    fn csvs_never_panic(text in input("csv"), width in prop::option::of(0usize..8)) {
+        match points::read(text.as_bytes(), width) {
+            Ok(rows) => {
+                prop_assert!(!rows.is_empty());
+                prop_assert!(rows.iter().flatten().all(|v| v.is_finite()));
+            }
+            Err(e) => prop_assert!(!e.to_string().is_empty()),
+        }
+    }
+
+    #[test]
+    fn protocol_lines_never_panic(text in input("protocol")) {
+        for line in text.lines() {
+            let _ = parse_robot_line(line);
+            let _ = parse_command_line(line);
+        }
+        let mut r = std::io::BufReader::new(text.as_bytes());
+        let mut buf = Vec::new();
+        let mut lines = 0;
+        while let Ok(Some(_)) = read_line(&mut r, &mut buf) {
+            lines += 1;
+            prop_assert!(lines <= text.len() + 1);
+        }
+    }
+}
+
+/// A real checkpoint and model file, to mutate.
+fn saved_files() -> (String, String) {
+    use goalbabble::session::Session;
+    let cfg = config::load(None, Some("planar10"), &["schedule.epochs=2".into()]).unwrap();
+    let raw = cfg.raw.clone();
+    let p = goalbabble::Prepared::new(cfg).unwrap();
+    let mut body = goalbabble::SimBody::new(
+        p.config.body.model.clone(),
+        0.0,
+        goalbabble::rng::stream(1, 0, goalbabble::rng::Stream::Body),
+    )
+    .unwrap();
+    let mut s = Session::new(&p, 1, 0).unwrap();
+    let _ = s.next_epoch(&mut body, &|| false);
+    let _ = s.next_epoch(&mut body, &|| false);
+    let cp = CheckpointFile {
+        format: CheckpointFile::FORMAT.into(),
+        version: CheckpointFile::VERSION,
+        goalbabble_version: "test".into(),
+        config: toml::to_string(&raw).unwrap(),
+        base_dir: ".".into(),
+        robot: None,
+        body_rng: Some(body.rng().clone()),
+        finished: false,
+        session: s.checkpoint(),
+    };
+    let cp_text = serde_json::to_string(&cp).unwrap();
+    let model = ModelFile {
+        format: ModelFile::FORMAT.into(),
+        version: ModelFile::VERSION,
+        body: raw.body.clone(),
+        q_home: p.config.q_home.clone(),
+        llm: s.finish().llm.to_model(),
+        oarbf: None,
+    };
+    (cp_text, serde_json::to_string(&model).unwrap())
+}
+
+#[test]
+fn damaged_checkpoints_and_models_never_panic() {
+    let (cp, model) = saved_files();
+    assert!(CheckpointFile::parse(&cp).is_ok());
+    assert!(ModelFile::parse(&model).is_ok());
+    let mut runner = proptest::test_runner::TestRunner::new(ProptestConfig {
+        cases: 2000,
+        ..ProptestConfig::default()
+    });
+    runner
+        .run(
+            &(prop::collection::vec(edit(), 1..5), any::<bool>()),
+            |(edits, which)| {
+                let text = mutate(if which { &cp } else { &model }, &edits);
+                if which {
+                    if let Ok(file) = CheckpointFile::parse(&text) {
+                        // A checkpoint that still parses must be refused or accepted cleanly.
+                        if let Ok(raw) = file.raw_config() {
+                            if let Ok(cfg) = raw.check(Path::new(".")) {
+                                if let Ok(p) = goalbabble::Prepared::new(cfg) {
+                                    let _ = goalbabble::session::Session::resume(&p, &file.session);
+                                }
+                            }
+                        }
+                    }
+                } else {
+                    let _ = ModelFile::parse(&text);
+                }
+                Ok(())
+            },
+        )
+        .unwrap();
+}
