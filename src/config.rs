@@ -1309,6 +1309,24 @@ mod tests {
     }
 
     #[test]
+    fn overrides_reach_into_arrays_of_tables() {
+        let ov = vec![
+            "phase.1.epochs=3".to_string(),
+            "phase.0.epochs=4".into(),
+            "schedule.epochs=7".into(),
+        ];
+        let raw = parse(None, Some("planar10-agb"), &ov).unwrap();
+        assert_eq!((raw.phase[0].epochs, raw.phase[1].epochs), (4, 3));
+        let bad = |k: &str| {
+            parse(None, Some("planar10-agb"), &[k.to_string()])
+                .unwrap_err()
+                .to_string()
+        };
+        assert!(bad("phase.2.epochs=1").contains("phase has 2 elements, so index 2 is out of range"));
+        assert!(bad("phase.x.epochs=1").contains("should be an index"));
+    }
+
+    #[test]
     fn overrides_set_any_field() {
         let ov = vec![
             "llm.eta=0.25".to_string(),

@@ -437,3 +437,154 @@ impl Body for RemoteBody {
         self.opts.observation_noise
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::io::{BufRead, BufReader};
+    use std::net::TcpListener;
+
+    /// A scripted robot: sends a hello for m = 2, n = 2, then answers the k-th command with
+    /// `script(k, id)` (None: no answer), possibly after a pause.
+    fn robot(script: fn(usize, u64) -> (u64, Option<String>)) -> String {
+        let listener = TcpListener::bind("127.0.0.1:0").unwrap();
+        let addr = listener.local_addr().unwrap().to_string();
+        std::thread::spawn(move || {
+            let mut k = 0;
+            for conn in listener.incoming() {
+                let Ok(mut s) = conn else { return };
+                let hello = r#"{"type":"hello","protocol":"goalbabble-robot","version":1,"name":"t","joints":["a","b"],"q_min":[-1,-1],"q_max":[1,1],"n":2}"#;
+                let _ = writeln!(s, "{hello}");
+                let reader = BufReader::new(s.try_clone().unwrap());
+                for line in reader.lines() {
+                    let Ok(line) = line else { break };
+                    let v: serde_json::Value = serde_json::from_str(&line).unwrap();
+                    if v["type"] == "bye" {
+                        return;
+                    }
+                    let id = v["id"].as_u64().unwrap();
+                    k += 1;
+                    let (pause, reply) = script(k, id);
+                    std::thread::sleep(Duration::from_millis(pause));
+                    match reply {
+                        Some(r) => {
+                            let _ = writeln!(s, "{r}");
+                        }
+                        None => break, // drop the connection
+                    }
+                }
+            }
+        });
+        addr
+    }
+
+    fn body(addr: &str) -> RemoteBody {
+        let opts = RemoteOptions {
+            timeout: Duration::from_millis(150),
+            retries: 1,
+            reconnects: 2,
+            reconnect_delay: Duration::from_millis(10),
+            observation_noise: 0.0,
+        };
+        RemoteBody::connect(Endpoint::Tcp(addr.into()), opts, Box::new(|_| {})).unwrap()
+    }
+
+    #[test]
+    fn a_late_reply_is_retried_and_the_stale_one_ignored() {
+        // Command 1 is answered after 500 ms, past two 150 ms timeouts: it is sent again each
+        // time, and the late answer is taken. The robot then answers the two resends (same id);
+        // the next command must skip those stale replies and take its own (the 4th answer).
+        let addr = robot(|k, id| {
+            let pause = if k == 1 { 500 } else { 0 };
+            (pause, Some(format!(r#"{{"type":"observed","id":{id},"x":[{k},0.5]}}"#)))
+        });
+        let mut b = body(&addr);
+        b.opts.retries = 5;
+        assert_eq!((b.m(), b.n()), (2, 2));
+        let mut x = [0.0; 2];
+        b.execute(&[0.1, 0.2], &mut x).unwrap();
+        assert_eq!(x[0], 1.0);
+        let resent = b.stats().timeouts;
+        assert!(resent >= 1, "{:?}", b.stats());
+        b.execute(&[0.1, 0.2], &mut x).unwrap();
+        assert_eq!(x[0], (resent + 2) as f64, "the stale replies were skipped");
+        assert_eq!(b.stats().observed, 2);
+    }
+
+    #[test]
+    fn a_command_without_reply_fails_after_the_retries() {
+        let addr = robot(|_, id| (2000, Some(format!(r#"{{"type":"observed","id":{id},"x":[0,0]}}"#))));
+        let mut b = body(&addr);
+        let mut x = [0.0; 2];
+        let e = b.execute(&[0.0, 0.0], &mut x).unwrap_err();
+        assert!(
+            matches!(&e, BodyError::Failed(m) if m.contains("after 1 retries")),
+            "{e}"
+        );
+        assert_eq!(b.stats().timeouts, 2);
+        assert_eq!(b.stats().sent, 2);
+    }
+
+    #[test]
+    fn bad_replies_are_rejected_with_a_message() {
+        let addr = robot(|k, id| {
+            let r = match k {
+                1 => format!(r#"{{"type":"observed","id":{id},"x":[NaN,0]}}"#),
+                2 => format!(r#"{{"type":"observed","id":{id},"x":[1,2,3]}}"#),
+                3 => format!(r#"{{"type":"refused","id":{id},"reason":"collision"}}"#),
+                _ => format!(r#"{{"type":"observed","id":{id},"x":[0.25,0.5]}}"#),
+            };
+            (0, Some(r))
+        });
+        let mut b = body(&addr);
+        let mut x = [0.0; 2];
+        let e = b.execute(&[0.0, 0.0], &mut x).unwrap_err();
+        assert!(matches!(&e, BodyError::Failed(m) if m.contains("malformed")), "{e}");
+        let e = b.execute(&[0.0, 0.0], &mut x).unwrap_err();
+        assert!(
+            matches!(&e, BodyError::Failed(m) if m.contains("3 coordinates, expected 2")),
+            "{e}"
+        );
+        assert_eq!(
+            b.execute(&[0.0, 0.0], &mut x),
+            Err(BodyError::Refused("collision".into()))
+        );
+        b.execute(&[0.0, 0.0], &mut x).unwrap();
+        assert_eq!(x, [0.25, 0.5]);
+        assert!(matches!(
+            b.execute(&[0.0, f64::NAN], &mut x),
+            Err(BodyError::NonFinite { joint: 1, .. })
+        ));
+    }
+
+    #[test]
+    fn a_dropped_connection_is_re_established() {
+        let addr = robot(|k, id| {
+            if k == 2 {
+                (0, None)
+            } else {
+                (0, Some(format!(r#"{{"type":"observed","id":{id},"x":[0,0]}}"#)))
+            }
+        });
+        let mut b = body(&addr);
+        let mut x = [0.0; 2];
+        b.execute(&[0.0, 0.0], &mut x).unwrap();
+        b.execute(&[0.0, 0.0], &mut x).unwrap();
+        assert_eq!(b.stats().reconnects, 1);
+    }
+
+    #[test]
+    fn endpoints_parse_or_say_what_is_expected() {
+        assert_eq!(
+            Endpoint::parse("tcp://localhost:7878").unwrap(),
+            Endpoint::Tcp("localhost:7878".into())
+        );
+        assert_eq!(
+            Endpoint::parse("exec:python3 robot.py --x").unwrap(),
+            Endpoint::Exec(vec!["python3".into(), "robot.py".into(), "--x".into()])
+        );
+        assert!(Endpoint::parse("tcp://nohost").unwrap_err().contains("tcp://HOST:PORT"));
+        assert!(Endpoint::parse("exec:").unwrap_err().contains("empty"));
+        assert!(Endpoint::parse("baxter").unwrap_err().contains("exec:COMMAND"));
+    }
+}
