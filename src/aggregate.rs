@@ -149,9 +149,9 @@ impl RepRecord {
 
 /// The header of `epochs.csv`: means over the repetitions, then spreads.
 pub const EPOCHS_HEADER: &str =
-    "epoch,samples,refused,trials,prototypes,val_rmse_m,val_max_m,val_observed_rmse_m,mean_weight,val_rmse_std_m,prototypes_std,reps";
+    "epoch,samples,refused,trials,prototypes,val_rmse_m,val_max_m,val_observed_rmse_m,mean_weight,neurons,val_rmse_std_m,prototypes_std,reps";
 
-/// Parses the first nine columns of an `epochs.csv` back into records (one repetition's file).
+/// Parses the first ten columns of an `epochs.csv` back into records (one repetition's file).
 pub fn parse_epochs_csv(text: &str) -> Result<Vec<EpochRecord>, String> {
     let mut lines = text.lines();
     match lines.next() {
@@ -161,8 +161,8 @@ pub fn parse_epochs_csv(text: &str) -> Result<Vec<EpochRecord>, String> {
     let mut out = Vec::new();
     for (i, line) in lines.enumerate() {
         let f: Vec<&str> = line.split(',').collect();
-        if f.len() != 12 {
-            return Err(format!("line {}: {} fields, expected 12", i + 2, f.len()));
+        if f.len() != 13 {
+            return Err(format!("line {}: {} fields, expected 13", i + 2, f.len()));
         }
         let num = |k: usize| {
             f[k].parse::<f64>()
@@ -178,6 +178,7 @@ pub fn parse_epochs_csv(text: &str) -> Result<Vec<EpochRecord>, String> {
             val_max: num(6)?,
             val_observed_rmse: if f[7].is_empty() { None } else { Some(num(7)?) },
             mean_weight: num(8)?,
+            neurons: num(9)? as usize,
         });
     }
     Ok(out)
@@ -232,6 +233,7 @@ pub fn epoch_stats(reps: &[RepRecord]) -> Vec<EpochStats> {
                     val_max: m(&|r| r.val_max),
                     val_observed_rmse: if obs.is_empty() { None } else { Some(mean_std(&obs).0) },
                     mean_weight: m(&|r| r.mean_weight),
+                    neurons: m(&|r| r.neurons as f64).round() as usize,
                 },
                 val_rmse_std: val_sd,
                 prototypes_std: protos_sd,
@@ -248,7 +250,7 @@ pub fn epochs_csv(stats: &[EpochStats]) -> String {
     for st in stats {
         let e = &st.mean;
         s.push_str(&format!(
-            "{},{},{},{},{},{},{},{},{},{},{},{}\n",
+            "{},{},{},{},{},{},{},{},{},{},{},{},{}\n",
             e.epoch,
             e.samples,
             e.refused,
@@ -258,6 +260,7 @@ pub fn epochs_csv(stats: &[EpochStats]) -> String {
             e.val_max,
             e.val_observed_rmse.map(|v| v.to_string()).unwrap_or_default(),
             e.mean_weight,
+            e.neurons,
             st.val_rmse_std,
             st.prototypes_std,
             st.reps
@@ -324,6 +327,7 @@ mod tests {
             val_max: val,
             val_observed_rmse: None,
             mean_weight: 0.5,
+            neurons: 0,
         }
     }
 

@@ -100,6 +100,9 @@ pub struct EpochRecord {
     pub val_observed_rmse: Option<f64>,
     /// Mean sample weight `w` during the epoch.
     pub mean_weight: f64,
+    /// OARBF neurons (0 without an OARBF).
+    #[serde(default)]
+    pub neurons: usize,
 }
 
 /// The outcome of a run.

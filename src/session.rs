@@ -349,6 +349,7 @@ impl<'p> Session<'p> {
             val_max: ev.max(),
             val_observed_rmse: ev.observed_rmse(),
             mean_weight: self.wsum / self.done.max(1) as f64,
+            neurons: self.oarbf.as_ref().map_or(0, Oarbf::neurons),
         };
         self.epochs.push(rec.clone());
         self.interest.extend(self.selector.interest());

@@ -284,6 +284,7 @@ mod tests {
                 val_max: 0.0,
                 val_observed_rmse: None,
                 mean_weight: 0.0,
+                neurons: 0,
             })
             .collect();
         RepRecord {

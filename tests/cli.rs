@@ -76,7 +76,7 @@ fn run_writes_every_result_file_and_the_same_seed_gives_the_same_files() {
     let mut lines = epochs.lines();
     assert_eq!(
         lines.next().unwrap(),
-        "epoch,samples,refused,trials,prototypes,val_rmse_m,val_max_m,val_observed_rmse_m,mean_weight,val_rmse_std_m,prototypes_std,reps"
+        "epoch,samples,refused,trials,prototypes,val_rmse_m,val_max_m,val_observed_rmse_m,mean_weight,neurons,val_rmse_std_m,prototypes_std,reps"
     );
     assert_eq!(lines.count(), 26);
     for f in ["epochs.csv", "model.json", "train_targets.csv", "test_targets.csv"] {
@@ -282,7 +282,7 @@ fn repetitions_write_one_folder_each_and_their_means() {
         .to_string();
     let cols: Vec<&str> = last.split(',').collect();
     assert!((cols[5].parse::<f64>().unwrap() - mean).abs() < 1e-12);
-    assert_eq!(cols[11], "3");
+    assert_eq!(cols[12], "3");
     let summary: serde_json::Value = serde_json::from_str(&read(tmp.path().join("reps/summary.json"))).unwrap();
     assert_eq!(summary["reps"], 3);
     assert!((summary["validation_rmse_m"].as_f64().unwrap() - mean).abs() < 1e-12);
