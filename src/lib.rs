@@ -14,6 +14,7 @@ pub mod output;
 pub mod points;
 pub mod remote;
 pub mod replay;
+pub mod report;
 pub mod rng;
 pub mod session;
 pub mod table1;

@@ -32,6 +32,14 @@ enum Command {
     Resume(ResumeArgs),
     /// Serve a simulated body over the robot line protocol (TCP or stdin/stdout).
     ServeSim(ServeArgs),
+    /// Draw the figures (PNG and SVG) and index.html of a result folder of run or table1.
+    Plot {
+        /// The folder `run` or `table1` wrote.
+        dir: PathBuf,
+        /// Print nothing.
+        #[arg(long, short)]
+        quiet: bool,
+    },
     /// The paper's Table I (goal-selection rows) over repetitions, beside the paper's figures.
     Table1(TableArgs),
     /// Combine the folders of sharded `table1` runs into one table.
@@ -83,6 +91,7 @@ fn main() {
         Some(Command::Run(args)) => cmd::run::run(args),
         Some(Command::Resume(args)) => cmd::run::resume(args),
         Some(Command::ServeSim(args)) => cmd::serve::serve_sim(args),
+        Some(Command::Plot { dir, quiet }) => cmd::plot::plot(&dir, quiet),
         Some(Command::Table1(args)) => cmd::table::table1(args),
         Some(Command::Merge(args)) => cmd::table::merge(args),
         Some(Command::Tune(args)) => cmd::tune::tune(args),

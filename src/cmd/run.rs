@@ -44,6 +44,9 @@ pub struct RunArgs {
     /// No progress bar and no summary.
     #[arg(long, short)]
     pub quiet: bool,
+    /// Do not draw the figures and index.html (`goalbabble plot DIR` draws them later).
+    #[arg(long)]
+    pub no_plots: bool,
     #[command(flatten)]
     pub robot: RobotArgs,
 }
@@ -85,6 +88,9 @@ pub struct ResumeArgs {
     /// No progress bar and no summary.
     #[arg(long, short)]
     pub quiet: bool,
+    /// Do not draw the figures and index.html.
+    #[arg(long)]
+    pub no_plots: bool,
     /// Remote robot and checkpointing (default: the robot the run used).
     #[command(flatten)]
     pub robot: RobotArgs,
@@ -121,7 +127,11 @@ pub fn run(args: RunArgs) -> Result<()> {
     let prepared = Prepared::new(cfg).context("building the target sets")?;
     if args.reps == 1 {
         let robot = args.robot.robot.clone();
-        return single(&prepared, &out, &base_dir, robot, &args.robot, args.quiet, None);
+        let shown = Shown {
+            quiet: args.quiet,
+            plots: !args.no_plots,
+        };
+        return single(&prepared, &out, &base_dir, robot, &args.robot, shown, None);
     }
     let cfg = &prepared.config;
     let reps: Vec<u64> = (0..args.reps).collect();
@@ -143,6 +153,9 @@ pub fn run(args: RunArgs) -> Result<()> {
     }
     let config_json = serde_json::to_value(&cfg.raw).context("the config as JSON")?;
     output::write_reps(&out, &cfg.raw.name, &config_json, seed, &records).with_context(writing)?;
+    if !args.no_plots {
+        super::plot::plot(&out, true)?;
+    }
     if !args.quiet {
         let mm = |f: &dyn Fn(&RepRecord) -> f64| {
             let (m, s) = mean_std(&records.iter().map(f).collect::<Vec<_>>());
@@ -282,15 +295,20 @@ pub fn resume(args: ResumeArgs) -> Result<()> {
         .context("the checkpoint's config")?;
     let prepared = Prepared::new(config).context("building the target sets")?;
     let robot = args.robot.robot.clone().or(cp.robot.clone());
-    single(
-        &prepared,
-        &args.dir,
-        &base_dir,
-        robot,
-        &args.robot,
-        args.quiet,
-        Some(cp),
-    )
+    let shown = Shown {
+        quiet: args.quiet,
+        plots: !args.no_plots,
+    };
+    single(&prepared, &args.dir, &base_dir, robot, &args.robot, shown, Some(cp))
+}
+
+/// What a command shows besides its result files.
+#[derive(Debug, Clone, Copy)]
+pub struct Shown {
+    /// No progress bar and no summary.
+    pub quiet: bool,
+    /// Draw the figures and index.html.
+    pub plots: bool,
 }
 
 /// The body of a single run: the config's simulated one, or a remote robot.
@@ -344,9 +362,10 @@ fn single(
     base_dir: &Path,
     robot: Option<String>,
     flags: &RobotArgs,
-    quiet: bool,
+    shown: Shown,
     resume: Option<CheckpointFile>,
 ) -> Result<()> {
+    let quiet = shown.quiet;
     let cfg = &prepared.config;
     let mut body = match &robot {
         Some(spec) => RunBody::Remote(Box::new(connect(spec, prepared, flags)?)),
@@ -441,6 +460,9 @@ fn single(
     let result = session.finish();
     output::write_run(out, prepared, cfg.raw.seed, 0, &result, wall)
         .with_context(|| format!("writing results to {}", out.display()))?;
+    if shown.plots {
+        super::plot::plot(out, true)?;
+    }
     if !quiet {
         print_one(prepared, cfg.raw.seed, &result, wall);
         if let RunBody::Remote(b) = &body {

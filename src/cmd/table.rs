@@ -38,6 +38,9 @@ pub struct TableArgs {
     /// No progress bar and no table on stdout.
     #[arg(long, short)]
     pub quiet: bool,
+    /// Do not draw the figures and index.html.
+    #[arg(long)]
+    pub no_plots: bool,
 }
 
 /// Flags of `goalbabble merge`.
@@ -52,6 +55,9 @@ pub struct MergeArgs {
     /// Do not print the table.
     #[arg(long, short)]
     pub quiet: bool,
+    /// Do not draw the figures and index.html.
+    #[arg(long)]
+    pub no_plots: bool,
 }
 
 fn parse_shard(s: &str) -> Result<(u64, u64)> {
@@ -130,6 +136,9 @@ pub fn table1(args: TableArgs) -> Result<()> {
         return Ok(());
     }
     merge_dirs(std::slice::from_ref(&out), &out, args.quiet)?;
+    if !args.no_plots {
+        super::plot::plot(&out, true)?;
+    }
     if !args.quiet {
         println!(
             "{} runs in {:.1} s wall; table in {}",
@@ -144,7 +153,11 @@ pub fn table1(args: TableArgs) -> Result<()> {
 /// `goalbabble merge`.
 pub fn merge(args: MergeArgs) -> Result<()> {
     let out = args.out.clone().unwrap_or_else(|| args.dirs[0].clone());
-    merge_dirs(&args.dirs, &out, args.quiet)
+    merge_dirs(&args.dirs, &out, args.quiet)?;
+    if !args.no_plots {
+        super::plot::plot(&out, true)?;
+    }
+    Ok(())
 }
 
 /// Every repetition folder (`rep-*`) of a row under `dir`.

@@ -1,0 +1,189 @@
+//! Figures from the result files of small runs, drawn by the real binary: valid, non-empty PNG and
+//! SVG files of the expected pixel sizes, and an index.html whose every reference exists.
+
+use std::path::Path;
+use std::process::Command;
+
+fn goalbabble(dir: &Path, args: &[&str]) -> std::process::Output {
+    Command::new(env!("CARGO_BIN_EXE_goalbabble"))
+        .args(args)
+        .current_dir(dir)
+        .output()
+        .expect("the binary runs")
+}
+
+fn ok(dir: &Path, args: &[&str]) -> String {
+    let out = goalbabble(dir, args);
+    assert!(
+        out.status.success(),
+        "goalbabble {args:?} failed:\n{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    String::from_utf8(out.stdout).unwrap()
+}
+
+/// Width and height from a PNG's IHDR chunk, after checking the signature.
+fn png_size(path: &Path) -> (u32, u32) {
+    let b = std::fs::read(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    assert!(b.len() > 1000, "{} is nearly empty", path.display());
+    assert_eq!(&b[..8], b"\x89PNG\r\n\x1a\n", "{} is not a PNG", path.display());
+    assert_eq!(&b[12..16], b"IHDR");
+    let be = |i: usize| u32::from_be_bytes([b[i], b[i + 1], b[i + 2], b[i + 3]]);
+    (be(16), be(20))
+}
+
+/// Width and height of an SVG's root element.
+fn svg_size(path: &Path) -> (u32, u32) {
+    let s = std::fs::read_to_string(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    let start = s
+        .find("<svg")
+        .unwrap_or_else(|| panic!("{} has no <svg", path.display()));
+    let tag = &s[start..start + s[start..].find('>').unwrap()];
+    let attr = |name: &str| -> u32 {
+        let k = tag
+            .find(&format!("{name}=\""))
+            .unwrap_or_else(|| panic!("no {name} in {tag}"));
+        let rest = &tag[k + name.len() + 2..];
+        rest[..rest.find('"').unwrap()].parse().unwrap()
+    };
+    assert!(s.trim_end().ends_with("</svg>"), "{} is truncated", path.display());
+    assert!(s.contains("<text"), "{} has no text", path.display());
+    (attr("width"), attr("height"))
+}
+
+fn check(dir: &Path, expected: &[(&str, (u32, u32))]) {
+    for (stem, size) in expected {
+        assert_eq!(png_size(&dir.join(format!("{stem}.png"))), *size, "{stem}.png");
+        assert_eq!(svg_size(&dir.join(format!("{stem}.svg"))), *size, "{stem}.svg");
+    }
+    let html = std::fs::read_to_string(dir.join("index.html")).unwrap();
+    assert!(html.starts_with("<!DOCTYPE html>") && html.contains("<table>"));
+    let mut refs = 0;
+    for attr in ["src=\"", "href=\""] {
+        for part in html.split(attr).skip(1) {
+            let target = &part[..part.find('"').unwrap()];
+            assert!(dir.join(target).is_file(), "index.html references missing {target}");
+            refs += 1;
+        }
+    }
+    assert_eq!(refs, 2 * expected.len(), "one image and one SVG link per figure");
+}
+
+#[test]
+fn a_run_draws_its_figures_and_page() {
+    let tmp = tempfile::tempdir().unwrap();
+    let p = tmp.path();
+    ok(
+        p,
+        &[
+            "run",
+            "--preset",
+            "planar10-interest",
+            "--set",
+            "schedule.epochs=30",
+            "--out",
+            "one",
+            "-q",
+        ],
+    );
+    check(
+        &p.join("one"),
+        &[
+            ("rmse", (1200, 750)),
+            ("rmse_log", (1200, 750)),
+            ("growth", (1200, 750)),
+            ("targets", (560, 580)),
+            ("interest", (1200, 750)),
+            ("interest_goals", (760, 640)),
+            ("arm", (1200, 640)),
+        ],
+    );
+    // Drawn again from the files alone: the same set.
+    let out = ok(p, &["plot", "one"]);
+    assert!(out.contains("7 figures"), "{out}");
+}
+
+#[test]
+fn associative_baxter_runs_draw_projections_and_both_solutions() {
+    let tmp = tempfile::tempdir().unwrap();
+    let p = tmp.path();
+    let args = [
+        "run",
+        "--preset",
+        "baxter-agb",
+        "--set",
+        "schedule.epochs=2",
+        "--set",
+        "phase.0.epochs=1",
+        "--set",
+        "phase.1.epochs=1",
+        "--out",
+        "agb",
+        "-q",
+    ];
+    ok(p, &args);
+    check(
+        &p.join("agb"),
+        &[
+            ("rmse", (1200, 750)),
+            ("targets", (1500, 480)),
+            ("interest", (1200, 750)),
+            ("interest_goals", (1500, 520)),
+            ("postures", (1200, 750)),
+            ("rmse_log", (1200, 750)),
+            ("growth", (1200, 750)),
+        ],
+    );
+}
+
+#[test]
+fn a_table_draws_one_line_per_method_and_no_plots_draws_none() {
+    let tmp = tempfile::tempdir().unwrap();
+    let p = tmp.path();
+    ok(
+        p,
+        &[
+            "table1",
+            "--reps",
+            "2",
+            "--methods",
+            "random,competence",
+            "--set",
+            "schedule.epochs=10",
+            "--out",
+            "t",
+            "-q",
+        ],
+    );
+    let t = p.join("t");
+    check(
+        &t,
+        &[
+            ("rmse", (1200, 750)),
+            ("rmse_log", (1200, 750)),
+            ("growth", (1200, 750)),
+            ("targets", (1120, 580)),
+            ("arm_random", (1200, 640)),
+            ("interest_competence", (1200, 750)),
+            ("interest_goals_competence", (760, 640)),
+            ("arm_competence", (1200, 640)),
+        ],
+    );
+    let svg = std::fs::read_to_string(t.join("rmse.svg")).unwrap();
+    assert!(
+        svg.contains("Original GB") && svg.contains("Competence progress"),
+        "a legend entry per method"
+    );
+    assert!(
+        svg.contains("validation RMSE [mm]") && svg.contains("executed samples"),
+        "axes with units"
+    );
+    ok(
+        p,
+        &["run", "--set", "schedule.epochs=3", "--out", "bare", "-q", "--no-plots"],
+    );
+    assert!(!p.join("bare/index.html").exists() && !p.join("bare/rmse.png").exists());
+    let err = goalbabble(p, &["plot", "nowhere"]);
+    assert!(!err.status.success());
+    assert!(String::from_utf8_lossy(&err.stderr).contains("holds no results"));
+}
