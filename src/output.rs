@@ -118,6 +118,29 @@ pub fn oarbf_csv(prepared: &Prepared, o: &crate::experiment::OarbfOutcome) -> St
     s
 }
 
+/// Parses a versioned JSON file and checks its `format` and `version` tags.
+fn checked_head(text: &str, format: &str, version: u32, what: &str) -> Result<serde_json::Value, String> {
+    let head: serde_json::Value =
+        serde_json::from_str(text).map_err(|e| format!("not JSON (truncated or corrupt?): {e}"))?;
+    match head.get("format").and_then(|f| f.as_str()) {
+        Some(f) if f == format => {}
+        other => {
+            return Err(format!(
+                "not a goalbabble {what} (format is {other:?}, expected {format:?})"
+            ))
+        }
+    }
+    match head.get("version").and_then(|v| v.as_u64()) {
+        Some(v) if v == version as u64 => {}
+        other => {
+            return Err(format!(
+                "{what} version {other:?} is not supported (this build reads version {version})"
+            ))
+        }
+    }
+    Ok(head)
+}
+
 /// `model.json`: the learned estimate and the body it was learned on.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -145,25 +168,7 @@ impl ModelFile {
 
     /// Parses and checks a model file's text, rebuilding the LLM.
     pub fn parse(text: &str) -> Result<(ModelFile, Llm), String> {
-        let head: serde_json::Value = serde_json::from_str(text).map_err(|e| format!("not JSON: {e}"))?;
-        match head.get("format").and_then(|f| f.as_str()) {
-            Some(Self::FORMAT) => {}
-            other => {
-                return Err(format!(
-                    "not a goalbabble model (format is {other:?}, expected {:?})",
-                    Self::FORMAT
-                ))
-            }
-        }
-        match head.get("version").and_then(|v| v.as_u64()) {
-            Some(v) if v == Self::VERSION as u64 => {}
-            other => {
-                return Err(format!(
-                    "model version {other:?} is not supported (this build reads version {})",
-                    Self::VERSION
-                ))
-            }
-        }
+        let head = checked_head(text, Self::FORMAT, Self::VERSION, "model")?;
         let file: ModelFile = serde_json::from_value(head).map_err(|e| format!("malformed model: {e}"))?;
         let llm = Llm::from_model(&file.llm).map_err(|e: LlmError| e.to_string())?;
         Ok((file, llm))
@@ -444,26 +449,7 @@ impl CheckpointFile {
 
     /// Parses and checks a checkpoint's text.
     pub fn parse(text: &str) -> Result<Self, String> {
-        let head: serde_json::Value =
-            serde_json::from_str(text).map_err(|e| format!("not JSON (truncated or corrupt?): {e}"))?;
-        match head.get("format").and_then(|f| f.as_str()) {
-            Some(Self::FORMAT) => {}
-            other => {
-                return Err(format!(
-                    "not a goalbabble checkpoint (format is {other:?}, expected {:?})",
-                    Self::FORMAT
-                ))
-            }
-        }
-        match head.get("version").and_then(|v| v.as_u64()) {
-            Some(v) if v == Self::VERSION as u64 => {}
-            other => {
-                return Err(format!(
-                    "checkpoint version {other:?} is not supported (this build reads version {})",
-                    Self::VERSION
-                ))
-            }
-        }
+        let head = checked_head(text, Self::FORMAT, Self::VERSION, "checkpoint")?;
         serde_json::from_value(head).map_err(|e| format!("malformed checkpoint: {e}"))
     }
 

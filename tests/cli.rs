@@ -1,35 +1,7 @@
 //! The real `goalbabble` binary, run in temporary folders.
 
-use std::path::Path;
-use std::process::{Command, Output};
-
-fn goalbabble(dir: &Path, args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_goalbabble"))
-        .args(args)
-        .current_dir(dir)
-        .output()
-        .expect("the binary runs")
-}
-
-fn ok(dir: &Path, args: &[&str]) -> String {
-    let out = goalbabble(dir, args);
-    assert!(
-        out.status.success(),
-        "goalbabble {args:?} failed:\n{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    String::from_utf8(out.stdout).unwrap()
-}
-
-fn fails(dir: &Path, args: &[&str]) -> String {
-    let out = goalbabble(dir, args);
-    assert!(!out.status.success(), "goalbabble {args:?} should have failed");
-    String::from_utf8(out.stderr).unwrap()
-}
-
-fn read(p: impl AsRef<Path>) -> String {
-    std::fs::read_to_string(p.as_ref()).unwrap_or_else(|e| panic!("{}: {e}", p.as_ref().display()))
-}
+mod common;
+use common::{fails, ok, read};
 
 #[test]
 fn no_subcommand_runs_the_default_job() {

@@ -2,25 +2,9 @@
 //! SVG files of the expected pixel sizes, and an index.html whose every reference exists.
 
 use std::path::Path;
-use std::process::Command;
 
-fn goalbabble(dir: &Path, args: &[&str]) -> std::process::Output {
-    Command::new(env!("CARGO_BIN_EXE_goalbabble"))
-        .args(args)
-        .current_dir(dir)
-        .output()
-        .expect("the binary runs")
-}
-
-fn ok(dir: &Path, args: &[&str]) -> String {
-    let out = goalbabble(dir, args);
-    assert!(
-        out.status.success(),
-        "goalbabble {args:?} failed:\n{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    String::from_utf8(out.stdout).unwrap()
-}
+mod common;
+use common::{goalbabble, ok};
 
 /// Width and height from a PNG's IHDR chunk, after checking the signature.
 fn png_size(path: &Path) -> (u32, u32) {

@@ -5,6 +5,7 @@
 use std::path::Path;
 use std::sync::Once;
 
+use plotters::coord::types::RangedCoordf64;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
@@ -321,14 +322,7 @@ fn rmse<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, report: &Report, log:
                     .label(label)
                     .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 28, y)], c.stroke_width(3)));
             }
-            chart
-                .configure_series_labels()
-                .position(SeriesLabelPosition::UpperRight)
-                .background_style(WHITE.mix(0.85))
-                .border_style(RGBColor(120, 120, 120))
-                .label_font((FONT, TICK))
-                .draw()
-                .map_err(e)?;
+            legend(&mut chart, SeriesLabelPosition::UpperRight)?;
         }};
     }
     if log {
@@ -401,18 +395,61 @@ fn growth<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, report: &Report) ->
                 .legend(move |(x, y)| Circle::new((x + 14, y), 4, c.filled()));
         }
     }
-    chart
-        .configure_series_labels()
-        .position(SeriesLabelPosition::UpperLeft)
-        .background_style(WHITE.mix(0.85))
-        .border_style(RGBColor(120, 120, 120))
-        .label_font((FONT, TICK))
-        .draw()
-        .map_err(e)?;
+    legend(&mut chart, SeriesLabelPosition::UpperLeft)?;
     Ok(())
 }
 
 const AXES: [&str; 3] = ["x", "y", "z"];
+
+/// A chart with equal scales on both axes around `points` (with a margin), its mesh and axis
+/// labels `x_desc`, `y_desc` drawn: the frame of every spatial panel.
+fn square_chart<'a, DB: DrawingBackend>(
+    area: &'a DrawingArea<DB, Shift>,
+    title: &str,
+    points: impl Iterator<Item = (f64, f64)>,
+    (x_desc, y_desc): (&str, &str),
+) -> Result<ChartContext<'a, DB, Cartesian2d<RangedCoordf64, RangedCoordf64>>, String> {
+    let (xs, ys): (Vec<f64>, Vec<f64>) = points.unzip();
+    let (x0, x1) = finite_range(xs.into_iter());
+    let (y0, y1) = finite_range(ys.into_iter());
+    let half = 0.55 * (x1 - x0).max(y1 - y0);
+    let (cx, cy) = (0.5 * (x0 + x1), 0.5 * (y0 + y1));
+    let mut chart = ChartBuilder::on(area)
+        .caption(title, (FONT, LABEL))
+        .margin(12)
+        .x_label_area_size(55)
+        .y_label_area_size(75)
+        .build_cartesian_2d(cx - half..cx + half, cy - half..cy + half)
+        .map_err(e)?;
+    chart
+        .configure_mesh()
+        .x_desc(x_desc)
+        .y_desc(y_desc)
+        .label_style((FONT, TICK))
+        .axis_desc_style((FONT, LABEL))
+        .max_light_lines(2)
+        .light_line_style(RGBColor(240, 240, 240))
+        .x_label_formatter(&|v| tick(*v))
+        .y_label_formatter(&|v| tick(*v))
+        .draw()
+        .map_err(e)?;
+    Ok(chart)
+}
+
+/// Draws the series labels of `chart` at `pos`.
+fn legend<'a, DB: DrawingBackend + 'a, CT: CoordTranslate>(
+    chart: &mut ChartContext<'a, DB, CT>,
+    pos: SeriesLabelPosition,
+) -> Res {
+    chart
+        .configure_series_labels()
+        .position(pos)
+        .background_style(WHITE.mix(0.85))
+        .border_style(RGBColor(120, 120, 120))
+        .label_font((FONT, TICK))
+        .draw()
+        .map_err(e)
+}
 
 /// One scatter panel of the projection `(a, b)` of targets and reached positions.
 fn target_panel<DB: DrawingBackend>(
@@ -426,31 +463,8 @@ fn target_panel<DB: DrawingBackend>(
         .iter()
         .chain(&run.test)
         .flat_map(|t: &TargetPoint| [(t.target[a], t.target[b]), (t.reached[a], t.reached[b])]);
-    let (xs, ys): (Vec<f64>, Vec<f64>) = pts.unzip();
-    let (x0, x1) = finite_range(xs.into_iter());
-    let (y0, y1) = finite_range(ys.into_iter());
-    // Equal scales on both axes, with a margin.
-    let half = 0.55 * (x1 - x0).max(y1 - y0);
-    let (cx, cy) = (0.5 * (x0 + x1), 0.5 * (y0 + y1));
-    let mut chart = ChartBuilder::on(area)
-        .caption(title, (FONT, LABEL))
-        .margin(12)
-        .x_label_area_size(55)
-        .y_label_area_size(75)
-        .build_cartesian_2d(cx - half..cx + half, cy - half..cy + half)
-        .map_err(e)?;
-    chart
-        .configure_mesh()
-        .x_desc(format!("{} [m]", AXES[a]))
-        .y_desc(format!("{} [m]", AXES[b]))
-        .label_style((FONT, TICK))
-        .axis_desc_style((FONT, LABEL))
-        .max_light_lines(2)
-        .light_line_style(RGBColor(240, 240, 240))
-        .x_label_formatter(&|v| tick(*v))
-        .y_label_formatter(&|v| tick(*v))
-        .draw()
-        .map_err(e)?;
+    let (xd, yd) = (format!("{} [m]", AXES[a]), format!("{} [m]", AXES[b]));
+    let mut chart = square_chart(area, title, pts, (&xd, &yd))?;
     let grey = RGBColor(150, 150, 150);
     let lines = run
         .train
@@ -487,14 +501,7 @@ fn target_panel<DB: DrawingBackend>(
         .map_err(e)?
         .label("reached")
         .legend(move |(x, y)| Circle::new((x + 10, y), 3, reached_c.filled()));
-    chart
-        .configure_series_labels()
-        .position(SeriesLabelPosition::LowerRight)
-        .background_style(WHITE.mix(0.85))
-        .border_style(RGBColor(120, 120, 120))
-        .label_font((FONT, TICK))
-        .draw()
-        .map_err(e)?;
+    legend(&mut chart, SeriesLabelPosition::LowerRight)?;
     Ok(())
 }
 
@@ -625,31 +632,10 @@ fn interest_goals<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, s: &Series,
     };
     let areas = root.split_evenly((1, projections.len()));
     for (area, (a, b)) in areas.iter().zip(projections) {
-        let (xs, ys): (Vec<f64>, Vec<f64>) = run.train.iter().map(|t| (t.target[a], t.target[b])).unzip();
-        let (x0, x1) = finite_range(xs.into_iter());
-        let (y0, y1) = finite_range(ys.into_iter());
-        let half = 0.55 * (x1 - x0).max(y1 - y0);
-        let (cx, cy) = (0.5 * (x0 + x1), 0.5 * (y0 + y1));
         let title = format!("{}: interest at the end ({}–{})", s.label, AXES[a], AXES[b]);
-        let mut chart = ChartBuilder::on(area)
-            .caption(&title, (FONT, LABEL))
-            .margin(12)
-            .x_label_area_size(55)
-            .y_label_area_size(75)
-            .build_cartesian_2d(cx - half..cx + half, cy - half..cy + half)
-            .map_err(e)?;
-        chart
-            .configure_mesh()
-            .x_desc(format!("{} [m]", AXES[a]))
-            .y_desc(format!("{} [m]", AXES[b]))
-            .label_style((FONT, TICK))
-            .axis_desc_style((FONT, LABEL))
-            .max_light_lines(2)
-            .light_line_style(RGBColor(240, 240, 240))
-            .x_label_formatter(&|v| tick(*v))
-            .y_label_formatter(&|v| tick(*v))
-            .draw()
-            .map_err(e)?;
+        let (xd, yd) = (format!("{} [m]", AXES[a]), format!("{} [m]", AXES[b]));
+        let pts = run.train.iter().map(|t| (t.target[a], t.target[b]));
+        let mut chart = square_chart(area, &title, pts, (&xd, &yd))?;
         chart
             .draw_series(run.train.iter().enumerate().map(|(i, t)| {
                 let v = last.get(i).copied().unwrap_or(0.0);
@@ -747,32 +733,11 @@ fn arm<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, s: &Series, run: &RunF
             ys.push(run.train[*i].target[1]);
         }
     }
-    let (x0, x1) = finite_range(xs.into_iter());
-    let (y0, y1) = finite_range(ys.into_iter());
-    let half = 0.55 * (x1 - x0).max(y1 - y0);
-    let (cx, cy) = (0.5 * (x0 + x1), 0.5 * (y0 + y1));
     let areas = root.split_evenly((1, panels.len().max(1)));
     for (k, (area, (title, qs))) in areas.iter().zip(&panels).enumerate() {
         let title = format!("{}: {title}", s.label);
-        let mut chart = ChartBuilder::on(area)
-            .caption(&title, (FONT, LABEL))
-            .margin(12)
-            .x_label_area_size(55)
-            .y_label_area_size(75)
-            .build_cartesian_2d(cx - half..cx + half, cy - half..cy + half)
-            .map_err(e)?;
-        chart
-            .configure_mesh()
-            .x_desc("x [m]")
-            .y_desc("y [m]")
-            .label_style((FONT, TICK))
-            .axis_desc_style((FONT, LABEL))
-            .max_light_lines(2)
-            .light_line_style(RGBColor(240, 240, 240))
-            .x_label_formatter(&|v| tick(*v))
-            .y_label_formatter(&|v| tick(*v))
-            .draw()
-            .map_err(e)?;
+        let frame = xs.iter().copied().zip(ys.iter().copied());
+        let mut chart = square_chart(area, &title, frame, ("x [m]", "y [m]"))?;
         let c = colour(k);
         for (i, q) in qs {
             if let Some(pts) = planar_points(body, q) {
@@ -850,14 +815,7 @@ fn postures<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, s: &Series, run: 
             .label(format!("home posture {}", k + 1))
             .legend(move |(x, y)| Circle::new((x + 14, y), 7, c.filled()));
     }
-    chart
-        .configure_series_labels()
-        .position(SeriesLabelPosition::UpperRight)
-        .background_style(WHITE.mix(0.85))
-        .border_style(RGBColor(120, 120, 120))
-        .label_font((FONT, TICK))
-        .draw()
-        .map_err(e)?;
+    legend(&mut chart, SeriesLabelPosition::UpperRight)?;
     Ok(())
 }
 
