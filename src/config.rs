@@ -113,7 +113,8 @@ pub const PRESETS: &[Preset] = &[
     },
     Preset {
         name: "baxter-agb-tuned",
-        description: "Baxter AGB (simulated) with random selection, r = 0.05, β_x = 20 (measured better)",
+        description:
+            "Baxter AGB (simulated): random selection, r = 0.05, β_x = 20, joint normalisation around the homes",
         toml: include_str!("../presets/baxter-agb-tuned.toml"),
     },
     Preset {
@@ -589,6 +590,10 @@ pub struct RawOarbf {
     /// The task bounds for the normalisation: the box around all targets and home positions,
     /// widened by this much on every side (m).
     pub margin: f64,
+    /// The joint bounds for the normalisation: absent, the joint limits (DESIGN §6); a value,
+    /// the box around every phase's home posture widened by this much (rad), within the limits.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub joint_margin: Option<f64>,
 }
 
 impl Default for RawOarbf {
@@ -601,6 +606,7 @@ impl Default for RawOarbf {
             tolerance: 1e-6,
             max_iterations: 200,
             margin: 0.1,
+            joint_margin: None,
         }
     }
 }
@@ -641,6 +647,8 @@ pub struct OarbfConfig {
     pub max_iterations: usize,
     /// Margin of the task bounds (m).
     pub margin: f64,
+    /// Margin of the joint bounds around the home postures (rad); `None`: the joint limits.
+    pub joint_margin: Option<f64>,
 }
 
 /// A target set as checked: how to make it, and whether to keep only reachable points.
@@ -980,6 +988,9 @@ impl RawConfig {
             }
             check_pos("oarbf.tolerance", o.tolerance)?;
             check_nonneg("oarbf.margin", o.margin)?;
+            if let Some(jm) = o.joint_margin {
+                check_pos("oarbf.joint_margin", jm)?;
+            }
             if !(1..=1_000_000).contains(&o.max_iterations) {
                 return invalid(format!(
                     "oarbf.max_iterations should be between 1 and 1000000, but is {}",
@@ -996,6 +1007,7 @@ impl RawConfig {
                 tolerance: o.tolerance,
                 max_iterations: o.max_iterations,
                 margin: o.margin,
+                joint_margin: o.joint_margin,
             })
         } else {
             None

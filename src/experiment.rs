@@ -212,7 +212,12 @@ impl OarbfOutcome {
 
 /// The task bounds of the OARBF's normalisation: the box around the targets and every phase's home
 /// position, widened by `margin`; then the joint limits.
-pub(crate) fn oarbf_normaliser(prepared: &Prepared, homes: &[Vec<f64>], margin: f64) -> Result<Normaliser, RunError> {
+pub(crate) fn oarbf_normaliser(
+    prepared: &Prepared,
+    homes: &[Vec<f64>],
+    margin: f64,
+    joint_margin: Option<f64>,
+) -> Result<Normaliser, RunError> {
     let n = prepared.train.n();
     let mut lo = vec![f64::INFINITY; n];
     let mut hi = vec![f64::NEG_INFINITY; n];
@@ -228,16 +233,21 @@ pub(crate) fn oarbf_normaliser(prepared: &Prepared, homes: &[Vec<f64>], margin: 
         }
     }
     let limits = prepared.config.body.model.limits();
-    let lo: Vec<f64> = lo
-        .iter()
-        .map(|v| v - margin.max(1e-3))
-        .chain(limits.min().iter().copied())
-        .collect();
-    let hi: Vec<f64> = hi
-        .iter()
-        .map(|v| v + margin.max(1e-3))
-        .chain(limits.max().iter().copied())
-        .collect();
+    let (mut qlo, mut qhi) = (limits.min().to_vec(), limits.max().to_vec());
+    if let Some(jm) = joint_margin {
+        for j in 0..qlo.len() {
+            let (a, b) = prepared
+                .config
+                .phases
+                .iter()
+                .map(|p| p.q_home[j])
+                .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| (a.min(v), b.max(v)));
+            qlo[j] = (a - jm).max(limits.min()[j]);
+            qhi[j] = (b + jm).min(limits.max()[j]);
+        }
+    }
+    let lo: Vec<f64> = lo.iter().map(|v| v - margin.max(1e-3)).chain(qlo).collect();
+    let hi: Vec<f64> = hi.iter().map(|v| v + margin.max(1e-3)).chain(qhi).collect();
     Normaliser::new(lo, hi).map_err(|e| RunError::Setup(e.to_string()))
 }
 

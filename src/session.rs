@@ -126,7 +126,7 @@ impl<'p> Session<'p> {
             Some(o) => Some(
                 Oarbf::new(
                     o.params,
-                    oarbf_normaliser(prepared, &homes, o.margin)?,
+                    oarbf_normaliser(prepared, &homes, o.margin, o.joint_margin)?,
                     &prepared.x_home,
                     &cfg.q_home,
                 )
