@@ -1391,6 +1391,9 @@ mod tests {
         assert!(err("[llm]\nspeed = 1\n").contains("unknown field `speed`"));
         assert!(err("[oarbf]\nenabled = true\nbeta_x = -1.0\n")
             .contains("oarbf.beta_x should be finite and > 0, but is -1"));
+        assert!(err("[oarbf]\nenabled = true\njoint_margin = 0.0\n")
+            .contains("oarbf.joint_margin should be finite and > 0, but is 0"));
+        assert!(err("[oarbf]\nenabled = true\nbeta_q = nan\n").contains("oarbf.beta_q should be finite and > 0"));
         assert!(err("[replay]\nenabled = true\npasses = 0\n")
             .contains("replay.passes should be between 1 and 1000, but is 0"));
         assert!(err("[[phase]]\nq_home = 0.0\nepochs = 500\n").contains("phase[0].q_home should equal home.q"));
