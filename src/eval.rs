@@ -167,12 +167,36 @@ pub struct FeedbackEval {
     pub iterations: Vec<usize>,
     /// The postures reached.
     pub postures: Vec<Vec<f64>>,
+    /// The errors as observed through Gaussian observation noise, for noisy bodies
+    /// ([`FeedbackEval::observe`]).
+    pub observed_errors: Option<Vec<f64>>,
 }
 
 impl FeedbackEval {
     /// RMSE of the errors (m).
     pub fn rmse(&self) -> f64 {
         rmse(&self.errors)
+    }
+
+    /// Adds the errors as observed: `‖f(q) + N(0, σ²) − x*‖` per query, the noise from `rng`.
+    pub fn observe(&mut self, kin: &dyn Kinematics, targets: &Targets, sigma: f64, rng: &mut Rng) {
+        let Ok(noise) = Normal::new(0.0, sigma.max(0.0)) else {
+            return;
+        };
+        let mut x = vec![0.0; kin.n()];
+        let observed = self
+            .postures
+            .iter()
+            .zip(targets.iter())
+            .map(|(q, t)| {
+                kin.fk_unchecked(q, &mut x);
+                for v in x.iter_mut() {
+                    *v += noise.sample(rng);
+                }
+                distance(&x, t)
+            })
+            .collect();
+        self.observed_errors = Some(observed);
     }
 }
 
@@ -197,6 +221,7 @@ pub fn evaluate_feedback(
         converged: vec![],
         iterations: vec![],
         postures: vec![],
+        observed_errors: None,
     };
     for (i, t) in targets.iter().enumerate() {
         let fb = net.inverse(t, q_start, tol, max_iter);

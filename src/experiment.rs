@@ -169,6 +169,18 @@ impl OarbfOutcome {
         crate::eval::rmse(&Self::pooled(&self.test, |e| e.errors.clone()))
     }
 
+    /// The same as observed through the body's noise (m), for noisy bodies.
+    pub fn test_observed_rmse(&self) -> Option<f64> {
+        let all: Option<Vec<Vec<f64>>> = self.test.iter().map(|e| e.observed_errors.clone()).collect();
+        all.map(|v| crate::eval::rmse(&v.concat()))
+    }
+
+    /// The training queries' RMSE as observed (m), for noisy bodies.
+    pub fn train_observed_rmse(&self) -> Option<f64> {
+        let all: Option<Vec<Vec<f64>>> = self.train.iter().map(|e| e.observed_errors.clone()).collect();
+        all.map(|v| crate::eval::rmse(&v.concat()))
+    }
+
     /// Share of all queries (training and test, every start) that stayed in their start's branch.
     pub fn consistency(&self) -> f64 {
         let all = Self::pooled(&self.train, |e| e.consistent.iter().map(|&c| c as u8 as f64).collect())

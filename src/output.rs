@@ -231,6 +231,12 @@ pub struct Summary<'a> {
     /// The same for the test targets (m).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub oarbf_test_rmse_m: Option<f64>,
+    /// The OARBF's training queries' RMSE as observed (m), for noisy bodies.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub oarbf_train_observed_rmse_m: Option<f64>,
+    /// The OARBF's test queries' RMSE as observed (m), for noisy bodies.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub oarbf_test_observed_rmse_m: Option<f64>,
     /// Share of the OARBF's queries that stayed in their start posture's branch.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub consistency: Option<f64>,
@@ -279,6 +285,8 @@ pub fn summary<'a>(raw: &'a RawConfig, seed: u64, rep: u64, res: &'a RunResult, 
         neurons: res.oarbf.as_ref().map(|o| o.net.neurons()),
         oarbf_train_rmse_m: res.oarbf.as_ref().map(|o| o.train_rmse()),
         oarbf_test_rmse_m: res.oarbf.as_ref().map(|o| o.test_rmse()),
+        oarbf_train_observed_rmse_m: res.oarbf.as_ref().and_then(|o| o.train_observed_rmse()),
+        oarbf_test_observed_rmse_m: res.oarbf.as_ref().and_then(|o| o.test_observed_rmse()),
         consistency: res.oarbf.as_ref().map(|o| o.consistency()),
         oarbf_converged: res.oarbf.as_ref().map(|o| o.converged()),
         oarbf_train_missed_1cm: res.oarbf.as_ref().map(|o| o.train_missed(0.01)),

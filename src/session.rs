@@ -416,7 +416,16 @@ impl<'p> Session<'p> {
                         })
                         .collect()
                 };
-                let (train, test) = (queries(&prepared.train), queries(&prepared.test));
+                let (mut train, mut test) = (queries(&prepared.train), queries(&prepared.test));
+                let sigma = cfg.body.noise_sigma;
+                if sigma > 0.0 {
+                    for ev in &mut train {
+                        ev.observe(model, &prepared.train, sigma, &mut self.eval_rng);
+                    }
+                    for ev in &mut test {
+                        ev.observe(model, &prepared.test, sigma, &mut self.eval_rng);
+                    }
+                }
                 Some(OarbfOutcome { net, train, test })
             }
             _ => None,

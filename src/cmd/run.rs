@@ -224,11 +224,13 @@ fn print_one(prepared: &Prepared, seed: u64, result: &experiment::RunResult, wal
     }
     if let Some(o) = &result.oarbf {
         println!(
-            "  OARBF: {} neurons; feedback queries from {} home postures: training RMSE {:.1} mm, test RMSE {:.1} mm, {:.1} % consistent, {:.1} % converged; {} of {} test queries worse than 8 mm",
+            "  OARBF: {} neurons; feedback queries from {} home postures: training RMSE {:.1} mm{}, test RMSE {:.1} mm{}, {:.1} % consistent, {:.1} % converged; {} of {} test queries worse than 8 mm",
             o.net.neurons(),
             o.train.len(),
             mm(o.train_rmse()),
+            obs(o.train_observed_rmse()),
             mm(o.test_rmse()),
+            obs(o.test_observed_rmse()),
             100.0 * o.consistency(),
             100.0 * o.converged(),
             o.test_missed(0.008),
