@@ -131,6 +131,23 @@ impl Branch {
         }
     }
 
+    /// For [`Branch::PhaseSolutions`]: the joint-space distances of `q` to phase `start`'s own
+    /// solution for `target` and to the nearest other phase's, and how far apart those two
+    /// solutions are. `None` for curvature.
+    pub fn distances(&self, target: usize, start: usize, q: &[f64]) -> Option<[f64; 3]> {
+        let Branch::PhaseSolutions(sol) = self else { return None };
+        let s = sol.get(target)?;
+        let own = s.get(start)?;
+        let (mut other, mut apart) = (f64::INFINITY, f64::INFINITY);
+        for (k, p) in s.iter().enumerate() {
+            if k != start {
+                other = other.min(distance(p, q));
+                apart = apart.min(distance(p, own));
+            }
+        }
+        Some([distance(own, q), other, apart])
+    }
+
     /// The branch of posture `q` reached for target `target`, comparable with
     /// [`Branch::of_start`].
     pub fn of(&self, target: usize, q: &[f64]) -> i64 {
@@ -170,6 +187,9 @@ pub struct FeedbackEval {
     /// The errors as observed through Gaussian observation noise, for noisy bodies
     /// ([`FeedbackEval::observe`]).
     pub observed_errors: Option<Vec<f64>>,
+    /// Per query, [`Branch::distances`]: to the own phase's solution, to the other's, and
+    /// between the two (rad), where the criterion has them.
+    pub distances: Vec<Option<[f64; 3]>>,
 }
 
 impl FeedbackEval {
@@ -222,6 +242,7 @@ pub fn evaluate_feedback(
         iterations: vec![],
         postures: vec![],
         observed_errors: None,
+        distances: vec![],
     };
     for (i, t) in targets.iter().enumerate() {
         let fb = net.inverse(t, q_start, tol, max_iter);
@@ -230,6 +251,7 @@ pub fn evaluate_feedback(
         kin.fk_unchecked(&q, &mut x);
         ev.errors.push(distance(&x, t));
         ev.consistent.push(criterion.of(i, &q) == branch);
+        ev.distances.push(criterion.distances(i, start, &q));
         ev.converged.push(fb.converged);
         ev.iterations.push(fb.iterations);
         ev.postures.push(q);

@@ -96,7 +96,9 @@ pub fn targets_csv(targets: &Targets, ev: &Evaluation) -> String {
 /// consistency, convergence, iterations, posture).
 pub fn oarbf_csv(prepared: &Prepared, o: &crate::experiment::OarbfOutcome) -> String {
     let m = prepared.config.q_home.len();
-    let mut s = String::from("set,target,start,error_m,consistent,converged,iterations");
+    let mut s = String::from(
+        "set,target,start,error_m,consistent,converged,iterations,own_solution_rad,other_solution_rad,solutions_apart_rad",
+    );
     for j in 1..=m {
         s.push_str(&format!(",q{j}"));
     }
@@ -108,6 +110,10 @@ pub fn oarbf_csv(prepared: &Prepared, o: &crate::experiment::OarbfOutcome) -> St
                     "{set},{i},{},{},{},{},{}",
                     ev.start, ev.errors[i], ev.consistent[i], ev.converged[i], ev.iterations[i]
                 ));
+                match ev.distances.get(i).copied().flatten() {
+                    Some([a, b, c]) => s.push_str(&format!(",{a},{b},{c}")),
+                    None => s.push_str(",,,"),
+                }
                 for v in &ev.postures[i] {
                     s.push_str(&format!(",{v}"));
                 }

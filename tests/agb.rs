@@ -86,9 +86,9 @@ fn baxter_agb_tuned_beats_the_paper_parameters() {
     );
     assert!(
         tuned_rmse < 0.02,
-        "tuned median test RMSE {tuned_rmse} (measured 13.4 mm)"
+        "tuned median test RMSE {tuned_rmse} (measured 10.6 mm)"
     );
-    assert!(tuned_cons > 0.75, "tuned consistency {tuned_cons} (measured 84.4 %)");
+    assert!(tuned_cons > 0.85, "tuned consistency {tuned_cons} (measured 94.0 %)");
     assert!(tuned_rmse < 0.6 * paper_rmse);
     assert!(tuned_cons > paper_cons + 0.1, "{tuned_cons} vs {paper_cons}");
 }
