@@ -394,7 +394,7 @@ fn reach_queries_an_oarbf_from_start_postures() {
         assert!(summary.get(key).is_some(), "summary.json lacks {key}");
     }
     assert!(read(tmp.path().join("agb/oarbf_queries.csv"))
-        .starts_with("set,target,start,error_m,consistent,converged,iterations,q1"));
+        .starts_with("set,target,start,error_m,consistent,converged,iterations,own_solution_rad,other_solution_rad,solutions_apart_rad,q1"));
     std::fs::write(tmp.path().join("t.csv"), "0,0.6\n0.3,0.5\n-0.3,0.5\n").unwrap();
     std::fs::write(
         tmp.path().join("up.csv"),
