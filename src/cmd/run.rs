@@ -19,7 +19,7 @@ use goalbabble::remote::{Endpoint, RemoteBody, RemoteOptions};
 use goalbabble::rng::{stream, Stream};
 use goalbabble::session::{Advance, Session};
 
-use super::progress;
+use super::{progress, ShowArgs};
 
 /// Flags of `goalbabble run`.
 #[derive(Args, Default)]
@@ -41,12 +41,8 @@ pub struct RunArgs {
     /// Output folder (default: results/NAME).
     #[arg(long)]
     pub out: Option<PathBuf>,
-    /// No progress bar and no summary.
-    #[arg(long, short)]
-    pub quiet: bool,
-    /// Do not draw the figures and index.html (`goalbabble plot DIR` draws them later).
-    #[arg(long)]
-    pub no_plots: bool,
+    #[command(flatten)]
+    pub show: ShowArgs,
     #[command(flatten)]
     pub robot: RobotArgs,
 }
@@ -85,12 +81,8 @@ pub struct ResumeArgs {
     /// Resume from this checkpoint file instead of DIR/checkpoint.json.
     #[arg(long)]
     pub checkpoint: Option<PathBuf>,
-    /// No progress bar and no summary.
-    #[arg(long, short)]
-    pub quiet: bool,
-    /// Do not draw the figures and index.html.
-    #[arg(long)]
-    pub no_plots: bool,
+    #[command(flatten)]
+    pub show: ShowArgs,
     /// Remote robot and checkpointing (default: the robot the run used).
     #[command(flatten)]
     pub robot: RobotArgs,
@@ -127,15 +119,11 @@ pub fn run(args: RunArgs) -> Result<()> {
     let prepared = Prepared::new(cfg).context("building the target sets")?;
     if args.reps == 1 {
         let robot = args.robot.robot.clone();
-        let shown = Shown {
-            quiet: args.quiet,
-            plots: !args.no_plots,
-        };
-        return single(&prepared, &out, &base_dir, robot, &args.robot, shown, None);
+        return single(&prepared, &out, &base_dir, robot, &args.robot, args.show, None);
     }
     let cfg = &prepared.config;
     let reps: Vec<u64> = (0..args.reps).collect();
-    let bar = progress::bar(cfg.epochs as u64 * args.reps, &cfg.raw.name, args.quiet);
+    let bar = progress::bar(cfg.epochs as u64 * args.reps, &cfg.raw.name, args.show.quiet);
     bar.set_message("epochs");
     let start = Instant::now();
     let outcomes = experiment::run_reps(&prepared, seed, &reps, &|_, rec| {
@@ -153,10 +141,10 @@ pub fn run(args: RunArgs) -> Result<()> {
     }
     let config_json = serde_json::to_value(&cfg.raw).context("the config as JSON")?;
     output::write_reps(&out, &cfg.raw.name, &config_json, seed, &records).with_context(writing)?;
-    if !args.no_plots {
+    if !args.show.no_plots {
         super::plot::plot(&out, true)?;
     }
-    if !args.quiet {
+    if !args.show.quiet {
         let mm = |f: &dyn Fn(&RepRecord) -> f64| {
             let (m, s) = mean_std(&records.iter().map(f).collect::<Vec<_>>());
             format!("{:.1} ± {:.1} mm", m * 1e3, s * 1e3)
@@ -297,20 +285,7 @@ pub fn resume(args: ResumeArgs) -> Result<()> {
         .context("the checkpoint's config")?;
     let prepared = Prepared::new(config).context("building the target sets")?;
     let robot = args.robot.robot.clone().or(cp.robot.clone());
-    let shown = Shown {
-        quiet: args.quiet,
-        plots: !args.no_plots,
-    };
-    single(&prepared, &args.dir, &base_dir, robot, &args.robot, shown, Some(cp))
-}
-
-/// What a command shows besides its result files.
-#[derive(Debug, Clone, Copy)]
-pub struct Shown {
-    /// No progress bar and no summary.
-    pub quiet: bool,
-    /// Draw the figures and index.html.
-    pub plots: bool,
+    single(&prepared, &args.dir, &base_dir, robot, &args.robot, args.show, Some(cp))
 }
 
 /// The body of a single run: the config's simulated one, or a remote robot.
@@ -364,7 +339,7 @@ fn single(
     base_dir: &Path,
     robot: Option<String>,
     flags: &RobotArgs,
-    shown: Shown,
+    shown: ShowArgs,
     resume: Option<CheckpointFile>,
 ) -> Result<()> {
     let quiet = shown.quiet;
@@ -462,7 +437,7 @@ fn single(
     let result = session.finish();
     output::write_run(out, prepared, cfg.raw.seed, 0, &result, wall)
         .with_context(|| format!("writing results to {}", out.display()))?;
-    if shown.plots {
+    if !shown.no_plots {
         super::plot::plot(out, true)?;
     }
     if !quiet {

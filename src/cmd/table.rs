@@ -14,8 +14,8 @@ use goalbabble::experiment::{self, Prepared};
 use goalbabble::output;
 use goalbabble::table1::{self, Method, METHODS};
 
-use super::progress;
 use super::run::rep_dir;
+use super::{progress, ShowArgs};
 
 /// Flags of `goalbabble table1`.
 #[derive(Args)]
@@ -35,12 +35,8 @@ pub struct TableArgs {
     /// Only these rows (comma-separated keys: random, re-prog, re-reg, re-prog-reg, competence, agb-random, agb-interest).
     #[arg(long, value_delimiter = ',')]
     pub methods: Vec<String>,
-    /// No progress bar and no table on stdout.
-    #[arg(long, short)]
-    pub quiet: bool,
-    /// Do not draw the figures and index.html.
-    #[arg(long)]
-    pub no_plots: bool,
+    #[command(flatten)]
+    pub show: ShowArgs,
 }
 
 /// Flags of `goalbabble merge`.
@@ -52,12 +48,8 @@ pub struct MergeArgs {
     /// Where to write the merged table (default: the first folder).
     #[arg(long)]
     pub out: Option<PathBuf>,
-    /// Do not print the table.
-    #[arg(long, short)]
-    pub quiet: bool,
-    /// Do not draw the figures and index.html.
-    #[arg(long)]
-    pub no_plots: bool,
+    #[command(flatten)]
+    pub show: ShowArgs,
 }
 
 fn parse_shard(s: &str) -> Result<(u64, u64)> {
@@ -107,7 +99,7 @@ pub fn table1(args: TableArgs) -> Result<()> {
         .flat_map(|k| reps.iter().map(move |&r| (k, r)))
         .collect();
     let epochs: u64 = prepared.iter().map(|(_, p)| p.config.epochs as u64).max().unwrap_or(0);
-    let bar = progress::bar(jobs.len() as u64 * epochs, "table1", args.quiet);
+    let bar = progress::bar(jobs.len() as u64 * epochs, "table1", args.show.quiet);
     bar.set_message("epochs");
     let start = Instant::now();
     jobs.par_iter().try_for_each(|&(k, rep)| -> Result<()> {
@@ -125,7 +117,7 @@ pub fn table1(args: TableArgs) -> Result<()> {
     })?;
     bar.finish_and_clear();
     if let Some((i, n)) = shard {
-        if !args.quiet {
+        if !args.show.quiet {
             println!(
                 "shard {i}/{n}: {} runs in {:.1} s into {}; combine the shards with `goalbabble merge DIR...`",
                 jobs.len(),
@@ -135,11 +127,11 @@ pub fn table1(args: TableArgs) -> Result<()> {
         }
         return Ok(());
     }
-    merge_dirs(std::slice::from_ref(&out), &out, args.quiet)?;
-    if !args.no_plots {
+    merge_dirs(std::slice::from_ref(&out), &out, args.show.quiet)?;
+    if !args.show.no_plots {
         super::plot::plot(&out, true)?;
     }
-    if !args.quiet {
+    if !args.show.quiet {
         println!(
             "{} runs in {:.1} s wall; table in {}",
             jobs.len(),
@@ -153,8 +145,8 @@ pub fn table1(args: TableArgs) -> Result<()> {
 /// `goalbabble merge`.
 pub fn merge(args: MergeArgs) -> Result<()> {
     let out = args.out.clone().unwrap_or_else(|| args.dirs[0].clone());
-    merge_dirs(&args.dirs, &out, args.quiet)?;
-    if !args.no_plots {
+    merge_dirs(&args.dirs, &out, args.show.quiet)?;
+    if !args.show.no_plots {
         super::plot::plot(&out, true)?;
     }
     Ok(())

@@ -135,66 +135,82 @@ pub fn size_of(kind: Kind, report: &Report) -> (u32, u32) {
     }
 }
 
-macro_rules! render {
-    ($out:expr, $dir:expr, $stem:expr, $title:expr, $size:expr, $f:expr) => {{
-        let png = format!("{}.png", $stem);
-        let svg = format!("{}.svg", $stem);
-        let draw_err = |m: String| ReportError::Draw {
-            file: png.clone(),
-            message: m,
-        };
-        let (png_path, svg_path) = ($dir.join(&png), $dir.join(&svg));
-        {
-            let root = BitMapBackend::new(&png_path, $size).into_drawing_area();
-            $f(&root).map_err(draw_err)?;
-            root.present().map_err(|x| draw_err(x.to_string()))?;
-        }
-        {
-            let root = SVGBackend::new(&svg_path, $size).into_drawing_area();
-            $f(&root).map_err(draw_err)?;
-            root.present().map_err(|x| draw_err(x.to_string()))?;
-        }
-        $out.push(($title.to_string(), png, svg));
-    }};
+/// One figure to draw: its kind and, for per-series figures, the series and its run.
+struct Figure<'a> {
+    stem: String,
+    title: String,
+    kind: Kind,
+    series: Option<(&'a Series, &'a RunFiles)>,
+}
+
+/// Draws `fig` on `root` (any backend).
+fn draw<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, report: &Report, fig: &Figure) -> Res {
+    match (fig.kind, fig.series) {
+        (Kind::Rmse { log }, _) => rmse(root, report, log),
+        (Kind::Growth, _) => growth(root, report),
+        (Kind::Targets, _) => targets(root, report),
+        (Kind::InterestMap, Some((s, run))) => interest_map(root, s, run),
+        (Kind::InterestGoals, Some((s, run))) => interest_goals(root, s, run),
+        (Kind::Arm, Some((s, run))) => arm(root, s, run),
+        (Kind::Postures, Some((s, run))) => postures(root, s, run),
+        (kind, None) => Err(format!("{kind:?} needs a run")),
+    }
+}
+
+/// Writes `fig` as `dir/STEM.png` and `dir/STEM.svg`.
+fn render(dir: &Path, report: &Report, fig: &Figure) -> Result<(String, String, String), ReportError> {
+    let (png, svg) = (format!("{}.png", fig.stem), format!("{}.svg", fig.stem));
+    let size = size_of(fig.kind, report);
+    let draw_err = |m: String| ReportError::Draw {
+        file: png.clone(),
+        message: m,
+    };
+    let (png_path, svg_path) = (dir.join(&png), dir.join(&svg));
+    {
+        let root = BitMapBackend::new(&png_path, size).into_drawing_area();
+        draw(&root, report, fig).map_err(draw_err)?;
+        root.present().map_err(|x| draw_err(x.to_string()))?;
+    }
+    {
+        let root = SVGBackend::new(&svg_path, size).into_drawing_area();
+        draw(&root, report, fig).map_err(draw_err)?;
+        root.present().map_err(|x| draw_err(x.to_string()))?;
+    }
+    Ok((fig.title.clone(), png, svg))
 }
 
 /// Draws every figure the report's files allow into `dir`; returns (title, PNG, SVG) of each.
 pub fn draw_all(report: &Report, dir: &Path) -> Result<Vec<(String, String, String)>, ReportError> {
     register_font();
-    let mut out = Vec::new();
-    render!(
-        out,
-        dir,
-        "rmse",
-        "Validation RMSE over executed samples (mean ± std over repetitions)",
-        size_of(Kind::Rmse { log: false }, report),
-        |r: &DrawingArea<_, Shift>| rmse(r, report, false)
-    );
-    render!(
-        out,
-        dir,
-        "rmse_log",
-        "Validation RMSE, logarithmic axis",
-        size_of(Kind::Rmse { log: true }, report),
-        |r: &DrawingArea<_, Shift>| rmse(r, report, true)
-    );
-    render!(
-        out,
-        dir,
-        "growth",
-        "LLM prototypes and OARBF neurons over executed samples",
-        size_of(Kind::Growth, report),
-        |r: &DrawingArea<_, Shift>| growth(r, report)
-    );
+    let whole = |stem: &str, title: &str, kind: Kind| Figure {
+        stem: stem.into(),
+        title: title.into(),
+        kind,
+        series: None,
+    };
+    let mut figs = vec![
+        whole(
+            "rmse",
+            "Validation RMSE over executed samples (mean ± std over repetitions)",
+            Kind::Rmse { log: false },
+        ),
+        whole(
+            "rmse_log",
+            "Validation RMSE, logarithmic axis",
+            Kind::Rmse { log: true },
+        ),
+        whole(
+            "growth",
+            "LLM prototypes and OARBF neurons over executed samples",
+            Kind::Growth,
+        ),
+    ];
     if report.series.iter().any(|s| s.run.is_some()) {
-        render!(
-            out,
-            dir,
+        figs.push(whole(
             "targets",
             "Training targets, test targets and the positions reached",
-            size_of(Kind::Targets, report),
-            |r: &DrawingArea<_, Shift>| targets(r, report)
-        );
+            Kind::Targets,
+        ));
     }
     for s in &report.series {
         let Some(run) = &s.run else { continue };
@@ -203,45 +219,29 @@ pub fn draw_all(report: &Report, dir: &Path) -> Result<Vec<(String, String, Stri
         } else {
             String::new()
         };
+        let mut per = |stem: &str, title: &str, kind: Kind| {
+            figs.push(Figure {
+                stem: format!("{stem}{suffix}"),
+                title: format!("{title}: {}", s.label),
+                kind,
+                series: Some((s, run)),
+            })
+        };
         if run.interest.as_ref().is_some_and(|i| !i.is_empty()) {
-            render!(
-                out,
-                dir,
-                format!("interest{suffix}"),
-                format!("Interest of every goal over the epochs: {}", s.label),
-                size_of(Kind::InterestMap, report),
-                |r: &DrawingArea<_, Shift>| interest_map(r, s, run)
-            );
-            render!(
-                out,
-                dir,
-                format!("interest_goals{suffix}"),
-                format!("Goals coloured by their final interest: {}", s.label),
-                size_of(Kind::InterestGoals, report),
-                |r: &DrawingArea<_, Shift>| interest_goals(r, s, run)
+            per("interest", "Interest of every goal over the epochs", Kind::InterestMap);
+            per(
+                "interest_goals",
+                "Goals coloured by their final interest",
+                Kind::InterestGoals,
             );
         }
         if let Some(RawBody::Planar { .. }) = &run.body {
-            render!(
-                out,
-                dir,
-                format!("arm{suffix}"),
-                format!("The arm in its learned postures: {}", s.label),
-                size_of(Kind::Arm, report),
-                |r: &DrawingArea<_, Shift>| arm(r, s, run)
-            );
+            per("arm", "The arm in its learned postures", Kind::Arm);
         } else if !run.queries.is_empty() {
-            render!(
-                out,
-                dir,
-                format!("postures{suffix}"),
-                format!("Both solutions in joint space: {}", s.label),
-                size_of(Kind::Postures, report),
-                |r: &DrawingArea<_, Shift>| postures(r, s, run)
-            );
+            per("postures", "Both solutions in joint space", Kind::Postures);
         }
     }
-    Ok(out)
+    figs.iter().map(|f| render(dir, report, f)).collect()
 }
 
 fn finite_range(values: impl Iterator<Item = f64>) -> (f64, f64) {
