@@ -520,3 +520,24 @@ fn fk_on_urdf_files_and_the_built_in_baxter() {
         .collect();
     assert!(row[0] > 0.5 && row[1] > 0.5, "{row:?}");
 }
+
+#[test]
+fn bad_robot_flags_say_what_is_expected() {
+    let tmp = tempfile::tempdir().unwrap();
+    let p = tmp.path();
+    let e = fails(p, &["run", "--robot", "baxter", "-q"]);
+    assert!(e.contains("should be tcp://HOST:PORT or exec:COMMAND ARGS"), "{e}");
+    let e = fails(p, &["run", "--robot", "tcp://127.0.0.1:1", "--reps", "2", "-q"]);
+    assert!(e.contains("takes a single run"), "{e}");
+    let e = fails(p, &["run", "--checkpoint-interval=-1", "-q"]);
+    assert!(
+        e.contains("--checkpoint-interval should be a number of seconds >= 0, but is -1"),
+        "{e}"
+    );
+    let e = fails(p, &["run", "--robot", "tcp://127.0.0.1:1", "--timeout-s", "0.2", "-q"]);
+    assert!(e.contains("unreachable") && e.contains("127.0.0.1:1"), "{e}");
+    let e = fails(p, &["serve-sim", "--robot", "planar10", "--refuse-rate", "2"]);
+    assert!(e.contains("--refuse-rate should be in [0, 1], but is 2"), "{e}");
+    let e = fails(p, &["resume", "nowhere"]);
+    assert!(e.contains("nowhere/checkpoint.json"), "{e}");
+}

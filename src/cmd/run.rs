@@ -344,6 +344,12 @@ fn single(
 ) -> Result<()> {
     let quiet = shown.quiet;
     let cfg = &prepared.config;
+    if !(flags.checkpoint_interval.is_finite() && flags.checkpoint_interval >= 0.0) {
+        bail!(
+            "--checkpoint-interval should be a number of seconds >= 0, but is {}",
+            flags.checkpoint_interval
+        );
+    }
     let mut body = match &robot {
         Some(spec) => RunBody::Remote(Box::new(connect(spec, prepared, flags)?)),
         None => {
