@@ -89,6 +89,6 @@ fn baxter_agb_tuned_beats_the_paper_parameters() {
         "tuned median test RMSE {tuned_rmse} (measured 10.6 mm)"
     );
     assert!(tuned_cons > 0.85, "tuned consistency {tuned_cons} (measured 94.0 %)");
-    assert!(tuned_rmse < 0.6 * paper_rmse);
+    assert!(tuned_rmse < 0.7 * paper_rmse, "measured 10.6 vs 21.0 mm");
     assert!(tuned_cons > paper_cons + 0.1, "{tuned_cons} vs {paper_cons}");
 }

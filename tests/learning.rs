@@ -86,9 +86,9 @@ fn a_noisy_body_reports_observed_errors_too() {
 }
 
 /// The paper's Sec. IV-B.1 in simulation (preset baxter: Baxter's left arm with ±5 mm noise,
-/// interest-driven GB with replay, 5 epochs of 1000 samples). Over 20 repetitions the median
-/// validation RMSE after 5 epochs was 7.6 mm (paper: 6.7 mm after 4 on the real arm); a few runs
-/// stall, so the bound is on the median of 8.
+/// interest-driven GB with replay and home returns, 5 epochs of 1000 samples). Over 20
+/// repetitions the median validation RMSE after 5 epochs was 6.8 mm and the worst 10.5 mm (paper:
+/// 6.7 mm after 4 on the real arm); the median of 8 here measured 6.6 mm, and every run < 15 mm.
 #[test]
 fn baxter_learns_its_workspace_in_five_epochs_of_replayed_goal_babbling() {
     let p = Prepared::new(config::load(None, Some("baxter"), &[]).unwrap()).unwrap();
@@ -102,7 +102,8 @@ fn baxter_learns_its_workspace_in_five_epochs_of_replayed_goal_babbling() {
         "baxter: median validation RMSE {:.1} mm over 8 repetitions",
         median * 1e3
     );
-    assert!(median < 0.012, "median validation RMSE {median} m");
+    assert!(median < 0.01, "median validation RMSE {median} m");
+    assert!(vals.iter().all(|v| *v < 0.015), "a run stalled: {vals:?}");
     assert!(out.iter().all(|o| o.result.samples == 5000));
     assert!(
         out.iter().all(|o| o.result.train.observed_rmse().is_some()),
