@@ -169,16 +169,20 @@ impl OarbfOutcome {
         crate::eval::rmse(&Self::pooled(&self.test, |e| e.errors.clone()))
     }
 
-    /// The same as observed through the body's noise (m), for noisy bodies.
-    pub fn test_observed_rmse(&self) -> Option<f64> {
-        let all: Option<Vec<Vec<f64>>> = self.test.iter().map(|e| e.observed_errors.clone()).collect();
+    /// RMSE of `evals`' errors as observed, when every one has them.
+    fn observed_rmse(evals: &[FeedbackEval]) -> Option<f64> {
+        let all: Option<Vec<Vec<f64>>> = evals.iter().map(|e| e.observed_errors.clone()).collect();
         all.map(|v| crate::eval::rmse(&v.concat()))
+    }
+
+    /// The test queries' RMSE as observed through the body's noise (m), for noisy bodies.
+    pub fn test_observed_rmse(&self) -> Option<f64> {
+        Self::observed_rmse(&self.test)
     }
 
     /// The training queries' RMSE as observed (m), for noisy bodies.
     pub fn train_observed_rmse(&self) -> Option<f64> {
-        let all: Option<Vec<Vec<f64>>> = self.train.iter().map(|e| e.observed_errors.clone()).collect();
-        all.map(|v| crate::eval::rmse(&v.concat()))
+        Self::observed_rmse(&self.train)
     }
 
     /// Share of all queries (training and test, every start) that stayed in their start's branch.
@@ -222,8 +226,9 @@ impl OarbfOutcome {
     }
 }
 
-/// The task bounds of the OARBF's normalisation: the box around the targets and every phase's home
-/// position, widened by `margin`; then the joint limits.
+/// The bounds of the OARBF's normalisation: the box around the targets and every phase's home
+/// position, widened by `margin`; then the joint limits, or with `joint_margin` the box around
+/// every phase's home posture widened by it, within the limits.
 pub(crate) fn oarbf_normaliser(
     prepared: &Prepared,
     homes: &[Vec<f64>],
