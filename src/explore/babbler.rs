@@ -44,7 +44,7 @@ pub enum BabbleError {
     /// The body failed in a way that is not a plain refusal.
     #[error("the body failed: {0}")]
     Body(BodyError),
-    /// Too many commands in a row were refused.
+    /// Too many commands in a row were refused or failed.
     #[error("the body refused or failed {0} commands in a row; the last reason: {1}")]
     Refusals(usize, String),
 }
