@@ -297,6 +297,14 @@ pub fn samples_to(epochs: &[EpochRecord], threshold: f64) -> Option<u64> {
     epochs.iter().find(|e| e.val_rmse < threshold).map(|e| e.samples)
 }
 
+/// [`samples_to`] for every repetition that got below `threshold`.
+pub fn samples_to_each(reps: &[RepRecord], threshold: f64) -> Vec<f64> {
+    reps.iter()
+        .filter_map(|r| samples_to(&r.epochs, threshold))
+        .map(|s| s as f64)
+        .collect()
+}
+
 /// The first epoch from which the mean validation RMSE stays within 10 % of its final value.
 pub fn converge_epoch(stats: &[EpochStats]) -> usize {
     let Some(last) = stats.last() else { return 0 };

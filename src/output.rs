@@ -397,11 +397,7 @@ pub fn write_reps(
     let col = |f: &dyn Fn(&RepRecord) -> f64| reps.iter().map(f).collect::<Vec<f64>>();
     let (val, val_sd) = mean_std(&col(&|r| r.val_rmse));
     let (test, test_sd) = mean_std(&col(&|r| r.test_rmse));
-    let to_1cm: Vec<f64> = reps
-        .iter()
-        .filter_map(|r| aggregate::samples_to(&r.epochs, 0.01))
-        .map(|s| s as f64)
-        .collect();
+    let to_1cm = aggregate::samples_to_each(reps, 0.01);
     let sum = RepsSummary {
         goalbabble_version: env!("CARGO_PKG_VERSION"),
         name,

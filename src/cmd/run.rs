@@ -161,11 +161,7 @@ pub fn run(args: RunArgs) -> Result<()> {
             mm(&|r| r.val_rmse)
         );
         println!("  test RMSE {}", mm(&|r| r.test_rmse));
-        let to_1cm: Vec<f64> = records
-            .iter()
-            .filter_map(|r| goalbabble::aggregate::samples_to(&r.epochs, 0.01))
-            .map(|s| s as f64)
-            .collect();
+        let to_1cm = goalbabble::aggregate::samples_to_each(&records, 0.01);
         if !to_1cm.is_empty() {
             println!(
                 "  below 1 cm in {} of {} repetitions, after {} samples (median)",
