@@ -25,9 +25,9 @@ pub struct RepRecord {
     pub val_rmse: f64,
     /// Test RMSE (m).
     pub test_rmse: f64,
-    /// Final validation RMSE as observed (m), for noisy bodies.
+    /// Final validation RMSE as observed (m), for noisy bodies (for an OARBF: its queries').
     pub val_observed_rmse: Option<f64>,
-    /// Test RMSE as observed (m), for noisy bodies.
+    /// Test RMSE as observed (m), for noisy bodies (for an OARBF: its queries').
     pub test_observed_rmse: Option<f64>,
     /// Training targets missed by more than 1 cm at the end (for an OARBF: its queries from every
     /// home, so up to homes × targets).
@@ -76,8 +76,8 @@ impl RepRecord {
             prototypes: res.llm.prototypes(),
             val_rmse: res.validation_rmse(),
             test_rmse: res.test_rmse(),
-            val_observed_rmse: res.train.observed_rmse(),
-            test_observed_rmse: res.test.observed_rmse(),
+            val_observed_rmse: res.validation_observed_rmse(),
+            test_observed_rmse: res.test_observed_rmse(),
             train_missed: res
                 .oarbf
                 .as_ref()
@@ -113,6 +113,8 @@ impl RepRecord {
             neurons: Option<usize>,
             oarbf_train_rmse_m: Option<f64>,
             oarbf_test_rmse_m: Option<f64>,
+            oarbf_train_observed_rmse_m: Option<f64>,
+            oarbf_test_observed_rmse_m: Option<f64>,
             consistency: Option<f64>,
             oarbf_train_missed_1cm: Option<usize>,
             oarbf_test_missed_1cm: Option<usize>,
@@ -133,8 +135,8 @@ impl RepRecord {
                 prototypes: s.prototypes,
                 val_rmse: s.oarbf_train_rmse_m.unwrap_or(s.validation_rmse_m),
                 test_rmse: s.oarbf_test_rmse_m.unwrap_or(s.test_rmse_m),
-                val_observed_rmse: s.validation_observed_rmse_m,
-                test_observed_rmse: s.test_observed_rmse_m,
+                val_observed_rmse: s.oarbf_train_observed_rmse_m.or(s.validation_observed_rmse_m),
+                test_observed_rmse: s.oarbf_test_observed_rmse_m.or(s.test_observed_rmse_m),
                 train_missed: s.oarbf_train_missed_1cm.unwrap_or(s.train_missed_1cm),
                 test_missed: s.oarbf_test_missed_1cm.unwrap_or(s.test_missed_1cm),
                 targets: (s.train_targets, s.test_targets),

@@ -141,6 +141,20 @@ impl RunResult {
     pub fn test_rmse(&self) -> f64 {
         self.oarbf.as_ref().map_or(self.test.rmse(), OarbfOutcome::test_rmse)
     }
+
+    /// The validation RMSE as observed (m), for noisy bodies, in the same sense.
+    pub fn validation_observed_rmse(&self) -> Option<f64> {
+        self.oarbf
+            .as_ref()
+            .map_or(self.train.observed_rmse(), OarbfOutcome::train_observed_rmse)
+    }
+
+    /// The test RMSE as observed (m), for noisy bodies, in the same sense.
+    pub fn test_observed_rmse(&self) -> Option<f64> {
+        self.oarbf
+            .as_ref()
+            .map_or(self.test.observed_rmse(), OarbfOutcome::test_observed_rmse)
+    }
 }
 
 /// The OARBF learned alongside the LLM, queried from every phase's home posture.

@@ -367,6 +367,18 @@ pub struct RepsSummary<'a> {
     pub test_rmse_m: f64,
     /// Its standard deviation across repetitions (m).
     pub test_rmse_std_m: f64,
+    /// Median final validation RMSE (m).
+    pub validation_rmse_median_m: f64,
+    /// Median test RMSE (m).
+    pub test_rmse_median_m: f64,
+    /// Mean final validation RMSE as observed (m), for noisy bodies.
+    pub validation_observed_rmse_m: Option<f64>,
+    /// Mean test RMSE as observed (m), for noisy bodies.
+    pub test_observed_rmse_m: Option<f64>,
+    /// Mean OARBF neurons, when an OARBF learned (then the RMSEs above are its queries').
+    pub neurons: Option<f64>,
+    /// The OARBF's consistency over the repetitions: mean, median and lowest share.
+    pub consistency: Option<Spread>,
     /// Mean training targets missed by > 1 cm.
     pub train_missed_1cm: f64,
     /// Mean test targets missed by > 1 cm.
@@ -379,6 +391,28 @@ pub struct RepsSummary<'a> {
     pub samples_to_1cm_median: Option<f64>,
     /// The whole config (as in the repetitions' `summary.json`).
     pub config: &'a serde_json::Value,
+}
+
+/// Mean, median and lowest of a figure over repetitions.
+#[derive(Debug, Clone, Copy, Serialize)]
+pub struct Spread {
+    /// Mean.
+    pub mean: f64,
+    /// Median.
+    pub median: f64,
+    /// Lowest value.
+    pub min: f64,
+}
+
+impl Spread {
+    /// The spread of `v`, `None` when it is empty.
+    pub fn of(v: &[f64]) -> Option<Self> {
+        (!v.is_empty()).then(|| Self {
+            mean: mean_std(v).0,
+            median: crate::table1::median(v),
+            min: v.iter().copied().fold(f64::INFINITY, f64::min),
+        })
+    }
 }
 
 /// Writes the aggregate files of repetitions into `dir`: `epochs.csv` (means and spreads),
@@ -398,6 +432,7 @@ pub fn write_reps(
     let (val, val_sd) = mean_std(&col(&|r| r.val_rmse));
     let (test, test_sd) = mean_std(&col(&|r| r.test_rmse));
     let to_1cm = aggregate::samples_to_each(reps, 0.01);
+    let all = |f: &dyn Fn(&RepRecord) -> Option<f64>| reps.iter().map(f).collect::<Option<Vec<f64>>>();
     let sum = RepsSummary {
         goalbabble_version: env!("CARGO_PKG_VERSION"),
         name,
@@ -410,6 +445,12 @@ pub fn write_reps(
         validation_rmse_std_m: val_sd,
         test_rmse_m: test,
         test_rmse_std_m: test_sd,
+        validation_rmse_median_m: crate::table1::median(&col(&|r| r.val_rmse)),
+        test_rmse_median_m: crate::table1::median(&col(&|r| r.test_rmse)),
+        validation_observed_rmse_m: all(&|r| r.val_observed_rmse).map(|v| mean_std(&v).0),
+        test_observed_rmse_m: all(&|r| r.test_observed_rmse).map(|v| mean_std(&v).0),
+        neurons: all(&|r| r.neurons.map(|n| n as f64)).map(|v| mean_std(&v).0),
+        consistency: all(&|r| r.consistency).and_then(|v| Spread::of(&v)),
         train_missed_1cm: mean_std(&col(&|r| r.train_missed as f64)).0,
         test_missed_1cm: mean_std(&col(&|r| r.test_missed as f64)).0,
         converge_epoch: aggregate::converge_epoch(&stats),

@@ -73,6 +73,15 @@ fn baxter_agb_tuned_beats_the_paper_parameters() {
             .map(|o| o.result.oarbf.as_ref().unwrap().consistency())
             .sum::<f64>()
             / out.len() as f64;
+        // The repetition records report the OARBF's queries, noise-free and as observed alike.
+        for o in &out {
+            let rec = goalbabble::aggregate::RepRecord::from_result(o.rep, 1, &o.result, o.wall_s);
+            let net = o.result.oarbf.as_ref().unwrap();
+            assert_eq!(rec.val_rmse, net.train_rmse());
+            assert_eq!(rec.val_observed_rmse, net.train_observed_rmse());
+            assert_eq!(rec.test_observed_rmse, net.test_observed_rmse());
+            assert_ne!(rec.test_observed_rmse, o.result.test.observed_rmse());
+        }
         (goalbabble::table1::median(&rmse), consistency)
     };
     let (paper_rmse, paper_cons) = stats("baxter-agb");

@@ -258,6 +258,9 @@ fn repetitions_write_one_folder_each_and_their_means() {
     let summary: serde_json::Value = serde_json::from_str(&read(tmp.path().join("reps/summary.json"))).unwrap();
     assert_eq!(summary["reps"], 3);
     assert!((summary["validation_rmse_m"].as_f64().unwrap() - mean).abs() < 1e-12);
+    let median = goalbabble::table1::median(&finals);
+    assert!((summary["validation_rmse_median_m"].as_f64().unwrap() - median).abs() < 1e-12);
+    assert!(summary["consistency"].is_null(), "no OARBF here");
 }
 
 fn without_wall(csv: &str) -> Vec<String> {

@@ -145,37 +145,88 @@ pub fn run(args: RunArgs) -> Result<()> {
         super::plot::plot(&out, true)?;
     }
     if !args.show.quiet {
-        let mm = |f: &dyn Fn(&RepRecord) -> f64| {
-            let (m, s) = mean_std(&records.iter().map(f).collect::<Vec<_>>());
-            format!("{:.1} ± {:.1} mm", m * 1e3, s * 1e3)
-        };
-        println!(
-            "{} (seed {seed}, {} repetitions): {:.2} s wall, {:.2} s of runs",
-            cfg.raw.name,
-            records.len(),
-            elapsed,
-            records.iter().map(|r| r.wall_s).sum::<f64>()
-        );
-        println!(
-            "  validation RMSE {} (mean ± std over repetitions)",
-            mm(&|r| r.val_rmse)
-        );
-        println!("  test RMSE {}", mm(&|r| r.test_rmse));
-        let to_1cm = goalbabble::aggregate::samples_to_each(&records, 0.01);
-        if !to_1cm.is_empty() {
-            println!(
-                "  below 1 cm in {} of {} repetitions, after {} samples (median)",
-                to_1cm.len(),
-                records.len(),
-                goalbabble::table1::median(&to_1cm)
-            );
-        }
+        print_reps(&prepared, seed, &records, elapsed);
         println!(
             "results in {} (one folder per repetition, means in epochs.csv, reps.csv)",
             out.display()
         );
     }
     Ok(())
+}
+
+fn print_reps(prepared: &Prepared, seed: u64, records: &[RepRecord], elapsed: f64) {
+    use goalbabble::output::Spread;
+    let cfg = &prepared.config;
+    println!(
+        "{} (seed {seed}, {} repetitions): {:.2} s wall, {:.2} s of runs",
+        cfg.raw.name,
+        records.len(),
+        elapsed,
+        records.iter().map(|r| r.wall_s).sum::<f64>()
+    );
+    let rmse = |f: &dyn Fn(&RepRecord) -> f64, obs: &dyn Fn(&RepRecord) -> Option<f64>| {
+        let v: Vec<f64> = records.iter().map(f).collect();
+        let (m, s) = mean_std(&v);
+        let observed: Option<Vec<f64>> = records.iter().map(obs).collect();
+        let observed = observed
+            .map(|o| format!("; as observed {:.1} mm mean", 1e3 * mean_std(&o).0))
+            .unwrap_or_default();
+        format!(
+            "{:.1} ± {:.1} mm (median {:.1} mm{observed})",
+            1e3 * m,
+            1e3 * s,
+            1e3 * goalbabble::table1::median(&v)
+        )
+    };
+    let oarbf = records.iter().all(|r| r.neurons.is_some()) && !records.is_empty();
+    let (train, test) = if oarbf {
+        ("OARBF training queries: RMSE", "OARBF test queries: RMSE")
+    } else {
+        ("validation RMSE", "test RMSE")
+    };
+    println!(
+        "  {train} {} (mean ± std over repetitions)",
+        rmse(&|r| r.val_rmse, &|r| r.val_observed_rmse)
+    );
+    println!("  {test} {}", rmse(&|r| r.test_rmse, &|r| r.test_observed_rmse));
+    let consistency: Option<Vec<f64>> = records.iter().map(|r| r.consistency).collect();
+    if let Some(c) = consistency.as_deref().and_then(Spread::of) {
+        let neurons: Vec<f64> = records.iter().filter_map(|r| r.neurons.map(|n| n as f64)).collect();
+        println!(
+            "  OARBF: {:.0} neurons (mean); consistency {:.1} % mean, {:.1} % median, {:.1} % lowest",
+            mean_std(&neurons).0,
+            100.0 * c.mean,
+            100.0 * c.median,
+            100.0 * c.min
+        );
+    }
+    let to_1cm = goalbabble::aggregate::samples_to_each(records, 0.01);
+    if !to_1cm.is_empty() {
+        println!(
+            "  {}validation RMSE below 1 cm in {} of {} repetitions, after {} samples (median)",
+            if oarbf { "LLM " } else { "" },
+            to_1cm.len(),
+            records.len(),
+            goalbabble::table1::median(&to_1cm)
+        );
+    }
+    print_paper(prepared);
+}
+
+/// The paper's figures for the config, if it names them.
+fn print_paper(prepared: &Prepared) {
+    if let Some(p) = &prepared.config.raw.paper {
+        let f = |v: Option<f64>| {
+            v.filter(|v| v.is_finite())
+                .map_or("–".to_string(), |v| format!("{v} mm"))
+        };
+        println!(
+            "  paper: validation {}, test {} ({})",
+            f(p.validation_rmse_mm),
+            f(p.test_rmse_mm),
+            p.note
+        );
+    }
 }
 
 fn print_one(prepared: &Prepared, seed: u64, result: &experiment::RunResult, wall: f64) {
@@ -221,18 +272,7 @@ fn print_one(prepared: &Prepared, seed: u64, result: &experiment::RunResult, wal
             o.test.iter().map(|e| e.errors.len()).sum::<usize>()
         );
     }
-    if let Some(p) = &cfg.raw.paper {
-        let f = |v: Option<f64>| {
-            v.filter(|v| v.is_finite())
-                .map_or("–".to_string(), |v| format!("{v} mm"))
-        };
-        println!(
-            "  paper: validation {}, test {} ({})",
-            f(p.validation_rmse_mm),
-            f(p.test_rmse_mm),
-            p.note
-        );
-    }
+    print_paper(prepared);
     if let Some(why) = &result.stopped {
         println!("  stopped early: {why}");
     }
