@@ -114,7 +114,7 @@ pub const PRESETS: &[Preset] = &[
     Preset {
         name: "baxter-agb-tuned",
         description:
-            "Baxter AGB (simulated): random selection, r = 0.05, β_x = 20, joint normalisation around the homes",
+            "Baxter AGB (simulated): random selection, r = 0.04, β_x = 20, joint normalisation around the homes",
         toml: include_str!("../presets/baxter-agb-tuned.toml"),
     },
     Preset {

@@ -94,10 +94,10 @@ fn baxter_agb_tuned_beats_the_paper_parameters() {
         tuned_cons * 100.0
     );
     assert!(
-        tuned_rmse < 0.02,
-        "tuned median test RMSE {tuned_rmse} (measured 10.6 mm)"
+        tuned_rmse < 0.015,
+        "tuned median test RMSE {tuned_rmse} (measured 9.7 mm)"
     );
-    assert!(tuned_cons > 0.85, "tuned consistency {tuned_cons} (measured 94.0 %)");
-    assert!(tuned_rmse < 0.7 * paper_rmse, "measured 10.6 vs 21.0 mm");
+    assert!(tuned_cons > 0.9, "tuned consistency {tuned_cons} (measured 98.5 %)");
+    assert!(tuned_rmse < 0.7 * paper_rmse, "measured 9.7 vs 22.7 mm");
     assert!(tuned_cons > paper_cons + 0.1, "{tuned_cons} vs {paper_cons}");
 }
