@@ -416,14 +416,14 @@ impl Spread {
 }
 
 /// Writes the aggregate files of repetitions into `dir`: `epochs.csv` (means and spreads),
-/// `reps.csv` and `summary.json`.
-pub fn write_reps(
+/// `reps.csv` and `summary.json`; returns the summary it wrote.
+pub fn write_reps<'a>(
     dir: &Path,
-    name: &str,
-    config: &serde_json::Value,
+    name: &'a str,
+    config: &'a serde_json::Value,
     seed: u64,
     reps: &[RepRecord],
-) -> std::io::Result<()> {
+) -> std::io::Result<RepsSummary<'a>> {
     std::fs::create_dir_all(dir)?;
     let stats = aggregate::epoch_stats(reps);
     write_atomic(&dir.join("epochs.csv"), aggregate::epochs_csv(&stats).as_bytes())?;
@@ -459,7 +459,8 @@ pub fn write_reps(
         config,
     };
     let json = serde_json::to_string_pretty(&sum).map_err(std::io::Error::other)?;
-    write_atomic(&dir.join("summary.json"), (json + "\n").as_bytes())
+    write_atomic(&dir.join("summary.json"), (json + "\n").as_bytes())?;
+    Ok(sum)
 }
 
 /// `checkpoint.json`: the whole state of a single run, written after every epoch and on

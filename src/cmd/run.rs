@@ -10,7 +10,7 @@ use std::time::{Duration, Instant};
 use anyhow::{bail, Context, Result};
 use clap::Args;
 
-use goalbabble::aggregate::{mean_std, RepRecord};
+use goalbabble::aggregate::RepRecord;
 use goalbabble::body::{Body, SimBody};
 use goalbabble::config;
 use goalbabble::experiment::{self, Prepared};
@@ -140,12 +140,12 @@ pub fn run(args: RunArgs) -> Result<()> {
         records.push(RepRecord::from_result(o.rep, seed, &o.result, o.wall_s));
     }
     let config_json = serde_json::to_value(&cfg.raw).context("the config as JSON")?;
-    output::write_reps(&out, &cfg.raw.name, &config_json, seed, &records).with_context(writing)?;
+    let summary = output::write_reps(&out, &cfg.raw.name, &config_json, seed, &records).with_context(writing)?;
     if !args.show.no_plots {
         super::plot::plot(&out, true)?;
     }
     if !args.show.quiet {
-        print_reps(&prepared, seed, &records, elapsed);
+        print_reps(&prepared, &summary, elapsed);
         println!(
             "results in {} (one folder per repetition, means in epochs.csv, reps.csv)",
             out.display()
@@ -154,60 +154,50 @@ pub fn run(args: RunArgs) -> Result<()> {
     Ok(())
 }
 
-fn print_reps(prepared: &Prepared, seed: u64, records: &[RepRecord], elapsed: f64) {
-    use goalbabble::output::Spread;
-    let cfg = &prepared.config;
+/// The summary of repetitions on stdout.
+fn print_reps(prepared: &Prepared, sum: &output::RepsSummary, elapsed: f64) {
+    let mm = |v: f64| 1e3 * v;
     println!(
-        "{} (seed {seed}, {} repetitions): {:.2} s wall, {:.2} s of runs",
-        cfg.raw.name,
-        records.len(),
-        elapsed,
-        records.iter().map(|r| r.wall_s).sum::<f64>()
+        "{} (seed {}, {} repetitions): {:.2} s wall, {:.2} s of runs",
+        sum.name, sum.seed, sum.reps, elapsed, sum.wall_s
     );
-    let rmse = |f: &dyn Fn(&RepRecord) -> f64, obs: &dyn Fn(&RepRecord) -> Option<f64>| {
-        let v: Vec<f64> = records.iter().map(f).collect();
-        let (m, s) = mean_std(&v);
-        let observed: Option<Vec<f64>> = records.iter().map(obs).collect();
-        let observed = observed
-            .map(|o| format!("; as observed {:.1} mm mean", 1e3 * mean_std(&o).0))
-            .unwrap_or_default();
-        format!(
-            "{:.1} ± {:.1} mm (median {:.1} mm{observed})",
-            1e3 * m,
-            1e3 * s,
-            1e3 * goalbabble::table1::median(&v)
-        )
+    let observed = |o: Option<f64>| {
+        o.map(|v| format!("; as observed {:.1} mm mean", mm(v)))
+            .unwrap_or_default()
     };
-    let oarbf = records.iter().all(|r| r.neurons.is_some()) && !records.is_empty();
-    let (train, test) = if oarbf {
+    let (train, test) = if sum.neurons.is_some() {
         ("OARBF training queries: RMSE", "OARBF test queries: RMSE")
     } else {
         ("validation RMSE", "test RMSE")
     };
     println!(
-        "  {train} {} (mean ± std over repetitions)",
-        rmse(&|r| r.val_rmse, &|r| r.val_observed_rmse)
+        "  {train} {:.1} ± {:.1} mm (median {:.1} mm{}) (mean ± std over repetitions)",
+        mm(sum.validation_rmse_m),
+        mm(sum.validation_rmse_std_m),
+        mm(sum.validation_rmse_median_m),
+        observed(sum.validation_observed_rmse_m)
     );
-    println!("  {test} {}", rmse(&|r| r.test_rmse, &|r| r.test_observed_rmse));
-    let consistency: Option<Vec<f64>> = records.iter().map(|r| r.consistency).collect();
-    if let Some(c) = consistency.as_deref().and_then(Spread::of) {
-        let neurons: Vec<f64> = records.iter().filter_map(|r| r.neurons.map(|n| n as f64)).collect();
+    println!(
+        "  {test} {:.1} ± {:.1} mm (median {:.1} mm{})",
+        mm(sum.test_rmse_m),
+        mm(sum.test_rmse_std_m),
+        mm(sum.test_rmse_median_m),
+        observed(sum.test_observed_rmse_m)
+    );
+    if let (Some(n), Some(c)) = (sum.neurons, sum.consistency) {
         println!(
-            "  OARBF: {:.0} neurons (mean); consistency {:.1} % mean, {:.1} % median, {:.1} % lowest",
-            mean_std(&neurons).0,
+            "  OARBF: {n:.0} neurons (mean); consistency {:.1} % mean, {:.1} % median, {:.1} % lowest",
             100.0 * c.mean,
             100.0 * c.median,
             100.0 * c.min
         );
     }
-    let to_1cm = goalbabble::aggregate::samples_to_each(records, 0.01);
-    if !to_1cm.is_empty() {
+    if let Some(median) = sum.samples_to_1cm_median {
         println!(
-            "  {}validation RMSE below 1 cm in {} of {} repetitions, after {} samples (median)",
-            if oarbf { "LLM " } else { "" },
-            to_1cm.len(),
-            records.len(),
-            goalbabble::table1::median(&to_1cm)
+            "  {}validation RMSE below 1 cm in {} of {} repetitions, after {median} samples (median)",
+            if sum.neurons.is_some() { "LLM " } else { "" },
+            sum.reached_1cm,
+            sum.reps
         );
     }
     print_paper(prepared);
