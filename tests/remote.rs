@@ -114,7 +114,7 @@ fn refusals_and_a_dropped_connection_do_not_stop_learning() {
     assert_eq!(s["samples"], 5000, "refused commands are not samples");
     let refused = s["refused"].as_u64().unwrap();
     assert!((350..=700).contains(&refused), "about 10 % refused: {refused}");
-    // Measured 7.6 mm (the fault-free run: 7.7 mm; the paper's 6.7 mm).
+    // Measured 5.8 mm (the fault-free run: 6.2 mm; the paper's 6.7 mm).
     let rmse = s["validation_rmse_m"].as_f64().unwrap();
     assert!(rmse < 0.02, "validation RMSE {rmse}");
 }

@@ -152,15 +152,6 @@ impl SerialChain {
     }
 }
 
-/// `r ← r · Rot(axis, q)` for a principal axis, touching two columns only.
-fn rotate_columns(r: &mut Matrix3<f64>, a: usize, b: usize, c: f64, s: f64) {
-    for row in 0..3 {
-        let (ra, rb) = (r[(row, a)], r[(row, b)]);
-        r[(row, a)] = c * ra + s * rb;
-        r[(row, b)] = -s * ra + c * rb;
-    }
-}
-
 impl Kinematics for SerialChain {
     fn m(&self) -> usize {
         self.joints.len()
@@ -171,29 +162,28 @@ impl Kinematics for SerialChain {
     fn limits(&self) -> &JointLimits {
         &self.limits
     }
+    /// `x = t₁ + R₁ A₁(q₁) (t₂ + R₂ A₂(q₂) ( … (t_m + R_m A_m(q_m) tail)))`, evaluated from the
+    /// tool back to the root: matrix–vector products only, no matrix–matrix ones.
     fn fk_unchecked(&self, q: &[f64], x: &mut [f64]) {
-        let mut r = Matrix3::identity();
-        let mut p = Vector3::zeros();
-        for (j, &qi) in self.joints.iter().zip(q) {
-            p += r * j.trans;
-            r *= j.rot;
+        let mut v = self.tail;
+        for (j, &qi) in self.joints.iter().zip(q).rev() {
             match j.kind {
-                JointKind::Prismatic => p += r * (j.unit * qi),
+                JointKind::Prismatic => v += j.unit * qi,
                 _ => {
                     let (s, c) = qi.sin_cos();
-                    match &j.axis {
-                        Axis::X => rotate_columns(&mut r, 1, 2, c, s),
-                        Axis::Y => rotate_columns(&mut r, 2, 0, c, s),
-                        Axis::Z => rotate_columns(&mut r, 0, 1, c, s),
-                        Axis::Any(u) => r *= *Rotation3::from_axis_angle(&Unit::new_unchecked(*u), qi).matrix(),
-                    }
+                    v = match &j.axis {
+                        Axis::X => Vector3::new(v[0], c * v[1] - s * v[2], s * v[1] + c * v[2]),
+                        Axis::Y => Vector3::new(c * v[0] + s * v[2], v[1], c * v[2] - s * v[0]),
+                        Axis::Z => Vector3::new(c * v[0] - s * v[1], s * v[0] + c * v[1], v[2]),
+                        Axis::Any(u) => Rotation3::from_axis_angle(&Unit::new_unchecked(*u), qi) * v,
+                    };
                 }
             }
+            v = j.trans + j.rot * v;
         }
-        p += r * self.tail;
-        x[0] = p[0];
-        x[1] = p[1];
-        x[2] = p[2];
+        x[0] = v[0];
+        x[1] = v[1];
+        x[2] = v[2];
     }
 }
 
