@@ -1,13 +1,13 @@
-//! The paper's qualitative Table I result on fixed seeds: interest-driven goal selection (RE + Prog,
-//! the preset planar10-interest-prog) against original goal babbling's random selection (planar10-random; both tuned alike), identical
-//! seeds and targets, 20 repetitions of the full 500 epochs (a few seconds in release).
+//! The paper's qualitative Table I result on fixed seeds: interest-driven goal selection against
+//! original goal babbling's random selection (planar10-random; all rows tuned alike), identical
+//! seeds and targets, 20 repetitions of the full 500 epochs (a few seconds each in release).
 //!
-//! What holds here, and is asserted: the typical (median) run of interest-driven selection ends with
-//! a clearly lower validation RMSE than the typical random run. What the paper also claims and does
-//! NOT hold in this reproduction: a smaller spread across repetitions and fewer missed targets —
-//! a few interest-driven runs lock into a wrong inverse in their first epochs and never recover, so
-//! the mean, the spread and the missed count are dominated by them (README, "Table I"). The test
-//! prints all three so that a change that fixes this shows up.
+//! What holds here, and is asserted: with all three terms (RE + Prog + REg, planar10-interest)
+//! interest-driven selection ends with a lower mean validation RMSE, a much smaller spread across
+//! repetitions and fewer missed targets than random selection, as the paper claims; with RE + Prog
+//! (planar10-interest-prog) the typical (median) run is clearly better than the typical random
+//! run, but one repetition in 20 still ends far off, so only the median is asserted there (README,
+//! "Table I").
 
 use goalbabble::aggregate::mean_std;
 use goalbabble::config;
@@ -37,28 +37,32 @@ fn outcome(preset: &str, epochs: usize, reps: u64) -> Outcome {
     }
 }
 
+fn show(name: &str, o: &Outcome) {
+    eprintln!(
+        "{name}: {:.2} ± {:.2} mm (median {:.2}), {:.1} missed",
+        o.val_mean * 1e3,
+        o.val_std * 1e3,
+        o.val_median * 1e3,
+        o.missed
+    );
+}
+
 #[test]
 fn interest_driven_selection_beats_random_selection() {
     let random = outcome("planar10-random", EPOCHS, REPS);
-    let interest = outcome("planar10-interest-prog", EPOCHS, REPS);
-    eprintln!(
-        "random {:.2} ± {:.2} mm (median {:.2}), {:.1} missed; interest {:.2} ± {:.2} mm (median {:.2}), {:.1} missed",
-        random.val_mean * 1e3,
-        random.val_std * 1e3,
-        random.val_median * 1e3,
-        random.missed,
-        interest.val_mean * 1e3,
-        interest.val_std * 1e3,
-        interest.val_median * 1e3,
-        interest.missed
-    );
-    assert!(interest.val_median < 0.8 * random.val_median, "median validation RMSE");
-    // The typical interest-driven run is within 2 mm of the paper's 2.7 mm.
-    assert!(
-        interest.val_median < 0.0047,
-        "median validation RMSE {} m",
-        interest.val_median
-    );
+    let prog = outcome("planar10-interest-prog", EPOCHS, REPS);
+    let full = outcome("planar10-interest", EPOCHS, REPS);
+    show("random", &random);
+    show("RE + Prog", &prog);
+    show("RE + Prog + REg", &full);
+    // Measured 4.2 against 6.5 mm.
+    assert!(prog.val_median < 0.8 * random.val_median, "RE + Prog median validation RMSE");
+    // Measured 4.5 ± 1.9 mm against 8.7 ± 7.5 mm (paper: 4.3 ± 1.5 against 7.4 ± 5), 4.0 against 7.1
+    // missed targets.
+    assert!(full.val_mean < 0.7 * random.val_mean, "mean validation RMSE");
+    assert!(full.val_std < 0.5 * random.val_std, "spread across repetitions");
+    assert!(full.missed < random.missed, "missed targets");
+    assert!(full.val_mean < 0.006, "mean validation RMSE {} m (paper 4.3 mm)", full.val_mean);
 }
 
 const EPOCHS: usize = 500;
