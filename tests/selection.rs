@@ -56,13 +56,20 @@ fn interest_driven_selection_beats_random_selection() {
     show("RE + Prog", &prog);
     show("RE + Prog + REg", &full);
     // Measured 4.2 against 6.5 mm.
-    assert!(prog.val_median < 0.8 * random.val_median, "RE + Prog median validation RMSE");
+    assert!(
+        prog.val_median < 0.8 * random.val_median,
+        "RE + Prog median validation RMSE"
+    );
     // Measured 4.5 ± 1.9 mm against 8.7 ± 7.5 mm (paper: 4.3 ± 1.5 against 7.4 ± 5), 4.0 against 7.1
     // missed targets.
     assert!(full.val_mean < 0.7 * random.val_mean, "mean validation RMSE");
     assert!(full.val_std < 0.5 * random.val_std, "spread across repetitions");
     assert!(full.missed < random.missed, "missed targets");
-    assert!(full.val_mean < 0.006, "mean validation RMSE {} m (paper 4.3 mm)", full.val_mean);
+    assert!(
+        full.val_mean < 0.006,
+        "mean validation RMSE {} m (paper 4.3 mm)",
+        full.val_mean
+    );
 }
 
 const EPOCHS: usize = 500;
