@@ -53,7 +53,7 @@ fn agb_reaches_the_test_targets_from_both_homes_consistently() {
     }
 }
 
-/// Measured 14–20 mm on these seeds (the paper: 9 mm).
+/// Measured 13–22 mm on these seeds (the paper: 9 mm).
 const RMSE_BOUND: f64 = 0.03;
 
 /// Baxter AGB (issue 5): what holds on 8 fixed repetitions, not the paper's figures. The tuned
