@@ -429,8 +429,9 @@ pub fn write_reps<'a>(
     write_atomic(&dir.join("epochs.csv"), aggregate::epochs_csv(&stats).as_bytes())?;
     write_atomic(&dir.join("reps.csv"), aggregate::reps_csv(reps).as_bytes())?;
     let col = |f: &dyn Fn(&RepRecord) -> f64| reps.iter().map(f).collect::<Vec<f64>>();
-    let (val, val_sd) = mean_std(&col(&|r| r.val_rmse));
-    let (test, test_sd) = mean_std(&col(&|r| r.test_rmse));
+    let (vals, tests) = (col(&|r| r.val_rmse), col(&|r| r.test_rmse));
+    let (val, val_sd) = mean_std(&vals);
+    let (test, test_sd) = mean_std(&tests);
     let to_1cm = aggregate::samples_to_each(reps, 0.01);
     let all = |f: &dyn Fn(&RepRecord) -> Option<f64>| reps.iter().map(f).collect::<Option<Vec<f64>>>();
     let sum = RepsSummary {
@@ -445,8 +446,8 @@ pub fn write_reps<'a>(
         validation_rmse_std_m: val_sd,
         test_rmse_m: test,
         test_rmse_std_m: test_sd,
-        validation_rmse_median_m: crate::table1::median(&col(&|r| r.val_rmse)),
-        test_rmse_median_m: crate::table1::median(&col(&|r| r.test_rmse)),
+        validation_rmse_median_m: crate::table1::median(&vals),
+        test_rmse_median_m: crate::table1::median(&tests),
         validation_observed_rmse_m: all(&|r| r.val_observed_rmse).map(|v| mean_std(&v).0),
         test_observed_rmse_m: all(&|r| r.test_observed_rmse).map(|v| mean_std(&v).0),
         neurons: all(&|r| r.neurons.map(|n| n as f64)).map(|v| mean_std(&v).0),
