@@ -2,7 +2,7 @@
 //! simulated body over loopback TCP, parsing a protocol line, and writing a run's checkpoint
 //! (state → JSON) after a full 10R run.
 //!
-//! `cargo bench --bench robot`; figures are recorded in the README.
+//! `cargo bench --bench robot`; figures are recorded in docs/results.md ("Speed").
 
 use std::hint::black_box;
 use std::io::BufReader;
@@ -11,12 +11,11 @@ use std::time::Duration;
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use goalbabble::body::{Body, SimBody};
-use goalbabble::config;
-use goalbabble::experiment::Prepared;
-use goalbabble::remote::protocol::parse_robot_line;
-use goalbabble::remote::{serve, Endpoint, Hello, RemoteBody, RemoteOptions, ServeOptions};
 use goalbabble::rng::{stream, Stream};
-use goalbabble::session::{Advance, Session};
+use goalbabble_lab::run::{sim_body, Advance, Run};
+use goalbabble_lab::{config, Prepared};
+use goalbabble_remote::protocol::parse_robot_line;
+use goalbabble_remote::{serve, Endpoint, Hello, RemoteBody, RemoteOptions, ServeOptions};
 
 fn prepared(preset: &str) -> Prepared {
     Prepared::new(config::load(None, Some(preset), &[]).expect("preset")).expect("targets")
@@ -60,13 +59,13 @@ fn benches(c: &mut Criterion) {
     });
     // The checkpoint of a finished planar10 run (140 prototypes).
     let p10 = prepared("planar10");
-    let mut body = SimBody::new(p10.config.body.model.clone(), 0.0, stream(1, 0, Stream::Body)).expect("body");
-    let mut s = Session::new(&p10, 1, 0).expect("session");
+    let mut body = sim_body(&p10, 1, 0).expect("body");
+    let mut s = Run::new(&p10, 1, 0, body.limits()).expect("run");
     while let Advance::Epoch(_) = s.next_epoch(&mut body, &|| false) {}
-    let bytes = serde_json::to_string(&s.checkpoint()).expect("json").len();
+    let bytes = serde_json::to_string(&s.state()).expect("json").len();
     eprintln!("planar10 checkpoint after 500 epochs: {bytes} bytes of JSON");
     c.bench_function("checkpoint to JSON, planar10 after 500 epochs", |b| {
-        b.iter(|| serde_json::to_string(&s.checkpoint()).expect("json"))
+        b.iter(|| serde_json::to_string(&s.state()).expect("json"))
     });
 }
 

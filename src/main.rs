@@ -11,7 +11,7 @@ use cmd::run::{ResumeArgs, RunArgs};
 use cmd::serve::ServeArgs;
 use cmd::table::{MergeArgs, TableArgs};
 use cmd::tune::TuneArgs;
-use goalbabble::config::{self, PRESETS};
+use goalbabble_lab::config::{self, PRESETS};
 
 /// Robots learning their own inverse kinematics online by goal babbling.
 ///

@@ -2,9 +2,9 @@
 //! from the curvature-up home and then from the mirrored curvature-down home, the OARBF, queried by
 //! output feedback from each home, reaches the test targets in that home's solution branch.
 
-use goalbabble::config;
 use goalbabble::eval::curvature_sign;
-use goalbabble::experiment::{run, Prepared};
+use goalbabble_lab::results::Rep;
+use goalbabble_lab::{config, run, run_reps, stats, Prepared};
 
 #[test]
 fn agb_reaches_the_test_targets_from_both_homes_consistently() {
@@ -15,7 +15,7 @@ fn agb_reaches_the_test_targets_from_both_homes_consistently() {
     assert_eq!(curvature_sign(&homes[1]), -1.0);
     for seed in [1, 2] {
         let res = run(&p, seed, 0, &mut |_| {}).unwrap();
-        let o = res.oarbf.expect("the preset learns an OARBF");
+        let o = res.oarbf.as_ref().expect("the preset learns an OARBF");
         assert_eq!(o.test.len(), 2, "one evaluation per home");
         for ev in &o.test {
             let consistent = ev.consistent.iter().filter(|c| **c).count() as f64 / ev.consistent.len() as f64;
@@ -49,7 +49,7 @@ fn agb_reaches_the_test_targets_from_both_homes_consistently() {
             "{differ} targets with two branches"
         );
         // Parameter sharing: one neuron per LLM prototype of either phase, plus the two homes.
-        assert!(o.net.neurons() > res.llm.prototypes());
+        assert!(o.neurons > res.prototypes());
     }
 }
 
@@ -63,7 +63,7 @@ const RMSE_BOUND: f64 = 0.03;
 fn baxter_agb_tuned_beats_the_paper_parameters() {
     let stats = |preset: &str| {
         let p = Prepared::new(config::load(None, Some(preset), &[]).unwrap()).unwrap();
-        let out = goalbabble::experiment::run_reps(&p, 1, &(0..8).collect::<Vec<_>>(), &|_, _| {}).unwrap();
+        let out = run_reps(&p, 1, &(0..8).collect::<Vec<_>>(), &|_, _| {}).unwrap();
         let rmse: Vec<f64> = out
             .iter()
             .map(|o| o.result.oarbf.as_ref().unwrap().test_rmse())
@@ -75,14 +75,14 @@ fn baxter_agb_tuned_beats_the_paper_parameters() {
             / out.len() as f64;
         // The repetition records report the OARBF's queries, noise-free and as observed alike.
         for o in &out {
-            let rec = goalbabble::aggregate::RepRecord::from_result(o.rep, 1, &o.result, o.wall_s);
+            let rec = Rep::of(&p, 1, o.rep, &o.result, o.wall_s).summary;
             let net = o.result.oarbf.as_ref().unwrap();
-            assert_eq!(rec.val_rmse, net.train_rmse());
-            assert_eq!(rec.val_observed_rmse, net.train_observed_rmse());
-            assert_eq!(rec.test_observed_rmse, net.test_observed_rmse());
-            assert_ne!(rec.test_observed_rmse, o.result.test.observed_rmse());
+            assert_eq!(rec.validation_rmse(), net.train_rmse());
+            assert_eq!(rec.validation_observed_rmse(), net.train_observed_rmse());
+            assert_eq!(rec.test_observed_rmse(), net.test_observed_rmse());
+            assert_ne!(rec.test_observed_rmse(), o.result.test.observed_rmse());
         }
-        (goalbabble::table1::median(&rmse), consistency)
+        (stats::median(&rmse), consistency)
     };
     let (paper_rmse, paper_cons) = stats("baxter-agb");
     let (tuned_rmse, tuned_cons) = stats("baxter-agb-tuned");

@@ -3,11 +3,11 @@
 
 use std::cell::Cell;
 
-use goalbabble::body::SimBody;
-use goalbabble::config;
-use goalbabble::experiment::{run, Prepared};
-use goalbabble::rng::{stream, Rng, Stream};
-use goalbabble::session::{Advance, Checkpoint, Session};
+use goalbabble::body::{Body, SimBody};
+use goalbabble::rng::Rng;
+use goalbabble_lab::files::checkpoint::RunState;
+use goalbabble_lab::run::{sim_body, Advance, Run};
+use goalbabble_lab::{config, run, Prepared, RunResult};
 
 fn prepared(preset: &str, overrides: &[&str]) -> Prepared {
     let ov: Vec<String> = overrides.iter().map(|s| s.to_string()).collect();
@@ -15,19 +15,14 @@ fn prepared(preset: &str, overrides: &[&str]) -> Prepared {
 }
 
 fn body(p: &Prepared, seed: u64) -> SimBody {
-    SimBody::new(
-        p.config.body.model.clone(),
-        p.config.body.noise_sigma,
-        stream(seed, 0, Stream::Body),
-    )
-    .unwrap()
+    sim_body(p, seed, 0).unwrap()
 }
 
 /// Runs `p`, stopping after `stops[i]` further samples each time, going through a JSON checkpoint
 /// (with the body's noise stream) at every stop.
-fn interrupted(p: &Prepared, seed: u64, stops: &[u64]) -> goalbabble::RunResult {
+fn interrupted(p: &Prepared, seed: u64, stops: &[u64]) -> RunResult {
     let mut b = body(p, seed);
-    let mut session = Session::new(p, seed, 0).unwrap();
+    let mut session = Run::new(p, seed, 0, b.limits()).unwrap();
     for &after in stops {
         let count = Cell::new(0u64);
         let stop = || {
@@ -35,9 +30,9 @@ fn interrupted(p: &Prepared, seed: u64, stops: &[u64]) -> goalbabble::RunResult 
             count.get() > after
         };
         while let Advance::Epoch(_) = session.next_epoch(&mut b, &stop) {}
-        let json = serde_json::to_string(&(session.checkpoint(), b.rng().clone())).unwrap();
-        let (cp, rng): (Checkpoint, Rng) = serde_json::from_str(&json).unwrap();
-        session = Session::resume(p, &cp).unwrap();
+        let json = serde_json::to_string(&(session.state(), b.rng().clone())).unwrap();
+        let (cp, rng): (RunState, Rng) = serde_json::from_str(&json).unwrap();
+        session = Run::from_state(p, cp, b.limits()).unwrap();
         b = body(p, seed);
         b.set_rng(rng);
     }
@@ -49,14 +44,11 @@ fn assert_same(p: &Prepared, seed: u64, stops: &[u64]) {
     let whole = run(p, seed, 0, &mut |_| {}).unwrap();
     let parts = interrupted(p, seed, stops);
     assert_eq!(whole.epochs, parts.epochs, "epoch records");
-    assert_eq!(whole.llm.to_model(), parts.llm.to_model(), "LLM");
+    assert_eq!(whole.model(), parts.model(), "LLM and OARBF");
     assert_eq!(whole.interest, parts.interest);
     assert_eq!(whole.train, parts.train);
     match (&whole.oarbf, &parts.oarbf) {
-        (Some(a), Some(b)) => {
-            assert_eq!(a.net.to_model(), b.net.to_model(), "OARBF");
-            assert_eq!(a.test, b.test);
-        }
+        (Some(a), Some(b)) => assert_eq!(a.test, b.test),
         (None, None) => {}
         _ => panic!("OARBF on one side only"),
     }
@@ -82,10 +74,12 @@ fn associative_run_resumes_exactly_across_the_phase_change() {
 fn a_checkpoint_for_another_config_is_refused() {
     let p = prepared("baxter", &["schedule.epochs=2"]);
     let mut b = body(&p, 1);
-    let mut s = Session::new(&p, 1, 0).unwrap();
+    let mut s = Run::new(&p, 1, 0, b.limits()).unwrap();
     let _ = s.next_epoch(&mut b, &|| false);
-    let cp = s.checkpoint();
+    let cp = s.state();
     let other = prepared("planar10", &["schedule.epochs=2"]);
-    let err = Session::resume(&other, &cp).err().expect("refused");
+    let err = Run::from_state(&other, cp, other.config.body.model.limits())
+        .err()
+        .expect("refused");
     assert!(err.to_string().contains("does not fit"), "{err}");
 }

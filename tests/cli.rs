@@ -20,7 +20,7 @@ fn no_subcommand_runs_the_default_job() {
     }
     let summary: serde_json::Value = serde_json::from_str(&read(dir.join("summary.json"))).unwrap();
     assert_eq!(summary["samples"], 50_000);
-    assert!(summary["validation_rmse_m"].as_f64().unwrap() < 0.010);
+    assert!(summary["validation"]["rmse_m"].as_f64().unwrap() < 0.010);
 }
 
 #[test]
@@ -63,8 +63,8 @@ fn run_writes_every_result_file_and_the_same_seed_gives_the_same_files() {
     for key in [
         "samples",
         "prototypes",
-        "validation_rmse_m",
-        "test_rmse_m",
+        "validation",
+        "test",
         "seed",
         "wall_s",
         "goalbabble_version",
@@ -77,7 +77,7 @@ fn run_writes_every_result_file_and_the_same_seed_gives_the_same_files() {
     // The summary's figures are those of the epoch file's last row.
     let last: Vec<&str> = epochs.lines().last().unwrap().split(',').collect();
     assert_eq!(summary["prototypes"].to_string(), last[4]);
-    assert_eq!(summary["validation_rmse_m"].as_f64().unwrap().to_string(), last[5]);
+    assert_eq!(summary["validation"]["rmse_m"].as_f64().unwrap().to_string(), last[5]);
 }
 
 #[test]
@@ -257,10 +257,11 @@ fn repetitions_write_one_folder_each_and_their_means() {
     assert_eq!(cols[12], "3");
     let summary: serde_json::Value = serde_json::from_str(&read(tmp.path().join("reps/summary.json"))).unwrap();
     assert_eq!(summary["reps"], 3);
-    assert!((summary["validation_rmse_m"].as_f64().unwrap() - mean).abs() < 1e-12);
-    let median = goalbabble::table1::median(&finals);
-    assert!((summary["validation_rmse_median_m"].as_f64().unwrap() - median).abs() < 1e-12);
-    assert!(summary["consistency"].is_null(), "no OARBF here");
+    assert_eq!(summary["kind"], "repetitions");
+    assert!((summary["validation"]["mean_m"].as_f64().unwrap() - mean).abs() < 1e-12);
+    let median = goalbabble_lab::stats::median(&finals);
+    assert!((summary["validation"]["median_m"].as_f64().unwrap() - median).abs() < 1e-12);
+    assert!(summary.get("oarbf").is_none(), "no OARBF here");
 }
 
 fn without_wall(csv: &str) -> Vec<String> {
@@ -393,8 +394,8 @@ fn reach_queries_an_oarbf_from_start_postures() {
     );
     assert!(stdout.contains("OARBF:") && stdout.contains("consistent"), "{stdout}");
     let summary: serde_json::Value = serde_json::from_str(&read(tmp.path().join("agb/summary.json"))).unwrap();
-    for key in ["neurons", "oarbf_train_rmse_m", "oarbf_test_rmse_m", "consistency"] {
-        assert!(summary.get(key).is_some(), "summary.json lacks {key}");
+    for key in ["neurons", "train", "test", "consistency"] {
+        assert!(summary["oarbf"].get(key).is_some(), "summary.json lacks oarbf.{key}");
     }
     assert!(read(tmp.path().join("agb/oarbf_queries.csv"))
         .starts_with("set,target,start,error_m,consistent,converged,iterations,own_solution_rad,other_solution_rad,solutions_apart_rad,q1"));

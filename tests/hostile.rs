@@ -8,10 +8,12 @@ use std::path::Path;
 use proptest::prelude::*;
 
 use goalbabble::body::urdf::chain_from_urdf;
-use goalbabble::config;
-use goalbabble::output::{CheckpointFile, ModelFile};
-use goalbabble::points;
-use goalbabble::remote::protocol::{parse_command_line, parse_robot_line, read_line};
+use goalbabble::body::Body;
+use goalbabble_lab::files::checkpoint::CheckpointFile;
+use goalbabble_lab::files::model::ModelFile;
+use goalbabble_lab::run::{sim_body, Run};
+use goalbabble_lab::{config, points, Prepared};
+use goalbabble_remote::protocol::{parse_command_line, parse_robot_line, read_line};
 
 fn corpus(kind: &str) -> Vec<String> {
     let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/corpus").join(kind);
@@ -176,17 +178,11 @@ proptest! {
 
 /// A real checkpoint and model file, to mutate.
 fn saved_files() -> (String, String) {
-    use goalbabble::session::Session;
     let cfg = config::load(None, Some("planar10"), &["schedule.epochs=2".into()]).unwrap();
     let raw = cfg.raw.clone();
-    let p = goalbabble::Prepared::new(cfg).unwrap();
-    let mut body = goalbabble::SimBody::new(
-        p.config.body.model.clone(),
-        0.0,
-        goalbabble::rng::stream(1, 0, goalbabble::rng::Stream::Body),
-    )
-    .unwrap();
-    let mut s = Session::new(&p, 1, 0).unwrap();
+    let p = Prepared::new(cfg).unwrap();
+    let mut body = sim_body(&p, 1, 0).unwrap();
+    let mut s = Run::new(&p, 1, 0, body.limits()).unwrap();
     let _ = s.next_epoch(&mut body, &|| false);
     let _ = s.next_epoch(&mut body, &|| false);
     let cp = CheckpointFile {
@@ -198,25 +194,18 @@ fn saved_files() -> (String, String) {
         robot: None,
         body_rng: Some(body.rng().clone()),
         finished: false,
-        session: s.checkpoint(),
+        run: s.state(),
     };
     let cp_text = serde_json::to_string(&cp).unwrap();
-    let model = ModelFile {
-        format: ModelFile::FORMAT.into(),
-        version: ModelFile::VERSION,
-        body: raw.body.clone(),
-        q_home: p.config.q_home.clone(),
-        llm: s.finish().llm.to_model(),
-        oarbf: None,
-    };
-    (cp_text, serde_json::to_string(&model).unwrap())
+    let model = ModelFile::new(raw.body.clone(), s.finish().model());
+    (cp_text, model.to_json())
 }
 
 #[test]
 fn damaged_checkpoints_and_models_never_panic() {
     let (cp, model) = saved_files();
-    assert!(CheckpointFile::parse(&cp).is_ok());
-    assert!(ModelFile::parse(&model).is_ok());
+    assert!(CheckpointFile::parse(&cp, "cp.json").is_ok());
+    assert!(ModelFile::parse(&model, "model.json").is_ok());
     let mut runner = proptest::test_runner::TestRunner::new(ProptestConfig {
         cases: 2000,
         ..ProptestConfig::default()
@@ -227,18 +216,19 @@ fn damaged_checkpoints_and_models_never_panic() {
             |(edits, which)| {
                 let text = mutate(if which { &cp } else { &model }, &edits);
                 if which {
-                    if let Ok(file) = CheckpointFile::parse(&text) {
+                    if let Ok(file) = CheckpointFile::parse(&text, "cp.json") {
                         // A checkpoint that still parses must be refused or accepted cleanly.
-                        if let Ok(raw) = file.raw_config() {
+                        if let Ok(raw) = file.raw_config("cp.json") {
                             if let Ok(cfg) = raw.check(Path::new(".")) {
-                                if let Ok(p) = goalbabble::Prepared::new(cfg) {
-                                    let _ = goalbabble::session::Session::resume(&p, &file.session);
+                                if let Ok(p) = Prepared::new(cfg) {
+                                    let limits = p.config.body.model.limits().clone();
+                                    let _ = Run::from_state(&p, file.run, &limits);
                                 }
                             }
                         }
                     }
                 } else {
-                    let _ = ModelFile::parse(&text);
+                    let _ = ModelFile::parse(&text, "model.json");
                 }
                 Ok(())
             },

@@ -1,8 +1,7 @@
 //! Learning outcomes on fixed seeds: original goal babbling on the paper's 10R arm.
 
-use goalbabble::config;
-use goalbabble::experiment::{run, Prepared};
-use goalbabble::output;
+use goalbabble_lab::files::epochs;
+use goalbabble_lab::{config, run, run_reps, stats, Prepared};
 
 fn prepared(overrides: &[&str]) -> Prepared {
     let ov: Vec<String> = overrides.iter().map(|s| s.to_string()).collect();
@@ -20,15 +19,15 @@ fn original_goal_babbling_on_the_10r_arm_reaches_below_10_mm() {
         let res = run(&p, seed, 0, &mut |_| {}).unwrap();
         assert_eq!(res.samples, 50_000);
         assert_eq!(res.epochs.len(), 501);
-        let at20 = res.epochs[20].val_rmse;
-        let last = res.epochs[500].val_rmse;
+        let at20 = res.epochs[20].val_rmse_m;
+        let last = res.epochs[500].val_rmse_m;
         assert!(last < 0.010, "seed {seed}: validation RMSE {last} m after 500 epochs");
         assert!(last < 0.3 * at20, "seed {seed}: {at20} m at epoch 20, {last} m at 500");
         assert!(res.test.rmse() < 0.010, "seed {seed}: test RMSE {} m", res.test.rmse());
         assert!(
-            (100..300).contains(&res.llm.prototypes()),
+            (100..300).contains(&res.prototypes()),
             "{} prototypes",
-            res.llm.prototypes()
+            res.prototypes()
         );
         // The evaluation at the end and the last epoch record agree.
         assert_eq!(res.train.rmse(), last);
@@ -41,9 +40,9 @@ fn the_same_seed_gives_the_same_run_and_another_seed_a_different_one() {
     let a = run(&p, 5, 0, &mut |_| {}).unwrap();
     let b = run(&p, 5, 0, &mut |_| {}).unwrap();
     let c = run(&p, 6, 0, &mut |_| {}).unwrap();
-    assert_eq!(output::epochs_csv(&a.epochs), output::epochs_csv(&b.epochs));
-    assert_eq!(a.llm.to_model(), b.llm.to_model());
-    assert_ne!(output::epochs_csv(&a.epochs), output::epochs_csv(&c.epochs));
+    assert_eq!(epochs::write(&a.epochs), epochs::write(&b.epochs));
+    assert_eq!(a.model(), b.model());
+    assert_ne!(epochs::write(&a.epochs), epochs::write(&c.epochs));
 }
 
 #[test]
@@ -80,7 +79,7 @@ fn a_noisy_body_reports_observed_errors_too() {
     let res = run(&p, 1, 0, &mut |_| {}).unwrap();
     let obs = res.test.observed_rmse().expect("observed errors for a noisy body");
     assert!(obs > 0.0 && (obs - res.test.rmse()).abs() < 0.02);
-    assert!(res.epochs.iter().all(|e| e.val_observed_rmse.is_some()));
+    assert!(res.epochs.iter().all(|e| e.val_observed_rmse_m.is_some()));
     let quiet = run(&prepared(&["schedule.epochs=10"]), 1, 0, &mut |_| {}).unwrap();
     assert!(quiet.test.observed_rmse().is_none());
 }
@@ -95,9 +94,9 @@ fn baxter_learns_its_workspace_in_five_epochs_of_replayed_goal_babbling() {
     assert!((40..=60).contains(&p.train.len()), "{} grid targets", p.train.len());
     assert_eq!(p.test.len(), 93);
     let reps: Vec<u64> = (0..8).collect();
-    let out = goalbabble::experiment::run_reps(&p, 1, &reps, &|_, _| {}).unwrap();
+    let out = run_reps(&p, 1, &reps, &|_, _| {}).unwrap();
     let vals: Vec<f64> = out.iter().map(|o| o.result.train.rmse()).collect();
-    let median = goalbabble::table1::median(&vals);
+    let median = stats::median(&vals);
     eprintln!(
         "baxter: median validation RMSE {:.1} mm over 8 repetitions",
         median * 1e3

@@ -115,7 +115,7 @@ fn refusals_and_a_dropped_connection_do_not_stop_learning() {
     let refused = s["refused"].as_u64().unwrap();
     assert!((350..=700).contains(&refused), "about 10 % refused: {refused}");
     // Measured 5.8 mm (the fault-free run: 6.2 mm; the paper's 6.7 mm).
-    let rmse = s["validation_rmse_m"].as_f64().unwrap();
+    let rmse = s["validation"]["rmse_m"].as_f64().unwrap();
     assert!(rmse < 0.02, "validation RMSE {rmse}");
 }
 
@@ -155,7 +155,7 @@ fn wait_for_checkpoint(dir: &Path, epochs: u64) {
     loop {
         if let Ok(text) = std::fs::read_to_string(dir.join("checkpoint.json")) {
             let v: serde_json::Value = serde_json::from_str(&text).unwrap();
-            if v["session"]["epoch"].as_u64().unwrap() >= epochs {
+            if v["run"]["epochs"].as_array().unwrap().len() as u64 >= epochs {
                 return;
             }
         }
@@ -186,7 +186,7 @@ fn a_run_killed_mid_epoch_resumes_to_the_uninterrupted_model() {
     run.wait().unwrap();
     let cp: serde_json::Value = serde_json::from_str(&read(out.join("checkpoint.json"))).unwrap();
     assert!(!cp["finished"].as_bool().unwrap());
-    let at = cp["session"]["epoch"].as_u64().unwrap();
+    let at = cp["run"]["epochs"].as_array().unwrap().len() as u64;
     assert!((4..30).contains(&at), "killed at epoch {at}");
     ok(&["resume", out.to_str().unwrap(), "-q"]);
     ok(&[
@@ -255,8 +255,8 @@ fn damaged_checkpoints_get_clear_errors_and_the_previous_one_is_kept() {
             "not a goalbabble checkpoint",
         ),
         (
-            good.replacen("\"version\":1", "\"version\":99", 1),
-            "version Some(99) is not supported",
+            good.replacen("\"version\":2", "\"version\":99", 1),
+            "checkpoint version 99 is not supported",
         ),
         ("\u{0}\u{1}garbage".to_string(), "not JSON"),
     ];
@@ -278,7 +278,7 @@ fn damaged_checkpoints_get_clear_errors_and_the_previous_one_is_kept() {
 #[test]
 fn the_python_example_robot_drives_goalbabble() {
     if Command::new("python3").arg("--version").output().is_err() {
-        eprintln!("python3 not found: skipping the Python client test");
+        eprintln!("WARNING: python3 not found: the Python client test is SKIPPED");
         return;
     }
     let tmp = tempfile::tempdir().unwrap();
@@ -305,6 +305,6 @@ fn the_python_example_robot_drives_goalbabble() {
     ]);
     // Python's float FK is the same IEEE arithmetic as ours: the same model.
     assert_eq!(read(py.join("model.json")), read(local.join("model.json")));
-    let rmse = summary(&py)["validation_rmse_m"].as_f64().unwrap();
+    let rmse = summary(&py)["validation"]["rmse_m"].as_f64().unwrap();
     assert!(rmse < 0.03, "validation RMSE after 100 epochs {rmse}");
 }

@@ -1,8 +1,7 @@
 //! Online episodic mental replay on fixed seeds: replayed samples are not samples, and replay
 //! reaches a given validation RMSE on the 10R arm in fewer executed samples.
 
-use goalbabble::config;
-use goalbabble::experiment::{run_reps, Prepared};
+use goalbabble_lab::{config, run_reps, Prepared};
 
 /// Executed samples until the mean validation RMSE over the repetitions first falls below
 /// `threshold` (m), and the samples of the whole run.
@@ -11,7 +10,7 @@ fn samples_to(replay: bool, threshold: f64) -> (u64, u64) {
     let p = Prepared::new(config::load(None, Some("planar10"), &ov).unwrap()).unwrap();
     let out = run_reps(&p, 2001, &[0, 1, 2, 3], &|_, _| {}).unwrap();
     let epochs = out[0].result.epochs.len();
-    let mean = |e: usize| out.iter().map(|o| o.result.epochs[e].val_rmse).sum::<f64>() / out.len() as f64;
+    let mean = |e: usize| out.iter().map(|o| o.result.epochs[e].val_rmse_m).sum::<f64>() / out.len() as f64;
     let first = (0..epochs)
         .find(|&e| mean(e) < threshold)
         .map_or(u64::MAX, |e| out[0].result.epochs[e].samples);

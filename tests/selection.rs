@@ -9,10 +9,8 @@
 //! run, but one repetition in 20 still ends far off, so only the median is asserted there (README,
 //! "Table I").
 
-use goalbabble::aggregate::mean_std;
-use goalbabble::config;
-use goalbabble::experiment::{run_reps, Prepared};
-use goalbabble::table1::median;
+use goalbabble_lab::stats::{mean_std, median};
+use goalbabble_lab::{config, run_reps, Prepared};
 
 struct Outcome {
     val_mean: f64,

@@ -4,7 +4,7 @@ use std::path::Path;
 
 use anyhow::{Context, Result};
 
-use goalbabble::report;
+use goalbabble_report as report;
 
 /// Draws the figures of `dir` and writes its `index.html`; prints what it wrote unless `quiet`.
 pub fn plot(dir: &Path, quiet: bool) -> Result<()> {

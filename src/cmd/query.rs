@@ -6,10 +6,8 @@ use std::path::Path;
 
 use anyhow::{bail, Context, Result};
 
-use goalbabble::config;
-use goalbabble::learner::Oarbf;
-use goalbabble::output::ModelFile;
-use goalbabble::points;
+use goalbabble_lab::files::model::ModelFile;
+use goalbabble_lab::{config, points};
 
 /// `goalbabble fk`.
 pub fn fk(robot: &str, q_file: &Path) -> Result<()> {
@@ -30,25 +28,19 @@ pub fn fk(robot: &str, q_file: &Path) -> Result<()> {
 /// `goalbabble reach`: the LLM's answer per target, or with `start` the OARBF's fixed point from
 /// each start posture (with its convergence and iterations).
 pub fn reach(model_file: &Path, targets_file: &Path, robot: Option<&str>, start: Option<&Path>) -> Result<()> {
-    let text =
-        std::fs::read_to_string(model_file).with_context(|| format!("cannot read --model {}", model_file.display()))?;
-    let (file, llm) = ModelFile::parse(&text)
-        .map_err(anyhow::Error::msg)
-        .with_context(|| format!("--model {}", model_file.display()))?;
+    let loaded = ModelFile::read(model_file).with_context(|| format!("--model {}", model_file.display()))?;
+    let llm = loaded.llm;
     let (m, n) = (llm.m(), llm.n());
     let targets = points::read_file(targets_file, Some(n))
         .with_context(|| format!("--targets {} (the model has n = {n})", targets_file.display()))?;
     let mut oarbf = match start {
         Some(path) => {
-            let model = file.oarbf.as_ref().with_context(|| {
+            let net = loaded.oarbf.with_context(|| {
                 format!(
                     "--start needs a model with an OARBF, but {} has none (run with oarbf.enabled = true)",
                     model_file.display()
                 )
             })?;
-            let net = Oarbf::from_model(model)
-                .map_err(anyhow::Error::msg)
-                .with_context(|| format!("--model {}", model_file.display()))?;
             let starts = points::read_file(path, Some(m))
                 .with_context(|| format!("--start {} (the model has m = {m})", path.display()))?;
             if starts.len() != 1 && starts.len() != targets.len() {

@@ -1,6 +1,6 @@
 //! `goalbabble run`: one run, or `--reps N` repetitions in parallel; `goalbabble resume`. A
 //! single run learns on the config's simulated body or on a remote robot (`--robot`), writes a
-//! checkpoint after every epoch and on Ctrl-C, and can be continued from it.
+//! checkpoint after epochs and on Ctrl-C, and can be continued from it.
 
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -10,14 +10,15 @@ use std::time::{Duration, Instant};
 use anyhow::{bail, Context, Result};
 use clap::Args;
 
-use goalbabble::aggregate::RepRecord;
-use goalbabble::body::{Body, SimBody};
-use goalbabble::config;
-use goalbabble::experiment::{self, Prepared};
-use goalbabble::output::{self, CheckpointFile, CHECKPOINT, CHECKPOINT_PREV};
-use goalbabble::remote::{Endpoint, RemoteBody, RemoteOptions};
-use goalbabble::rng::{stream, Stream};
-use goalbabble::session::{Advance, Session};
+use goalbabble::body::Body;
+use goalbabble_lab::checkpoints::{resume_point, Checkpointer};
+use goalbabble_lab::files::checkpoint::CheckpointFile;
+use goalbabble_lab::files::epochs::EpochRow;
+use goalbabble_lab::files::summary::RepsSummary;
+use goalbabble_lab::results::{self, rep_dir, Rep};
+use goalbabble_lab::run::{self, drive, Ended, Observer, Run, RunError, RunResult};
+use goalbabble_lab::{config, stats, Prepared};
+use goalbabble_remote::{Endpoint, RemoteBody, RemoteOptions};
 
 use super::{progress, ShowArgs};
 
@@ -88,11 +89,6 @@ pub struct ResumeArgs {
     pub robot: RobotArgs,
 }
 
-/// The folder of repetition `rep` inside an output folder.
-pub fn rep_dir(dir: &Path, rep: u64) -> PathBuf {
-    dir.join(format!("rep-{rep:03}"))
-}
-
 /// `goalbabble run`.
 pub fn run(args: RunArgs) -> Result<()> {
     let mut overrides = args.set.clone();
@@ -105,11 +101,7 @@ pub fn run(args: RunArgs) -> Result<()> {
         _ => PathBuf::from("."),
     };
     let base_dir = std::fs::canonicalize(&base_dir).unwrap_or(base_dir);
-    let out = args
-        .out
-        .clone()
-        .unwrap_or_else(|| Path::new("results").join(&cfg.raw.name));
-    let seed = cfg.raw.seed;
+    let out = args.out.clone().unwrap_or_else(|| Path::new("results").join(&cfg.name));
     if args.reps > 1 && args.robot.robot.is_some() {
         bail!(
             "--robot learns on one robot: it takes a single run, not --reps {}",
@@ -122,11 +114,12 @@ pub fn run(args: RunArgs) -> Result<()> {
         return single(&prepared, &out, &base_dir, robot, &args.robot, args.show, None);
     }
     let cfg = &prepared.config;
+    let seed = cfg.seed;
     let reps: Vec<u64> = (0..args.reps).collect();
-    let bar = progress::bar(cfg.epochs as u64 * args.reps, &cfg.raw.name, args.show.quiet);
+    let bar = progress::bar(cfg.epochs as u64 * args.reps, &cfg.name, args.show.quiet);
     bar.set_message("epochs");
     let start = Instant::now();
-    let outcomes = experiment::run_reps(&prepared, seed, &reps, &|_, rec| {
+    let outcomes = run::run_reps(&prepared, seed, &reps, &|_, rec| {
         if rec.epoch > 0 {
             bar.inc(1);
         }
@@ -136,11 +129,10 @@ pub fn run(args: RunArgs) -> Result<()> {
     let writing = || format!("writing results to {}", out.display());
     let mut records = Vec::with_capacity(outcomes.len());
     for o in &outcomes {
-        output::write_run(&rep_dir(&out, o.rep), &prepared, seed, o.rep, &o.result, o.wall_s).with_context(writing)?;
-        records.push(RepRecord::from_result(o.rep, seed, &o.result, o.wall_s));
+        results::write_run(&rep_dir(&out, o.rep), &prepared, seed, o.rep, &o.result, o.wall_s).with_context(writing)?;
+        records.push(Rep::of(&prepared, seed, o.rep, &o.result, o.wall_s));
     }
-    let config_json = serde_json::to_value(&cfg.raw).context("the config as JSON")?;
-    let summary = output::write_reps(&out, &cfg.raw.name, &config_json, seed, &records).with_context(writing)?;
+    let summary = results::write_reps(&out, &cfg.name, &cfg.raw, seed, &records).with_context(writing)?;
     if !args.show.no_plots {
         super::plot::plot(&out, true)?;
     }
@@ -154,9 +146,12 @@ pub fn run(args: RunArgs) -> Result<()> {
     Ok(())
 }
 
+fn mm(v: f64) -> f64 {
+    1e3 * v
+}
+
 /// The summary of repetitions on stdout.
-fn print_reps(prepared: &Prepared, sum: &output::RepsSummary, elapsed: f64) {
-    let mm = |v: f64| 1e3 * v;
+fn print_reps(prepared: &Prepared, sum: &RepsSummary, elapsed: f64) {
     println!(
         "{} (seed {}, {} repetitions): {:.2} s wall, {:.2} s of runs",
         sum.name, sum.seed, sum.reps, elapsed, sum.wall_s
@@ -165,37 +160,33 @@ fn print_reps(prepared: &Prepared, sum: &output::RepsSummary, elapsed: f64) {
         o.map(|v| format!("; as observed {:.1} mm mean", mm(v)))
             .unwrap_or_default()
     };
-    let (train, test) = if sum.neurons.is_some() {
+    let (train, test) = if sum.oarbf.is_some() {
         ("OARBF training queries: RMSE", "OARBF test queries: RMSE")
     } else {
         ("validation RMSE", "test RMSE")
     };
-    println!(
-        "  {train} {:.1} ± {:.1} mm (median {:.1} mm{}) (mean ± std over repetitions)",
-        mm(sum.validation_rmse_m),
-        mm(sum.validation_rmse_std_m),
-        mm(sum.validation_rmse_median_m),
-        observed(sum.validation_observed_rmse_m)
-    );
-    println!(
-        "  {test} {:.1} ± {:.1} mm (median {:.1} mm{})",
-        mm(sum.test_rmse_m),
-        mm(sum.test_rmse_std_m),
-        mm(sum.test_rmse_median_m),
-        observed(sum.test_observed_rmse_m)
-    );
-    if let (Some(n), Some(c)) = (sum.neurons, sum.consistency) {
+    for (what, s) in [(train, &sum.validation), (test, &sum.test)] {
         println!(
-            "  OARBF: {n:.0} neurons (mean); consistency {:.1} % mean, {:.1} % median, {:.1} % lowest",
-            100.0 * c.mean,
-            100.0 * c.median,
-            100.0 * c.min
+            "  {what} {:.1} ± {:.1} mm (median {:.1} mm{}) (mean ± std over repetitions)",
+            mm(s.mean_m),
+            mm(s.std_m),
+            mm(s.median_m),
+            observed(s.observed_mean_m)
+        );
+    }
+    if let Some(o) = &sum.oarbf {
+        println!(
+            "  OARBF: {:.0} neurons (mean); consistency {:.1} % mean, {:.1} % median, {:.1} % lowest",
+            o.neurons,
+            100.0 * o.consistency.mean,
+            100.0 * o.consistency.median,
+            100.0 * o.consistency.min
         );
     }
     if let Some(median) = sum.samples_to_1cm_median {
         println!(
             "  {}validation RMSE below 1 cm in {} of {} repetitions, after {median} samples (median)",
-            if sum.neurons.is_some() { "LLM " } else { "" },
+            if sum.oarbf.is_some() { "LLM " } else { "" },
             sum.reached_1cm,
             sum.reps
         );
@@ -205,11 +196,8 @@ fn print_reps(prepared: &Prepared, sum: &output::RepsSummary, elapsed: f64) {
 
 /// The paper's figures for the config, if it names them.
 fn print_paper(prepared: &Prepared) {
-    if let Some(p) = &prepared.config.raw.paper {
-        let f = |v: Option<f64>| {
-            v.filter(|v| v.is_finite())
-                .map_or("–".to_string(), |v| format!("{v} mm"))
-        };
+    if let Some(p) = &prepared.config.paper {
+        let f = |v: Option<f64>| v.map_or("–".to_string(), |v| format!("{v} mm"));
         println!(
             "  paper: validation {}, test {} ({})",
             f(p.validation_rmse_mm),
@@ -219,14 +207,14 @@ fn print_paper(prepared: &Prepared) {
     }
 }
 
-fn print_one(prepared: &Prepared, seed: u64, result: &experiment::RunResult, wall: f64) {
+fn print_one(prepared: &Prepared, result: &RunResult, wall: f64) {
     let cfg = &prepared.config;
-    let mm = |v: f64| v * 1e3;
     println!(
-        "{} (seed {seed}): {} samples, {} prototypes, {:.2} s",
-        cfg.raw.name,
+        "{} (seed {}): {} samples, {} prototypes, {:.2} s",
+        cfg.name,
+        cfg.seed,
         result.samples,
-        result.llm.prototypes(),
+        result.prototypes(),
         wall
     );
     let obs = |o: Option<f64>| o.map(|v| format!(", {:.1} mm as observed", mm(v))).unwrap_or_default();
@@ -244,13 +232,13 @@ fn print_one(prepared: &Prepared, seed: u64, result: &experiment::RunResult, wal
         obs(result.test.observed_rmse()),
         prepared.test.len()
     );
-    if let Some(s) = goalbabble::aggregate::samples_to(&result.epochs, 0.01) {
+    if let Some(s) = stats::samples_to(&result.epochs, 0.01) {
         println!("  validation RMSE below 1 cm after {s} samples");
     }
     if let Some(o) = &result.oarbf {
         println!(
             "  OARBF: {} neurons; feedback queries from {} home postures: training RMSE {:.1} mm{}, test RMSE {:.1} mm{}, {:.1} % consistent, {:.1} % converged; {} of {} test queries worse than 8 mm",
-            o.net.neurons(),
+            o.neurons,
             o.train.len(),
             mm(o.train_rmse()),
             obs(o.train_observed_rmse()),
@@ -259,7 +247,7 @@ fn print_one(prepared: &Prepared, seed: u64, result: &experiment::RunResult, wal
             100.0 * o.consistency(),
             100.0 * o.converged(),
             o.test_missed(0.008),
-            o.test.iter().map(|e| e.errors.len()).sum::<usize>()
+            o.test_queries()
         );
     }
     print_paper(prepared);
@@ -270,33 +258,10 @@ fn print_one(prepared: &Prepared, seed: u64, result: &experiment::RunResult, wal
 
 /// `goalbabble resume DIR`.
 pub fn resume(args: ResumeArgs) -> Result<()> {
-    let path = args.checkpoint.clone().unwrap_or_else(|| args.dir.join(CHECKPOINT));
-    let prev = args.dir.join(CHECKPOINT_PREV);
-    let read = |p: &Path| -> Result<CheckpointFile> {
-        let text = std::fs::read_to_string(p).with_context(|| format!("cannot read {}", p.display()))?;
-        CheckpointFile::parse(&text).map_err(|e| anyhow::anyhow!("{}: {e}", p.display()))
-    };
-    let cp = match read(&path) {
-        Ok(cp) => cp,
-        Err(e) if args.checkpoint.is_none() && prev.exists() => {
-            let hint = match read(&prev) {
-                Ok(_) => format!(
-                    "the previous checkpoint {} is intact: continue from it with `goalbabble resume {} --checkpoint {}`",
-                    prev.display(),
-                    args.dir.display(),
-                    prev.display()
-                ),
-                Err(e2) => format!("the previous checkpoint is not usable either: {e2:#}"),
-            };
-            if path.exists() {
-                bail!("{e:#}\n{hint}");
-            }
-            // Killed between the two renames of a checkpoint write: the previous one is the latest.
-            eprintln!("{} is missing; continuing from {}", path.display(), prev.display());
-            read(&prev)?
-        }
-        Err(e) => return Err(e),
-    };
+    let (cp, note) = resume_point(&args.dir, args.checkpoint.as_deref())?;
+    if let Some(note) = note {
+        eprintln!("{note}");
+    }
     if cp.finished {
         bail!(
             "the run in {} has finished (its results are written); nothing to resume",
@@ -304,9 +269,9 @@ pub fn resume(args: ResumeArgs) -> Result<()> {
         );
     }
     let base_dir = cp.base_dir.clone();
+    let source = args.dir.join("checkpoint.json").display().to_string();
     let config = cp
-        .raw_config()
-        .map_err(anyhow::Error::msg)?
+        .raw_config(&source)?
         .check(&base_dir)
         .context("the checkpoint's config")?;
     let prepared = Prepared::new(config).context("building the target sets")?;
@@ -314,23 +279,8 @@ pub fn resume(args: ResumeArgs) -> Result<()> {
     single(&prepared, &args.dir, &base_dir, robot, &args.robot, args.show, Some(cp))
 }
 
-/// The body of a single run: the config's simulated one, or a remote robot.
-enum RunBody {
-    Sim(Box<SimBody>),
-    Remote(Box<RemoteBody>),
-}
-
-impl RunBody {
-    fn as_body(&mut self) -> &mut dyn Body {
-        match self {
-            RunBody::Sim(b) => b.as_mut(),
-            RunBody::Remote(b) => b.as_mut(),
-        }
-    }
-}
-
 fn connect(spec: &str, prepared: &Prepared, flags: &RobotArgs) -> Result<RemoteBody> {
-    let endpoint = Endpoint::parse(spec).map_err(anyhow::Error::msg)?;
+    let endpoint = Endpoint::parse(spec)?;
     if !(flags.timeout_s.is_finite() && flags.timeout_s > 0.0) {
         bail!("--timeout-s should be > 0, but is {}", flags.timeout_s);
     }
@@ -358,6 +308,41 @@ fn connect(spec: &str, prepared: &Prepared, flags: &RobotArgs) -> Result<RemoteB
     Ok(body)
 }
 
+/// What a single run shows and saves between epochs: the progress bar, checkpoints, Ctrl-C.
+struct SingleRun<'a> {
+    bar: indicatif::ProgressBar,
+    checkpoints: Checkpointer,
+    stop: &'a AtomicBool,
+}
+
+impl Observer for SingleRun<'_> {
+    fn stop(&self) -> bool {
+        self.stop.load(Ordering::SeqCst)
+    }
+
+    fn epoch(&mut self, run: &Run<'_>, body: &dyn Body, rec: &EpochRow) -> Result<(), RunError> {
+        if rec.epoch > 0 {
+            self.bar.inc(1);
+        }
+        self.bar.set_message(format!(
+            "val {:.1} mm, {} prototypes",
+            rec.val_rmse_m * 1e3,
+            rec.prototypes
+        ));
+        Ok(self.checkpoints.after_epoch(run, body)?)
+    }
+
+    fn interrupted(&mut self, run: &Run<'_>, body: &dyn Body) -> Result<(), RunError> {
+        self.bar.finish_and_clear();
+        Ok(self.checkpoints.write(run, body, false)?)
+    }
+
+    fn ended(&mut self, run: &Run<'_>, body: &dyn Body) -> Result<(), RunError> {
+        self.bar.finish_and_clear();
+        Ok(self.checkpoints.write(run, body, run.stopped().is_none())?)
+    }
+}
+
 /// One run (fresh, or continued from `resume`), with checkpoints, on a simulated or remote body.
 fn single(
     prepared: &Prepared,
@@ -368,7 +353,6 @@ fn single(
     shown: ShowArgs,
     resume: Option<CheckpointFile>,
 ) -> Result<()> {
-    let quiet = shown.quiet;
     let cfg = &prepared.config;
     if !(flags.checkpoint_interval.is_finite() && flags.checkpoint_interval >= 0.0) {
         bail!(
@@ -376,26 +360,24 @@ fn single(
             flags.checkpoint_interval
         );
     }
-    let mut body = match &robot {
-        Some(spec) => RunBody::Remote(Box::new(connect(spec, prepared, flags)?)),
+    let mut remote = None;
+    let mut sim = None;
+    let body: &mut dyn Body = match &robot {
+        Some(spec) => remote.insert(connect(spec, prepared, flags)?),
         None => {
-            let seed = resume.as_ref().map_or(cfg.raw.seed, |c| c.session.seed);
-            let mut b = SimBody::new(
-                cfg.body.model.clone(),
-                cfg.body.noise_sigma,
-                stream(seed, 0, Stream::Body),
-            )?;
+            let seed = resume.as_ref().map_or(cfg.seed, |c| c.run.seed);
+            let b = sim.insert(run::sim_body(prepared, seed, 0)?);
             if let Some(rng) = resume.as_ref().and_then(|c| c.body_rng.clone()) {
                 b.set_rng(rng);
             }
-            RunBody::Sim(Box::new(b))
+            b
         }
     };
-    let mut session = match &resume {
-        Some(cp) => Session::resume(prepared, &cp.session)?,
-        None => Session::new(prepared, cfg.raw.seed, 0)?,
+    let mut run = match resume {
+        Some(cp) => Run::from_state(prepared, cp.run, body.limits())?,
+        None => Run::new(prepared, cfg.seed, 0, body.limits())?,
     };
-    if let Some(why) = session.clear_stop() {
+    if let Some(why) = run.clear_stop() {
         eprintln!("continuing a run that had stopped early ({why})");
     }
     let stop = Arc::new(AtomicBool::new(false));
@@ -404,77 +386,43 @@ fn single(
         // Only one handler per process; a second `single` in one process keeps the first.
         let _ = ctrlc::set_handler(move || stop.store(true, Ordering::SeqCst));
     }
-    let config_toml = toml::to_string(&cfg.raw).context("the config as TOML")?;
-    let checkpoint = |session: &Session, body: &RunBody, finished: bool| -> Result<()> {
-        if flags.no_checkpoint {
-            return Ok(());
-        }
-        let file = CheckpointFile {
-            format: CheckpointFile::FORMAT.into(),
-            version: CheckpointFile::VERSION,
-            goalbabble_version: env!("CARGO_PKG_VERSION").into(),
-            config: config_toml.clone(),
-            base_dir: base_dir.to_path_buf(),
-            robot: robot.clone(),
-            body_rng: match body {
-                RunBody::Sim(b) => Some(b.rng().clone()),
-                RunBody::Remote(_) => None,
-            },
-            finished,
-            session: session.checkpoint(),
-        };
-        file.write(out)
-            .with_context(|| format!("writing the checkpoint to {}", out.display()))
+    let bar = progress::bar(cfg.epochs as u64, &cfg.name, shown.quiet);
+    bar.set_position(run.epochs().len().saturating_sub(1).min(cfg.epochs) as u64);
+    let mut observer = SingleRun {
+        bar,
+        checkpoints: Checkpointer::new(
+            out,
+            prepared,
+            base_dir,
+            robot.clone(),
+            flags.checkpoint_interval,
+            !flags.no_checkpoint,
+        ),
+        stop: &stop,
     };
-    let done_epochs = session.epochs().len().saturating_sub(1) as u64;
-    let bar = progress::bar(cfg.epochs as u64, &cfg.raw.name, quiet);
-    bar.set_position(done_epochs.min(cfg.epochs as u64));
     let start = Instant::now();
-    let samples_at_start = session.samples();
-    let mut last_checkpoint: Option<Instant> = None;
-    loop {
-        match session.next_epoch(body.as_body(), &|| stop.load(Ordering::SeqCst)) {
-            Advance::Epoch(rec) => {
-                if rec.epoch > 0 {
-                    bar.inc(1);
-                }
-                bar.set_message(format!(
-                    "val {:.1} mm, {} prototypes",
-                    rec.val_rmse * 1e3,
-                    rec.prototypes
-                ));
-                if last_checkpoint.is_none_or(|t| t.elapsed().as_secs_f64() >= flags.checkpoint_interval) {
-                    checkpoint(&session, &body, false)?;
-                    last_checkpoint = Some(Instant::now());
-                }
-            }
-            Advance::Interrupted => {
-                bar.finish_and_clear();
-                checkpoint(&session, &body, false)?;
-                eprintln!(
-                    "interrupted after {} samples; the run's state is in {}; continue with `goalbabble resume {}`",
-                    session.samples(),
-                    out.join(CHECKPOINT).display(),
-                    out.display()
-                );
-                std::process::exit(130);
-            }
-            Advance::Done => break,
-        }
+    let samples_at_start = run.samples();
+    let ended = drive(&mut run, body, &mut observer)?;
+    if ended == Ended::Interrupted {
+        eprintln!(
+            "interrupted after {} samples; the run's state is in {}; continue with `goalbabble resume {}`",
+            run.samples(),
+            observer.checkpoints.path().display(),
+            out.display()
+        );
+        std::process::exit(130);
     }
-    bar.finish_and_clear();
-    let stopped = session.stopped().map(str::to_string);
-    checkpoint(&session, &body, stopped.is_none())?;
+    let stopped = run.stopped().map(str::to_string);
     let wall = start.elapsed().as_secs_f64();
-    let result = session.finish();
-    output::write_run(out, prepared, cfg.raw.seed, 0, &result, wall)
+    let result = run.finish();
+    results::write_run(out, prepared, cfg.seed, 0, &result, wall)
         .with_context(|| format!("writing results to {}", out.display()))?;
     if !shown.no_plots {
         super::plot::plot(out, true)?;
     }
-    if !quiet {
-        print_one(prepared, cfg.raw.seed, &result, wall);
-        if let RunBody::Remote(b) = &body {
+    if !shown.quiet {
+        print_one(prepared, &result, wall);
+        if let Some(b) = &remote {
             let st = b.stats();
             println!(
                 "  robot: {} commands sent, {} positions, {} refused, {} failed, {} timeouts, {} reconnections; {:.1} samples/s",

@@ -10,9 +10,9 @@ use anyhow::{bail, Context, Result};
 use clap::Args;
 
 use goalbabble::body::{Body, SimBody};
-use goalbabble::config;
-use goalbabble::remote::{serve, Hello, ServeEnd, ServeOptions};
 use goalbabble::rng::{stream, Stream};
+use goalbabble_lab::config;
+use goalbabble_remote::{serve, Hello, ServeEnd, ServeOptions};
 
 /// Flags of `goalbabble serve-sim`.
 #[derive(Args)]

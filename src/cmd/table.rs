@@ -8,13 +8,12 @@ use anyhow::{bail, Context, Result};
 use clap::Args;
 use rayon::prelude::*;
 
-use goalbabble::aggregate::RepRecord;
-use goalbabble::config;
-use goalbabble::experiment::{self, Prepared};
-use goalbabble::output;
-use goalbabble::table1::{self, Method, METHODS};
+use goalbabble_lab::config::RawConfig;
+use goalbabble_lab::files::write_atomic;
+use goalbabble_lab::results::{self, rep_dir, Rep};
+use goalbabble_lab::table1::{self, Method, METHODS};
+use goalbabble_lab::{config, run, Prepared};
 
-use super::run::rep_dir;
 use super::{progress, ShowArgs};
 
 /// Flags of `goalbabble table1`.
@@ -104,15 +103,16 @@ pub fn table1(args: TableArgs) -> Result<()> {
     let start = Instant::now();
     jobs.par_iter().try_for_each(|&(k, rep)| -> Result<()> {
         let (m, p) = &prepared[k];
-        let seed = p.config.raw.seed;
+        let seed = p.config.seed;
         let t = Instant::now();
-        let res = experiment::run(p, seed, rep, &mut |e| {
+        let res = run::run(p, seed, rep, &mut |e| {
             if e.epoch > 0 {
                 bar.inc(1);
             }
         })?;
         let dir = rep_dir(&out.join(m.key), rep);
-        output::write_run(&dir, p, seed, rep, &res, t.elapsed().as_secs_f64())
+        results::write_run(&dir, p, seed, rep, &res, t.elapsed().as_secs_f64())
+            .map(|_| ())
             .with_context(|| format!("writing {}", dir.display()))
     })?;
     bar.finish_and_clear();
@@ -177,30 +177,30 @@ fn merge_dirs(dirs: &[PathBuf], out: &Path, quiet: bool) -> Result<()> {
     let mut rows = Vec::new();
     let mut targets = (0, 0);
     for m in METHODS {
-        let mut recs: Vec<(RepRecord, serde_json::Value, PathBuf)> = Vec::new();
+        let mut recs: Vec<(Rep, PathBuf)> = Vec::new();
         for d in dirs {
             for path in rep_folders(&d.join(m.key))? {
-                let (rec, cfg) = RepRecord::read(&path).map_err(anyhow::Error::msg)?;
-                recs.push((rec, cfg, path));
+                recs.push((Rep::read(&path)?, path));
             }
         }
         if recs.is_empty() {
             continue;
         }
-        recs.sort_by_key(|(r, _, _)| r.rep);
+        recs.sort_by_key(|(r, _)| r.summary.repetition);
         for w in recs.windows(2) {
-            if w[0].0.rep == w[1].0.rep {
+            if w[0].0.summary.repetition == w[1].0.summary.repetition {
                 bail!(
                     "repetition {} of row {} is there twice: {} and {}",
-                    w[0].0.rep,
+                    w[0].0.summary.repetition,
                     m.key,
-                    w[0].2.display(),
-                    w[1].2.display()
+                    w[0].1.display(),
+                    w[1].1.display()
                 );
             }
         }
-        let (first, cfg0, path0) = &recs[0];
-        if let Some((_, _, other)) = recs.iter().find(|(r, c, _)| c != cfg0 || r.seed != first.seed) {
+        let (first, path0) = &recs[0];
+        let same = |r: &Rep| r.summary.config == first.summary.config && r.summary.seed == first.summary.seed;
+        if let Some((_, other)) = recs.iter().find(|(r, _)| !same(r)) {
             bail!(
                 "row {}: {} and {} were run with different configs; merge only shards of the same table1 command",
                 m.key,
@@ -208,12 +208,16 @@ fn merge_dirs(dirs: &[PathBuf], out: &Path, quiet: bool) -> Result<()> {
                 other.display()
             );
         }
-        targets = first.targets;
-        let name = cfg0.get("name").and_then(|v| v.as_str()).unwrap_or(m.key).to_string();
-        let (seed, cfg0) = (first.seed, cfg0.clone());
-        let records: Vec<RepRecord> = recs.into_iter().map(|(r, _, _)| r).collect();
+        targets = (first.summary.validation.targets, first.summary.test.targets);
+        let (name, seed, config): (String, u64, RawConfig) = (
+            first.summary.name.clone(),
+            first.summary.seed,
+            first.summary.config.clone(),
+        );
+        let records: Vec<Rep> = recs.into_iter().map(|(r, _)| r).collect();
         let dir = out.join(m.key);
-        output::write_reps(&dir, &name, &cfg0, seed, &records).with_context(|| format!("writing {}", dir.display()))?;
+        results::write_reps(&dir, &name, &config, seed, &records)
+            .with_context(|| format!("writing {}", dir.display()))?;
         rows.push(table1::row(m, &records));
     }
     if rows.is_empty() {
@@ -226,8 +230,8 @@ fn merge_dirs(dirs: &[PathBuf], out: &Path, quiet: bool) -> Result<()> {
         );
     }
     let md = table1::markdown(&rows, targets);
-    output::write_atomic(&out.join("table1.md"), md.as_bytes())?;
-    output::write_atomic(&out.join("table1.csv"), table1::csv(&rows).as_bytes())?;
+    write_atomic(&out.join("table1.md"), md.as_bytes())?;
+    write_atomic(&out.join("table1.csv"), table1::csv(&rows).as_bytes())?;
     if !quiet {
         print!("{md}");
     }

@@ -4,14 +4,11 @@
 
 use std::path::PathBuf;
 
-use anyhow::{bail, Context, Result};
+use anyhow::{Context, Result};
 use clap::Args;
-use rayon::prelude::*;
 
-use goalbabble::config;
-use goalbabble::experiment::{self, Prepared};
-use goalbabble::output;
-use goalbabble::tune::{pattern_search, PatternSearch};
+use goalbabble_lab::files::{tune as tune_file, write_atomic};
+use goalbabble_lab::tune::{tune as search, ConfigSource, PatternSearch, TuneParam};
 
 use super::progress;
 
@@ -46,59 +43,13 @@ pub struct TuneArgs {
     pub quiet: bool,
 }
 
-struct Param {
-    key: String,
-    lo: f64,
-    hi: f64,
-}
-
-fn parse_param(s: &str) -> Result<Param> {
-    let bad = || format!("--param should be KEY=LO..HI with LO < HI, e.g. llm.eta=0.2..1.5, but is {s:?}");
-    let (key, range) = s.split_once('=').with_context(bad)?;
-    let (lo, hi) = range.split_once("..").with_context(bad)?;
-    let (lo, hi): (f64, f64) = (
-        lo.trim().parse().ok().with_context(bad)?,
-        hi.trim().parse().ok().with_context(bad)?,
-    );
-    if key.trim().is_empty() || !(lo.is_finite() && hi.is_finite() && lo < hi) {
-        bail!(bad());
-    }
-    Ok(Param {
-        key: key.trim().to_string(),
-        lo,
-        hi,
-    })
-}
-
-/// The value of a dotted field in a config, as a number.
-fn field(table: &toml::Table, key: &str) -> Result<f64> {
-    let mut v: Option<&toml::Value> = None;
-    let mut t = table;
-    for (i, part) in key.split('.').enumerate() {
-        let next = t
-            .get(part)
-            .with_context(|| format!("--param {key}: the config has no field {key}"))?;
-        if i + 1 < key.split('.').count() {
-            t = next
-                .as_table()
-                .with_context(|| format!("--param {key}: {part} is not a table"))?;
-        } else {
-            v = Some(next);
-        }
-    }
-    match v {
-        Some(toml::Value::Float(f)) => Ok(*f),
-        Some(toml::Value::Integer(i)) => Ok(*i as f64),
-        _ => bail!("--param {key}: the field is not a number (tune only searches continuous fields)"),
-    }
-}
-
 /// `goalbabble tune`.
 pub fn tune(args: TuneArgs) -> Result<()> {
-    let params: Vec<Param> = args.params.iter().map(|p| parse_param(p)).collect::<Result<_>>()?;
-    if args.seeds.is_empty() {
-        bail!("--seeds needs at least one seed");
-    }
+    let params: Vec<TuneParam> = args
+        .params
+        .iter()
+        .map(|p| TuneParam::parse(p))
+        .collect::<Result<_, _>>()?;
     let text = match &args.config {
         Some(p) => Some(std::fs::read_to_string(p).with_context(|| format!("cannot read {}", p.display()))?),
         None => None,
@@ -108,65 +59,43 @@ pub fn tune(args: TuneArgs) -> Result<()> {
         .as_ref()
         .and_then(|p| p.parent().map(PathBuf::from))
         .unwrap_or_else(|| PathBuf::from("."));
-    let base = config::parse(text.as_deref(), args.preset.as_deref(), &args.set)?;
-    let table = toml::Table::try_from(&base).context("the config as TOML")?;
-    let x0: Vec<f64> = params.iter().map(|p| field(&table, &p.key)).collect::<Result<_>>()?;
-    let lo: Vec<f64> = params.iter().map(|p| p.lo).collect();
-    let hi: Vec<f64> = params.iter().map(|p| p.hi).collect();
-    let out = args
-        .out
-        .clone()
-        .unwrap_or_else(|| PathBuf::from("results").join(format!("tune-{}", base.name)));
     let settings = PatternSearch {
         initial_step: args.step,
         min_step: 0.02,
         budget: args.budget,
     };
-    let bar = progress::bar(args.budget as u64, &format!("tune {}", base.name), args.quiet);
-    let mut objective = |x: &[f64]| -> Result<f64> {
-        let mut ov = args.set.clone();
-        ov.extend(params.iter().zip(x).map(|(p, v)| format!("{}={v}", p.key)));
-        let cfg = config::parse(text.as_deref(), args.preset.as_deref(), &ov)?.check(&dir)?;
-        let prepared = Prepared::new(cfg)?;
-        let vals: Vec<f64> = args
-            .seeds
-            .par_iter()
-            .map(|&s| experiment::run(&prepared, s, 0, &mut |_| {}).map(|r| r.validation_rmse()))
-            .collect::<Result<_, _>>()?;
-        let mean = vals.iter().sum::<f64>() / vals.len() as f64;
+    let bar = progress::bar(args.budget as u64, "tune", args.quiet);
+    let source = ConfigSource {
+        text: text.as_deref(),
+        dir: &dir,
+        preset: args.preset.as_deref(),
+        overrides: &args.set,
+    };
+    let tuned = search(source, &params, &args.seeds, &settings, &mut |mean| {
         bar.inc(1);
         bar.set_message(format!("{:.2} mm", mean * 1e3));
-        Ok(mean)
-    };
-    let (best, value, trace) = pattern_search(&x0, &lo, &hi, &settings, &mut objective)?;
+    })?;
     bar.finish_and_clear();
-    let mut csv = String::from("eval");
-    for p in &params {
-        csv.push(',');
-        csv.push_str(&p.key);
-    }
-    csv.push_str(",objective_m,step,improved\n");
-    for t in &trace {
-        csv.push_str(&t.eval.to_string());
-        for v in &t.x {
-            csv.push_str(&format!(",{v}"));
-        }
-        csv.push_str(&format!(",{},{},{}\n", t.value, t.step, t.improved));
-    }
-    output::write_atomic(&out.join("tune.csv"), csv.as_bytes())
-        .with_context(|| format!("writing {}", out.display()))?;
+    let out = args
+        .out
+        .clone()
+        .unwrap_or_else(|| PathBuf::from("results").join(format!("tune-{}", tuned.name)));
+    let keys: Vec<String> = params.iter().map(|p| p.key.clone()).collect();
+    let rows: Vec<_> = tuned.trace.iter().map(|t| t.row()).collect();
+    write_atomic(&out.join("tune.csv"), tune_file::write(&keys, &rows).as_bytes())?;
     if !args.quiet {
         let seeds = args.seeds.iter().map(|s| s.to_string()).collect::<Vec<_>>().join(",");
+        let first = tuned.trace.first().map_or(f64::NAN, |t| t.value);
         println!(
             "{}: {} evaluations, mean validation RMSE over seeds {seeds}: {:.2} mm at the start, {:.2} mm at the best",
-            base.name,
-            trace.len(),
-            trace[0].value * 1e3,
-            value * 1e3
+            tuned.name,
+            tuned.trace.len(),
+            first * 1e3,
+            tuned.value * 1e3
         );
         let flags: Vec<String> = params
             .iter()
-            .zip(&best)
+            .zip(&tuned.best)
             .map(|(p, v)| format!("--set {}={v}", p.key))
             .collect();
         println!("best: {}", flags.join(" "));

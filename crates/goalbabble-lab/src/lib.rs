@@ -1,0 +1,25 @@
+//! # goalbabble-lab
+//!
+//! The lab layer over the learning core ([`goalbabble`]): TOML configs merged over embedded
+//! presets and checked once ([`config`]), a config with its targets built ([`prepared`]), runs
+//! with per-epoch evaluation, checkpoints and repetitions ([`run`]), the result files with one
+//! typed schema each ([`files`]) and how a run's are written and read back ([`results`]),
+//! statistics over repetitions ([`stats`]), the paper's Table I ([`table1`]) and pattern-search
+//! tuning ([`tune`]). The references live in the repository's `docs/`: `docs/config.md`,
+//! `docs/files.md`, `docs/results.md`.
+#![warn(missing_docs)]
+
+pub mod checkpoints;
+pub mod config;
+pub mod files;
+pub mod points;
+pub mod prepared;
+pub mod results;
+pub mod run;
+pub mod stats;
+pub mod table1;
+pub mod tune;
+
+pub use config::{Config, ConfigError, RawConfig};
+pub use prepared::{PrepareError, Prepared};
+pub use run::{drive, run, run_reps, Run, RunError, RunResult};

@@ -1,0 +1,121 @@
+//! A checked config with its target sets built ([`Prepared`]), and the [`GoalBabbler`] it makes:
+//! TOML configs build on the same typed builder as code does.
+
+use goalbabble::body::{JointLimits, Kinematics};
+use goalbabble::goal::{TargetError, Targets};
+use goalbabble::learner::Normaliser;
+use goalbabble::rng::{stream, Stream};
+use goalbabble::{BuildError, GoalBabbler, Home, OarbfSetup};
+use thiserror::Error;
+
+use crate::config::Config;
+
+/// Why a run could not be set up.
+#[derive(Debug, Error)]
+pub enum PrepareError {
+    /// A target set could not be built.
+    #[error("{field}: {source}")]
+    Targets {
+        /// `train_targets` or `test_targets`.
+        field: &'static str,
+        /// What went wrong.
+        source: TargetError,
+    },
+    /// The babbler could not be built from the config.
+    #[error("{0}")]
+    Build(#[from] BuildError),
+}
+
+/// A config with its target sets built: everything a run needs, shared by its repetitions.
+#[derive(Debug, Clone)]
+pub struct Prepared {
+    /// The checked config.
+    pub config: Config,
+    /// Training targets (the validation set, and the goals).
+    pub train: Targets,
+    /// Held-out test targets.
+    pub test: Targets,
+    /// Every phase's home: its posture and `x_home = f(q_home)` on the config's model.
+    pub homes: Vec<Home>,
+}
+
+impl Prepared {
+    /// Builds the target sets from `target_seed` (the same for every run of this config).
+    pub fn new(config: Config) -> Result<Self, PrepareError> {
+        let model: &dyn Kinematics = config.body.model.as_ref();
+        let n = model.n();
+        let mut rng = stream(config.target_seed, 0, Stream::Targets);
+        let reach = |only: bool| if only { Some(model) } else { None };
+        let targets = |field: &'static str| move |source| PrepareError::Targets { field, source };
+        let train = Targets::generate(&config.train.spec, n, reach(config.train.reachable_only), &mut rng)
+            .map_err(targets("train_targets"))?;
+        let test = Targets::generate(&config.test.spec, n, reach(config.test.reachable_only), &mut rng)
+            .map_err(targets("test_targets"))?;
+        let homes = config
+            .phases
+            .iter()
+            .map(|p| {
+                let mut x = vec![0.0; n];
+                model.fk_unchecked(&p.q_home, &mut x);
+                Home { q: p.q_home.clone(), x }
+            })
+            .collect();
+        Ok(Self {
+            config,
+            train,
+            test,
+            homes,
+        })
+    }
+
+    /// `x_home = f(q_home)` of the first home.
+    pub fn x_home(&self) -> &[f64] {
+        &self.homes[0].x
+    }
+
+    /// The OARBF's normalisation: the box around the targets and every phase's home position
+    /// widened by `oarbf.margin`; the joint limits, or with `oarbf.joint_margin` the box around the
+    /// home postures widened by it (docs/design.md §6).
+    pub fn oarbf_normaliser(&self, margin: f64, joint_margin: Option<f64>) -> Result<Normaliser, BuildError> {
+        let points: Vec<&[f64]> = self
+            .train
+            .iter()
+            .chain(self.test.iter())
+            .chain(self.homes.iter().map(|h| h.x.as_slice()))
+            .collect();
+        let postures: Vec<&[f64]> = self.homes.iter().map(|h| h.q.as_slice()).collect();
+        let limits = self.config.body.model.limits();
+        Ok(Normaliser::around(&points, margin, limits, &postures, joint_margin)?)
+    }
+
+    /// The goal babbler of repetition `rep` with `seed`, for a body whose commands are clipped to
+    /// `limits` (the config's model's, or a remote robot's).
+    pub fn babbler(&self, seed: u64, rep: u64, limits: &JointLimits) -> Result<GoalBabbler, BuildError> {
+        let cfg = &self.config;
+        let mut b = GoalBabbler::builder(limits.clone(), self.homes[0].clone(), self.train.clone())
+            .llm(cfg.llm)
+            .explore(cfg.explore)
+            .selector(cfg.selector)
+            .home_as_goal(cfg.home_goal)
+            .replay(cfg.replay_passes)
+            .samples_per_epoch(cfg.samples_per_epoch)
+            .seed(seed)
+            .repetition(rep);
+        let mut start = 0;
+        for (k, (ph, home)) in cfg.phases.iter().zip(&self.homes).enumerate() {
+            if k > 0 {
+                b = b.phase(start, home.clone(), ph.restart_llm);
+            }
+            start += ph.epochs;
+        }
+        if let Some(o) = &cfg.oarbf {
+            b = b.oarbf(OarbfSetup {
+                params: o.params,
+                normaliser: self.oarbf_normaliser(o.margin, o.joint_margin)?,
+                tolerance: o.tolerance,
+                max_iterations: o.max_iterations,
+            });
+        }
+        b.build()
+    }
+}

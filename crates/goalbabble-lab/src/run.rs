@@ -1,0 +1,593 @@
+//! The run layer, top to bottom (docs/design.md §1): a [`Run`] is a [`GoalBabbler`] made from a
+//! prepared config plus what an experiment adds — the evaluation on the training targets after
+//! every epoch (noise-free, and as observed for noisy bodies), the records, and the final
+//! evaluation on the test targets and of the OARBF's feedback queries from every home. [`drive`]
+//! owns the loop: it advances the run epoch by epoch and hands every record to an [`Observer`]
+//! (progress, checkpoints, Ctrl-C); [`run`] and [`run_reps`] drive simulated bodies, in parallel
+//! for repetitions. No I/O here but what an observer does.
+
+use std::sync::Arc;
+use std::time::Instant;
+
+use goalbabble::body::{Body, JointLimits, Kinematics, SimBody};
+use goalbabble::eval::{evaluate, evaluate_feedback, Branch, Evaluation, FeedbackEval};
+use goalbabble::goal::Targets;
+use goalbabble::rng::{stream, Rng, Stream};
+use goalbabble::{BodyError, BuildError, GoalBabbler, Model};
+use rayon::prelude::*;
+use thiserror::Error;
+
+use crate::config::BranchRule;
+use crate::files::checkpoint::RunState;
+use crate::files::epochs::EpochRow;
+use crate::files::FileError;
+use crate::prepared::{PrepareError, Prepared};
+
+/// Why a run could not start, continue or be recorded.
+#[derive(Debug, Error)]
+pub enum RunError {
+    /// The config's targets or babbler.
+    #[error("{0}")]
+    Prepare(#[from] PrepareError),
+    /// The babbler could not be built or restored.
+    #[error("{0}")]
+    Build(#[from] BuildError),
+    /// The body's dimensions differ from the config's model's.
+    #[error("the body has m = {body_m}, n = {body_n} but the config's model has m = {m}, n = {n}")]
+    Shape {
+        /// The body's joints.
+        body_m: usize,
+        /// The body's task dimensions.
+        body_n: usize,
+        /// The model's joints.
+        m: usize,
+        /// The model's task dimensions.
+        n: usize,
+    },
+    /// A checkpoint made with another config.
+    #[error("the checkpoint does not fit this config: {0}")]
+    Mismatch(String),
+    /// A body that cannot be made.
+    #[error("{0}")]
+    Body(#[from] BodyError),
+    /// Writing or reading a file.
+    #[error("{0}")]
+    File(#[from] FileError),
+}
+
+/// What [`Run::next_epoch`] did.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Advance {
+    /// An epoch ended (epoch 0: the evaluation before learning).
+    Epoch(EpochRow),
+    /// `stop` asked to stop before the next sample; the run can be saved and continued.
+    Interrupted,
+    /// Every epoch has run, or the run stopped early ([`Run::stopped`] says why).
+    Done,
+}
+
+/// A run in progress (see the module docs).
+pub struct Run<'p> {
+    prepared: &'p Prepared,
+    seed: u64,
+    rep: u64,
+    babbler: GoalBabbler,
+    epochs: Vec<EpochRow>,
+    interest: Vec<Vec<f64>>,
+    eval_rng: Rng,
+    stopped: Option<String>,
+    weight_sum: f64,
+}
+
+impl<'p> Run<'p> {
+    /// A fresh run of repetition `rep` of `prepared` with `seed`, on a body whose commands are
+    /// clipped to `limits`.
+    pub fn new(prepared: &'p Prepared, seed: u64, rep: u64, limits: &JointLimits) -> Result<Self, RunError> {
+        Ok(Self {
+            prepared,
+            seed,
+            rep,
+            babbler: prepared.babbler(seed, rep, limits)?,
+            epochs: Vec::with_capacity(prepared.config.epochs + 1),
+            interest: Vec::new(),
+            eval_rng: stream(seed, rep, Stream::Evaluation),
+            stopped: None,
+            weight_sum: 0.0,
+        })
+    }
+
+    /// Continues a run of `prepared` from its saved state, after checking that the state is one of
+    /// this config (the babbler's parameters are what the config makes); on error nothing is lost.
+    pub fn from_state(prepared: &'p Prepared, state: RunState, limits: &JointLimits) -> Result<Self, RunError> {
+        let fresh = prepared.babbler(state.seed, state.rep, limits)?;
+        if state.babbler.params() != fresh.params() {
+            return Err(RunError::Mismatch(format!(
+                "its learner was made with other parameters (dimensions n = {}, m = {} against n = {}, m = {}, or goals, phases, rates)",
+                state.babbler.params().n(),
+                state.babbler.params().m(),
+                fresh.n(),
+                fresh.m()
+            )));
+        }
+        let babbler = GoalBabbler::from_state(state.babbler).map_err(|e| RunError::Mismatch(e.to_string()))?;
+        let cfg = &prepared.config;
+        if state.epochs.len() > cfg.epochs + 1
+            || state.epochs.len() != babbler.epochs() + usize::from(!state.epochs.is_empty())
+        {
+            return Err(RunError::Mismatch(format!(
+                "it has {} epoch records after {} epochs, the config has {} epochs",
+                state.epochs.len(),
+                babbler.epochs(),
+                cfg.epochs
+            )));
+        }
+        if !state.weight_sum.is_finite() || state.epochs.iter().any(|e| !e.val_rmse_m.is_finite()) {
+            return Err(RunError::Mismatch("it holds non-finite figures".into()));
+        }
+        Ok(Self {
+            prepared,
+            seed: state.seed,
+            rep: state.rep,
+            babbler,
+            epochs: state.epochs,
+            interest: state.interest,
+            eval_rng: state.eval_rng,
+            stopped: state.stopped,
+            weight_sum: state.weight_sum,
+        })
+    }
+
+    /// The run as data.
+    pub fn state(&self) -> RunState {
+        RunState {
+            seed: self.seed,
+            rep: self.rep,
+            babbler: self.babbler.state(),
+            epochs: self.epochs.clone(),
+            interest: self.interest.clone(),
+            eval_rng: self.eval_rng.clone(),
+            stopped: self.stopped.clone(),
+            weight_sum: self.weight_sum,
+        }
+    }
+
+    /// The prepared config.
+    pub fn prepared(&self) -> &'p Prepared {
+        self.prepared
+    }
+
+    /// The learner.
+    pub fn babbler(&self) -> &GoalBabbler {
+        &self.babbler
+    }
+
+    /// Learning seed.
+    pub fn seed(&self) -> u64 {
+        self.seed
+    }
+
+    /// The records of the finished epochs.
+    pub fn epochs(&self) -> &[EpochRow] {
+        &self.epochs
+    }
+
+    /// Executed samples so far.
+    pub fn samples(&self) -> u64 {
+        self.babbler.samples()
+    }
+
+    /// Why the run stopped early, if it did.
+    pub fn stopped(&self) -> Option<&str> {
+        self.stopped.as_deref()
+    }
+
+    /// Forgets why the run stopped early, so that it goes on with the next epoch (after the cause,
+    /// say an unreachable robot, is fixed). Returns the reason.
+    pub fn clear_stop(&mut self) -> Option<String> {
+        self.stopped.take()
+    }
+
+    /// Whether every epoch has run or the run has stopped.
+    pub fn is_done(&self) -> bool {
+        self.epochs.len() > self.prepared.config.epochs || self.stopped.is_some()
+    }
+
+    /// Runs the epoch in progress to its end on `body` and evaluates it, unless `stop()` says to
+    /// stop before some sample. Errors of the body that are not skippable end the run (see
+    /// [`Run::stopped`]); what was learned is kept and the partial epoch recorded.
+    pub fn next_epoch(&mut self, body: &mut dyn Body, stop: &dyn Fn() -> bool) -> Advance {
+        if self.is_done() {
+            return Advance::Done;
+        }
+        let epoch = self.epochs.len();
+        let mut done = 0;
+        if epoch > 0 {
+            loop {
+                if stop() {
+                    return Advance::Interrupted;
+                }
+                match self.babbler.step(body) {
+                    Ok(o) => {
+                        self.weight_sum += o.weight;
+                        if o.epoch_ended {
+                            done = self.prepared.config.samples_per_epoch;
+                            break;
+                        }
+                    }
+                    Err(e) => {
+                        self.stopped = Some(format!("epoch {epoch}: {e}"));
+                        done = self.babbler.samples_in_epoch();
+                        self.babbler.end_epoch();
+                        break;
+                    }
+                }
+            }
+        }
+        let ev = self.evaluate(&self.prepared.train);
+        let b = &self.babbler;
+        let rec = EpochRow {
+            epoch,
+            samples: b.samples(),
+            refused: b.refused(),
+            trials: b.trials(),
+            prototypes: b.llm().prototypes(),
+            val_rmse_m: ev.rmse(),
+            val_max_m: ev.max(),
+            val_observed_rmse_m: ev.observed_rmse(),
+            mean_weight: self.weight_sum / done.max(1) as f64,
+            neurons: b.oarbf().map_or(0, |o| o.neurons()),
+            val_rmse_std_m: 0.0,
+            prototypes_std: 0.0,
+            reps: 1,
+        };
+        self.epochs.push(rec.clone());
+        self.interest.extend(self.babbler.interest());
+        self.weight_sum = 0.0;
+        Advance::Epoch(rec)
+    }
+
+    /// The LLM on `targets` with the config's noise-free model, and as observed for noisy bodies.
+    fn evaluate(&mut self, targets: &Targets) -> Evaluation {
+        let cfg = &self.prepared.config;
+        let sigma = cfg.body.noise_sigma;
+        evaluate(
+            self.babbler.llm(),
+            cfg.body.model.as_ref(),
+            targets,
+            (sigma > 0.0).then_some((sigma, &mut self.eval_rng)),
+        )
+    }
+
+    /// The final evaluations: the training and test targets, and the OARBF's feedback queries
+    /// of both from every phase's home.
+    pub fn finish(mut self) -> RunResult {
+        let prepared = self.prepared;
+        let cfg = &prepared.config;
+        let model: &dyn Kinematics = cfg.body.model.as_ref();
+        let train = self.evaluate(&prepared.train);
+        let test = self.evaluate(&prepared.test);
+        let mut babbler = self.babbler;
+        let mut solutions: Vec<goalbabble::learner::Llm> = babbler.phase_llms().to_vec();
+        solutions.push(babbler.llm().clone());
+        let oarbf = match (babbler.oarbf_mut(), &cfg.oarbf) {
+            (Some(net), Some(o)) => {
+                let criterion = |targets: &Targets| match cfg.branch {
+                    BranchRule::Curvature => Branch::Curvature,
+                    BranchRule::PhaseSolutions => {
+                        let per_phase: Vec<Vec<Vec<f64>>> = solutions
+                            .iter()
+                            .map(|l| evaluate(l, model, targets, None).postures)
+                            .collect();
+                        Branch::PhaseSolutions(
+                            (0..targets.len())
+                                .map(|t| per_phase.iter().map(|p| p[t].clone()).collect())
+                                .collect(),
+                        )
+                    }
+                };
+                let mut queries = |targets: &Targets| -> Vec<FeedbackEval> {
+                    let criterion = criterion(targets);
+                    prepared
+                        .homes
+                        .iter()
+                        .enumerate()
+                        .map(|(k, home)| {
+                            evaluate_feedback(
+                                net,
+                                model,
+                                targets,
+                                (k, &home.q),
+                                &criterion,
+                                o.tolerance,
+                                o.max_iterations,
+                            )
+                        })
+                        .collect()
+                };
+                let (mut train, mut test) = (queries(&prepared.train), queries(&prepared.test));
+                let sigma = cfg.body.noise_sigma;
+                if sigma > 0.0 {
+                    for ev in &mut train {
+                        ev.observe(model, &prepared.train, sigma, &mut self.eval_rng);
+                    }
+                    for ev in &mut test {
+                        ev.observe(model, &prepared.test, sigma, &mut self.eval_rng);
+                    }
+                }
+                Some(OarbfOutcome {
+                    neurons: net.neurons(),
+                    train,
+                    test,
+                })
+            }
+            _ => None,
+        };
+        RunResult {
+            oarbf,
+            samples: babbler.samples(),
+            refused: babbler.refused(),
+            trials: babbler.trials(),
+            epochs: self.epochs,
+            babbler,
+            train,
+            test,
+            stopped: self.stopped,
+            interest: self.interest,
+        }
+    }
+}
+
+/// The outcome of a run.
+#[derive(Debug, Clone)]
+pub struct RunResult {
+    /// One record per epoch, epoch 0 first.
+    pub epochs: Vec<EpochRow>,
+    /// The learner as it ended (its LLM, OARBF, ...).
+    pub babbler: GoalBabbler,
+    /// Final evaluation of the LLM on the training targets.
+    pub train: Evaluation,
+    /// Final evaluation of the LLM on the test targets.
+    pub test: Evaluation,
+    /// Executed samples.
+    pub samples: u64,
+    /// Refused commands.
+    pub refused: u64,
+    /// Finished goal trials.
+    pub trials: u64,
+    /// Why the run stopped early, if it did (everything learned until then is kept).
+    pub stopped: Option<String>,
+    /// The interest of every goal after every epoch (epoch 0 first), for selectors that have one.
+    pub interest: Vec<Vec<f64>>,
+    /// The OARBF's feedback evaluations, when it learned.
+    pub oarbf: Option<OarbfOutcome>,
+}
+
+impl RunResult {
+    /// The learned model.
+    pub fn model(&self) -> Model {
+        self.babbler.to_model()
+    }
+
+    /// LLM prototypes at the end.
+    pub fn prototypes(&self) -> usize {
+        self.babbler.llm().prototypes()
+    }
+
+    /// The final validation RMSE of the run's model (m): the OARBF's feedback queries of the
+    /// training targets from every phase's home when an OARBF learned, else the LLM's.
+    pub fn validation_rmse(&self) -> f64 {
+        self.oarbf.as_ref().map_or(self.train.rmse(), OarbfOutcome::train_rmse)
+    }
+
+    /// The test RMSE of the run's model (m), in the same sense.
+    pub fn test_rmse(&self) -> f64 {
+        self.oarbf.as_ref().map_or(self.test.rmse(), OarbfOutcome::test_rmse)
+    }
+}
+
+/// The OARBF's feedback queries from every phase's home posture at the end of a run.
+#[derive(Debug, Clone)]
+pub struct OarbfOutcome {
+    /// Its neurons.
+    pub neurons: usize,
+    /// Queries of the training targets, one evaluation per start posture.
+    pub train: Vec<FeedbackEval>,
+    /// Queries of the test targets, one evaluation per start posture.
+    pub test: Vec<FeedbackEval>,
+}
+
+impl OarbfOutcome {
+    fn errors(evals: &[FeedbackEval]) -> Vec<f64> {
+        evals.iter().flat_map(|e| e.errors.iter().copied()).collect()
+    }
+
+    /// RMSE of `evals`' errors as observed, when every one has them.
+    fn observed(evals: &[FeedbackEval]) -> Option<f64> {
+        let all: Option<Vec<Vec<f64>>> = evals.iter().map(|e| e.observed_errors.clone()).collect();
+        all.map(|v| goalbabble::eval::rmse(&v.concat()))
+    }
+
+    /// Queries of the training targets (every start).
+    pub fn train_queries(&self) -> usize {
+        Self::errors(&self.train).len()
+    }
+
+    /// Queries of the test targets (every start).
+    pub fn test_queries(&self) -> usize {
+        Self::errors(&self.test).len()
+    }
+
+    /// RMSE over every training query from every start (m).
+    pub fn train_rmse(&self) -> f64 {
+        goalbabble::eval::rmse(&Self::errors(&self.train))
+    }
+
+    /// RMSE over every test query from every start (m).
+    pub fn test_rmse(&self) -> f64 {
+        goalbabble::eval::rmse(&Self::errors(&self.test))
+    }
+
+    /// The training queries' RMSE as observed (m), for noisy bodies.
+    pub fn train_observed_rmse(&self) -> Option<f64> {
+        Self::observed(&self.train)
+    }
+
+    /// The test queries' RMSE as observed through the body's noise (m), for noisy bodies.
+    pub fn test_observed_rmse(&self) -> Option<f64> {
+        Self::observed(&self.test)
+    }
+
+    /// Share of all queries (training and test, every start) that stayed in their start's branch.
+    pub fn consistency(&self) -> f64 {
+        let all: Vec<bool> = self
+            .train
+            .iter()
+            .chain(&self.test)
+            .flat_map(|e| e.consistent.clone())
+            .collect();
+        all.iter().filter(|c| **c).count() as f64 / all.len().max(1) as f64
+    }
+
+    /// Training queries (every start) missed by more than `threshold` metres.
+    pub fn train_missed(&self, threshold: f64) -> usize {
+        Self::errors(&self.train).iter().filter(|e| **e > threshold).count()
+    }
+
+    /// Test queries (every start) missed by more than `threshold` metres.
+    pub fn test_missed(&self, threshold: f64) -> usize {
+        Self::errors(&self.test).iter().filter(|e| **e > threshold).count()
+    }
+
+    /// Share of all queries that converged.
+    pub fn converged(&self) -> f64 {
+        let all: Vec<bool> = self
+            .train
+            .iter()
+            .chain(&self.test)
+            .flat_map(|e| e.converged.clone())
+            .collect();
+        all.iter().filter(|c| **c).count() as f64 / all.len().max(1) as f64
+    }
+}
+
+/// What a driven run reports to its caller: progress, checkpoints, Ctrl-C.
+pub trait Observer {
+    /// Whether to stop before the next sample (say, after Ctrl-C).
+    fn stop(&self) -> bool {
+        false
+    }
+    /// After every epoch (epoch 0 included). An error ends the drive.
+    fn epoch(&mut self, _run: &Run<'_>, _body: &dyn Body, _record: &EpochRow) -> Result<(), RunError> {
+        Ok(())
+    }
+    /// When [`Observer::stop`] stopped the run between two samples (save it here).
+    fn interrupted(&mut self, _run: &Run<'_>, _body: &dyn Body) -> Result<(), RunError> {
+        Ok(())
+    }
+    /// After the last epoch, or after the run stopped early, before [`Run::finish`].
+    fn ended(&mut self, _run: &Run<'_>, _body: &dyn Body) -> Result<(), RunError> {
+        Ok(())
+    }
+}
+
+/// An observer that only counts epochs into a callback.
+pub struct OnEpoch<F: FnMut(&EpochRow)>(pub F);
+
+impl<F: FnMut(&EpochRow)> Observer for OnEpoch<F> {
+    fn epoch(&mut self, _run: &Run<'_>, _body: &dyn Body, record: &EpochRow) -> Result<(), RunError> {
+        (self.0)(record);
+        Ok(())
+    }
+}
+
+/// How a drive ended.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Ended {
+    /// Every epoch ran, or the run stopped early ([`Run::stopped`]).
+    Done,
+    /// The observer asked to stop; the run can be saved and continued.
+    Interrupted,
+}
+
+/// Drives `run` on `body` to its end (or until `observer` stops it), reporting every epoch.
+pub fn drive(run: &mut Run<'_>, body: &mut dyn Body, observer: &mut dyn Observer) -> Result<Ended, RunError> {
+    let model = run.prepared.config.body.model.as_ref();
+    if body.m() != model.m() || body.n() != model.n() {
+        return Err(RunError::Shape {
+            body_m: body.m(),
+            body_n: body.n(),
+            m: model.m(),
+            n: model.n(),
+        });
+    }
+    loop {
+        match run.next_epoch(body, &|| observer.stop()) {
+            Advance::Epoch(rec) => observer.epoch(run, body, &rec)?,
+            Advance::Interrupted => {
+                observer.interrupted(run, body)?;
+                return Ok(Ended::Interrupted);
+            }
+            Advance::Done => break,
+        }
+    }
+    observer.ended(run, body)?;
+    Ok(Ended::Done)
+}
+
+/// The config's simulated body for repetition `rep` with `seed`: its model and observation noise.
+pub fn sim_body(prepared: &Prepared, seed: u64, rep: u64) -> Result<SimBody, RunError> {
+    let cfg = &prepared.config;
+    let model: Arc<dyn Kinematics> = cfg.body.model.clone();
+    Ok(SimBody::new(
+        model,
+        cfg.body.noise_sigma,
+        stream(seed, rep, Stream::Body),
+    )?)
+}
+
+/// Runs repetition `rep` of `prepared` with `seed` on its simulated body, calling `on_epoch`
+/// after every epoch (and once for epoch 0).
+pub fn run(
+    prepared: &Prepared,
+    seed: u64,
+    rep: u64,
+    on_epoch: &mut dyn FnMut(&EpochRow),
+) -> Result<RunResult, RunError> {
+    let mut body = sim_body(prepared, seed, rep)?;
+    let mut run = Run::new(prepared, seed, rep, body.limits())?;
+    drive(&mut run, &mut body, &mut OnEpoch(on_epoch))?;
+    Ok(run.finish())
+}
+
+/// One finished repetition.
+#[derive(Debug, Clone)]
+pub struct RepOutcome {
+    /// Repetition index.
+    pub rep: u64,
+    /// Its result.
+    pub result: RunResult,
+    /// Its wall time (s).
+    pub wall_s: f64,
+}
+
+/// Runs the repetitions `reps` of `prepared` with `seed` in parallel (rayon), calling
+/// `on_epoch(rep, record)` from whichever thread runs a repetition. Results come back in the order
+/// of `reps`; each repetition is as `run(prepared, seed, rep, ..)` alone would make it.
+pub fn run_reps(
+    prepared: &Prepared,
+    seed: u64,
+    reps: &[u64],
+    on_epoch: &(dyn Fn(u64, &EpochRow) + Sync),
+) -> Result<Vec<RepOutcome>, RunError> {
+    reps.par_iter()
+        .map(|&rep| {
+            let start = Instant::now();
+            let result = run(prepared, seed, rep, &mut |e| on_epoch(rep, e))?;
+            Ok(RepOutcome {
+                rep,
+                result,
+                wall_s: start.elapsed().as_secs_f64(),
+            })
+        })
+        .collect()
+}

@@ -1,0 +1,335 @@
+//! Table I of the paper (10R arm, goal-selection rows): which presets make its rows, the paper's
+//! figures, and how our figures are computed from the repetitions' records.
+//!
+//! - `val_rmse_mm`: mean over repetitions of the final validation RMSE (training targets).
+//! - `test_rmse_mm`: mean over repetitions of the test RMSE (held-out targets).
+//! - `std_mm`: sample standard deviation across repetitions of the final validation RMSE.
+//! - `median_mm`: median over repetitions of the final validation RMSE (robust to the few runs
+//!   that lock into a wrong inverse early).
+//! - `std_epochs_mm`: the across-repetition standard deviation of the validation RMSE, averaged
+//!   over all epochs after epoch 0 (the shaded band of the paper's Fig. 5a, averaged).
+//! - `converge_epoch`: the first epoch from which the mean validation RMSE stays within 10 % of its
+//!   final value.
+//! - `missed_targets`: mean over repetitions of the training targets missed by more than 1 cm at
+//!   the end (`missed_test`: the same for test targets).
+//! - `wall_s`: sum of the repetitions' wall times (their compute cost, whatever the parallelism).
+//! - AGB rows: the RMSEs are those of the OARBF's output-feedback queries of the training (test)
+//!   targets from both home postures at the end; `consistency` is the share of those queries that
+//!   end in their start posture's branch (the sign of the curvature), `neurons` the mean network
+//!   size; `converge_epoch` and `std_epochs_mm` still follow the LLM's per-epoch validation.
+
+use crate::files::epochs::EpochRow;
+use crate::files::summary::RunSummary;
+use crate::files::table::Table1Row;
+use crate::results::Rep;
+use crate::stats::{converge_epoch, epoch_stats, mean, mean_std, median};
+
+/// The paper's figures for a row (mm), where it has them.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PaperRow {
+    /// avg. validation RMSE.
+    pub val_mm: f64,
+    /// avg. test RMSE.
+    pub test_mm: f64,
+    /// avg. RMSE std.
+    pub std_mm: f64,
+}
+
+/// A row of Table I: a label, the preset that runs it, and the paper's figures.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Method {
+    /// Short name: the row's folder and its `method` column.
+    pub key: &'static str,
+    /// As the paper's table names it.
+    pub label: &'static str,
+    /// The preset run for it.
+    pub preset: &'static str,
+    /// The paper's figures.
+    pub paper: PaperRow,
+}
+
+/// Table I's rows: goal selection, then associative goal babbling (AGB, whose RMSEs are the
+/// OARBF's feedback queries from both home postures; the paper's AGB grew 66 neurons).
+pub const METHODS: &[Method] = &[
+    Method {
+        key: "random",
+        label: "Original GB (random selection)",
+        preset: "planar10-random",
+        paper: PaperRow {
+            val_mm: 7.4,
+            test_mm: 3.6,
+            std_mm: 5.0,
+        },
+    },
+    Method {
+        key: "re-prog",
+        label: "Interest: RE + Prog",
+        preset: "planar10-interest-prog",
+        paper: PaperRow {
+            val_mm: 2.7,
+            test_mm: 1.9,
+            std_mm: 0.8,
+        },
+    },
+    Method {
+        key: "re-reg",
+        label: "Interest: RE + REg",
+        preset: "planar10-interest-reg",
+        paper: PaperRow {
+            val_mm: 4.7,
+            test_mm: 2.0,
+            std_mm: 1.5,
+        },
+    },
+    Method {
+        key: "re-prog-reg",
+        label: "Interest: RE + Prog + REg",
+        preset: "planar10-interest",
+        paper: PaperRow {
+            val_mm: 4.3,
+            test_mm: 2.3,
+            std_mm: 1.5,
+        },
+    },
+    Method {
+        key: "competence",
+        label: "Competence progress",
+        preset: "planar10-competence",
+        paper: PaperRow {
+            val_mm: 5.5,
+            test_mm: 2.3,
+            std_mm: 1.5,
+        },
+    },
+    Method {
+        key: "agb-random",
+        label: "AGB (random selection)",
+        preset: "planar10-agb",
+        paper: PaperRow {
+            val_mm: 10.0,
+            test_mm: 9.0,
+            std_mm: 30.0,
+        },
+    },
+    Method {
+        key: "agb-interest",
+        label: "AGB (interest-based)",
+        preset: "planar10-agb-interest",
+        paper: PaperRow {
+            val_mm: 9.7,
+            test_mm: 8.0,
+            std_mm: 2.5,
+        },
+    },
+];
+
+/// The method with this key.
+pub fn method(key: &str) -> Option<&'static Method> {
+    METHODS.iter().find(|m| m.key == key)
+}
+
+/// Our figures for one row.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Row {
+    /// The method.
+    pub method: Method,
+    /// Repetitions merged.
+    pub reps: usize,
+    /// Mean final validation RMSE (mm).
+    pub val_rmse_mm: f64,
+    /// Mean test RMSE (mm).
+    pub test_rmse_mm: f64,
+    /// Median over repetitions of the final validation RMSE (mm).
+    pub median_mm: f64,
+    /// Std of the final validation RMSE across repetitions (mm).
+    pub std_mm: f64,
+    /// Across-repetition std of the validation RMSE, averaged over epochs (mm).
+    pub std_epochs_mm: f64,
+    /// First epoch of the mean validation RMSE within 10 % of its final value.
+    pub converge_epoch: usize,
+    /// Mean training targets missed by > 1 cm.
+    pub missed_targets: f64,
+    /// Mean test targets missed by > 1 cm.
+    pub missed_test: f64,
+    /// Mean prototypes.
+    pub prototypes: f64,
+    /// Mean share of consistent OARBF queries (AGB rows).
+    pub consistency: Option<f64>,
+    /// Mean OARBF neurons (AGB rows).
+    pub neurons: Option<f64>,
+    /// Sum of wall times (s).
+    pub wall_s: f64,
+}
+
+/// Computes a row from its repetitions (at least one).
+pub fn row(method: &Method, reps: &[Rep]) -> Row {
+    let col = |f: &dyn Fn(&RunSummary) -> f64| reps.iter().map(|r| f(&r.summary)).collect::<Vec<f64>>();
+    let runs: Vec<&[EpochRow]> = reps.iter().map(|r| r.epochs.as_slice()).collect();
+    let stats = epoch_stats(&runs);
+    let band: Vec<f64> = stats.iter().skip(1).map(|s| s.val_rmse_std_m).collect();
+    let vals = col(&|s| s.validation_rmse());
+    Row {
+        method: *method,
+        reps: reps.len(),
+        val_rmse_mm: 1e3 * mean(&vals),
+        test_rmse_mm: 1e3 * mean(&col(&|s| s.test_rmse())),
+        median_mm: 1e3 * median(&vals),
+        std_mm: 1e3 * mean_std(&vals).1,
+        std_epochs_mm: 1e3 * if band.is_empty() { 0.0 } else { mean(&band) },
+        converge_epoch: converge_epoch(&stats),
+        missed_targets: mean(&col(&|s| s.train_missed() as f64)),
+        missed_test: mean(&col(&|s| s.test_missed() as f64)),
+        prototypes: mean(&col(&|s| s.prototypes as f64)),
+        consistency: optional_mean(reps.iter().map(|r| r.summary.oarbf.as_ref().map(|o| o.consistency))),
+        neurons: optional_mean(reps.iter().map(|r| r.summary.oarbf.as_ref().map(|o| o.neurons as f64))),
+        wall_s: col(&|s| s.wall_s).iter().sum(),
+    }
+}
+
+/// The mean of the values present; `None` when none is.
+fn optional_mean(values: impl Iterator<Item = Option<f64>>) -> Option<f64> {
+    let v: Vec<f64> = values.flatten().collect();
+    (!v.is_empty()).then(|| mean(&v))
+}
+
+impl Row {
+    /// The row of `table1.csv`.
+    pub fn to_csv_row(&self) -> Table1Row {
+        let p = self.method.paper;
+        Table1Row {
+            method: self.method.key.into(),
+            label: self.method.label.into(),
+            reps: self.reps,
+            val_rmse_mm: self.val_rmse_mm,
+            test_rmse_mm: self.test_rmse_mm,
+            std_mm: self.std_mm,
+            median_mm: self.median_mm,
+            std_epochs_mm: self.std_epochs_mm,
+            converge_epoch: self.converge_epoch,
+            missed_targets: self.missed_targets,
+            missed_test: self.missed_test,
+            prototypes: self.prototypes,
+            consistency: self.consistency,
+            neurons: self.neurons,
+            wall_s: self.wall_s,
+            paper_val_rmse_mm: p.val_mm,
+            paper_test_rmse_mm: p.test_mm,
+            paper_std_mm: p.std_mm,
+        }
+    }
+}
+
+/// `table1.csv`.
+pub fn csv(rows: &[Row]) -> String {
+    crate::files::table::write(&rows.iter().map(Row::to_csv_row).collect::<Vec<_>>())
+}
+
+/// `table1.md`: ours beside the paper's, in mm.
+pub fn markdown(rows: &[Row], targets: (usize, usize)) -> String {
+    let mut s = String::from(
+        "| goal selection | reps | val. RMSE [mm] (paper) | test RMSE [mm] (paper) | RMSE std [mm] (paper) | median val. RMSE [mm] | std over epochs [mm] | converged at epoch | missed > 1 cm (train / test) | consistent | neurons | wall [s] |\n|---|---|---|---|---|---|---|---|---|---|---|---|\n",
+    );
+    for r in rows {
+        let p = r.method.paper;
+        s.push_str(&format!(
+            "| {} | {} | {:.1} ({}) | {:.1} ({}) | {:.1} ({}) | {:.1} | {:.1} | {} | {:.1} / {:.1} | {} | {} | {:.1} |\n",
+            r.method.label,
+            r.reps,
+            r.val_rmse_mm,
+            p.val_mm,
+            r.test_rmse_mm,
+            p.test_mm,
+            r.std_mm,
+            p.std_mm,
+            r.median_mm,
+            r.std_epochs_mm,
+            r.converge_epoch,
+            r.missed_targets,
+            r.missed_test,
+            r.consistency.map(|c| format!("{:.1} %", 100.0 * c)).unwrap_or_else(|| "–".into()),
+            r.neurons.map(|k| format!("{k:.0}")).unwrap_or_else(|| "–".into()),
+            r.wall_s
+        ));
+    }
+    s.push_str(&format!(
+        "\n{} training and {} test targets; RMSE of the final epoch, mean over repetitions; definitions in docs/results.md (\"How the figures are computed\").\n",
+        targets.0, targets.1
+    ));
+    s
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::config;
+    use crate::files::summary::SetFigures;
+
+    fn rep(final_val: f64, test: f64, missed: usize, wall: f64) -> Rep {
+        let epochs = (0..3)
+            .map(|e| EpochRow {
+                epoch: e,
+                samples: 100 * e as u64,
+                refused: 0,
+                trials: 0,
+                prototypes: 10,
+                val_rmse_m: [0.1, 0.02, final_val][e],
+                val_max_m: 0.0,
+                val_observed_rmse_m: None,
+                mean_weight: 0.0,
+                neurons: 0,
+                val_rmse_std_m: 0.0,
+                prototypes_std: 0.0,
+                reps: 1,
+            })
+            .collect();
+        let set = |rmse_m: f64, missed_1cm: usize| SetFigures {
+            targets: 10,
+            rmse_m,
+            max_m: rmse_m,
+            observed_rmse_m: None,
+            missed_1cm,
+        };
+        Rep {
+            summary: RunSummary {
+                goalbabble_version: "test".into(),
+                name: "t".into(),
+                seed: 1,
+                repetition: 0,
+                wall_s: wall,
+                samples: 200,
+                refused: 0,
+                trials: 20,
+                prototypes: 10,
+                epochs: 2,
+                validation: set(final_val, missed),
+                test: set(test, 0),
+                samples_to_1cm: None,
+                stopped: None,
+                oarbf: None,
+                config: config::parse(None, None, &[]).unwrap(),
+            },
+            epochs,
+        }
+    }
+
+    #[test]
+    fn row_figures() {
+        let r = row(&METHODS[0], &[rep(0.004, 0.003, 2, 1.0), rep(0.006, 0.005, 4, 2.0)]);
+        assert!((r.val_rmse_mm - 5.0).abs() < 1e-9);
+        assert!((r.test_rmse_mm - 4.0).abs() < 1e-9);
+        assert!((r.std_mm - 2f64.sqrt()).abs() < 1e-9);
+        assert_eq!(r.missed_targets, 3.0);
+        assert_eq!(r.wall_s, 3.0);
+        // Mean validation 0.1, 0.02, 0.005: within 10 % of 0.005 only at the last epoch.
+        assert_eq!(r.converge_epoch, 2);
+        // Epoch stds: epoch 1: 0, epoch 2: √2 mm → mean √2/2.
+        assert!((r.std_epochs_mm - 2f64.sqrt() / 2.0).abs() < 1e-9);
+        let c = csv(std::slice::from_ref(&r));
+        assert!(c.starts_with("method,label,reps,val_rmse_mm,test_rmse_mm,std_mm"));
+        assert!(c.contains("\nrandom,Original GB (random selection),2,"), "{c}");
+        let back = crate::files::table::parse(&c, "t.csv").unwrap();
+        assert_eq!(back[0], r.to_csv_row());
+        let md = markdown(&[r], (120, 100));
+        assert!(md.contains("| 5.0 (7.4) | 4.0 (3.6) | 1.4 (5) | 5.0 |"), "{md}");
+    }
+}

@@ -1,0 +1,315 @@
+//! # goalbabble-report
+//!
+//! Figures and reports from result files (never during learning): [`load`] reads what `run`,
+//! `run --reps` or `table1` wrote into a folder, through the typed file schemas of
+//! [`goalbabble_lab::files`]; [`figures`] draws the paper's kinds of figure as PNG and SVG;
+//! [`html`] writes an `index.html` showing the summary and every figure. [`plot`] does all three.
+//! The figures are described in the repository's `docs/results.md`.
+#![warn(missing_docs)]
+
+pub mod figures;
+pub mod html;
+
+use std::path::{Path, PathBuf};
+
+use goalbabble_lab::config::PerJoint;
+use goalbabble_lab::config::RawBody;
+use goalbabble_lab::files::epochs::{self, EpochRow};
+use goalbabble_lab::files::queries::{self, QueryRow};
+use goalbabble_lab::files::summary::SummaryFile;
+use goalbabble_lab::files::table;
+use goalbabble_lab::files::targets::{self, TargetRow};
+use goalbabble_lab::files::{interest, read_text, FileError};
+use thiserror::Error;
+
+/// Why a folder could not be plotted.
+#[derive(Debug, Error)]
+pub enum ReportError {
+    /// A result file is missing or malformed.
+    #[error("{0}")]
+    File(#[from] FileError),
+    /// The folder holds no result files.
+    #[error("{0} holds no results of goalbabble run or table1 (expected summary.json and epochs.csv, or table1.csv)")]
+    NoResults(String),
+    /// Drawing failed.
+    #[error("drawing {file}: {message}")]
+    Draw {
+        /// The figure.
+        file: String,
+        /// What failed.
+        message: String,
+    },
+}
+
+/// The files of one run (a single run's folder, or the first repetition of a set).
+#[derive(Debug, Clone)]
+pub struct RunFiles {
+    /// The folder.
+    pub dir: PathBuf,
+    /// Task dimensions.
+    pub n: usize,
+    /// Training targets and how they were reached.
+    pub train: Vec<TargetRow>,
+    /// Test targets and how they were reached.
+    pub test: Vec<TargetRow>,
+    /// Interest of every goal after every epoch (rows: epochs), if the selector has one.
+    pub interest: Option<Vec<Vec<f64>>>,
+    /// The OARBF's queries, if it learned.
+    pub queries: Vec<QueryRow>,
+    /// The body from the config.
+    pub body: Option<RawBody>,
+    /// The home postures of the phases (the config's `q_home` first).
+    pub homes: Vec<Vec<f64>>,
+}
+
+/// A line of the figures: one method (a table row) or one run.
+#[derive(Debug, Clone)]
+pub struct Series {
+    /// Short key (file names): the table row's key, or the run's name.
+    pub key: String,
+    /// Legend label.
+    pub label: String,
+    /// Per-epoch means and spreads.
+    pub epochs: Vec<EpochRow>,
+    /// Repetitions behind the means.
+    pub reps: usize,
+    /// One run's files, for the figures of single runs.
+    pub run: Option<RunFiles>,
+}
+
+/// What a result folder holds.
+#[derive(Debug, Clone)]
+pub struct Report {
+    /// The folder.
+    pub dir: PathBuf,
+    /// Title (the config's name, or "Table I").
+    pub title: String,
+    /// The series to draw.
+    pub series: Vec<Series>,
+    /// The summary as rows of (label, value) cells, header first.
+    pub table: Vec<Vec<String>>,
+}
+
+/// The postures a per-joint value stands for, for `m` joints.
+fn per_joint(v: &PerJoint, m: usize) -> Vec<f64> {
+    match v {
+        PerJoint::One(x) => vec![*x; m],
+        PerJoint::Each(v) => v.clone(),
+    }
+}
+
+fn read_run(dir: &Path) -> Result<RunFiles, ReportError> {
+    let summary = SummaryFile::read(dir)?;
+    let config = summary.config();
+    let train = targets::read(&dir.join("train_targets.csv"))?;
+    let test = targets::read(&dir.join("test_targets.csv"))?;
+    let n = train.first().map_or(0, |t| t.target.len());
+    let m = train.first().map_or(0, |t| t.q.len());
+    let mut homes = vec![per_joint(&config.home.q, m)];
+    if !config.phase.is_empty() {
+        homes = config.phase.iter().map(|p| per_joint(&p.q_home, m)).collect();
+    }
+    let ipath = dir.join("interest.csv");
+    let interest = if ipath.exists() {
+        Some(interest::parse(&read_text(&ipath)?, &ipath.display().to_string())?)
+    } else {
+        None
+    };
+    let queries = if dir.join("oarbf_queries.csv").exists() {
+        queries::read(dir)?
+    } else {
+        Vec::new()
+    };
+    Ok(RunFiles {
+        dir: dir.to_path_buf(),
+        n,
+        train,
+        test,
+        interest,
+        queries,
+        body: Some(config.body.clone()),
+        homes,
+    })
+}
+
+/// The folder of a series' example run: the folder itself, or its first repetition.
+fn example_run(dir: &Path) -> Option<PathBuf> {
+    if dir.join("train_targets.csv").exists() {
+        return Some(dir.to_path_buf());
+    }
+    let mut reps: Vec<PathBuf> = std::fs::read_dir(dir)
+        .ok()?
+        .filter_map(|e| e.ok().map(|e| e.path()))
+        .filter(|p| {
+            p.file_name()
+                .and_then(|n| n.to_str())
+                .is_some_and(|n| n.starts_with("rep-"))
+                && p.join("train_targets.csv").exists()
+        })
+        .collect();
+    reps.sort();
+    reps.into_iter().next()
+}
+
+fn series(dir: &Path, key: &str, label: &str) -> Result<Series, ReportError> {
+    let epochs = epochs::read(dir)?;
+    let reps = epochs.iter().map(|e| e.reps).max().unwrap_or(1);
+    let run = match example_run(dir) {
+        Some(d) => Some(read_run(&d)?),
+        None => None,
+    };
+    Ok(Series {
+        key: key.to_string(),
+        label: label.to_string(),
+        epochs,
+        reps,
+        run,
+    })
+}
+
+fn mm(v: f64) -> String {
+    if v.is_finite() {
+        format!("{:.1}", v * 1e3)
+    } else {
+        "–".into()
+    }
+}
+
+/// Reads a result folder: a `table1` folder (its `table1.csv` and row folders), or the folder of
+/// `run` (single or `--reps`).
+pub fn load(dir: &Path) -> Result<Report, ReportError> {
+    let tpath = dir.join("table1.csv");
+    if tpath.exists() {
+        let text = read_text(&tpath)?;
+        let rows = table::parse(&text, &tpath.display().to_string())?;
+        let mut all = Vec::new();
+        for r in &rows {
+            all.push(series(&dir.join(&r.method), &r.method, &r.label)?);
+        }
+        let mut cells: Vec<Vec<String>> = Vec::new();
+        let mut lines = text.lines();
+        if let Some(h) = lines.next() {
+            cells.push(h.split(',').map(str::to_string).collect());
+        }
+        let f = |v: f64| format!("{v:.3}");
+        let o = |v: Option<f64>| v.map(f).unwrap_or_default();
+        for r in &rows {
+            cells.push(vec![
+                r.method.clone(),
+                r.label.clone(),
+                r.reps.to_string(),
+                f(r.val_rmse_mm),
+                f(r.test_rmse_mm),
+                f(r.std_mm),
+                f(r.median_mm),
+                f(r.std_epochs_mm),
+                r.converge_epoch.to_string(),
+                f(r.missed_targets),
+                f(r.missed_test),
+                f(r.prototypes),
+                o(r.consistency),
+                o(r.neurons),
+                f(r.wall_s),
+                f(r.paper_val_rmse_mm),
+                f(r.paper_test_rmse_mm),
+                f(r.paper_std_mm),
+            ]);
+        }
+        return Ok(Report {
+            dir: dir.to_path_buf(),
+            title: "Table I".into(),
+            series: all,
+            table: cells,
+        });
+    }
+    if !dir.join("summary.json").exists() || !dir.join("epochs.csv").exists() {
+        return Err(ReportError::NoResults(dir.display().to_string()));
+    }
+    let summary = SummaryFile::read(dir)?;
+    let name = summary.name().to_string();
+    let mut cells = vec![vec!["figure".to_string(), "value".to_string()]];
+    let mut add = |label: &str, value: String| cells.push(vec![label.to_string(), value]);
+    add("config", name.clone());
+    match &summary {
+        SummaryFile::Run(s) => {
+            add("seed", s.seed.to_string());
+            add("executed samples", s.samples.to_string());
+            add("validation RMSE [mm]", mm(s.validation.rmse_m));
+            add("test RMSE [mm]", mm(s.test.rmse_m));
+            if let (Some(v), Some(t)) = (s.validation.observed_rmse_m, s.test.observed_rmse_m) {
+                add(
+                    "validation / test RMSE as observed [mm]",
+                    format!("{} / {}", mm(v), mm(t)),
+                );
+            }
+            add("LLM prototypes", s.prototypes.to_string());
+            if let Some(o) = &s.oarbf {
+                add("OARBF neurons", o.neurons.to_string());
+                add(
+                    "OARBF training / test RMSE [mm]",
+                    format!("{} / {}", mm(o.train.rmse_m), mm(o.test.rmse_m)),
+                );
+                add("consistency", format!("{:.1} %", 100.0 * o.consistency));
+            }
+        }
+        SummaryFile::Repetitions(s) => {
+            add("seed", s.seed.to_string());
+            add("repetitions", s.reps.to_string());
+            add("executed samples", format!("{}", s.samples));
+            let what = if s.oarbf.is_some() { "OARBF " } else { "" };
+            add(
+                &format!("{what}validation RMSE [mm]"),
+                format!("{} ± {}", mm(s.validation.mean_m), mm(s.validation.std_m)),
+            );
+            add(
+                &format!("{what}test RMSE [mm]"),
+                format!("{} ± {}", mm(s.test.mean_m), mm(s.test.std_m)),
+            );
+            if let (Some(v), Some(t)) = (s.validation.observed_mean_m, s.test.observed_mean_m) {
+                add(
+                    "validation / test RMSE as observed [mm]",
+                    format!("{} / {}", mm(v), mm(t)),
+                );
+            }
+            add("LLM prototypes", format!("{}", s.prototypes));
+            if let Some(o) = &s.oarbf {
+                add("OARBF neurons", format!("{:.0}", o.neurons));
+                add("consistency", format!("{:.1} %", 100.0 * o.consistency.mean));
+            }
+        }
+    }
+    if let Some(p) = &summary.config().paper {
+        let show = |v: Option<f64>| v.map_or("–".into(), |v| format!("{v}"));
+        add(
+            "paper: validation / test RMSE [mm]",
+            format!("{} / {}", show(p.validation_rmse_mm), show(p.test_rmse_mm)),
+        );
+        if !p.note.is_empty() {
+            add("paper", p.note.clone());
+        }
+    }
+    let one = series(dir, &name, &name)?;
+    Ok(Report {
+        dir: dir.to_path_buf(),
+        title: name,
+        series: vec![one],
+        table: cells,
+    })
+}
+
+/// What [`plot`] wrote.
+#[derive(Debug, Clone, Default)]
+pub struct Written {
+    /// Every figure, as (title, PNG file name, SVG file name), in the order of the page.
+    pub figures: Vec<(String, String, String)>,
+    /// The page.
+    pub index: PathBuf,
+}
+
+/// Draws every figure of the folder's results into it (PNG and SVG) and writes `index.html`.
+pub fn plot(dir: &Path) -> Result<Written, ReportError> {
+    let report = load(dir)?;
+    let figures = figures::draw_all(&report, dir)?;
+    let index = html::write(&report, &figures, dir)?;
+    Ok(Written { figures, index })
+}

@@ -1,0 +1,370 @@
+//! What is fixed about a [`GoalBabbler`]: its parameters as plain data ([`GoalBabblerParams`],
+//! checked once by [`GoalBabblerParams::check`]) and the typed builder that makes one in code.
+
+use serde::{Deserialize, Serialize};
+use thiserror::Error;
+
+use super::GoalBabbler;
+use crate::body::JointLimits;
+use crate::explore::ExploreParams;
+use crate::goal::{SelectorParams, Targets};
+use crate::learner::{Llm, LlmError, LlmParams, Normaliser, OarbfError, OarbfParams};
+use crate::params::ParamError;
+
+/// A home posture `q` and the hand position `x` observed (or computed) there.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Home {
+    /// The posture (rad; m for prismatic joints).
+    pub q: Vec<f64>,
+    /// The hand position at `q` (m).
+    pub x: Vec<f64>,
+}
+
+/// A phase of associative goal babbling (the paper's Sec. IV-A.2): from epoch `start_epoch` on
+/// (counting finished epochs), the robot returns to `home` and babbles from there.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Phase {
+    /// The number of finished epochs at which the phase begins (0 for the first).
+    pub start_epoch: usize,
+    /// Its home posture and hand position.
+    pub home: Home,
+    /// Start a fresh LLM at the phase's home (`c_1 = x_home`, `o_1 = q_home`), so that its new
+    /// prototypes, and with them the OARBF's neurons, cover the phase's solution branch.
+    pub restart_llm: bool,
+}
+
+/// The OARBF learning alongside the LLM (eqs. 8–10), and how its output-feedback queries stop.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct OarbfSetup {
+    /// Its hyperparameters (`η` is the LLM's in the paper's scheme).
+    pub params: OarbfParams,
+    /// The normalisation of `z = [x; q]` ([`Normaliser::around`]).
+    pub normaliser: Normaliser,
+    /// A feedback query has converged when a step moves less than this (normalised units).
+    pub tolerance: f64,
+    /// Most iterations of a feedback query.
+    pub max_iterations: usize,
+}
+
+/// Everything fixed about a goal babbler (plain data; [`GoalBabblerParams::check`] validates it).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct GoalBabblerParams {
+    /// The joint limits commands are clipped to (those of the robot that executes them).
+    pub limits: JointLimits,
+    /// The goals babbling aims at (the training targets, plus `x_home` where the scheme says so).
+    pub goals: Targets,
+    /// The phases, the first from epoch 0 at the home posture.
+    pub phases: Vec<Phase>,
+    /// The LLM's hyperparameters.
+    pub llm: LlmParams,
+    /// Exploration.
+    pub explore: ExploreParams,
+    /// Goal selection.
+    pub selector: SelectorParams,
+    /// The OARBF, when it learns alongside.
+    pub oarbf: Option<OarbfSetup>,
+    /// OEMR passes over each epoch's samples at its end (0: no replay).
+    pub replay_passes: usize,
+    /// Executed samples per epoch `M`.
+    pub samples_per_epoch: usize,
+}
+
+/// Most OEMR passes per epoch.
+pub const MAX_REPLAY_PASSES: usize = 1000;
+/// Most samples an epoch may have.
+pub const MAX_SAMPLES_PER_EPOCH: usize = 1_000_000_000;
+
+/// Why a goal babbler could not be built or restored.
+#[derive(Debug, Clone, PartialEq, Error)]
+pub enum BuildError {
+    /// A parameter out of its range.
+    #[error("{0}")]
+    Param(#[from] ParamError),
+    /// The LLM's parameters or start.
+    #[error("{0}")]
+    Llm(#[from] LlmError),
+    /// The OARBF's parameters or normalisation.
+    #[error("{0}")]
+    Oarbf(#[from] OarbfError),
+    /// A vector of the wrong length.
+    #[error("{what} should have {expected} values, but has {got}")]
+    Dimension {
+        /// Which vector.
+        what: &'static str,
+        /// Expected length.
+        expected: usize,
+        /// Its length.
+        got: usize,
+    },
+    /// A value that must be finite is not.
+    #[error("{what} should be finite, but holds {value}")]
+    NonFinite {
+        /// Which vector.
+        what: &'static str,
+        /// The value.
+        value: f64,
+    },
+    /// A home posture outside the joint limits.
+    #[error("the home posture of phase {phase}: joint {joint} should be within the joint limits [{min}, {max}], but is {value}")]
+    OutsideLimits {
+        /// The phase (0: the first home).
+        phase: usize,
+        /// The joint.
+        joint: usize,
+        /// Its lower limit.
+        min: f64,
+        /// Its upper limit.
+        max: f64,
+        /// The posture's value.
+        value: f64,
+    },
+    /// Phases that do not follow each other.
+    #[error("phase {phase} should start after epoch {after} (the previous phase's start), but starts at {start}")]
+    PhaseOrder {
+        /// The phase.
+        phase: usize,
+        /// Its start.
+        start: usize,
+        /// The previous phase's start (the first phase starts at 0).
+        after: usize,
+    },
+    /// Malformed limits or goals.
+    #[error("{0}")]
+    Shape(&'static str),
+    /// A saved state that does not fit its parameters.
+    #[error("the saved goal babbler's {what} does not fit its parameters: {detail}")]
+    State {
+        /// Which part.
+        what: &'static str,
+        /// How.
+        detail: String,
+    },
+}
+
+fn check_vec(what: &'static str, v: &[f64], len: usize) -> Result<(), BuildError> {
+    if v.len() != len {
+        return Err(BuildError::Dimension {
+            what,
+            expected: len,
+            got: v.len(),
+        });
+    }
+    match v.iter().find(|v| !v.is_finite()) {
+        Some(&value) => Err(BuildError::NonFinite { what, value }),
+        None => Ok(()),
+    }
+}
+
+impl GoalBabblerParams {
+    /// Task dimensions `n`.
+    pub fn n(&self) -> usize {
+        self.goals.n()
+    }
+
+    /// Joints `m`.
+    pub fn m(&self) -> usize {
+        self.limits.m()
+    }
+
+    /// Checks every parameter and that all sizes agree.
+    pub fn check(&self) -> Result<(), BuildError> {
+        if !self.limits.is_valid() {
+            return Err(BuildError::Shape(
+                "the joint limits should be finite with min < max for every joint",
+            ));
+        }
+        if !self.goals.is_valid() {
+            return Err(BuildError::Shape("the goals should be at least one finite point"));
+        }
+        let (n, m) = (self.n(), self.m());
+        self.llm.check()?;
+        self.explore.check()?;
+        self.selector.check()?;
+        crate::params::require(
+            "schedule.samples_per_epoch",
+            self.samples_per_epoch as f64,
+            (1..=MAX_SAMPLES_PER_EPOCH).contains(&self.samples_per_epoch),
+            "between 1 and 1000000000",
+        )?;
+        crate::params::require(
+            "replay.passes",
+            self.replay_passes as f64,
+            self.replay_passes <= MAX_REPLAY_PASSES,
+            "between 0 and 1000",
+        )?;
+        if self.phases.is_empty() {
+            return Err(BuildError::Shape("a goal babbler needs at least one phase (its home)"));
+        }
+        for (k, ph) in self.phases.iter().enumerate() {
+            check_vec("a home posture", &ph.home.q, m)?;
+            check_vec("a home position", &ph.home.x, n)?;
+            let (lo, hi) = (self.limits.min(), self.limits.max());
+            if let Some(j) = (0..m).find(|&j| !(lo[j]..=hi[j]).contains(&ph.home.q[j])) {
+                return Err(BuildError::OutsideLimits {
+                    phase: k,
+                    joint: j,
+                    min: lo[j],
+                    max: hi[j],
+                    value: ph.home.q[j],
+                });
+            }
+            let after = if k == 0 { 0 } else { self.phases[k - 1].start_epoch };
+            if (k == 0 && ph.start_epoch != 0) || (k > 0 && ph.start_epoch <= after) {
+                return Err(BuildError::PhaseOrder {
+                    phase: k,
+                    start: ph.start_epoch,
+                    after,
+                });
+            }
+        }
+        if let Some(o) = &self.oarbf {
+            o.params.check()?;
+            if o.normaliser.len() != n + m {
+                return Err(BuildError::Dimension {
+                    what: "the OARBF's normaliser",
+                    expected: n + m,
+                    got: o.normaliser.len(),
+                });
+            }
+            crate::params::positive("oarbf.tolerance", o.tolerance)?;
+            crate::params::require(
+                "oarbf.max_iterations",
+                o.max_iterations as f64,
+                (1..=1_000_000).contains(&o.max_iterations),
+                "between 1 and 1000000",
+            )?;
+        }
+        Ok(())
+    }
+}
+
+/// Builds a [`GoalBabbler`] in code: the robot's joint limits, its home and the goals first, then
+/// any parameter that differs from its default ([`LlmParams::default`],
+/// [`ExploreParams::default`]: docs/design.md §10's calibration for a ~1 m arm; random goal
+/// selection; 100 samples per epoch; no OARBF, no replay, one phase). [`GoalBabblerBuilder::build`]
+/// checks everything once.
+#[derive(Debug, Clone)]
+pub struct GoalBabblerBuilder {
+    params: GoalBabblerParams,
+    home_as_goal: bool,
+    seed: u64,
+    repetition: u64,
+}
+
+impl GoalBabbler {
+    /// A builder for a robot with `limits`, resting at `home`, babbling towards `goals`.
+    pub fn builder(limits: JointLimits, home: Home, goals: Targets) -> GoalBabblerBuilder {
+        GoalBabblerBuilder {
+            params: GoalBabblerParams {
+                limits,
+                goals,
+                phases: vec![Phase {
+                    start_epoch: 0,
+                    home,
+                    restart_llm: false,
+                }],
+                llm: LlmParams::default(),
+                explore: ExploreParams::default(),
+                selector: SelectorParams::Random,
+                oarbf: None,
+                replay_passes: 0,
+                samples_per_epoch: 100,
+            },
+            home_as_goal: false,
+            seed: 1,
+            repetition: 0,
+        }
+    }
+}
+
+impl GoalBabblerBuilder {
+    /// The LLM's hyperparameters `η`, `r`, `s`, cutoff.
+    pub fn llm(mut self, params: LlmParams) -> Self {
+        self.params.llm = params;
+        self
+    }
+
+    /// Exploration: noise, paths, home returns, weights.
+    pub fn explore(mut self, params: ExploreParams) -> Self {
+        self.params.explore = params;
+        self
+    }
+
+    /// Goal selection (random, interest, competence progress).
+    pub fn selector(mut self, params: SelectorParams) -> Self {
+        self.params.selector = params;
+        self
+    }
+
+    /// Adds `x_home` to the goals (the paper's interest-driven scheme).
+    pub fn home_as_goal(mut self, yes: bool) -> Self {
+        self.home_as_goal = yes;
+        self
+    }
+
+    /// Learns an OARBF alongside the LLM, sharing its clustering.
+    pub fn oarbf(mut self, setup: OarbfSetup) -> Self {
+        self.params.oarbf = Some(setup);
+        self
+    }
+
+    /// Replays each epoch's samples `passes` times at its end (OEMR; 0: off).
+    pub fn replay(mut self, passes: usize) -> Self {
+        self.params.replay_passes = passes;
+        self
+    }
+
+    /// Executed samples per epoch `M` (replay, phases and the caller's evaluation count epochs).
+    pub fn samples_per_epoch(mut self, samples: usize) -> Self {
+        self.params.samples_per_epoch = samples;
+        self
+    }
+
+    /// Adds a phase: after `start_epoch` finished epochs, babble from `home` (associative goal
+    /// babbling), with a fresh LLM there if `restart_llm`.
+    pub fn phase(mut self, start_epoch: usize, home: Home, restart_llm: bool) -> Self {
+        self.params.phases.push(Phase {
+            start_epoch,
+            home,
+            restart_llm,
+        });
+        self
+    }
+
+    /// The seed of the babbler's random streams (exploratory noise; goal choices and home
+    /// returns), default 1.
+    pub fn seed(mut self, seed: u64) -> Self {
+        self.seed = seed;
+        self
+    }
+
+    /// The repetition: with the seed, the key of the random streams (default 0).
+    pub fn repetition(mut self, repetition: u64) -> Self {
+        self.repetition = repetition;
+        self
+    }
+
+    /// The parameters as they stand (goals without `x_home`).
+    pub fn params(&self) -> &GoalBabblerParams {
+        &self.params
+    }
+
+    /// Checks the parameters and makes the babbler, resting at its home.
+    pub fn build(self) -> Result<GoalBabbler, BuildError> {
+        let mut params = self.params;
+        if self.home_as_goal {
+            let x = &params.phases[0].home.x;
+            check_vec("the home position", x, params.goals.n())?;
+            let mut points: Vec<Vec<f64>> = params.goals.iter().map(<[f64]>::to_vec).collect();
+            points.push(x.clone());
+            params.goals = Targets::new(params.goals.n(), &points)
+                .map_err(|_| BuildError::Shape("the goals should be at least one finite point"))?;
+        }
+        params.check()?;
+        // Every phase's fresh LLM must start; checked here so that a phase change cannot fail.
+        for ph in &params.phases {
+            Llm::new(params.llm, &ph.home.x, &ph.home.q)?;
+        }
+        GoalBabbler::start(params, self.seed, self.repetition)
+    }
+}

@@ -1,0 +1,671 @@
+//! [`GoalBabbler`]: the whole per-sample algorithm of hierarchical interest-driven goal babbling
+//! (docs/design.md §1), in one place. Per sample: a goal selector picks the next goal after each
+//! trial, a straight path leads to it, the LLM `g` proposes `q̂ = g(x*_t)`, structured noise
+//! perturbs it, `q⁺ = clip(q̂ + E_t(x*_t))` is executed, the observed `x⁺` is weighted by
+//! `w = w_dir · w_eff` (eq. 6) and learned by the LLM (eq. 7) and by the OARBF with its shared
+//! growth (eq. 8), and kept for replay. At each epoch's end the epoch's samples are replayed (OEMR);
+//! at a phase's first epoch the robot moves to the phase's home (associative goal babbling).
+//!
+//! The core is pull-style, for any robot loop: [`GoalBabbler::next_command`] gives the joint
+//! command to execute, [`GoalBabbler::observe`] takes where the hand went (or that the command was
+//! refused). [`GoalBabbler::step`] does both on a [`Body`]. Training needs no forward model; the
+//! evaluation in [`crate::eval`] takes one. No I/O here; the state is data
+//! ([`GoalBabbler::state`], [`GoalBabbler::from_state`]).
+
+mod build;
+mod state;
+
+use serde::{Deserialize, Serialize};
+use thiserror::Error;
+
+pub use build::{BuildError, GoalBabblerBuilder, GoalBabblerParams, Home, OarbfSetup, Phase, MAX_REPLAY_PASSES};
+pub use state::GoalBabblerState;
+
+use crate::body::{Body, BodyError};
+use crate::explore::path::interpolate;
+use crate::explore::{weight, ExploratoryNoise};
+use crate::goal::{GoalSelector, Selector};
+use crate::learner::{Feedback, Llm, LlmModel, LlmScratch, Oarbf, OarbfModel};
+use crate::replay::Replay;
+use crate::rng::{stream, Rng, Stream};
+
+/// Which movement a sample belongs to.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub enum StepKind {
+    /// A step on the path to goal `goal` (an index into the goals).
+    Goal {
+        /// Index of the goal.
+        goal: usize,
+    },
+    /// A step of a return to the home posture (a straight line in joint space, no noise).
+    Home,
+}
+
+/// What became of the command [`GoalBabbler::next_command`] gave.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Outcome<'a> {
+    /// The robot executed it; its hand is observed at this position (`n` finite values, m).
+    Observed(&'a [f64]),
+    /// The robot declined it (a collision guard, a planner failure; the reason is kept for the
+    /// error after too many in a row). Not learned, not a sample; the movement goes on.
+    Refused(&'a str),
+    /// The command failed (an error reply, a timeout); treated like a refusal.
+    Failed(&'a str),
+}
+
+/// A goal trial that ended with a sample: the goal and its error `E(g_i) = ‖x⁺ − g_i‖`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Trial {
+    /// Index of the goal.
+    pub goal: usize,
+    /// The error at the trial's last step (from the last observed position if it was refused).
+    pub error: f64,
+}
+
+/// What one observed (or refused) command did.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Observation {
+    /// Goal path or home return.
+    pub step: StepKind,
+    /// Whether the sample was learned (false for a refused or failed command).
+    pub learned: bool,
+    /// The sample weight `w = w_dir · w_eff` (eq. 6; home returns: `w_eff`); 0 when not learned.
+    pub weight: f64,
+    /// Whether the LLM added a prototype (and the OARBF a neuron).
+    pub grew: bool,
+    /// The goal trial this command ended, if it did.
+    pub trial: Option<Trial>,
+    /// Whether this sample ended an epoch (its replay is done).
+    pub epoch_ended: bool,
+}
+
+/// Why a command could not be observed or executed. What was learned stays.
+#[derive(Debug, Clone, PartialEq, Error)]
+pub enum BabblerError {
+    /// [`GoalBabbler::observe`] without a command from [`GoalBabbler::next_command`].
+    #[error("observe was called without a command: call next_command first")]
+    NoCommand,
+    /// An observed position of the wrong length; the command stays pending.
+    #[error("the observed position should have {expected} coordinates, but has {got}")]
+    ObservedDimension {
+        /// Task dimensions `n`.
+        expected: usize,
+        /// Values given.
+        got: usize,
+    },
+    /// An observed position with NaN or an infinite value; the command stays pending.
+    #[error("coordinate {coordinate} of the observed position is {value}, but positions must be finite")]
+    ObservedNonFinite {
+        /// The coordinate.
+        coordinate: usize,
+        /// Its value.
+        value: f64,
+    },
+    /// Too many commands in a row were refused or failed.
+    #[error("the body refused or failed {count} commands in a row; the last reason: {reason}")]
+    TooManyRefusals {
+        /// Refusals in a row.
+        count: usize,
+        /// The last one's reason.
+        reason: String,
+    },
+    /// A body error that is not a plain refusal; the command stays pending.
+    #[error("the body failed: {0}")]
+    Body(BodyError),
+    /// A body of other dimensions than the babbler's.
+    #[error("the body has m = {body_m} joints and n = {body_n} task dimensions, but the babbler has m = {m}, n = {n}")]
+    BodyShape {
+        /// The body's joints.
+        body_m: usize,
+        /// The body's task dimensions.
+        body_n: usize,
+        /// The babbler's joints.
+        m: usize,
+        /// The babbler's task dimensions.
+        n: usize,
+    },
+    /// A query of the wrong size or with a non-finite value.
+    #[error("{what} should have {expected} finite values, but is {got:?}")]
+    Query {
+        /// Which argument.
+        what: &'static str,
+        /// Its expected length.
+        expected: usize,
+        /// What was given.
+        got: Vec<f64>,
+    },
+    /// [`GoalBabbler::inverse_from`] without an OARBF.
+    #[error("inverse_from needs the OARBF, but this babbler learns none (enable it with the builder's oarbf)")]
+    NoOarbf,
+}
+
+/// Where the robot is and what it is doing.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+enum Movement {
+    /// Between movements; `after_goal`: the last one was a goal trial (a home return may follow).
+    Idle { after_goal: bool },
+    /// Step `i` of `steps` on the path from `start_x` to the goal.
+    ToGoal { goal: usize, steps: usize, i: usize },
+    /// Step `i` of `steps` on the joint-space line from `start_q` to the home posture.
+    Home { steps: usize, i: usize },
+}
+
+/// The robot's motion: the movement in progress, its start, and the last executed sample.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+struct Motion {
+    movement: Movement,
+    start_x: Vec<f64>,
+    start_q: Vec<f64>,
+    /// `x*_{t−1}`, `x⁺_{t−1}`, `q⁺_{t−1}`: the last executed sample.
+    prev_target: Vec<f64>,
+    prev_x: Vec<f64>,
+    prev_q: Vec<f64>,
+    /// `x*_t` and the command `q⁺_t` of the step in progress.
+    target: Vec<f64>,
+    q: Vec<f64>,
+}
+
+/// Counters and where the run is in its epochs and phases.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+struct Progress {
+    samples: u64,
+    refused: u64,
+    trials: u64,
+    /// Finished epochs.
+    epochs: usize,
+    /// Samples of the epoch in progress.
+    in_epoch: usize,
+    /// Whether the epoch in progress has begun (its phase change is done).
+    started: bool,
+    /// The phase in progress.
+    phase: usize,
+    consecutive_refusals: usize,
+}
+
+/// A command handed out and not yet observed.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+struct Pending {
+    kind: StepKind,
+    /// Whether it is the last step of its movement.
+    last: bool,
+}
+
+/// The goal-babbling learner (see the module docs). Build one with [`GoalBabbler::builder`].
+#[derive(Debug, Clone)]
+pub struct GoalBabbler {
+    params: GoalBabblerParams,
+    llm: Llm,
+    oarbf: Option<Oarbf>,
+    /// The LLMs of finished phases (kept when an OARBF learns: they define its consistency).
+    phase_llms: Vec<Llm>,
+    selector: Selector,
+    noise: ExploratoryNoise,
+    replay: Replay,
+    noise_rng: Rng,
+    goal_rng: Rng,
+    motion: Motion,
+    progress: Progress,
+    pending: Option<Pending>,
+    scratch: LlmScratch,
+    /// The observed position of the command in progress.
+    x_obs: Vec<f64>,
+}
+
+fn dist(a: &[f64], b: &[f64]) -> f64 {
+    crate::distance(a, b)
+}
+
+impl GoalBabbler {
+    /// A babbler with checked `params`, resting at its home, streams from `(seed, repetition)`.
+    fn start(params: GoalBabblerParams, seed: u64, repetition: u64) -> Result<Self, BuildError> {
+        let (n, m) = (params.n(), params.m());
+        let home = params.phases[0].home.clone();
+        let llm = Llm::new(params.llm, &home.x, &home.q)?;
+        let oarbf = match &params.oarbf {
+            Some(o) => Some(Oarbf::new(o.params, o.normaliser.clone(), &home.x, &home.q)?),
+            None => None,
+        };
+        let mut noise_rng = stream(seed, repetition, Stream::Noise);
+        let e = &params.explore;
+        let noise = ExploratoryNoise::new(m, n, e.sigma, e.sigma_delta, &mut noise_rng);
+        Ok(Self {
+            selector: Selector::new(&params.selector, params.goals.len()),
+            llm,
+            oarbf,
+            phase_llms: Vec::with_capacity(params.phases.len()),
+            noise,
+            replay: Replay::new(n, m),
+            noise_rng,
+            goal_rng: stream(seed, repetition, Stream::Goals),
+            motion: Motion {
+                movement: Movement::Idle { after_goal: false },
+                start_x: home.x.clone(),
+                start_q: home.q.clone(),
+                prev_target: home.x.clone(),
+                prev_x: home.x.clone(),
+                prev_q: home.q.clone(),
+                target: vec![0.0; n],
+                q: vec![0.0; m],
+            },
+            progress: Progress {
+                samples: 0,
+                refused: 0,
+                trials: 0,
+                epochs: 0,
+                in_epoch: 0,
+                started: false,
+                phase: 0,
+                consecutive_refusals: 0,
+            },
+            pending: None,
+            scratch: LlmScratch::default(),
+            x_obs: vec![0.0; n],
+            params,
+        })
+    }
+
+    /// The parameters.
+    pub fn params(&self) -> &GoalBabblerParams {
+        &self.params
+    }
+
+    /// Task dimensions `n`.
+    pub fn n(&self) -> usize {
+        self.params.n()
+    }
+
+    /// Joints `m`.
+    pub fn m(&self) -> usize {
+        self.params.m()
+    }
+
+    /// The LLM inverse estimate `g` (of the phase in progress).
+    pub fn llm(&self) -> &Llm {
+        &self.llm
+    }
+
+    /// The OARBF, when it learns alongside.
+    pub fn oarbf(&self) -> Option<&Oarbf> {
+        self.oarbf.as_ref()
+    }
+
+    /// The OARBF, mutably (its feedback queries use internal buffers).
+    pub fn oarbf_mut(&mut self) -> Option<&mut Oarbf> {
+        self.oarbf.as_mut()
+    }
+
+    /// The LLMs of the finished phases, in order (kept when an OARBF learns).
+    pub fn phase_llms(&self) -> &[Llm] {
+        &self.phase_llms
+    }
+
+    /// Executed samples so far (home returns included; refused commands are not samples).
+    pub fn samples(&self) -> u64 {
+        self.progress.samples
+    }
+
+    /// Refused or failed commands so far.
+    pub fn refused(&self) -> u64 {
+        self.progress.refused
+    }
+
+    /// Finished goal trials so far.
+    pub fn trials(&self) -> u64 {
+        self.progress.trials
+    }
+
+    /// Finished epochs.
+    pub fn epochs(&self) -> usize {
+        self.progress.epochs
+    }
+
+    /// Executed samples of the epoch in progress.
+    pub fn samples_in_epoch(&self) -> usize {
+        self.progress.in_epoch
+    }
+
+    /// The phase in progress (an index into the parameters' phases).
+    pub fn phase(&self) -> usize {
+        self.progress.phase
+    }
+
+    /// The home of the phase in progress.
+    pub fn home(&self) -> &Home {
+        &self.params.phases[self.progress.phase].home
+    }
+
+    /// The last executed posture `q⁺` and observed position `x⁺` (the home before the first).
+    pub fn current(&self) -> (&[f64], &[f64]) {
+        (&self.motion.prev_q, &self.motion.prev_x)
+    }
+
+    /// The goal selector's interest in every goal, for selectors that have one.
+    pub fn interest(&mut self) -> Option<Vec<f64>> {
+        self.selector.interest()
+    }
+
+    /// The name of the goal selector ("random", "interest", "competence").
+    pub fn selector_name(&self) -> &'static str {
+        self.selector.name()
+    }
+
+    /// The joint command to execute next: `q⁺ = clip(g(x*_t) + E_t(x*_t))` on a goal path, or the
+    /// next posture of a home return. Asking again before [`GoalBabbler::observe`] gives the same
+    /// command. Allocation-free.
+    pub fn next_command(&mut self) -> &[f64] {
+        if self.pending.is_none() {
+            self.prepare();
+        }
+        &self.motion.q
+    }
+
+    /// Plans and computes the next command (the step before execution).
+    fn prepare(&mut self) -> Pending {
+        if !self.progress.started {
+            self.begin_epoch();
+        }
+        if let Movement::Idle { after_goal } = self.motion.movement {
+            self.plan(after_goal);
+        }
+        let m = &mut self.motion;
+        let (kind, last) = match &mut m.movement {
+            Movement::ToGoal { goal, steps, i } => {
+                *i += 1;
+                interpolate(&m.start_x, self.params.goals.get(*goal), *i, *steps, &mut m.target);
+                self.llm.predict_unchecked(&m.target, &mut m.q, &mut self.scratch);
+                let at_goal = *i == *steps;
+                if !at_goal || self.params.explore.noise_at_goal {
+                    self.noise.apply(&m.target, &mut m.q);
+                }
+                (StepKind::Goal { goal: *goal }, at_goal)
+            }
+            Movement::Home { steps, i } => {
+                *i += 1;
+                let home = &self.params.phases[self.progress.phase].home;
+                interpolate(&m.start_q, &home.q, *i, *steps, &mut m.q);
+                m.target.copy_from_slice(&home.x);
+                (StepKind::Home, *i == *steps)
+            }
+            // `plan` never leaves the robot idle.
+            Movement::Idle { .. } => (StepKind::Home, true),
+        };
+        self.params.limits.clip(&mut m.q);
+        self.noise.advance(&mut self.noise_rng);
+        if last {
+            m.movement = Movement::Idle {
+                after_goal: matches!(kind, StepKind::Goal { .. }),
+            };
+        }
+        let p = Pending { kind, last };
+        self.pending = Some(p);
+        p
+    }
+
+    /// Starts the epoch in progress: at a phase's first epoch, moves to its home (docs/design.md §6,
+    /// associative goal babbling) and, if the phase says so, starts a fresh LLM there, whose first
+    /// prototype the OARBF shares as a neuron.
+    fn begin_epoch(&mut self) {
+        self.progress.started = true;
+        let epoch = self.progress.epochs;
+        let Some(k) = (1..self.params.phases.len()).find(|&k| self.params.phases[k].start_epoch == epoch) else {
+            return;
+        };
+        if self.oarbf.is_some() {
+            self.phase_llms.push(self.llm.clone());
+        }
+        self.progress.phase = k;
+        self.motion.start_q.copy_from_slice(&self.motion.prev_q);
+        self.motion.movement = Movement::Home {
+            steps: self.params.explore.home_steps.max(1),
+            i: 0,
+        };
+        let ph = &self.params.phases[k];
+        if ph.restart_llm {
+            // Cannot fail: `build` started an LLM at every phase's home with these parameters.
+            if let Ok(llm) = Llm::new(self.params.llm, &ph.home.x, &ph.home.q) {
+                self.llm = llm;
+            }
+            if let Some(net) = self.oarbf.as_mut() {
+                net.add_neuron(&ph.home.x, &ph.home.q);
+            }
+        }
+    }
+
+    /// Plans the next movement after the previous one ended: a home return with probability
+    /// `p_home` after a goal trial, else a path to the goal the selector picks.
+    fn plan(&mut self, after_goal: bool) {
+        use rand::Rng as _;
+        let e = &self.params.explore;
+        let m = &mut self.motion;
+        if after_goal && e.p_home > 0.0 && self.goal_rng.random::<f64>() < e.p_home {
+            m.start_q.copy_from_slice(&m.prev_q);
+            m.movement = Movement::Home {
+                steps: e.home_steps.max(1),
+                i: 0,
+            };
+        } else {
+            let goal = self.selector.select(&mut self.goal_rng);
+            let steps = e.path.steps(&m.prev_target, self.params.goals.get(goal));
+            m.start_x.copy_from_slice(&m.prev_target);
+            m.movement = Movement::ToGoal { goal, steps, i: 0 };
+        }
+    }
+
+    /// Learns from what became of the command [`GoalBabbler::next_command`] gave. An observed
+    /// position of the wrong size or with non-finite values is an error and changes nothing (the
+    /// command stays pending); refusals are counted, not learned, and after
+    /// `max_consecutive_refusals` in a row give [`BabblerError::TooManyRefusals`].
+    pub fn observe(&mut self, outcome: Outcome<'_>) -> Result<Observation, BabblerError> {
+        let Some(p) = self.pending else {
+            return Err(BabblerError::NoCommand);
+        };
+        match outcome {
+            Outcome::Observed(x) => {
+                let n = self.n();
+                if x.len() != n {
+                    return Err(BabblerError::ObservedDimension {
+                        expected: n,
+                        got: x.len(),
+                    });
+                }
+                if let Some((coordinate, &value)) = x.iter().enumerate().find(|(_, v)| !v.is_finite()) {
+                    return Err(BabblerError::ObservedNonFinite { coordinate, value });
+                }
+                self.x_obs.copy_from_slice(x);
+                Ok(self.learn(p))
+            }
+            Outcome::Refused(reason) | Outcome::Failed(reason) => self.skip(p, reason),
+        }
+    }
+
+    /// Executes commands on `body` until one is executed, and learns it: [`GoalBabbler::next_command`]
+    /// and [`GoalBabbler::observe`] in one. Refusals and failures the body reports as skippable
+    /// are skipped as `observe` skips them.
+    pub fn step(&mut self, body: &mut dyn Body) -> Result<Observation, BabblerError> {
+        let (m, n) = (self.m(), self.n());
+        if body.m() != m || body.n() != n {
+            return Err(BabblerError::BodyShape {
+                body_m: body.m(),
+                body_n: body.n(),
+                m,
+                n,
+            });
+        }
+        loop {
+            let p = match self.pending {
+                Some(p) => p,
+                None => self.prepare(),
+            };
+            match body.execute(&self.motion.q, &mut self.x_obs) {
+                Ok(()) => {
+                    if let Some((coordinate, &value)) = self.x_obs.iter().enumerate().find(|(_, v)| !v.is_finite()) {
+                        return Err(BabblerError::ObservedNonFinite { coordinate, value });
+                    }
+                    return Ok(self.learn(p));
+                }
+                Err(e) if e.is_skippable() => {
+                    let reason = match e {
+                        BodyError::Refused(r) => r,
+                        other => other.to_string(),
+                    };
+                    self.skip(p, &reason)?;
+                }
+                Err(e) => return Err(BabblerError::Body(e)),
+            }
+        }
+    }
+
+    /// Learns the pending command's sample `(x⁺ = x_obs, q⁺, w)`.
+    fn learn(&mut self, p: Pending) -> Observation {
+        self.pending = None;
+        self.progress.consecutive_refusals = 0;
+        let cap = self.params.explore.w_eff_cap;
+        let m = &mut self.motion;
+        let x = &self.x_obs;
+        let w_eff = weight::efficiency(&m.prev_x, x, &m.prev_q, &m.q, cap);
+        let w = match p.kind {
+            StepKind::Goal { .. } => weight::direction(&m.prev_target, &m.target, &m.prev_x, x) * w_eff,
+            StepKind::Home => w_eff,
+        };
+        let grew = self.llm.learn_unchecked(x, &m.q, w, true);
+        m.prev_target.copy_from_slice(&m.target);
+        m.prev_x.copy_from_slice(x);
+        m.prev_q.copy_from_slice(&m.q);
+        if self.params.replay_passes > 0 {
+            self.replay.push(x, &m.q, w);
+        }
+        if let Some(net) = self.oarbf.as_mut() {
+            // Parameter sharing: a neuron exactly when the LLM adds a prototype.
+            if grew {
+                net.add_neuron(x, &m.q);
+            }
+            net.learn(x, &m.q, w);
+        }
+        self.progress.samples += 1;
+        let trial = self.finish_trial(p);
+        self.progress.in_epoch += 1;
+        let epoch_ended = self.progress.in_epoch >= self.params.samples_per_epoch;
+        if epoch_ended {
+            self.end_epoch();
+        }
+        Observation {
+            step: p.kind,
+            learned: true,
+            weight: w,
+            grew,
+            trial,
+            epoch_ended,
+        }
+    }
+
+    /// Skips the pending command (refused or failed): not learned, the movement goes on.
+    fn skip(&mut self, p: Pending, reason: &str) -> Result<Observation, BabblerError> {
+        self.pending = None;
+        self.progress.refused += 1;
+        self.progress.consecutive_refusals += 1;
+        // The trial still ends, scored from the last observed position.
+        let trial = self.finish_trial(p);
+        let count = self.progress.consecutive_refusals;
+        if count >= self.params.explore.max_consecutive_refusals {
+            self.progress.consecutive_refusals = 0;
+            return Err(BabblerError::TooManyRefusals {
+                count,
+                reason: reason.to_string(),
+            });
+        }
+        Ok(Observation {
+            step: p.kind,
+            learned: false,
+            weight: 0.0,
+            grew: false,
+            trial,
+            epoch_ended: false,
+        })
+    }
+
+    /// Records the error of a goal trial that just ended, from the last observed position.
+    fn finish_trial(&mut self, p: Pending) -> Option<Trial> {
+        match p.kind {
+            StepKind::Goal { goal } if p.last => {
+                let error = dist(&self.motion.prev_x, self.params.goals.get(goal));
+                self.selector.record(goal, error);
+                self.progress.trials += 1;
+                Some(Trial { goal, error })
+            }
+            _ => None,
+        }
+    }
+
+    /// Ends the epoch in progress now (it ends by itself after `samples_per_epoch` samples):
+    /// replays its samples through the LLM and the OARBF (OEMR, docs/design.md §7) and counts it.
+    pub fn end_epoch(&mut self) {
+        if self.params.replay_passes > 0 {
+            self.replay
+                .replay(&mut self.llm, self.oarbf.as_mut(), self.params.replay_passes);
+        }
+        self.progress.epochs += 1;
+        self.progress.in_epoch = 0;
+        self.progress.started = false;
+    }
+
+    /// `clip(g(x))`: the LLM's joint vector for target `x`, clipped to the joint limits.
+    pub fn inverse(&self, x: &[f64]) -> Result<Vec<f64>, BabblerError> {
+        let mut q = self.llm.query(x).map_err(|_| BabblerError::Query {
+            what: "the target",
+            expected: self.n(),
+            got: x.to_vec(),
+        })?;
+        self.params.limits.clip(&mut q);
+        Ok(q)
+    }
+
+    /// The OARBF's solution for target `x` by output feedback from `q_start` (Fig. 2b): the
+    /// attractor reached, hence which of several redundant solutions, depends on the start. The
+    /// posture is clipped to the joint limits.
+    pub fn inverse_from(&mut self, x: &[f64], q_start: &[f64]) -> Result<Feedback, BabblerError> {
+        let (n, m) = (self.n(), self.m());
+        let bad = |what, expected, v: &[f64]| BabblerError::Query {
+            what,
+            expected,
+            got: v.to_vec(),
+        };
+        if x.len() != n || x.iter().any(|v| !v.is_finite()) {
+            return Err(bad("the target", n, x));
+        }
+        if q_start.len() != m || q_start.iter().any(|v| !v.is_finite()) {
+            return Err(bad("the start posture", m, q_start));
+        }
+        let (tol, iters) = match &self.params.oarbf {
+            Some(o) => (o.tolerance, o.max_iterations),
+            None => return Err(BabblerError::NoOarbf),
+        };
+        let net = self.oarbf.as_mut().ok_or(BabblerError::NoOarbf)?;
+        let mut fb = net.inverse(x, q_start, tol, iters);
+        self.params.limits.clip(&mut fb.value);
+        Ok(fb)
+    }
+
+    /// The learned inverse as plain data, for saving.
+    pub fn to_model(&self) -> Model {
+        Model {
+            q_home: self.params.phases[0].home.q.clone(),
+            llm: self.llm.to_model(),
+            oarbf: self.oarbf.as_ref().map(Oarbf::to_model),
+        }
+    }
+}
+
+/// The learned inverse estimate as data: the first home posture, the LLM and the OARBF (what
+/// `model.json` holds besides the body).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Model {
+    /// The (first) home posture.
+    pub q_home: Vec<f64>,
+    /// The LLM.
+    pub llm: LlmModel,
+    /// The OARBF, when it learned alongside.
+    pub oarbf: Option<OarbfModel>,
+}
+
+#[cfg(test)]
+mod tests;

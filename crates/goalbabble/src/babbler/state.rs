@@ -1,0 +1,181 @@
+//! A [`GoalBabbler`]'s whole state as data, for checkpoints: parameters, learners, selector
+//! statistics, noise `A_t`, `b_t`, motion, replay buffer, counters, every random stream and a
+//! command in progress. [`GoalBabbler::from_state`] checks all of it, so a damaged or foreign
+//! state is refused, never half restored; a restored babbler continues exactly as the saved one
+//! would have (same draws, same model).
+
+use serde::{Deserialize, Serialize};
+
+use super::{BuildError, GoalBabbler, GoalBabblerParams, Motion, Movement, Pending, Progress, StepKind};
+use crate::explore::ExploratoryNoise;
+use crate::goal::{GoalSelector, Selector};
+use crate::learner::{Llm, LlmModel, LlmScratch, Oarbf, OarbfModel};
+use crate::replay::Replay;
+use crate::rng::Rng;
+
+/// Everything a [`GoalBabbler`] holds (see the module docs); serialise it with serde.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct GoalBabblerState {
+    params: GoalBabblerParams,
+    llm: LlmModel,
+    oarbf: Option<OarbfModel>,
+    phase_llms: Vec<LlmModel>,
+    selector: Selector,
+    noise: ExploratoryNoise,
+    replay: Replay,
+    noise_rng: Rng,
+    goal_rng: Rng,
+    motion: Motion,
+    progress: Progress,
+    pending: Option<Pending>,
+}
+
+impl GoalBabblerState {
+    /// The parameters of the saved babbler.
+    pub fn params(&self) -> &GoalBabblerParams {
+        &self.params
+    }
+}
+
+fn bad(what: &'static str, detail: impl Into<String>) -> BuildError {
+    BuildError::State {
+        what,
+        detail: detail.into(),
+    }
+}
+
+impl GoalBabbler {
+    /// The whole state, as data.
+    pub fn state(&self) -> GoalBabblerState {
+        GoalBabblerState {
+            params: self.params.clone(),
+            llm: self.llm.to_model(),
+            oarbf: self.oarbf.as_ref().map(Oarbf::to_model),
+            phase_llms: self.phase_llms.iter().map(Llm::to_model).collect(),
+            selector: self.selector.clone(),
+            noise: self.noise.clone(),
+            replay: self.replay.clone(),
+            noise_rng: self.noise_rng.clone(),
+            goal_rng: self.goal_rng.clone(),
+            motion: self.motion.clone(),
+            progress: self.progress,
+            pending: self.pending,
+        }
+    }
+
+    /// Continues from a saved state, after checking every part against its parameters.
+    pub fn from_state(state: GoalBabblerState) -> Result<Self, BuildError> {
+        let p = &state.params;
+        p.check()?;
+        let (n, m) = (p.n(), p.m());
+        let llm_of = |model: &LlmModel| -> Result<Llm, BuildError> {
+            let llm = Llm::from_model(model)?;
+            if llm.n() != n || llm.m() != m || *llm.params() != p.llm {
+                return Err(bad(
+                    "LLM",
+                    format!("it maps {} to {} dimensions with {:?}", llm.n(), llm.m(), llm.params()),
+                ));
+            }
+            Ok(llm)
+        };
+        let llm = llm_of(&state.llm)?;
+        let phase_llms = state.phase_llms.iter().map(llm_of).collect::<Result<Vec<_>, _>>()?;
+        let oarbf = match (&state.oarbf, &p.oarbf) {
+            (Some(model), Some(setup)) => {
+                let net = Oarbf::from_model(model)?;
+                if net.n() != n || net.m() != m || *net.params() != setup.params {
+                    return Err(bad("OARBF", "its dimensions or parameters differ"));
+                }
+                Some(net)
+            }
+            (None, None) => None,
+            (Some(_), None) => return Err(bad("OARBF", "there is one, but the parameters have none")),
+            (None, Some(_)) => return Err(bad("OARBF", "the parameters have one, but there is none")),
+        };
+        let sel = &state.selector;
+        if sel.params() != p.selector || sel.goals() != p.goals.len() || !sel.is_consistent() {
+            return Err(bad(
+                "goal selector",
+                format!("a {} selector over {} goals", sel.name(), sel.goals()),
+            ));
+        }
+        let e = &p.explore;
+        if !state.noise.fits(m, n, e.sigma, e.sigma_delta) {
+            return Err(bad("exploratory noise", format!("it is not for m = {m}, n = {n}")));
+        }
+        if !state.replay.fits(n, m, p.samples_per_epoch) {
+            return Err(bad("replay buffer", "its sizes differ or it holds more than an epoch"));
+        }
+        let mo = &state.motion;
+        let lens = [
+            (mo.start_x.len(), n),
+            (mo.prev_target.len(), n),
+            (mo.prev_x.len(), n),
+            (mo.target.len(), n),
+            (mo.start_q.len(), m),
+            (mo.prev_q.len(), m),
+            (mo.q.len(), m),
+        ];
+        let finite = [
+            &mo.start_x,
+            &mo.prev_target,
+            &mo.prev_x,
+            &mo.target,
+            &mo.start_q,
+            &mo.prev_q,
+            &mo.q,
+        ]
+        .iter()
+        .all(|v| v.iter().all(|x| x.is_finite()));
+        if lens.iter().any(|(a, b)| a != b) || !finite {
+            return Err(bad("motion", format!("it is not for n = {n}, m = {m} finite values")));
+        }
+        let goals = p.goals.len();
+        match mo.movement {
+            Movement::ToGoal { goal, .. } if goal >= goals => {
+                return Err(bad("motion", format!("it aims at goal {goal} of {goals}")));
+            }
+            Movement::ToGoal { steps, i, .. } | Movement::Home { steps, i } if i > steps => {
+                return Err(bad("motion", format!("it is at step {i} of {steps}")));
+            }
+            _ => {}
+        }
+        let pr = &state.progress;
+        if pr.phase >= p.phases.len() || pr.in_epoch >= p.samples_per_epoch {
+            return Err(bad(
+                "progress",
+                format!(
+                    "phase {} of {}, sample {} of an epoch",
+                    pr.phase,
+                    p.phases.len(),
+                    pr.in_epoch
+                ),
+            ));
+        }
+        if let Some(Pending {
+            kind: StepKind::Goal { goal },
+            ..
+        }) = state.pending
+        {
+            if goal >= goals {
+                return Err(bad("pending command", format!("it aims at goal {goal} of {goals}")));
+            }
+        }
+        Ok(Self {
+            llm,
+            oarbf,
+            phase_llms,
+            selector: state.selector,
+            noise: state.noise,
+            replay: state.replay,
+            noise_rng: state.noise_rng,
+            goal_rng: state.goal_rng,
+            motion: state.motion,
+            progress: state.progress,
+            pending: state.pending,
+            scratch: LlmScratch::default(),
+            x_obs: vec![0.0; n],
+            params: state.params,
+        })
+    }
+}

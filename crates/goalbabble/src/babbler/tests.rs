@@ -1,0 +1,392 @@
+use std::sync::Arc;
+
+use super::*;
+use crate::body::{JointLimits, Kinematics, PlanarArm, SimBody};
+use crate::explore::{ExploreParams, PathLength};
+use crate::goal::{InterestParams, SelectorParams, Targets};
+use crate::learner::LlmParams;
+
+struct Refuser {
+    inner: SimBody,
+    every: u64,
+    count: u64,
+}
+
+impl Body for Refuser {
+    fn m(&self) -> usize {
+        self.inner.m()
+    }
+    fn n(&self) -> usize {
+        self.inner.n()
+    }
+    fn limits(&self) -> &JointLimits {
+        self.inner.limits()
+    }
+    fn execute(&mut self, q: &[f64], x: &mut [f64]) -> Result<(), BodyError> {
+        self.count += 1;
+        if self.every > 0 && self.count.is_multiple_of(self.every) {
+            return Err(BodyError::Refused("self-collision".into()));
+        }
+        self.inner.execute(q, x)
+    }
+    fn kinematics(&self) -> Option<&dyn Kinematics> {
+        self.inner.kinematics()
+    }
+    fn observation_noise(&self) -> f64 {
+        0.0
+    }
+}
+
+fn arm() -> PlanarArm {
+    PlanarArm::new(
+        vec![0.5, 0.5],
+        0.0,
+        JointLimits::new(vec![-2.0; 2], vec![2.0; 2]).unwrap(),
+    )
+    .unwrap()
+}
+
+fn home(arm: &PlanarArm, q: &[f64]) -> Home {
+    let mut x = vec![0.0; 2];
+    arm.fk_unchecked(q, &mut x);
+    Home { q: q.to_vec(), x }
+}
+
+fn builder() -> GoalBabblerBuilder {
+    let arm = arm();
+    let goals = Targets::new(2, &[vec![0.6, 0.3], vec![0.2, 0.7], vec![-0.1, 0.6]]).unwrap();
+    GoalBabbler::builder(arm.limits().clone(), home(&arm, &[0.3, 0.8]), goals)
+        .llm(LlmParams {
+            eta: 0.5,
+            radius: 0.1,
+            width: 0.1,
+            cutoff: 4.0,
+        })
+        .explore(ExploreParams {
+            sigma: 0.05,
+            sigma_delta: 0.02,
+            path: PathLength::Fixed(5),
+            p_home: 0.2,
+            home_steps: 3,
+            w_eff_cap: None,
+            max_consecutive_refusals: 3,
+            noise_at_goal: true,
+        })
+}
+
+fn body(every: u64) -> Refuser {
+    Refuser {
+        inner: SimBody::new(Arc::new(arm()), 0.0, crate::rng::stream(0, 0, Stream::Body)).unwrap(),
+        every,
+        count: 0,
+    }
+}
+
+#[test]
+fn every_step_is_one_sample_and_trials_end_on_their_goal() {
+    let mut b = builder().build().unwrap();
+    let mut body = body(0);
+    let (mut homes, mut goal_steps) = (0, 0);
+    for k in 1..=500u64 {
+        let info = b.step(&mut body).unwrap();
+        assert_eq!(b.samples(), k);
+        assert!(info.learned);
+        match info.step {
+            StepKind::Home => homes += 1,
+            StepKind::Goal { .. } => goal_steps += 1,
+        }
+        if let Some(t) = info.trial {
+            let (_, x) = b.current();
+            assert_eq!(t.error, crate::distance(x, b.params().goals.get(t.goal)));
+        }
+        assert!((0.0..=2.0).contains(&info.weight));
+        assert_eq!(info.epoch_ended, k % 100 == 0);
+    }
+    // Paths of 5 steps, home returns of 3 after 20 % of the trials.
+    let t = b.trials() as usize;
+    assert!(
+        goal_steps >= 5 * t && goal_steps < 5 * (t + 1),
+        "{goal_steps} goal steps for {t} trials"
+    );
+    assert!(homes > 0);
+    assert!((80..=100).contains(&b.trials()), "{} trials", b.trials());
+    assert_eq!(b.epochs(), 5);
+}
+
+#[test]
+fn refusals_are_skipped_and_too_many_stop_cleanly() {
+    let mut b = builder().build().unwrap();
+    let mut body = body(4);
+    for _ in 0..300 {
+        b.step(&mut body).unwrap();
+    }
+    assert_eq!(b.samples(), 300);
+    // 399 commands: every 4th refused (99), 300 executed.
+    assert_eq!(b.refused(), 99);
+    // A body that refuses everything: the step gives up after 3 and the model stays usable.
+    body.every = 1;
+    let before = b.llm().prototypes();
+    let err = b.step(&mut body).unwrap_err();
+    assert_eq!(
+        err,
+        BabblerError::TooManyRefusals {
+            count: 3,
+            reason: "self-collision".into()
+        }
+    );
+    assert_eq!(b.llm().prototypes(), before);
+    assert!(b.inverse(&[0.3, 0.3]).unwrap().iter().all(|v| v.is_finite()));
+}
+
+/// The pull API with the caller's own loop and forward model learns exactly what `step` learns.
+#[test]
+fn the_pull_loop_and_step_learn_the_same() {
+    let arm = arm();
+    let mut pushed = builder().build().unwrap();
+    let mut pulled = builder().build().unwrap();
+    let mut body = body(0);
+    let mut x = [0.0; 2];
+    for _ in 0..1000 {
+        pushed.step(&mut body).unwrap();
+        let q = pulled.next_command().to_vec();
+        assert_eq!(q, pulled.next_command(), "asking twice gives the same command");
+        arm.fk_unchecked(&q, &mut x);
+        pulled.observe(Outcome::Observed(&x)).unwrap();
+    }
+    assert_eq!(pushed.to_model(), pulled.to_model());
+    assert_eq!(pushed.samples(), pulled.samples());
+}
+
+#[test]
+fn bad_observations_change_nothing_and_the_command_stays_pending() {
+    let mut b = builder().build().unwrap();
+    assert_eq!(b.observe(Outcome::Observed(&[0.0, 0.0])), Err(BabblerError::NoCommand));
+    let q = b.next_command().to_vec();
+    let before = b.state();
+    assert_eq!(
+        b.observe(Outcome::Observed(&[0.1])),
+        Err(BabblerError::ObservedDimension { expected: 2, got: 1 })
+    );
+    assert!(matches!(
+        b.observe(Outcome::Observed(&[0.1, f64::NAN])),
+        Err(BabblerError::ObservedNonFinite { coordinate: 1, .. })
+    ));
+    assert_eq!(
+        serde_json::to_string(&b.state()).unwrap(),
+        serde_json::to_string(&before).unwrap()
+    );
+    assert_eq!(b.next_command(), q.as_slice());
+    let info = b.observe(Outcome::Refused("guard")).unwrap();
+    assert!(!info.learned && info.weight == 0.0);
+    assert_eq!((b.samples(), b.refused()), (0, 1));
+    let info = b.observe(Outcome::Failed("timeout"));
+    assert_eq!(
+        info,
+        Err(BabblerError::NoCommand),
+        "a refused command is no longer pending"
+    );
+    // A body of another shape is refused before anything is executed.
+    let mut other = SimBody::new(
+        Arc::new(
+            PlanarArm::new(
+                vec![0.5; 3],
+                0.0,
+                JointLimits::new(vec![-1.0; 3], vec![1.0; 3]).unwrap(),
+            )
+            .unwrap(),
+        ),
+        0.0,
+        crate::rng::stream(0, 0, Stream::Body),
+    )
+    .unwrap();
+    assert!(matches!(
+        b.step(&mut other),
+        Err(BabblerError::BodyShape { body_m: 3, .. })
+    ));
+}
+
+/// A babbler saved at any sample — mid-path, mid-epoch, with a command pending — and restored
+/// through JSON continues exactly as the uninterrupted one.
+#[test]
+fn a_saved_and_restored_babbler_continues_identically() {
+    let arm = arm();
+    let make = || {
+        builder()
+            .selector(SelectorParams::Interest(InterestParams {
+                window: 4,
+                lambda: 0.5,
+                gamma: 0.5,
+                min_trials: 1,
+                rule: crate::goal::ChoiceRule::Max,
+            }))
+            .home_as_goal(true)
+            .replay(2)
+            .samples_per_epoch(37)
+            .phase(3, home(&arm, &[-0.3, -0.8]), true)
+            .oarbf(OarbfSetup {
+                params: crate::learner::OarbfParams {
+                    eta: 0.5,
+                    beta_x: 5.0,
+                    beta_q: None,
+                    init: crate::learner::NeuronInit::Sample,
+                },
+                normaliser: crate::learner::Normaliser::new(vec![-1.0, -1.0, -2.0, -2.0], vec![1.0, 1.0, 2.0, 2.0])
+                    .unwrap(),
+                tolerance: 1e-6,
+                max_iterations: 100,
+            })
+            .seed(9)
+            .build()
+            .unwrap()
+    };
+    let mut whole = make();
+    let mut body_a = body(7);
+    for _ in 0..400 {
+        whole.step(&mut body_a).unwrap();
+    }
+    let mut parts = make();
+    let mut body_b = body(7);
+    let mut x = [0.0; 2];
+    for stop in [1usize, 36, 37, 100, 17] {
+        for _ in 0..stop {
+            parts.step(&mut body_b).unwrap();
+        }
+        // Leave a command pending before saving.
+        parts.next_command();
+        let json = serde_json::to_string(&parts.state()).unwrap();
+        parts = GoalBabbler::from_state(serde_json::from_str(&json).unwrap()).unwrap();
+    }
+    // Finish the pending command by hand, then go on with step.
+    let q = parts.next_command().to_vec();
+    assert!(body_b.execute(&q, &mut x).is_ok());
+    parts.observe(Outcome::Observed(&x)).unwrap();
+    while parts.samples() < 400 {
+        parts.step(&mut body_b).unwrap();
+    }
+    assert_eq!(whole.samples(), 400);
+    assert_eq!(whole.refused(), parts.refused());
+    assert_eq!(whole.phase(), 1);
+    assert_eq!(whole.to_model(), parts.to_model());
+    assert_eq!(
+        serde_json::to_string(&whole.state()).unwrap(),
+        serde_json::to_string(&parts.state()).unwrap()
+    );
+}
+
+#[test]
+fn phases_move_home_and_restart_the_llm() {
+    let arm = arm();
+    let second = home(&arm, &[-0.3, -0.8]);
+    let mut b = builder()
+        .samples_per_epoch(50)
+        .phase(2, second.clone(), true)
+        .build()
+        .unwrap();
+    let mut body = body(0);
+    for _ in 0..100 {
+        b.step(&mut body).unwrap();
+    }
+    assert_eq!((b.epochs(), b.phase()), (2, 0));
+    let grown = b.llm().prototypes();
+    assert!(grown > 1);
+    // The first sample of epoch 3 is the first step home, with a fresh LLM there.
+    let info = b.step(&mut body).unwrap();
+    assert_eq!(info.step, StepKind::Home);
+    assert_eq!(b.phase(), 1);
+    assert_eq!(b.home(), &second);
+    assert!(
+        b.llm().prototypes() <= 2,
+        "a fresh LLM, {} prototypes",
+        b.llm().prototypes()
+    );
+    for _ in 0..2 {
+        b.step(&mut body).unwrap();
+    }
+    assert_eq!(b.current().0, second.q.as_slice(), "home after home_steps = 3");
+}
+
+#[test]
+fn the_builder_checks_every_parameter() {
+    let e = |b: GoalBabblerBuilder| b.build().unwrap_err().to_string();
+    let p = ExploreParams {
+        sigma: -1.0,
+        ..ExploreParams::default()
+    };
+    assert_eq!(
+        e(builder().explore(p)),
+        "explore.sigma should be finite and >= 0, but is -1"
+    );
+    let p = ExploreParams {
+        p_home: 1.5,
+        ..ExploreParams::default()
+    };
+    assert_eq!(
+        e(builder().explore(p)),
+        "explore.p_home should be in [0, 1], but is 1.5"
+    );
+    assert_eq!(
+        e(builder().llm(LlmParams {
+            radius: -0.1,
+            ..LlmParams::default()
+        })),
+        "llm.radius should be finite and > 0, but is -0.1"
+    );
+    assert_eq!(
+        e(builder().samples_per_epoch(0)),
+        "schedule.samples_per_epoch should be between 1 and 1000000000, but is 0"
+    );
+    let mut ip = InterestParams {
+        window: 3,
+        lambda: 0.5,
+        gamma: 0.5,
+        min_trials: 1,
+        rule: crate::goal::ChoiceRule::Max,
+    };
+    assert_eq!(
+        e(builder().selector(SelectorParams::Interest(ip))),
+        "selector.window should be even and between 2 and 10000, but is 3"
+    );
+    ip.window = 4;
+    ip.lambda = 2.0;
+    assert_eq!(
+        e(builder().selector(SelectorParams::Interest(ip))),
+        "selector.lambda should be in [0, 1], but is 2"
+    );
+    let arm = arm();
+    assert!(e(builder().phase(0, home(&arm, &[0.0, 0.0]), true)).contains("phase 1 should start after epoch 0"));
+    let outside = Home {
+        q: vec![0.0, 3.0],
+        x: vec![0.0, 0.0],
+    };
+    assert!(matches!(
+        builder().phase(5, outside, true).build(),
+        Err(BuildError::OutsideLimits { phase: 1, joint: 1, .. })
+    ));
+}
+
+#[test]
+fn a_damaged_state_is_refused() {
+    let mut b = builder().build().unwrap();
+    let mut body = body(0);
+    for _ in 0..120 {
+        b.step(&mut body).unwrap();
+    }
+    let json = serde_json::to_string(&b.state()).unwrap();
+    let v: serde_json::Value = serde_json::from_str(&json).unwrap();
+    let refused = |edit: &dyn Fn(&mut serde_json::Value)| {
+        let mut w = v.clone();
+        edit(&mut w);
+        match serde_json::from_value::<GoalBabblerState>(w) {
+            Ok(s) => GoalBabbler::from_state(s).is_err(),
+            Err(_) => true,
+        }
+    };
+    assert!(refused(&|w| w["motion"]["prev_q"] = serde_json::json!([0.0])));
+    assert!(refused(&|w| w["progress"]["phase"] = serde_json::json!(3)));
+    assert!(refused(&|w| w["params"]["llm"]["eta"] = serde_json::json!(-1.0)));
+    assert!(refused(
+        &|w| w["selector"] = serde_json::json!({"kind": "random", "count": 7, "previous": null})
+    ));
+    assert!(refused(&|w| w["noise"]["m"] = serde_json::json!(5)));
+    assert!(!refused(&|_| {}));
+}

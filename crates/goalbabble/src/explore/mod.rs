@@ -1,0 +1,84 @@
+//! Exploration of online goal babbling (Rolf, Steil, Gienger 2010; docs/design.md §4): structured
+//! exploratory noise, target paths, the `w_dir · w_eff` sample weights (eq. 6) and their
+//! parameters. The loop that uses them is [`crate::GoalBabbler`].
+
+pub mod noise;
+pub mod path;
+pub mod weight;
+
+use serde::{Deserialize, Serialize};
+
+use crate::params::{non_negative, positive, require, unit, ParamError};
+pub use noise::ExploratoryNoise;
+pub use path::PathLength;
+
+/// Exploration parameters (plain data; [`ExploreParams::check`] validates them).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ExploreParams {
+    /// `σ`: standard deviation of every entry of `A_t`, `b_t` (rad per m, rad).
+    pub sigma: f64,
+    /// `σ_Δ`: standard deviation of the random walk's step.
+    pub sigma_delta: f64,
+    /// Intermediate targets per path.
+    pub path: PathLength,
+    /// Probability of a home return after a goal trial.
+    pub p_home: f64,
+    /// Samples of a home return.
+    pub home_steps: usize,
+    /// Cap on `w_eff` (`None`: no cap).
+    pub w_eff_cap: Option<f64>,
+    /// Consecutive refused or failed commands after which the babbler reports
+    /// [`crate::BabblerError::TooManyRefusals`].
+    pub max_consecutive_refusals: usize,
+    /// Whether the last step of a path (the goal itself) is perturbed too. Without noise there,
+    /// the trial's error `‖x⁺ − g_i‖` is the inverse estimate's own error at the goal, which the
+    /// goal selectors learn from; the step is still executed, learned and counted.
+    pub noise_at_goal: bool,
+}
+
+impl Default for ExploreParams {
+    /// docs/design.md §10's calibration on the paper's 10R arm (a ~1 m arm): `σ = 0.1`,
+    /// `σ_Δ = 0.06`, paths of 10 steps, home returns after 10 % of the trials (10 steps), no
+    /// `w_eff` cap, noise on the goal step.
+    fn default() -> Self {
+        Self {
+            sigma: 0.1,
+            sigma_delta: 0.06,
+            path: PathLength::Fixed(10),
+            p_home: 0.1,
+            home_steps: 10,
+            w_eff_cap: None,
+            max_consecutive_refusals: 100,
+            noise_at_goal: true,
+        }
+    }
+}
+
+impl ExploreParams {
+    /// Checks every parameter.
+    pub fn check(&self) -> Result<(), ParamError> {
+        non_negative("explore.sigma", self.sigma)?;
+        non_negative("explore.sigma_delta", self.sigma_delta)?;
+        match self.path {
+            PathLength::Fixed(l) => require("explore.path_steps", l as f64, l >= 1, ">= 1")?,
+            PathLength::StepLength(s) => positive("explore.step_length", s)?,
+        }
+        unit("explore.p_home", self.p_home)?;
+        require(
+            "explore.home_steps",
+            self.home_steps as f64,
+            self.home_steps >= 1,
+            ">= 1",
+        )?;
+        if let Some(cap) = self.w_eff_cap {
+            positive("explore.w_eff_cap", cap)?;
+        }
+        require(
+            "explore.max_consecutive_refusals",
+            self.max_consecutive_refusals as f64,
+            self.max_consecutive_refusals >= 1,
+            ">= 1",
+        )
+    }
+}

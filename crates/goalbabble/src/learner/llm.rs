@@ -1,0 +1,723 @@
+//! The Local Linear Map inverse estimate of goal babbling (Rolf, Steil, Gienger 2010/2011;
+//! DESIGN §3):
+//!
+//! `g(x) = Σ_k ψ_k(x) (o_k + W_k (x − c_k))`, `ψ_k = b_k / Σ_j b_j`,
+//! `b_k = exp(−‖x − c_k‖² / (2 s²))`.
+//!
+//! Only prototypes within `cutoff · s` (and at least within `r`) of `x` take part; a hash grid
+//! finds them, so a step stays cheap with thousands of prototypes. With the default cutoff of
+//! 4 s a left-out prototype weighs less than `e^{-8} ≈ 3·10⁻⁴` of the nearest ones.
+
+use nalgebra::{DMatrixView, DMatrixViewMut, DVectorView, DVectorViewMut};
+use serde::{Deserialize, Serialize};
+use thiserror::Error;
+
+use super::grid::{Grid, GridCursor};
+
+/// Errors of the LLM: bad parameters, inputs of the wrong size, non-finite values, bad model files.
+#[derive(Debug, Clone, PartialEq, Error)]
+pub enum LlmError {
+    /// A parameter is out of its range.
+    #[error("llm.{name} should be {expected}, but is {value}")]
+    Param {
+        /// The parameter's name.
+        name: &'static str,
+        /// Its value.
+        value: f64,
+        /// What it should be.
+        expected: &'static str,
+    },
+    /// An input or model array has the wrong length.
+    #[error("{what} should have {expected} values, but has {got}")]
+    Dimension {
+        /// Which input.
+        what: &'static str,
+        /// Expected length.
+        expected: usize,
+        /// Actual length.
+        got: usize,
+    },
+    /// An input holds NaN or an infinite value.
+    #[error("{what} should be finite, but holds {value}")]
+    NonFinite {
+        /// Which input.
+        what: &'static str,
+        /// The offending value.
+        value: f64,
+    },
+    /// A model file is not an LLM model of a version this build reads.
+    #[error("not a goalbabble LLM model: {0}")]
+    Format(String),
+}
+
+/// The LLM's hyperparameters (plain data; [`LlmParams::check`] validates them).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct LlmParams {
+    /// Learning rate `η` of the weighted gradient step.
+    pub eta: f64,
+    /// Insertion radius `r`: a sample farther than `r` from every centre becomes a new prototype.
+    pub radius: f64,
+    /// Kernel width `s` of `b_k`.
+    pub width: f64,
+    /// Prototypes farther than `cutoff · s` from the query are left out (their weight is < e^{-cutoff²/2}).
+    pub cutoff: f64,
+}
+
+impl Default for LlmParams {
+    /// docs/design.md §10's calibration on the paper's 10R arm (a ~1 m arm): `η = 0.9`,
+    /// `r = s = 0.1` m, cutoff 4.
+    fn default() -> Self {
+        Self {
+            eta: 0.9,
+            radius: 0.1,
+            width: 0.1,
+            cutoff: 4.0,
+        }
+    }
+}
+
+impl LlmParams {
+    /// Checks every parameter: all finite and > 0.
+    pub fn check(&self) -> Result<(), LlmError> {
+        for (name, value) in [
+            ("eta", self.eta),
+            ("radius", self.radius),
+            ("width", self.width),
+            ("cutoff", self.cutoff),
+        ] {
+            if !(value.is_finite() && value > 0.0) {
+                return Err(LlmError::Param {
+                    name,
+                    value,
+                    expected: "finite and > 0",
+                });
+            }
+        }
+        Ok(())
+    }
+
+    /// The neighbourhood radius of a query: `max(cutoff · s, r)`.
+    pub fn query_radius(&self) -> f64 {
+        (self.cutoff * self.width).max(self.radius)
+    }
+}
+
+/// Reusable buffers for queries of an [`Llm`]; one per thread that queries it.
+#[derive(Debug, Clone, Default)]
+pub struct LlmScratch {
+    cursor: GridCursor,
+    ids: Vec<u32>,
+    d2: Vec<f64>,
+    psi: Vec<f64>,
+    diff: Vec<f64>,
+    dbar: Vec<f64>,
+    gk: Vec<f64>,
+    out: Vec<f64>,
+    err: Vec<f64>,
+    nearest_d2: f64,
+}
+
+/// The Local Linear Map: centres `c_k ∈ R^n` (fixed once placed), offsets `o_k ∈ R^m` and maps
+/// `W_k ∈ R^{m×n}` (learned).
+#[derive(Debug, Clone)]
+pub struct Llm {
+    n: usize,
+    m: usize,
+    params: LlmParams,
+    centers: Vec<f64>,
+    offsets: Vec<f64>,
+    /// Column-major `m × n` per prototype.
+    maps: Vec<f64>,
+    grid: Grid,
+    scratch: LlmScratch,
+}
+
+fn check_vec(what: &'static str, v: &[f64], len: usize) -> Result<(), LlmError> {
+    if v.len() != len {
+        return Err(LlmError::Dimension {
+            what,
+            expected: len,
+            got: v.len(),
+        });
+    }
+    if let Some(&value) = v.iter().find(|v| !v.is_finite()) {
+        return Err(LlmError::NonFinite { what, value });
+    }
+    Ok(())
+}
+
+impl Llm {
+    /// The start of goal babbling: one prototype `c_1 = x_home`, `o_1 = q_home`, `W_1 = 0`, so
+    /// that `g ≡ q_home`.
+    pub fn new(params: LlmParams, x_home: &[f64], q_home: &[f64]) -> Result<Self, LlmError> {
+        params.check()?;
+        let (n, m) = (x_home.len(), q_home.len());
+        if n == 0 || m == 0 {
+            return Err(LlmError::Dimension {
+                what: "x_home and q_home",
+                expected: 1,
+                got: 0,
+            });
+        }
+        check_vec("x_home", x_home, n)?;
+        check_vec("q_home", q_home, m)?;
+        let mut llm = Self {
+            n,
+            m,
+            params,
+            centers: Vec::new(),
+            offsets: Vec::new(),
+            maps: Vec::new(),
+            grid: Grid::new(n, params.query_radius()),
+            scratch: LlmScratch::default(),
+        };
+        llm.push(x_home, q_home, &vec![0.0; m * n]);
+        Ok(llm)
+    }
+
+    /// Task dimensions `n` (the input size).
+    pub fn n(&self) -> usize {
+        self.n
+    }
+
+    /// Joints `m` (the output size).
+    pub fn m(&self) -> usize {
+        self.m
+    }
+
+    /// The hyperparameters.
+    pub fn params(&self) -> &LlmParams {
+        &self.params
+    }
+
+    /// Changes the learning rate `η` (e.g. for replay); must be finite and > 0.
+    pub fn set_eta(&mut self, eta: f64) -> Result<(), LlmError> {
+        LlmParams { eta, ..self.params }.check()?;
+        self.params.eta = eta;
+        Ok(())
+    }
+
+    /// Number of prototypes.
+    pub fn prototypes(&self) -> usize {
+        self.centers.len() / self.n
+    }
+
+    /// Centre `c_k`.
+    pub fn center(&self, k: usize) -> &[f64] {
+        &self.centers[k * self.n..(k + 1) * self.n]
+    }
+
+    /// Offset `o_k`.
+    pub fn offset(&self, k: usize) -> &[f64] {
+        &self.offsets[k * self.m..(k + 1) * self.m]
+    }
+
+    /// Map `W_k`, column-major `m × n`.
+    pub fn map(&self, k: usize) -> &[f64] {
+        let mn = self.m * self.n;
+        &self.maps[k * mn..(k + 1) * mn]
+    }
+
+    fn push(&mut self, c: &[f64], o: &[f64], w: &[f64]) {
+        let id = self.prototypes() as u32;
+        self.centers.extend_from_slice(c);
+        self.offsets.extend_from_slice(o);
+        self.maps.extend_from_slice(w);
+        self.grid.insert(id, c);
+    }
+
+    /// Finds the prototypes that take part at `x` and their normalised weights `ψ_k`.
+    fn gather(&self, x: &[f64], s: &mut LlmScratch) {
+        let n = self.n;
+        let r = self.grid.cell();
+        let r2 = r * r;
+        s.ids.clear();
+        s.d2.clear();
+        let centers = &self.centers;
+        let (ids, d2s) = (&mut s.ids, &mut s.d2);
+        self.grid.for_each_candidate(x, &mut s.cursor, |id| {
+            let c = &centers[id as usize * n..(id as usize + 1) * n];
+            let d2: f64 = c.iter().zip(x).map(|(a, b)| (a - b) * (a - b)).sum();
+            if d2 <= r2 {
+                ids.push(id);
+                d2s.push(d2);
+            }
+        });
+        if s.ids.is_empty() {
+            // Far from every prototype: the nearest one alone (its weight would dominate anyway).
+            let (mut best, mut best_d2) = (0u32, f64::INFINITY);
+            for (k, c) in self.centers.chunks_exact(n).enumerate() {
+                let d2: f64 = c.iter().zip(x).map(|(a, b)| (a - b) * (a - b)).sum();
+                if d2 < best_d2 {
+                    best = k as u32;
+                    best_d2 = d2;
+                }
+            }
+            s.ids.push(best);
+            s.d2.push(best_d2);
+        }
+        let d2min = s.d2.iter().copied().fold(f64::INFINITY, f64::min);
+        s.nearest_d2 = d2min;
+        let inv = 1.0 / (2.0 * self.params.width * self.params.width);
+        s.psi.clear();
+        s.psi.extend(s.d2.iter().map(|d2| (-(d2 - d2min) * inv).exp()));
+        let total: f64 = s.psi.iter().sum();
+        s.psi.iter_mut().for_each(|p| *p /= total);
+        s.diff.clear();
+        for &id in &s.ids {
+            let c = &self.centers[id as usize * n..(id as usize + 1) * n];
+            s.diff.extend(x.iter().zip(c).map(|(a, b)| a - b));
+        }
+    }
+
+    /// `out = Σ ψ_k (o_k + W_k d_k)` over the gathered prototypes.
+    fn predict_gathered(&self, s: &LlmScratch, out: &mut [f64]) {
+        let (m, n) = (self.m, self.n);
+        let mn = m * n;
+        out.iter_mut().for_each(|v| *v = 0.0);
+        let mut o = DVectorViewMut::from_slice(out, m);
+        for (j, &id) in s.ids.iter().enumerate() {
+            let k = id as usize;
+            let psi = s.psi[j];
+            o.axpy(psi, &DVectorView::from_slice(&self.offsets[k * m..(k + 1) * m], m), 1.0);
+            let w = DMatrixView::from_slice(&self.maps[k * mn..(k + 1) * mn], m, n);
+            o.gemv(psi, &w, &DVectorView::from_slice(&s.diff[j * n..(j + 1) * n], n), 1.0);
+        }
+    }
+
+    /// `J_g = Σ ψ_k W_k + Σ_k ĝ_k ∇ψ_kᵀ` with `∇ψ_k = ψ_k (d̄ − d_k) / s²`, `d_k = x − c_k`,
+    /// `d̄ = Σ ψ_j d_j` (column-major `m × n` into `jac`).
+    fn jacobian_gathered(&self, s: &mut LlmScratch, jac: &mut [f64]) {
+        let (m, n) = (self.m, self.n);
+        let mn = m * n;
+        let inv_s2 = 1.0 / (self.params.width * self.params.width);
+        s.dbar.clear();
+        s.dbar.resize(n, 0.0);
+        for (j, psi) in s.psi.iter().enumerate() {
+            for i in 0..n {
+                s.dbar[i] += psi * s.diff[j * n + i];
+            }
+        }
+        s.gk.resize(m, 0.0);
+        jac.iter_mut().for_each(|v| *v = 0.0);
+        let mut jv = DMatrixViewMut::from_slice(jac, m, n);
+        for (j, &id) in s.ids.iter().enumerate() {
+            let k = id as usize;
+            let psi = s.psi[j];
+            let w = DMatrixView::from_slice(&self.maps[k * mn..(k + 1) * mn], m, n);
+            let d = DVectorView::from_slice(&s.diff[j * n..(j + 1) * n], n);
+            // ĝ_k = o_k + W_k d_k
+            s.gk.copy_from_slice(&self.offsets[k * m..(k + 1) * m]);
+            let mut gk = DVectorViewMut::from_slice(&mut s.gk, m);
+            gk.gemv(1.0, &w, &d, 1.0);
+            jv += w * psi;
+            for c in 0..n {
+                let g = psi * (s.dbar[c] - s.diff[j * n + c]) * inv_s2;
+                for r in 0..m {
+                    jv[(r, c)] += gk[r] * g;
+                }
+            }
+        }
+    }
+
+    /// `g(x)` into `out`, without checks (`x.len() == n`, `out.len() == m`). Allocation-free once
+    /// the scratch has grown.
+    pub fn predict_unchecked(&self, x: &[f64], out: &mut [f64], s: &mut LlmScratch) {
+        self.gather(x, s);
+        self.predict_gathered(s, out);
+    }
+
+    /// `g(x)` into `out`, checking the sizes and that `x` is finite.
+    pub fn predict(&self, x: &[f64], out: &mut [f64], s: &mut LlmScratch) -> Result<(), LlmError> {
+        check_vec("x", x, self.n)?;
+        if out.len() != self.m {
+            return Err(LlmError::Dimension {
+                what: "output",
+                expected: self.m,
+                got: out.len(),
+            });
+        }
+        self.predict_unchecked(x, out, s);
+        Ok(())
+    }
+
+    /// `g(x)` as a new vector (convenience; allocates).
+    pub fn query(&self, x: &[f64]) -> Result<Vec<f64>, LlmError> {
+        let mut out = vec![0.0; self.m];
+        self.predict(x, &mut out, &mut LlmScratch::default())?;
+        Ok(out)
+    }
+
+    /// The Jacobian `J_g(x)` (column-major `m × n`) as a new vector.
+    pub fn jacobian(&self, x: &[f64]) -> Result<Vec<f64>, LlmError> {
+        check_vec("x", x, self.n)?;
+        let mut s = LlmScratch::default();
+        let mut jac = vec![0.0; self.m * self.n];
+        self.gather(x, &mut s);
+        self.jacobian_gathered(&mut s, &mut jac);
+        Ok(jac)
+    }
+
+    /// One learning step on sample `(x, q, w)` (DESIGN §3): first growth — if `x` is farther than
+    /// `r` from every centre and `grow` is set, a prototype `c = x`, `o = g(x)`, `W = J_g(x)` is
+    /// added — then the weighted gradient step `e = q − g(x)`, `o_k += η w ψ_k e`,
+    /// `W_k += η w ψ_k e (x − c_k)ᵀ`. Returns whether a prototype was added.
+    pub fn learn(&mut self, x: &[f64], q: &[f64], w: f64, grow: bool) -> Result<bool, LlmError> {
+        check_vec("x", x, self.n)?;
+        check_vec("q", q, self.m)?;
+        if !(w.is_finite() && w >= 0.0) {
+            return Err(LlmError::NonFinite {
+                what: "sample weight",
+                value: w,
+            });
+        }
+        Ok(self.learn_unchecked(x, q, w, grow))
+    }
+
+    /// [`Llm::learn`] without the checks.
+    pub fn learn_unchecked(&mut self, x: &[f64], q: &[f64], w: f64, grow: bool) -> bool {
+        let (m, n) = (self.m, self.n);
+        let mut s = std::mem::take(&mut self.scratch);
+        s.out.resize(m, 0.0);
+        s.err.resize(m, 0.0);
+        self.gather(x, &mut s);
+        let r = self.params.radius;
+        let grew = grow && s.nearest_d2 > r * r;
+        if grew {
+            let mut o = vec![0.0; m];
+            let mut jac = vec![0.0; m * n];
+            self.predict_gathered(&s, &mut o);
+            self.jacobian_gathered(&mut s, &mut jac);
+            self.push(x, &o, &jac);
+            self.gather(x, &mut s);
+        }
+        if w > 0.0 {
+            let mut out = std::mem::take(&mut s.out);
+            self.predict_gathered(&s, &mut out);
+            for ((e, qi), gi) in s.err.iter_mut().zip(q).zip(&out) {
+                *e = qi - gi;
+            }
+            s.out = out;
+            let mn = m * n;
+            let rate = self.params.eta * w;
+            let e = DVectorView::from_slice(&s.err, m);
+            for (j, &id) in s.ids.iter().enumerate() {
+                let k = id as usize;
+                let a = rate * s.psi[j];
+                DVectorViewMut::from_slice(&mut self.offsets[k * m..(k + 1) * m], m).axpy(a, &e, 1.0);
+                let mut wk = DMatrixViewMut::from_slice(&mut self.maps[k * mn..(k + 1) * mn], m, n);
+                wk.ger(a, &e, &DVectorView::from_slice(&s.diff[j * n..(j + 1) * n], n), 1.0);
+            }
+        }
+        self.scratch = s;
+        grew
+    }
+
+    /// The model as plain data, for saving.
+    pub fn to_model(&self) -> LlmModel {
+        let (m, n) = (self.m, self.n);
+        let k = self.prototypes();
+        let maps = (0..k)
+            .map(|p| {
+                let w = self.map(p);
+                // Row-major in the file: W[r][c].
+                (0..m).flat_map(|r| (0..n).map(move |c| w[c * m + r])).collect()
+            })
+            .collect();
+        LlmModel {
+            format: LlmModel::FORMAT.into(),
+            version: LlmModel::VERSION,
+            n,
+            m,
+            params: self.params,
+            centers: self.centers.chunks_exact(n).map(<[f64]>::to_vec).collect(),
+            offsets: self.offsets.chunks_exact(m).map(<[f64]>::to_vec).collect(),
+            maps,
+        }
+    }
+
+    /// Rebuilds an LLM from saved data, checking every size and value.
+    pub fn from_model(model: &LlmModel) -> Result<Self, LlmError> {
+        if model.format != LlmModel::FORMAT {
+            return Err(LlmError::Format(format!(
+                "format is {:?}, expected {:?}",
+                model.format,
+                LlmModel::FORMAT
+            )));
+        }
+        if model.version != LlmModel::VERSION {
+            return Err(LlmError::Format(format!(
+                "version {} is not supported (this build reads version {})",
+                model.version,
+                LlmModel::VERSION
+            )));
+        }
+        let (m, n) = (model.m, model.n);
+        if model.centers.is_empty()
+            || model.centers.len() != model.offsets.len()
+            || model.centers.len() != model.maps.len()
+        {
+            return Err(LlmError::Format(format!(
+                "{} centres, {} offsets and {} maps: expected the same number, at least one",
+                model.centers.len(),
+                model.offsets.len(),
+                model.maps.len()
+            )));
+        }
+        let mut llm = Self::new(model.params, &model.centers[0], &model.offsets[0])?;
+        if llm.n != n || llm.m != m {
+            return Err(LlmError::Format(format!(
+                "declared n = {n}, m = {m}, but the first prototype has n = {}, m = {}",
+                llm.n, llm.m
+            )));
+        }
+        llm.centers.clear();
+        llm.offsets.clear();
+        llm.maps.clear();
+        llm.grid = Grid::new(n, model.params.query_radius());
+        for ((c, o), w) in model.centers.iter().zip(&model.offsets).zip(&model.maps) {
+            check_vec("model centre", c, n)?;
+            check_vec("model offset", o, m)?;
+            check_vec("model map", w, m * n)?;
+            let col: Vec<f64> = (0..n).flat_map(|c| (0..m).map(move |r| w[r * n + c])).collect();
+            llm.push(c, o, &col);
+        }
+        Ok(llm)
+    }
+}
+
+/// An [`Llm`] as saved in `model.json`: `maps[k]` is `W_k` row-major (`m` rows of `n`).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct LlmModel {
+    /// Always `"goalbabble-llm"`.
+    pub format: String,
+    /// Format version.
+    pub version: u32,
+    /// Task dimensions.
+    pub n: usize,
+    /// Joints.
+    pub m: usize,
+    /// Hyperparameters.
+    pub params: LlmParams,
+    /// Centres `c_k`.
+    pub centers: Vec<Vec<f64>>,
+    /// Offsets `o_k`.
+    pub offsets: Vec<Vec<f64>>,
+    /// Maps `W_k`, row-major.
+    pub maps: Vec<Vec<f64>>,
+}
+
+impl LlmModel {
+    /// The `format` tag.
+    pub const FORMAT: &'static str = "goalbabble-llm";
+    /// The version this build writes and reads.
+    pub const VERSION: u32 = 1;
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand::Rng as _;
+
+    fn params(eta: f64, r: f64) -> LlmParams {
+        LlmParams {
+            eta,
+            radius: r,
+            width: r,
+            cutoff: 4.0,
+        }
+    }
+
+    fn rng() -> crate::rng::Rng {
+        crate::rng::stream(42, 0, crate::rng::Stream::Targets)
+    }
+
+    #[test]
+    fn starts_at_the_home_posture() {
+        let llm = Llm::new(params(0.5, 0.1), &[0.2, 0.3], &[1.0, -1.0, 0.5]).unwrap();
+        assert_eq!(llm.prototypes(), 1);
+        for x in [[0.2, 0.3], [5.0, -3.0], [0.0, 0.0]] {
+            assert_eq!(llm.query(&x).unwrap(), vec![1.0, -1.0, 0.5]);
+        }
+    }
+
+    #[test]
+    fn fits_a_linear_map() {
+        // q = A x + b with A 3×2: every local model can represent it exactly, so the error must
+        // shrink towards zero (slowly: overlapping kernels make the problem ill-conditioned).
+        let f = |x: &[f64]| vec![0.5 * x[0] - 0.2 * x[1] + 0.1, 1.5 * x[1] - 0.3, -x[0] + 0.7 * x[1]];
+        let mut llm = Llm::new(params(0.5, 0.25), &[0.0, 0.0], &f(&[0.0, 0.0])).unwrap();
+        let mut r = rng();
+        let rmse_after = |llm: &mut Llm, samples: usize, r: &mut crate::rng::Rng| {
+            for _ in 0..samples {
+                let x = [r.random_range(-1.0..1.0), r.random_range(-1.0..1.0)];
+                llm.learn(&x, &f(&x), 1.0, true).unwrap();
+            }
+            let mut se = 0.0;
+            for _ in 0..400 {
+                let x = [r.random_range(-0.9..0.9), r.random_range(-0.9..0.9)];
+                let g = llm.query(&x).unwrap();
+                se += g.iter().zip(f(&x)).map(|(a, b)| (a - b).powi(2)).sum::<f64>();
+            }
+            (se / 400.0).sqrt()
+        };
+        let early = rmse_after(&mut llm, 5_000, &mut r);
+        let late = rmse_after(&mut llm, 45_000, &mut r);
+        // The outputs span about ±2; g ≡ q_home would be off by ~1.
+        assert!(late < 1e-2, "rmse {late}");
+        assert!(late < 0.5 * early, "rmse {early} → {late}");
+        assert!(llm.prototypes() > 10);
+    }
+
+    #[test]
+    fn fits_a_smooth_nonlinear_map() {
+        let f = |x: &[f64]| vec![(2.0 * x[0]).sin() * x[1], (x[0] * x[0] + x[1]).cos()];
+        let mut llm = Llm::new(params(0.7, 0.15), &[0.0, 0.0], &f(&[0.0, 0.0])).unwrap();
+        let mut r = rng();
+        for _ in 0..60_000 {
+            let x = [r.random_range(-1.0..1.0), r.random_range(-1.0..1.0)];
+            llm.learn(&x, &f(&x), 1.0, true).unwrap();
+        }
+        let mut se = 0.0;
+        let k = 400;
+        for _ in 0..k {
+            let x = [r.random_range(-0.9..0.9), r.random_range(-0.9..0.9)];
+            let g = llm.query(&x).unwrap();
+            se += g.iter().zip(f(&x)).map(|(a, b)| (a - b).powi(2)).sum::<f64>();
+        }
+        let rmse = (se / k as f64).sqrt();
+        // The output range is about ±1; a constant fit would be off by ~0.6.
+        assert!(rmse < 0.02, "rmse {rmse}");
+    }
+
+    /// A model with a few random prototypes and maps, for the exactness tests.
+    fn random_llm() -> Llm {
+        let mut llm = Llm::new(params(0.3, 0.2), &[0.0, 0.0], &[0.1, 0.2, 0.3]).unwrap();
+        let mut r = rng();
+        for _ in 0..3000 {
+            let x: [f64; 2] = [r.random_range(-1.0..1.0), r.random_range(-1.0..1.0)];
+            let q = [
+                x[0].sin() + r.random_range(-0.1..0.1),
+                x[1] * x[0],
+                r.random_range(-1.0..1.0),
+            ];
+            llm.learn(&x, &q, r.random_range(0.0..1.0), true).unwrap();
+        }
+        llm
+    }
+
+    #[test]
+    fn inserting_a_prototype_leaves_g_unchanged_there() {
+        let mut llm = random_llm();
+        let mut r = rng();
+        let mut checked = 0;
+        for _ in 0..50 {
+            let x = [r.random_range(-1.5..1.5), r.random_range(-1.5..1.5)];
+            let before = llm.query(&x).unwrap();
+            let k = llm.prototypes();
+            // Weight 0: growth only, no gradient step.
+            if llm.learn(&x, &[0.0; 3], 0.0, true).unwrap() {
+                assert_eq!(llm.prototypes(), k + 1);
+                let after = llm.query(&x).unwrap();
+                for (a, b) in before.iter().zip(&after) {
+                    assert!((a - b).abs() < 1e-9, "{before:?} vs {after:?}");
+                }
+                checked += 1;
+            }
+        }
+        assert!(checked > 5, "only {checked} insertions exercised");
+    }
+
+    #[test]
+    fn jacobian_matches_finite_differences() {
+        let llm = random_llm();
+        let mut r = rng();
+        let h = 1e-6;
+        for _ in 0..20 {
+            let x = [r.random_range(-0.8..0.8), r.random_range(-0.8..0.8)];
+            let jac = llm.jacobian(&x).unwrap();
+            for c in 0..2 {
+                let mut xp = x;
+                let mut xm = x;
+                xp[c] += h;
+                xm[c] -= h;
+                let (gp, gm) = (llm.query(&xp).unwrap(), llm.query(&xm).unwrap());
+                for row in 0..3 {
+                    let fd = (gp[row] - gm[row]) / (2.0 * h);
+                    let an = jac[c * 3 + row];
+                    assert!(
+                        (fd - an).abs() < 1e-5 * (1.0 + an.abs()),
+                        "J[{row},{c}] fd {fd} vs {an}"
+                    );
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn gradient_step_matches_the_formula() {
+        // Two prototypes far apart in width units: check o_k and W_k after one step by hand.
+        let p = LlmParams {
+            eta: 0.5,
+            radius: 1.0,
+            width: 1.0,
+            cutoff: 4.0,
+        };
+        let mut llm = Llm::new(p, &[0.0], &[1.0]).unwrap();
+        // Second prototype at x = 2 (farther than r): o = g(2) = 1, W = J_g(2) = 0.
+        assert!(llm.learn(&[2.0], &[1.0], 0.0, true).unwrap());
+        let x = 0.5;
+        let b0 = (-(x * x) / 2.0f64).exp();
+        let b1 = (-((x - 2.0) * (x - 2.0)) / 2.0f64).exp();
+        let (p0, p1) = (b0 / (b0 + b1), b1 / (b0 + b1));
+        let w = 0.8;
+        llm.learn(&[x], &[3.0], w, false).unwrap();
+        let e = 3.0 - 1.0;
+        assert!((llm.offset(0)[0] - (1.0 + 0.5 * w * p0 * e)).abs() < 1e-12);
+        assert!((llm.offset(1)[0] - (1.0 + 0.5 * w * p1 * e)).abs() < 1e-12);
+        assert!((llm.map(0)[0] - 0.5 * w * p0 * e * x).abs() < 1e-12);
+        assert!((llm.map(1)[0] - 0.5 * w * p1 * e * (x - 2.0)).abs() < 1e-12);
+    }
+
+    #[test]
+    fn model_round_trips_and_rejects_bad_files() {
+        let llm = random_llm();
+        let model = llm.to_model();
+        let json = serde_json::to_string(&model).unwrap();
+        let back = Llm::from_model(&serde_json::from_str(&json).unwrap()).unwrap();
+        for x in [[0.1, 0.2], [-0.7, 0.4]] {
+            assert_eq!(llm.query(&x).unwrap(), back.query(&x).unwrap());
+        }
+        let mut bad = model.clone();
+        bad.version = 99;
+        assert!(Llm::from_model(&bad).unwrap_err().to_string().contains("version 99"));
+        let mut bad = model.clone();
+        bad.maps[3].pop();
+        assert!(Llm::from_model(&bad)
+            .unwrap_err()
+            .to_string()
+            .contains("model map should have 6 values, but has 5"));
+    }
+
+    #[test]
+    fn rejects_bad_input_without_changing_the_model() {
+        let mut llm = random_llm();
+        let before = llm.to_model();
+        assert!(llm.learn(&[f64::NAN, 0.0], &[0.0; 3], 1.0, true).is_err());
+        assert!(llm.learn(&[0.0], &[0.0; 3], 1.0, true).is_err());
+        assert!(llm.learn(&[0.0, 0.0], &[0.0; 3], f64::INFINITY, true).is_err());
+        assert_eq!(before, llm.to_model());
+        assert!(LlmParams {
+            eta: 0.1,
+            radius: -0.1,
+            width: 0.1,
+            cutoff: 4.0
+        }
+        .check()
+        .unwrap_err()
+        .to_string()
+        .contains("llm.radius should be finite and > 0, but is -0.1"));
+    }
+}
