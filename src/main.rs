@@ -84,10 +84,7 @@ enum Command {
 fn main() {
     let cli = Cli::parse();
     let result = match cli.command {
-        None => cmd::run::run(RunArgs {
-            reps: 1,
-            ..RunArgs::default()
-        }),
+        None => RunArgs::defaults().map_err(Into::into).and_then(cmd::run::run),
         Some(Command::Run(args)) => cmd::run::run(args),
         Some(Command::Resume(args)) => cmd::run::resume(args),
         Some(Command::ServeSim(args)) => cmd::serve::serve_sim(args),

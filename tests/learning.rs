@@ -8,7 +8,7 @@ fn prepared(overrides: &[&str]) -> Prepared {
     Prepared::new(config::load(None, Some("planar10"), &ov).unwrap()).unwrap()
 }
 
-/// DESIGN §10 measured ≈ 7 mm after 500 epochs with these parameters; the paper's original GB
+/// docs/design.md §10 measured ≈ 7 mm after 500 epochs with these parameters; the paper's original GB
 /// row is 7.4 mm. The bar here is 10 mm on every seed, and a clear gain over epoch 20.
 #[test]
 fn original_goal_babbling_on_the_10r_arm_reaches_below_10_mm() {

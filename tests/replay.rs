@@ -24,6 +24,6 @@ fn replay_learns_faster_and_does_not_count_as_samples() {
     eprintln!("samples to 15 mm: {with} with replay, {without} without");
     assert_eq!(total_with, 20_000);
     assert_eq!(total_without, 20_000);
-    // Measured: about half the samples (DESIGN §7: replay's claim is faster learning).
+    // Measured: about half the samples (docs/design.md §7: replay's claim is faster learning).
     assert!((with as f64) < 0.8 * without as f64, "{with} vs {without}");
 }

@@ -6,7 +6,7 @@
 //! interest-driven selection ends with a lower mean validation RMSE, a much smaller spread across
 //! repetitions and fewer missed targets than random selection, as the paper claims; with RE + Prog
 //! (planar10-interest-prog) the typical (median) run is clearly better than the typical random
-//! run, but one repetition in 20 still ends far off, so only the median is asserted there (README,
+//! run, but one repetition in 20 still ends far off, so only the median is asserted there (docs/results.md,
 //! "Table I").
 
 use goalbabble_lab::stats::{mean_std, median};

@@ -23,7 +23,7 @@ use goalbabble_remote::{Endpoint, RemoteBody, RemoteOptions};
 use super::{progress, ShowArgs};
 
 /// Flags of `goalbabble run`.
-#[derive(Args, Default)]
+#[derive(Args)]
 pub struct RunArgs {
     /// A TOML config file; fields it leaves out come from its base preset.
     pub config: Option<PathBuf>,
@@ -48,8 +48,17 @@ pub struct RunArgs {
     pub robot: RobotArgs,
 }
 
+impl RunArgs {
+    /// `goalbabble run` with no flags (the main job): every default as clap gives it.
+    pub fn defaults() -> Result<Self, clap::Error> {
+        use clap::FromArgMatches;
+        let cmd = Self::augment_args(clap::Command::new("run"));
+        Self::from_arg_matches(&cmd.try_get_matches_from(["run"])?)
+    }
+}
+
 /// How to reach a remote robot, and checkpointing.
-#[derive(Args, Default, Clone)]
+#[derive(Args, Clone)]
 pub struct RobotArgs {
     /// Learn on a remote robot instead of the config's simulated body: tcp://HOST:PORT, or
     /// 'exec:COMMAND ARGS' for a program speaking the protocol on stdin/stdout. The config's body

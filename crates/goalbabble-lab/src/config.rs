@@ -202,7 +202,7 @@ pub enum RawBody {
         #[serde(default)]
         noise_sigma: f64,
     },
-    /// Baxter's left arm, built in (DESIGN §2), end link `left_hand`.
+    /// Baxter's left arm, built in (docs/design.md §2), end link `left_hand`.
     BaxterLeft {
         /// Gaussian observation noise per coordinate (m); the real arm repeats to about ±5 mm,
         /// modelled as σ = 2.5 mm per coordinate (±5 mm ≈ 2σ).
@@ -319,7 +319,7 @@ pub struct RawHome {
     pub q: PerJoint,
 }
 
-/// The `[explore]` table (DESIGN §4).
+/// The `[explore]` table (docs/design.md §4).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct RawExplore {
@@ -558,7 +558,7 @@ fn nan_is_none<'de, D: serde::Deserializer<'de>>(d: D) -> Result<Option<f64>, D:
     Ok(Option::<f64>::deserialize(d)?.filter(|v| v.is_finite()))
 }
 
-/// The `[replay]` table: online episodic mental replay (DESIGN §7). Missing fields take their
+/// The `[replay]` table: online episodic mental replay (docs/design.md §7). Missing fields take their
 /// defaults.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
@@ -583,7 +583,7 @@ pub const MAX_EPOCHS: usize = 10_000_000;
 /// Most samples an epoch may have.
 pub const MAX_SAMPLES_PER_EPOCH: usize = 1_000_000_000;
 
-/// The `[oarbf]` table: the OARBF (DESIGN §6), sharing the LLM's `η` and clustering. Missing
+/// The `[oarbf]` table: the OARBF (docs/design.md §6), sharing the LLM's `η` and clustering. Missing
 /// fields take their defaults.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
@@ -592,7 +592,7 @@ pub struct RawOarbf {
     pub enabled: bool,
     /// `β_x` of the activations (`β_q = (n/m) β_x`), in normalised units.
     pub beta_x: f64,
-    /// `β_q` of the activations; when absent, `(n/m) β_x` (DESIGN §6).
+    /// `β_q` of the activations; when absent, `(n/m) β_x` (docs/design.md §6).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub beta_q: Option<f64>,
     /// Output weights of a new neuron: `"copy_nearest"` (the paper's rule) or `"sample"`.
@@ -604,7 +604,7 @@ pub struct RawOarbf {
     /// The task bounds for the normalisation: the box around all targets and home positions,
     /// widened by this much on every side (m).
     pub margin: f64,
-    /// The joint bounds for the normalisation: absent, the joint limits (DESIGN §6); a value,
+    /// The joint bounds for the normalisation: absent, the joint limits (docs/design.md §6); a value,
     /// the box around every phase's home posture widened by this much (rad), within the limits.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub joint_margin: Option<f64>,

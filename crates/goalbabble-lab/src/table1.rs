@@ -128,53 +128,21 @@ pub fn method(key: &str) -> Option<&'static Method> {
     METHODS.iter().find(|m| m.key == key)
 }
 
-/// Our figures for one row.
-#[derive(Debug, Clone, PartialEq)]
-pub struct Row {
-    /// The method.
-    pub method: Method,
-    /// Repetitions merged.
-    pub reps: usize,
-    /// Mean final validation RMSE (mm).
-    pub val_rmse_mm: f64,
-    /// Mean test RMSE (mm).
-    pub test_rmse_mm: f64,
-    /// Median over repetitions of the final validation RMSE (mm).
-    pub median_mm: f64,
-    /// Std of the final validation RMSE across repetitions (mm).
-    pub std_mm: f64,
-    /// Across-repetition std of the validation RMSE, averaged over epochs (mm).
-    pub std_epochs_mm: f64,
-    /// First epoch of the mean validation RMSE within 10 % of its final value.
-    pub converge_epoch: usize,
-    /// Mean training targets missed by > 1 cm.
-    pub missed_targets: f64,
-    /// Mean test targets missed by > 1 cm.
-    pub missed_test: f64,
-    /// Mean prototypes.
-    pub prototypes: f64,
-    /// Mean share of consistent OARBF queries (AGB rows).
-    pub consistency: Option<f64>,
-    /// Mean OARBF neurons (AGB rows).
-    pub neurons: Option<f64>,
-    /// Sum of wall times (s).
-    pub wall_s: f64,
-}
-
-/// Computes a row from its repetitions (at least one).
-pub fn row(method: &Method, reps: &[Rep]) -> Row {
+/// Computes a row of `table1.csv` from its repetitions (at least one).
+pub fn row(method: &Method, reps: &[Rep]) -> Table1Row {
     let col = |f: &dyn Fn(&RunSummary) -> f64| reps.iter().map(|r| f(&r.summary)).collect::<Vec<f64>>();
     let runs: Vec<&[EpochRow]> = reps.iter().map(|r| r.epochs.as_slice()).collect();
     let stats = epoch_stats(&runs);
     let band: Vec<f64> = stats.iter().skip(1).map(|s| s.val_rmse_std_m).collect();
     let vals = col(&|s| s.validation_rmse());
-    Row {
-        method: *method,
+    Table1Row {
+        method: method.key.into(),
+        label: method.label.into(),
         reps: reps.len(),
         val_rmse_mm: 1e3 * mean(&vals),
         test_rmse_mm: 1e3 * mean(&col(&|s| s.test_rmse())),
-        median_mm: 1e3 * median(&vals),
         std_mm: 1e3 * mean_std(&vals).1,
+        median_mm: 1e3 * median(&vals),
         std_epochs_mm: 1e3 * if band.is_empty() { 0.0 } else { mean(&band) },
         converge_epoch: converge_epoch(&stats),
         missed_targets: mean(&col(&|s| s.train_missed() as f64)),
@@ -183,6 +151,9 @@ pub fn row(method: &Method, reps: &[Rep]) -> Row {
         consistency: optional_mean(reps.iter().map(|r| r.summary.oarbf.as_ref().map(|o| o.consistency))),
         neurons: optional_mean(reps.iter().map(|r| r.summary.oarbf.as_ref().map(|o| o.neurons as f64))),
         wall_s: col(&|s| s.wall_s).iter().sum(),
+        paper_val_rmse_mm: method.paper.val_mm,
+        paper_test_rmse_mm: method.paper.test_mm,
+        paper_std_mm: method.paper.std_mm,
     }
 }
 
@@ -192,55 +163,27 @@ fn optional_mean(values: impl Iterator<Item = Option<f64>>) -> Option<f64> {
     (!v.is_empty()).then(|| mean(&v))
 }
 
-impl Row {
-    /// The row of `table1.csv`.
-    pub fn to_csv_row(&self) -> Table1Row {
-        let p = self.method.paper;
-        Table1Row {
-            method: self.method.key.into(),
-            label: self.method.label.into(),
-            reps: self.reps,
-            val_rmse_mm: self.val_rmse_mm,
-            test_rmse_mm: self.test_rmse_mm,
-            std_mm: self.std_mm,
-            median_mm: self.median_mm,
-            std_epochs_mm: self.std_epochs_mm,
-            converge_epoch: self.converge_epoch,
-            missed_targets: self.missed_targets,
-            missed_test: self.missed_test,
-            prototypes: self.prototypes,
-            consistency: self.consistency,
-            neurons: self.neurons,
-            wall_s: self.wall_s,
-            paper_val_rmse_mm: p.val_mm,
-            paper_test_rmse_mm: p.test_mm,
-            paper_std_mm: p.std_mm,
-        }
-    }
-}
-
 /// `table1.csv`.
-pub fn csv(rows: &[Row]) -> String {
-    crate::files::table::write(&rows.iter().map(Row::to_csv_row).collect::<Vec<_>>())
+pub fn csv(rows: &[Table1Row]) -> String {
+    crate::files::table::write(rows)
 }
 
 /// `table1.md`: ours beside the paper's, in mm.
-pub fn markdown(rows: &[Row], targets: (usize, usize)) -> String {
+pub fn markdown(rows: &[Table1Row], targets: (usize, usize)) -> String {
     let mut s = String::from(
         "| goal selection | reps | val. RMSE [mm] (paper) | test RMSE [mm] (paper) | RMSE std [mm] (paper) | median val. RMSE [mm] | std over epochs [mm] | converged at epoch | missed > 1 cm (train / test) | consistent | neurons | wall [s] |\n|---|---|---|---|---|---|---|---|---|---|---|---|\n",
     );
     for r in rows {
-        let p = r.method.paper;
         s.push_str(&format!(
             "| {} | {} | {:.1} ({}) | {:.1} ({}) | {:.1} ({}) | {:.1} | {:.1} | {} | {:.1} / {:.1} | {} | {} | {:.1} |\n",
-            r.method.label,
+            r.label,
             r.reps,
             r.val_rmse_mm,
-            p.val_mm,
+            r.paper_val_rmse_mm,
             r.test_rmse_mm,
-            p.test_mm,
+            r.paper_test_rmse_mm,
             r.std_mm,
-            p.std_mm,
+            r.paper_std_mm,
             r.median_mm,
             r.std_epochs_mm,
             r.converge_epoch,
@@ -328,7 +271,7 @@ mod tests {
         assert!(c.starts_with("method,label,reps,val_rmse_mm,test_rmse_mm,std_mm"));
         assert!(c.contains("\nrandom,Original GB (random selection),2,"), "{c}");
         let back = crate::files::table::parse(&c, "t.csv").unwrap();
-        assert_eq!(back[0], r.to_csv_row());
+        assert_eq!(back[0], r);
         let md = markdown(&[r], (120, 100));
         assert!(md.contains("| 5.0 (7.4) | 4.0 (3.6) | 1.4 (5) | 5.0 |"), "{md}");
     }

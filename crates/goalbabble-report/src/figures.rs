@@ -67,7 +67,11 @@ fn register_font() {
     });
 }
 
-type Res = Result<(), String>;
+/// Why plotters could not draw a figure (its message: plotters' errors depend on the backend).
+#[derive(Debug, Clone, PartialEq)]
+struct DrawError(String);
+
+type Res = Result<(), DrawError>;
 
 /// A tick label: integers without decimals, others with up to three significant digits.
 pub fn tick(v: f64) -> String {
@@ -91,8 +95,8 @@ pub fn tick(v: f64) -> String {
     }
 }
 
-fn e<E: std::fmt::Display>(x: E) -> String {
-    x.to_string()
+fn e<E: std::fmt::Display>(x: E) -> DrawError {
+    DrawError(x.to_string())
 }
 
 /// Every figure kind, with its file stem's form.
@@ -157,7 +161,7 @@ fn draw<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, report: &Report, fig:
         (Kind::InterestGoals, Some((s, run))) => interest_goals(root, s, run),
         (Kind::Arm, Some((s, run))) => arm(root, s, run),
         (Kind::Postures, Some((s, run))) => postures(root, s, run),
-        (kind, None) => Err(format!("{kind:?} needs a run")),
+        (kind, None) => Err(DrawError(format!("{kind:?} needs a run"))),
     }
 }
 
@@ -172,12 +176,12 @@ fn render(dir: &Path, report: &Report, fig: &Figure) -> Result<(String, String, 
     let (png_path, svg_path) = (dir.join(&png), dir.join(&svg));
     {
         let root = BitMapBackend::new(&png_path, size).into_drawing_area();
-        draw(&root, report, fig).map_err(draw_err)?;
+        draw(&root, report, fig).map_err(|x| draw_err(x.0))?;
         root.present().map_err(|x| draw_err(x.to_string()))?;
     }
     {
         let root = SVGBackend::new(&svg_path, size).into_drawing_area();
-        draw(&root, report, fig).map_err(draw_err)?;
+        draw(&root, report, fig).map_err(|x| draw_err(x.0))?;
         root.present().map_err(|x| draw_err(x.to_string()))?;
     }
     Ok((fig.title.clone(), png, svg))
@@ -412,7 +416,7 @@ fn square_chart<'a, DB: DrawingBackend>(
     title: &str,
     points: impl Iterator<Item = (f64, f64)>,
     (x_desc, y_desc): (&str, &str),
-) -> Result<ChartContext<'a, DB, Cartesian2d<RangedCoordf64, RangedCoordf64>>, String> {
+) -> Result<ChartContext<'a, DB, Cartesian2d<RangedCoordf64, RangedCoordf64>>, DrawError> {
     let (xs, ys): (Vec<f64>, Vec<f64>) = points.unzip();
     let (x0, x1) = finite_range(xs.into_iter());
     let (y0, y1) = finite_range(ys.into_iter());

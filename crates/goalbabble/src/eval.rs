@@ -1,4 +1,4 @@
-//! Evaluation of an inverse estimate (DESIGN §8): the reaching error `‖f(g(x*)) − x*‖` at each
+//! Evaluation of an inverse estimate (docs/design.md §8): the reaching error `‖f(g(x*)) − x*‖` at each
 //! target with the noise-free model `f`, and optionally as observed through Gaussian observation
 //! noise; RMSE `sqrt(mean ‖·‖²)` in metres.
 
@@ -104,7 +104,7 @@ pub fn evaluate(
 }
 
 /// The solution branch of a planar arm's posture: the sign of its curvature `Σ_{j≥2} q_j`
-/// (DESIGN §6: curvature up or down). Used as the consistency criterion of associative goal
+/// (docs/design.md §6: curvature up or down). Used as the consistency criterion of associative goal
 /// babbling.
 pub fn curvature_sign(q: &[f64]) -> f64 {
     q.iter().skip(1).sum::<f64>().signum()

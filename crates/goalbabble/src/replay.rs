@@ -1,4 +1,4 @@
-//! Online episodic mental replay (OEMR; the paper's Sec. III, DESIGN §7): the samples
+//! Online episodic mental replay (OEMR; the paper's Sec. III, docs/design.md §7): the samples
 //! `(x⁺, q⁺, w)` of the last epoch are kept and, at the end of the epoch, replayed through the
 //! learners — one gradient step each, no execution on the body, no new prototypes or neurons —
 //! then forgotten. Replays are not samples.

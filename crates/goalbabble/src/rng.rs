@@ -11,7 +11,7 @@ pub type Rng = ChaCha8Rng;
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 #[repr(u64)]
 pub enum Stream {
-    /// Exploratory noise `E_t(x)` (DESIGN §4).
+    /// Exploratory noise `E_t(x)` (docs/design.md §4).
     Noise = 1,
     /// Goal selection and home returns.
     Goals = 2,

@@ -353,6 +353,9 @@ impl GoalBabbler {
     /// next posture of a home return. Asking again before [`GoalBabbler::observe`] gives the same
     /// command. Allocation-free.
     pub fn next_command(&mut self) -> &[f64] {
+        if !self.progress.started {
+            self.begin_epoch();
+        }
         if self.pending.is_none() {
             self.prepare();
         }
@@ -361,9 +364,6 @@ impl GoalBabbler {
 
     /// Plans and computes the next command (the step before execution).
     fn prepare(&mut self) -> Pending {
-        if !self.progress.started {
-            self.begin_epoch();
-        }
         if let Movement::Idle { after_goal } = self.motion.movement {
             self.plan(after_goal);
         }
@@ -490,6 +490,9 @@ impl GoalBabbler {
                 m,
                 n,
             });
+        }
+        if !self.progress.started {
+            self.begin_epoch();
         }
         loop {
             let p = match self.pending {

@@ -1,4 +1,4 @@
-//! Serial kinematic chains (DESIGN §2): each joint's transform is
+//! Serial kinematic chains (docs/design.md §2): each joint's transform is
 //! `T(origin xyz) · R(rpy) · motion(axis, q)` with `R = Rz(yaw) · Ry(pitch) · Rx(roll)`; fixed
 //! joints are folded into the next moving joint's origin (or into the tail), so forward kinematics
 //! touches only the moving joints and never allocates. The position of the end link, plus an
@@ -187,7 +187,7 @@ impl Kinematics for SerialChain {
     }
 }
 
-/// Baxter's left arm as built in (DESIGN §2, from Rethink Robotics' `baxter_description`): root
+/// Baxter's left arm as built in (docs/design.md §2, from Rethink Robotics' `baxter_description`): root
 /// frame `base`, the fixed mount `left_torso_arm_mount`, seven revolute joints about their local z
 /// axes, and the fixed `left_hand`. The numbers are the URDF's own (it writes π/2 as
 /// 1.57079632679 and the mount's yaw as 0.7854, not π/4).

@@ -1,6 +1,6 @@
 //! Numerical inverse kinematics on a known [`Kinematics`] model: damped least squares with a
 //! finite-difference Jacobian, from several starts. Used only to decide whether a generated target
-//! is reachable (DESIGN §8: "keeping only reachable ones"), never by the learner.
+//! is reachable (docs/design.md §8: "keeping only reachable ones"), never by the learner.
 
 use nalgebra::{DMatrix, DVector};
 use rand::Rng as _;

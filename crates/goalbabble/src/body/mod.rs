@@ -1,5 +1,5 @@
 //! Bodies: what the learner acts on. A [`Body`] executes joint vectors and reports the observed
-//! end-effector position (DESIGN §2); a [`Kinematics`] is a noise-free forward model `f(q) = x`,
+//! end-effector position (docs/design.md §2); a [`Kinematics`] is a noise-free forward model `f(q) = x`,
 //! known for simulated bodies and used for evaluation.
 
 pub mod chain;
@@ -147,7 +147,7 @@ pub fn check_command(m: usize, q: &[f64]) -> Result<(), BodyError> {
     Ok(())
 }
 
-/// A noise-free forward kinematics model `f(q) = x` (DESIGN §2).
+/// A noise-free forward kinematics model `f(q) = x` (docs/design.md §2).
 pub trait Kinematics: Send + Sync {
     /// Number of joints `m`.
     fn m(&self) -> usize;

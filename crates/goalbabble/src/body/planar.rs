@@ -1,4 +1,4 @@
-//! The planar N-R arm (DESIGN §2): `x = Σ_i l_i (cos φ_i, sin φ_i)`, `φ_i = θ_0 + Σ_{j≤i} q_j`.
+//! The planar N-R arm (docs/design.md §2): `x = Σ_i l_i (cos φ_i, sin φ_i)`, `φ_i = θ_0 + Σ_{j≤i} q_j`.
 
 use super::{BodyError, JointLimits, Kinematics};
 

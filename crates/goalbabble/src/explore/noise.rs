@@ -1,4 +1,4 @@
-//! Structured exploratory noise `E_t(x) = A_t x + b_t` (DESIGN §4): entries start i.i.d.
+//! Structured exploratory noise `E_t(x) = A_t x + b_t` (docs/design.md §4): entries start i.i.d.
 //! `N(0, σ²)` and drift after every sample by `A ← ν (A + N(0, σ_Δ²))`, `b ← ν (b + N(0, σ_Δ²))`
 //! with `ν = sqrt(σ² / (σ² + σ_Δ²))`, which keeps each entry's variance at `σ²`.
 

@@ -1,4 +1,4 @@
-//! Straight target paths: `x*_i = x*_start + (i/L)(g − x*_start)`, `i = 1..L` (DESIGN §4).
+//! Straight target paths: `x*_i = x*_start + (i/L)(g − x*_start)`, `i = 1..L` (docs/design.md §4).
 
 use serde::{Deserialize, Serialize};
 

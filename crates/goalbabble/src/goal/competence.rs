@@ -81,7 +81,10 @@ impl CompetenceSelector {
         !self.windows.is_empty()
             && self.trials.len() == self.windows.len()
             && self.previous.is_none_or(|p| p < self.windows.len())
-            && self.windows.iter().all(|w| w.len() <= self.params.window)
+            && self
+                .windows
+                .iter()
+                .all(|w| w.len() <= self.params.window && w.iter().all(|c| c.is_finite()))
     }
 
     /// The interest (competence progress) of every goal.

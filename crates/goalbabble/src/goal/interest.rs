@@ -173,7 +173,12 @@ impl InterestSelector {
     pub fn is_consistent(&self) -> bool {
         !self.goals.is_empty()
             && self.previous.is_none_or(|p| p < self.goals.len())
-            && self.goals.iter().all(|g| g.window.len() <= self.params.window)
+            && self.goals.iter().all(|g| {
+                g.window.len() <= self.params.window
+                    && g.window.iter().chain(&g.latest).all(|e| e.is_finite())
+                    && !g.hist_min.is_nan()
+                    && g.hist_max.is_finite()
+            })
     }
 
     /// Trials recorded for every goal.

@@ -1,5 +1,5 @@
 //! The Local Linear Map inverse estimate of goal babbling (Rolf, Steil, Gienger 2010/2011;
-//! DESIGN §3):
+//! docs/design.md §3):
 //!
 //! `g(x) = Σ_k ψ_k(x) (o_k + W_k (x − c_k))`, `ψ_k = b_k / Σ_j b_j`,
 //! `b_k = exp(−‖x − c_k‖² / (2 s²))`.
@@ -359,7 +359,7 @@ impl Llm {
         Ok(jac)
     }
 
-    /// One learning step on sample `(x, q, w)` (DESIGN §3): first growth — if `x` is farther than
+    /// One learning step on sample `(x, q, w)` (docs/design.md §3): first growth — if `x` is farther than
     /// `r` from every centre and `grow` is set, a prototype `c = x`, `o = g(x)`, `W = J_g(x)` is
     /// added — then the weighted gradient step `e = q − g(x)`, `o_k += η w ψ_k e`,
     /// `W_k += η w ψ_k e (x − c_k)ᵀ`. Returns whether a prototype was added.

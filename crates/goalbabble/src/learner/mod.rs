@@ -1,4 +1,4 @@
-//! Learners of the inverse estimate `g(x) ≈ q`: the Local Linear Map (DESIGN §3).
+//! Learners of the inverse estimate `g(x) ≈ q`: the Local Linear Map (docs/design.md §3).
 
 pub mod grid;
 pub mod llm;
