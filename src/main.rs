@@ -46,6 +46,8 @@ enum Command {
     Merge(MergeArgs),
     /// Pattern search over config fields, minimising the mean final validation RMSE.
     Tune(TuneArgs),
+    /// Write a commented config for a new arm (from its URDF) that runs as it is.
+    Init(cmd::init::InitArgs),
     /// Print a preset's whole TOML config, to copy and edit.
     Config {
         /// The preset (see `goalbabble presets`).
@@ -92,6 +94,7 @@ fn main() {
         Some(Command::Table1(args)) => cmd::table::table1(args),
         Some(Command::Merge(args)) => cmd::table::merge(args),
         Some(Command::Tune(args)) => cmd::tune::tune(args),
+        Some(Command::Init(args)) => cmd::init::init(args),
         Some(Command::Config { preset }) => config::preset_toml(&preset).map(|t| print!("{t}")).map_err(Into::into),
         Some(Command::Presets) => {
             for p in PRESETS {

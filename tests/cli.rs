@@ -159,7 +159,8 @@ fn fk_prints_positions_of_the_preset_arm() {
     let e = fails(tmp.path(), &["fk", "--robot", "planar10", "--q", "short.csv"]);
     assert!(e.contains("line 1 has 2 values, but 10 were expected"), "{e}");
     let e = fails(tmp.path(), &["fk", "--robot", "baxter9", "--q", "short.csv"]);
-    assert!(e.contains("unknown preset"), "{e}");
+    assert!(e.contains("unknown robot \"baxter9\""), "{e}");
+    assert!(e.contains("urdf:PATH#END_LINK or a preset's name (planar10"), "{e}");
 }
 
 #[test]
@@ -529,7 +530,7 @@ fn fk_on_urdf_files_and_the_built_in_baxter() {
 fn bad_robot_flags_say_what_is_expected() {
     let tmp = tempfile::tempdir().unwrap();
     let p = tmp.path();
-    let e = fails(p, &["run", "--robot", "baxter", "-q"]);
+    let e = fails(p, &["run", "--robot", "baxter9", "-q"]);
     assert!(e.contains("should be tcp://HOST:PORT or exec:COMMAND ARGS"), "{e}");
     let e = fails(p, &["run", "--robot", "tcp://127.0.0.1:1", "--reps", "2", "-q"]);
     assert!(e.contains("takes a single run"), "{e}");

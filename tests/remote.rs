@@ -228,7 +228,7 @@ fn ctrl_c_saves_the_state_mid_epoch_and_resume_continues_it() {
 }
 
 #[test]
-fn damaged_checkpoints_get_clear_errors_and_the_previous_one_is_kept() {
+fn a_damaged_checkpoint_falls_back_to_the_previous_one_by_itself() {
     let tmp = tempfile::tempdir().unwrap();
     let out = tmp.path().join("run");
     let dir = out.to_str().unwrap();
@@ -247,7 +247,7 @@ fn damaged_checkpoints_get_clear_errors_and_the_previous_one_is_kept() {
     ]);
     let _ = server.child.wait();
     let good = read(out.join("checkpoint.json"));
-    assert!(out.join("checkpoint.prev.json").exists());
+    let prev = read(out.join("checkpoint.prev.json"));
     let cases = [
         (good[..good.len() / 2].to_string(), "truncated or corrupt"),
         (
@@ -262,17 +262,33 @@ fn damaged_checkpoints_get_clear_errors_and_the_previous_one_is_kept() {
     ];
     for (text, want) in cases {
         std::fs::write(out.join("checkpoint.json"), &text).unwrap();
+        // The robot is gone, so the resumed run stops again, but after it chose its checkpoint.
         let res = goalbabble(&["resume", dir]);
         let err = String::from_utf8_lossy(&res.stderr);
-        assert!(!res.status.success());
         assert!(err.contains(want), "{want}: {err}");
-        assert!(err.contains("checkpoint.prev.json is intact"), "{err}");
+        assert!(err.contains("continuing from the previous checkpoint"), "{err}");
+        assert!(err.contains("the robot is unreachable"), "{err}");
         assert_eq!(
-            read(out.join("checkpoint.json")),
+            read(out.join("checkpoint.json.damaged")),
             text,
-            "a damaged checkpoint is left as it is"
+            "the damaged checkpoint is kept aside"
         );
+        assert_eq!(
+            read(out.join("checkpoint.prev.json")),
+            prev,
+            "the intact one is untouched"
+        );
+        assert!(!out.join("checkpoint.json").exists());
     }
+    // Both damaged: an error naming both, nothing moved.
+    std::fs::write(out.join("checkpoint.json"), "{").unwrap();
+    std::fs::write(out.join("checkpoint.prev.json"), "[").unwrap();
+    let res = goalbabble(&["resume", dir]);
+    let err = String::from_utf8_lossy(&res.stderr);
+    assert!(!res.status.success());
+    assert!(err.contains("checkpoint.json: not JSON"), "{err}");
+    assert!(err.contains("the previous checkpoint is not usable either"), "{err}");
+    assert_eq!(read(out.join("checkpoint.json")), "{");
 }
 
 #[test]

@@ -1,5 +1,5 @@
-//! `goalbabble fk` and `goalbabble reach`: forward kinematics of a preset body, and queries of a
-//! saved model.
+//! `goalbabble fk` and `goalbabble reach`: forward kinematics of a robot model, and queries of a
+//! saved model. Joint columns are named as the robot names its joints.
 
 use std::io::Write;
 use std::path::Path;
@@ -9,18 +9,50 @@ use anyhow::{bail, Context, Result};
 use goalbabble_lab::files::model::ModelFile;
 use goalbabble_lab::{config, points};
 
+/// Postures outside the limits reported one by one before the rest are only counted.
+const SHOWN: usize = 5;
+
 /// `goalbabble fk`.
 pub fn fk(robot: &str, q_file: &Path) -> Result<()> {
     let body = config::body_spec(robot).with_context(|| format!("--robot {robot}"))?;
     let model = body.model;
-    let rows = points::read_file(q_file, Some(model.m())).with_context(|| format!("--q {}", q_file.display()))?;
+    let names = model.joint_names();
+    let table =
+        points::read_table_file(q_file, Some(model.m())).with_context(|| format!("--q {}", q_file.display()))?;
+    let cols = points::joint_columns(table.header.as_deref(), &names)
+        .map_err(|e| anyhow::anyhow!("--q {}: {e}", q_file.display()))?;
     let mut out = std::io::stdout().lock();
     let axes = ["x", "y", "z"];
     writeln!(out, "{}", axes[..model.n().min(3)].join(","))?;
     let mut x = vec![0.0; model.n()];
-    for q in rows {
+    let mut q = vec![0.0; model.m()];
+    let (lo, hi) = (model.limits().min(), model.limits().max());
+    let mut outside = 0;
+    for (i, row) in table.rows.iter().enumerate() {
+        for (j, &c) in cols.iter().enumerate() {
+            q[j] = row[c];
+        }
+        if let Some(j) = (0..q.len()).find(|&j| !(lo[j]..=hi[j]).contains(&q[j])) {
+            outside += 1;
+            if outside <= SHOWN {
+                eprintln!(
+                    "warning: --q row {}: {} = {} is outside its limits [{}, {}]; the position is computed anyway",
+                    i + 1,
+                    names[j],
+                    q[j],
+                    lo[j],
+                    hi[j]
+                );
+            }
+        }
         model.fk(&q, &mut x)?;
         writeln!(out, "{}", x.iter().map(f64::to_string).collect::<Vec<_>>().join(","))?;
+    }
+    if outside > SHOWN {
+        eprintln!(
+            "warning: {outside} of {} postures are outside the joint limits",
+            table.rows.len()
+        );
     }
     Ok(())
 }
@@ -33,28 +65,6 @@ pub fn reach(model_file: &Path, targets_file: &Path, robot: Option<&str>, start:
     let (m, n) = (llm.m(), llm.n());
     let targets = points::read_file(targets_file, Some(n))
         .with_context(|| format!("--targets {} (the model has n = {n})", targets_file.display()))?;
-    let mut oarbf = match start {
-        Some(path) => {
-            let net = loaded.oarbf.with_context(|| {
-                format!(
-                    "--start needs a model with an OARBF, but {} has none (run with oarbf.enabled = true)",
-                    model_file.display()
-                )
-            })?;
-            let starts = points::read_file(path, Some(m))
-                .with_context(|| format!("--start {} (the model has m = {m})", path.display()))?;
-            if starts.len() != 1 && starts.len() != targets.len() {
-                bail!(
-                    "--start {} has {} rows, but there are {} targets: give one row per target or a single row for all",
-                    path.display(),
-                    starts.len(),
-                    targets.len()
-                );
-            }
-            Some((net, starts))
-        }
-        None => None,
-    };
     let body = match robot {
         Some(r) => {
             let b = config::body_spec(r).with_context(|| format!("--robot {r}"))?;
@@ -69,9 +79,50 @@ pub fn reach(model_file: &Path, targets_file: &Path, robot: Option<&str>, start:
         }
         None => None,
     };
+    // The joints' names: the robot's, else the model's own body's where it can be built.
+    let names: Vec<String> = match &body {
+        Some(b) => b.joint_names(),
+        None => loaded
+            .file
+            .body
+            .build(model_file.parent().unwrap_or(Path::new(".")))
+            .ok()
+            .map(|b| b.model.joint_names())
+            .filter(|names| names.len() == m)
+            .unwrap_or_else(|| (1..=m).map(|j| format!("q{j}")).collect()),
+    };
+    let mut oarbf = match start {
+        Some(path) => {
+            let net = loaded.oarbf.with_context(|| {
+                format!(
+                    "--start needs a model with an OARBF, but {} has none (run with oarbf.enabled = true)",
+                    model_file.display()
+                )
+            })?;
+            let table = points::read_table_file(path, Some(m))
+                .with_context(|| format!("--start {} (the model has m = {m})", path.display()))?;
+            let cols = points::joint_columns(table.header.as_deref(), &names)
+                .map_err(|e| anyhow::anyhow!("--start {}: {e}", path.display()))?;
+            let starts: Vec<Vec<f64>> = table
+                .rows
+                .iter()
+                .map(|r| cols.iter().map(|&c| r[c]).collect())
+                .collect();
+            if starts.len() != 1 && starts.len() != targets.len() {
+                bail!(
+                    "--start {} has {} rows, but there are {} targets: give one row per target or a single row for all",
+                    path.display(),
+                    starts.len(),
+                    targets.len()
+                );
+            }
+            Some((net, starts))
+        }
+        None => None,
+    };
     let mut out = std::io::stdout().lock();
     let axes = ["x", "y", "z"];
-    let mut head: Vec<String> = (1..=m).map(|j| format!("q{j}")).collect();
+    let mut head: Vec<String> = names.clone();
     if body.is_some() {
         head.extend(axes[..n.min(3)].iter().map(|a| a.to_string()));
         head.push("error_m".into());
@@ -95,6 +146,17 @@ pub fn reach(model_file: &Path, targets_file: &Path, robot: Option<&str>, start:
                 tail.push(fb.iterations.to_string());
             }
             None => llm.predict(t, &mut q, &mut scratch)?,
+        }
+        if let Some(bad) = q.iter().find(|v| !v.is_finite()) {
+            bail!(
+                "--targets {}, target {} ({}): the model gives a non-finite joint value ({bad}); is the target within the arm's workspace and in metres?",
+                targets_file.display(),
+                i + 1,
+                t.iter()
+                    .map(|v| if v.abs() < 1e6 { v.to_string() } else { format!("{v:e}") })
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            );
         }
         let mut row: Vec<String> = Vec::new();
         if let Some(model) = &body {

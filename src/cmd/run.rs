@@ -11,13 +11,13 @@ use anyhow::{bail, Context, Result};
 use clap::Args;
 
 use goalbabble::body::Body;
-use goalbabble_lab::checkpoints::{resume_point, Checkpointer};
+use goalbabble_lab::checkpoints::{results_complete, resume_point, Checkpointer};
 use goalbabble_lab::files::checkpoint::CheckpointFile;
 use goalbabble_lab::files::epochs::EpochRow;
 use goalbabble_lab::files::summary::RepsSummary;
 use goalbabble_lab::results::{self, rep_dir, Rep};
 use goalbabble_lab::run::{self, drive, Ended, Observer, Run, RunError, RunResult};
-use goalbabble_lab::{config, stats, Prepared};
+use goalbabble_lab::{config, folders, stats, Prepared};
 use goalbabble_remote::{Endpoint, RemoteBody, RemoteOptions};
 
 use super::{progress, ShowArgs};
@@ -42,6 +42,9 @@ pub struct RunArgs {
     /// Output folder (default: results/NAME).
     #[arg(long)]
     pub out: Option<PathBuf>,
+    /// Replace the results the output folder holds (they are refused otherwise).
+    #[arg(long)]
+    pub force: bool,
     #[command(flatten)]
     pub show: ShowArgs,
     #[command(flatten)]
@@ -66,7 +69,7 @@ pub struct RobotArgs {
     #[arg(long)]
     pub robot: Option<String>,
     /// Seconds to wait for the robot's reply to one command (and for its hello).
-    #[arg(long, default_value_t = 30.0)]
+    #[arg(long, default_value_t = 30.0, allow_negative_numbers = true)]
     pub timeout_s: f64,
     /// Times a command without reply is sent again before it is skipped.
     #[arg(long, default_value_t = 2)]
@@ -79,7 +82,7 @@ pub struct RobotArgs {
     pub no_checkpoint: bool,
     /// Write the checkpoint after an epoch only if this many seconds have passed since the last
     /// one (0: after every epoch). It is always written on Ctrl-C, on an early stop and at the end.
-    #[arg(long, default_value_t = 1.0)]
+    #[arg(long, default_value_t = 1.0, allow_negative_numbers = true)]
     pub checkpoint_interval: f64,
 }
 
@@ -104,23 +107,41 @@ pub fn run(args: RunArgs) -> Result<()> {
     if let Some(seed) = args.seed {
         overrides.push(format!("seed={seed}"));
     }
+    // `--robot` names a remote robot, or a model to simulate in place of the config's body.
+    let mut remote = args.robot.robot.clone();
+    if let Some(spec) = &args.robot.robot {
+        if let Some(body) = config::robot_body(spec)? {
+            let table = toml::Value::try_from(&body).context("the --robot body as TOML")?;
+            overrides.push(format!("body={table}"));
+            remote = None;
+        }
+    }
     let cfg = config::load(args.config.as_deref(), args.preset.as_deref(), &overrides)?;
+    if !args.show.quiet {
+        for note in &cfg.notes {
+            eprintln!("note: {note}");
+        }
+    }
     let base_dir = match args.config.as_deref().and_then(Path::parent) {
         Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
         _ => PathBuf::from("."),
     };
     let base_dir = std::fs::canonicalize(&base_dir).unwrap_or(base_dir);
     let out = args.out.clone().unwrap_or_else(|| Path::new("results").join(&cfg.name));
-    if args.reps > 1 && args.robot.robot.is_some() {
+    if args.reps > 1 && remote.is_some() {
         bail!(
             "--robot learns on one robot: it takes a single run, not --reps {}",
             args.reps
         );
     }
+    let lock = take_folder(&out, args.show.quiet)?;
+    folders::claim(&out, args.force)?;
+    let spinner = progress::spinner(&cfg.name, args.show.quiet);
+    spinner.set_message("building the target sets");
     let prepared = Prepared::new(cfg).context("building the target sets")?;
+    spinner.finish_and_clear();
     if args.reps == 1 {
-        let robot = args.robot.robot.clone();
-        return single(&prepared, &out, &base_dir, robot, &args.robot, args.show, None);
+        return single(&prepared, &out, &base_dir, remote, &args.robot, args.show, None, lock);
     }
     let cfg = &prepared.config;
     let seed = cfg.seed;
@@ -265,17 +286,30 @@ fn print_one(prepared: &Prepared, result: &RunResult, wall: f64) {
     }
 }
 
+/// Locks a result folder for this process and removes a crash's temporary files from it.
+fn take_folder(dir: &Path, quiet: bool) -> Result<folders::Lock> {
+    let lock = folders::lock(dir, &mut |note| {
+        if !quiet {
+            eprintln!("note: {note}");
+        }
+    })?;
+    folders::clean_temp_files(dir);
+    Ok(lock)
+}
+
 /// `goalbabble resume DIR`.
 pub fn resume(args: ResumeArgs) -> Result<()> {
+    if !args.dir.is_dir() {
+        bail!(
+            "cannot read {}: there is no folder {}",
+            args.dir.join("checkpoint.json").display(),
+            args.dir.display()
+        );
+    }
+    let lock = take_folder(&args.dir, args.show.quiet)?;
     let (cp, note) = resume_point(&args.dir, args.checkpoint.as_deref())?;
     if let Some(note) = note {
         eprintln!("{note}");
-    }
-    if cp.finished {
-        bail!(
-            "the run in {} has finished (its results are written); nothing to resume",
-            args.dir.display()
-        );
     }
     let base_dir = cp.base_dir.clone();
     let source = args.dir.join("checkpoint.json").display().to_string();
@@ -283,9 +317,45 @@ pub fn resume(args: ResumeArgs) -> Result<()> {
         .raw_config(&source)?
         .check(&base_dir)
         .context("the checkpoint's config")?;
+    if cp.finished && results_complete(&args.dir) {
+        bail!(
+            "the run in {} has finished and its results are written; nothing to resume",
+            args.dir.display()
+        );
+    }
     let prepared = Prepared::new(config).context("building the target sets")?;
+    if cp.finished {
+        // Finished, but the result files are missing or incomplete (a crash or a full disk
+        // after the last checkpoint): write them from the finished state.
+        let limits = cp.run.babbler.params().limits.clone();
+        let run = Run::from_state(&prepared, cp.run, &limits)?;
+        let result = run.finish();
+        results::write_run(&args.dir, &prepared, prepared.config.seed, 0, &result, 0.0)
+            .with_context(|| format!("writing results to {}", args.dir.display()))?;
+        if !args.show.no_plots {
+            super::plot::plot(&args.dir, true)?;
+        }
+        if !args.show.quiet {
+            println!(
+                "the run in {} had finished, but its result files were missing or incomplete: written again from the checkpoint",
+                args.dir.display()
+            );
+            print_one(&prepared, &result, 0.0);
+        }
+        drop(lock);
+        return Ok(());
+    }
     let robot = args.robot.robot.clone().or(cp.robot.clone());
-    single(&prepared, &args.dir, &base_dir, robot, &args.robot, args.show, Some(cp))
+    single(
+        &prepared,
+        &args.dir,
+        &base_dir,
+        robot,
+        &args.robot,
+        args.show,
+        Some(cp),
+        lock,
+    )
 }
 
 fn connect(spec: &str, prepared: &Prepared, flags: &RobotArgs) -> Result<RemoteBody> {
@@ -352,7 +422,9 @@ impl Observer for SingleRun<'_> {
     }
 }
 
-/// One run (fresh, or continued from `resume`), with checkpoints, on a simulated or remote body.
+/// One run (fresh, or continued from `resume`), with checkpoints, on a simulated or remote body;
+/// `lock` holds its folder.
+#[allow(clippy::too_many_arguments)]
 fn single(
     prepared: &Prepared,
     out: &Path,
@@ -361,6 +433,7 @@ fn single(
     flags: &RobotArgs,
     shown: ShowArgs,
     resume: Option<CheckpointFile>,
+    lock: folders::Lock,
 ) -> Result<()> {
     let cfg = &prepared.config;
     if !(flags.checkpoint_interval.is_finite() && flags.checkpoint_interval >= 0.0) {
@@ -419,6 +492,7 @@ fn single(
             observer.checkpoints.path().display(),
             out.display()
         );
+        drop(lock);
         std::process::exit(130);
     }
     let stopped = run.stopped().map(str::to_string);
@@ -447,6 +521,12 @@ fn single(
         println!("results in {}", out.display());
     }
     if let Some(why) = stopped {
+        if why.contains("diverged") {
+            bail!(
+                "the run stopped early ({why}); the last finite model is written to {dir}; run it again with a lower llm.eta",
+                dir = out.display()
+            );
+        }
         bail!(
             "the run stopped early ({why}); what it learned is written to {dir}; once the cause is fixed, continue with `goalbabble resume {dir}`",
             dir = out.display()

@@ -31,13 +31,13 @@ pub struct ServeArgs {
     #[arg(long, default_value_t = 0)]
     pub delay_ms: u64,
     /// Probability that a command is refused.
-    #[arg(long, default_value_t = 0.0)]
+    #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
     pub refuse_rate: f64,
     /// Close a connection, unanswered, at the command after this many on it.
     #[arg(long)]
     pub drop_after: Option<u64>,
     /// Observation noise σ per coordinate (m); default: the body's (the preset's, 0 otherwise).
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     pub noise: Option<f64>,
     /// Seed of the observation noise (the stream a run with this seed uses in-process) and of
     /// the refusals.
@@ -52,6 +52,9 @@ pub struct ServeArgs {
 pub fn serve_sim(args: ServeArgs) -> Result<()> {
     if !(0.0..=1.0).contains(&args.refuse_rate) {
         bail!("--refuse-rate should be in [0, 1], but is {}", args.refuse_rate);
+    }
+    if let Some(n) = args.noise.filter(|n| !(n.is_finite() && *n >= 0.0)) {
+        bail!("--noise should be a standard deviation in metres >= 0, but is {n}");
     }
     let spec = config::body_spec(&args.robot)?;
     let sigma = args.noise.unwrap_or(spec.noise_sigma);

@@ -9,10 +9,11 @@ use clap::Args;
 use rayon::prelude::*;
 
 use goalbabble_lab::config::RawConfig;
+use goalbabble_lab::files::table::TableMark;
 use goalbabble_lab::files::write_atomic;
 use goalbabble_lab::results::{self, rep_dir, Rep};
 use goalbabble_lab::table1::{self, Method, METHODS};
-use goalbabble_lab::{config, run, Prepared};
+use goalbabble_lab::{config, folders, run, Prepared};
 
 use super::{progress, ShowArgs};
 
@@ -34,6 +35,12 @@ pub struct TableArgs {
     /// Only these rows (comma-separated keys: random, re-prog, re-reg, re-prog-reg, competence, agb-random, agb-interest).
     #[arg(long, value_delimiter = ',')]
     pub methods: Vec<String>,
+    /// Epochs of every row (a quick look: --epochs 100); the AGB rows' phases are scaled alike.
+    #[arg(long, value_parser = clap::value_parser!(u64).range(2..=10_000_000))]
+    pub epochs: Option<u64>,
+    /// Replace the results the output folder holds (another table's, or a run's).
+    #[arg(long)]
+    pub force: bool,
     #[command(flatten)]
     pub show: ShowArgs,
 }
@@ -65,6 +72,13 @@ fn methods(keys: &[String]) -> Result<Vec<&'static Method>> {
     if keys.is_empty() {
         return Ok(METHODS.iter().collect());
     }
+    if let Some((i, k)) = keys.iter().enumerate().find(|(i, k)| keys[..*i].contains(k)) {
+        bail!(
+            "--methods: the row {k:?} is given twice (at {} and {})",
+            keys.iter().position(|x| x == k).unwrap_or(0) + 1,
+            i + 1
+        );
+    }
     keys.iter()
         .map(|k| {
             table1::method(k).with_context(|| {
@@ -82,9 +96,30 @@ pub fn table1(args: TableArgs) -> Result<()> {
     let shard = args.shard.as_deref().map(parse_shard).transpose()?;
     let out = args.out.clone().unwrap_or_else(|| PathBuf::from("results/table1"));
     let rows = methods(&args.methods)?;
+    let mark = TableMark {
+        format: TableMark::FORMAT.into(),
+        methods: rows.iter().map(|m| m.key.to_string()).collect(),
+        reps: args.reps,
+        set: args.set.clone(),
+        epochs: args.epochs.map(|e| e as usize),
+    };
+    let _lock = folders::lock(&out, &mut |note| {
+        if !args.show.quiet {
+            eprintln!("note: {note}");
+        }
+    })?;
+    folders::clean_temp_files(&out);
+    if TableMark::read(&out).as_ref() != Some(&mark) {
+        folders::claim(&out, args.force)?;
+    }
+    write_atomic(&out.join(folders::TABLE_MARK), mark.to_json().as_bytes())?;
     let mut prepared: Vec<(&Method, Prepared)> = Vec::new();
     for m in &rows {
-        let cfg = config::load(None, Some(m.preset), &args.set)
+        let mut overrides = args.set.clone();
+        if let Some(epochs) = args.epochs {
+            overrides.extend(epoch_overrides(m.preset, &args.set, epochs as usize)?);
+        }
+        let cfg = config::load(None, Some(m.preset), &overrides)
             .with_context(|| format!("row {} (preset {})", m.key, m.preset))?;
         prepared.push((
             m,
@@ -140,6 +175,29 @@ pub fn table1(args: TableArgs) -> Result<()> {
         );
     }
     Ok(())
+}
+
+/// `schedule.epochs=N`, and the phases scaled to add up to `N` (at least one epoch each).
+fn epoch_overrides(preset: &str, set: &[String], epochs: usize) -> Result<Vec<String>> {
+    let raw = config::parse(None, Some(preset), set)?;
+    let mut out = vec![format!("schedule.epochs={epochs}")];
+    let total: usize = raw.phase.iter().map(|p| p.epochs).sum();
+    let k = raw.phase.len();
+    if k > epochs {
+        bail!("--epochs {epochs}: the preset {preset} has {k} phases, which need at least one epoch each");
+    }
+    let mut given = 0;
+    for (i, p) in raw.phase.iter().enumerate() {
+        let e = if i + 1 == k {
+            epochs - given
+        } else {
+            ((epochs * p.epochs) as f64 / total.max(1) as f64).round().max(1.0) as usize
+        };
+        let e = e.min(epochs - given - (k - i - 1)).max(1);
+        given += e;
+        out.push(format!("phase.{i}.epochs={e}"));
+    }
+    Ok(out)
 }
 
 /// `goalbabble merge`.

@@ -4,7 +4,7 @@
 
 use std::path::PathBuf;
 
-use anyhow::{Context, Result};
+use anyhow::{bail, Context, Result};
 use clap::Args;
 
 use goalbabble_lab::files::{tune as tune_file, write_atomic};
@@ -30,7 +30,7 @@ pub struct TuneArgs {
     #[arg(long, default_value_t = 40)]
     pub budget: usize,
     /// First step as a fraction of each range.
-    #[arg(long, default_value_t = 0.25)]
+    #[arg(long, default_value_t = 0.25, allow_negative_numbers = true)]
     pub step: f64,
     /// Override any other config field (repeatable).
     #[arg(long = "set", value_name = "KEY=VALUE")]
@@ -50,6 +50,22 @@ pub fn tune(args: TuneArgs) -> Result<()> {
         .iter()
         .map(|p| TuneParam::parse(p))
         .collect::<Result<_, _>>()?;
+    if let Some(p) = params
+        .iter()
+        .enumerate()
+        .find(|(i, p)| params[..*i].iter().any(|q| q.key == p.key))
+    {
+        bail!("--param {} is given twice", p.1.key);
+    }
+    if args.budget == 0 {
+        bail!("--budget should be at least 1 evaluation, but is 0");
+    }
+    if !(args.step.is_finite() && args.step > 0.0 && args.step <= 1.0) {
+        bail!(
+            "--step should be a fraction of each range in (0, 1], but is {}",
+            args.step
+        );
+    }
     let text = match &args.config {
         Some(p) => Some(std::fs::read_to_string(p).with_context(|| format!("cannot read {}", p.display()))?),
         None => None,

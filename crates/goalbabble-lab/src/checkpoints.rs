@@ -83,8 +83,9 @@ impl Checkpointer {
 }
 
 /// Where a run in `dir` continues from: `explicit` if given, else `dir/checkpoint.json`, or the
-/// previous checkpoint when the latest is missing (killed between the two renames of a write).
-/// Returns the checkpoint and a note to show when it fell back.
+/// previous checkpoint when the latest is missing (killed between the two renames of a write) or
+/// damaged — a damaged one is moved aside to `checkpoint.json.damaged`, so that the next write
+/// keeps the intact previous one. Returns the checkpoint and a note to show when it fell back.
 pub fn resume_point(dir: &Path, explicit: Option<&Path>) -> Result<(CheckpointFile, Option<String>), ResumeError> {
     if let Some(p) = explicit {
         return Ok((CheckpointFile::read(p)?, None));
@@ -94,30 +95,47 @@ pub fn resume_point(dir: &Path, explicit: Option<&Path>) -> Result<(CheckpointFi
     match CheckpointFile::read(&path) {
         Ok(cp) => Ok((cp, None)),
         Err(e) if prev.exists() => {
-            if path.exists() {
-                let hint = match CheckpointFile::read(&prev) {
-                    Ok(_) => format!(
-                        "the previous checkpoint {} is intact: continue from it with `goalbabble resume {} --checkpoint {}`",
-                        prev.display(),
-                        dir.display(),
-                        prev.display()
-                    ),
-                    Err(e2) => format!("the previous checkpoint is not usable either: {e2}"),
-                };
-                return Err(ResumeError::Damaged { error: e, hint });
+            let older = CheckpointFile::read(&prev).map_err(|e2| ResumeError::Damaged {
+                error: e.clone(),
+                hint: format!("the previous checkpoint is not usable either: {e2}"),
+            })?;
+            if !path.exists() {
+                let note = format!("{} is missing; continuing from {}", path.display(), prev.display());
+                return Ok((older, Some(note)));
             }
-            let note = format!("{} is missing; continuing from {}", path.display(), prev.display());
-            Ok((CheckpointFile::read(&prev)?, Some(note)))
+            let aside = dir.join(format!("{CHECKPOINT}.damaged"));
+            std::fs::rename(&path, &aside).map_err(|x| {
+                ResumeError::File(FileError::Write {
+                    path: aside.display().to_string(),
+                    message: x.to_string(),
+                })
+            })?;
+            let note = format!(
+                "{e}\ncontinuing from the previous checkpoint {} instead (the epochs since it run again); the damaged one is kept as {}",
+                prev.display(),
+                aside.display()
+            );
+            Ok((older, Some(note)))
         }
         Err(e) => Err(e.into()),
     }
+}
+
+/// Whether `dir` holds a finished run's complete result files (each one parses).
+pub fn results_complete(dir: &Path) -> bool {
+    use crate::files::{epochs, model::ModelFile, summary::SummaryFile, targets};
+    matches!(SummaryFile::read(dir), Ok(SummaryFile::Run(_)))
+        && ModelFile::read(&dir.join("model.json")).is_ok()
+        && epochs::read(dir).is_ok()
+        && targets::read(&dir.join("train_targets.csv")).is_ok()
+        && targets::read(&dir.join("test_targets.csv")).is_ok()
 }
 
 /// Why a run cannot be continued from its folder.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum ResumeError {
     /// A checkpoint that cannot be read.
-    #[error("{0}")]
+    #[error(transparent)]
     File(#[from] FileError),
     /// The latest checkpoint is damaged.
     #[error("{error}\n{hint}")]

@@ -12,6 +12,8 @@
 pub mod checkpoints;
 pub mod config;
 pub mod files;
+pub mod folders;
+pub mod init;
 pub mod points;
 pub mod prepared;
 pub mod results;

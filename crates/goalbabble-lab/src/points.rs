@@ -45,14 +45,38 @@ pub enum PointsError {
         /// Columns in the row.
         got: usize,
     },
+    /// Fields separated by something else than a comma.
+    #[error("line {line}: the fields are separated by {found:?}, but goalbabble reads comma-separated values: write {example:?}")]
+    Separator {
+        /// 1-based line.
+        line: u64,
+        /// The separator seen.
+        found: char,
+        /// The line with commas.
+        example: String,
+    },
     /// No rows.
-    #[error("no rows of numbers")]
+    #[error("no rows of numbers (a CSV with one point per row, comma-separated, an optional header row of names)")]
     Empty,
 }
 
 /// Reads points from a CSV source. With `width = Some(k)` every row must have `k` values;
 /// otherwise every row must have as many as the first.
 pub fn read(source: impl Read, width: Option<usize>) -> Result<Vec<Vec<f64>>, PointsError> {
+    read_table(source, width).map(|t| t.rows)
+}
+
+/// Rows of numbers and the header row of names above them, if there is one.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PointsTable {
+    /// The header's names.
+    pub header: Option<Vec<String>>,
+    /// The rows.
+    pub rows: Vec<Vec<f64>>,
+}
+
+/// [`read`], keeping the header row.
+pub fn read_table(source: impl Read, width: Option<usize>) -> Result<PointsTable, PointsError> {
     let mut reader = csv::ReaderBuilder::new()
         .has_headers(false)
         .comment(Some(b'#'))
@@ -60,6 +84,7 @@ pub fn read(source: impl Read, width: Option<usize>) -> Result<Vec<Vec<f64>>, Po
         .flexible(true)
         .from_reader(source);
     let mut rows: Vec<Vec<f64>> = Vec::new();
+    let mut header = None;
     let mut expected = width;
     for (i, rec) in reader.records().enumerate() {
         let rec = rec.map_err(|e| PointsError::Csv {
@@ -74,7 +99,20 @@ pub fn read(source: impl Read, width: Option<usize>) -> Result<Vec<Vec<f64>>, Po
             .iter()
             .map(|f| f.parse::<f64>().ok().filter(|v| v.is_finite()))
             .collect();
+        for sep in [';', '\t'] {
+            if rec.len() == 1 && rec[0].contains(sep) {
+                let parts: Vec<&str> = rec[0].split(sep).map(str::trim).collect();
+                if parts.iter().all(|p| p.parse::<f64>().is_ok()) || i == 0 {
+                    return Err(PointsError::Separator {
+                        line,
+                        found: sep,
+                        example: parts.join(","),
+                    });
+                }
+            }
+        }
         if rows.is_empty() && i == 0 && parsed.iter().all(Option::is_none) {
+            header = Some(rec.iter().map(str::to_string).collect());
             continue; // a header row of names
         }
         if let Some((column, _)) = parsed.iter().enumerate().find(|(_, v)| v.is_none()) {
@@ -101,16 +139,60 @@ pub fn read(source: impl Read, width: Option<usize>) -> Result<Vec<Vec<f64>>, Po
     if rows.is_empty() {
         return Err(PointsError::Empty);
     }
-    Ok(rows)
+    Ok(PointsTable { header, rows })
 }
 
 /// [`read`] from a file.
 pub fn read_file(path: &Path, width: Option<usize>) -> Result<Vec<Vec<f64>>, PointsError> {
+    read_table_file(path, width).map(|t| t.rows)
+}
+
+/// [`read_table`] from a file.
+pub fn read_table_file(path: &Path, width: Option<usize>) -> Result<PointsTable, PointsError> {
     let file = std::fs::File::open(path).map_err(|e| PointsError::Io {
         path: path.display().to_string(),
         message: e.to_string(),
     })?;
-    read(std::io::BufReader::new(file), width)
+    read_table(std::io::BufReader::new(file), width)
+}
+
+/// The columns of a table of joint vectors in the order of a robot's joints `names`: a header
+/// of the robot's names (in any order) is matched by name; `q1, q2, …` or no header is taken in
+/// order. Returns the column of each joint, or what does not match.
+pub fn joint_columns(header: Option<&[String]>, names: &[String]) -> Result<Vec<usize>, String> {
+    let m = names.len();
+    let Some(h) = header else {
+        return Ok((0..m).collect());
+    };
+    let generic = |c: &str| {
+        c.strip_prefix('q')
+            .is_some_and(|d| !d.is_empty() && d.chars().all(|c| c.is_ascii_digit()))
+    };
+    if h.iter().all(|c| generic(c)) && !names.iter().all(|n| h.contains(n)) {
+        return Ok((0..m).collect());
+    }
+    let unknown: Vec<&str> = h.iter().filter(|c| !names.contains(c)).map(String::as_str).collect();
+    let missing: Vec<&str> = names.iter().filter(|n| !h.contains(n)).map(String::as_str).collect();
+    if !unknown.is_empty() || !missing.is_empty() {
+        return Err(format!(
+            "the header's columns {} are not the robot's joints; missing: {}; the robot's joints are: {}",
+            if unknown.is_empty() {
+                "(none)".into()
+            } else {
+                unknown.join(", ")
+            },
+            if missing.is_empty() {
+                "(none)".into()
+            } else {
+                missing.join(", ")
+            },
+            names.join(", ")
+        ));
+    }
+    Ok(names
+        .iter()
+        .map(|n| h.iter().position(|c| c == n).unwrap_or(0))
+        .collect())
 }
 
 #[cfg(test)]
@@ -124,6 +206,22 @@ mod tests {
             vec![vec![0.1, 0.2], vec![3.0, 4.0]]
         );
         assert_eq!(read("1,2,3\n".as_bytes(), None).unwrap(), vec![vec![1.0, 2.0, 3.0]]);
+    }
+
+    #[test]
+    fn headers_and_joint_names() {
+        let t = read_table("b,a\n1,2\n".as_bytes(), Some(2)).unwrap();
+        assert_eq!(t.header, Some(vec!["b".to_string(), "a".to_string()]));
+        let names = vec!["a".to_string(), "b".to_string()];
+        assert_eq!(joint_columns(t.header.as_deref(), &names), Ok(vec![1, 0]));
+        assert_eq!(joint_columns(None, &names), Ok(vec![0, 1]));
+        assert_eq!(joint_columns(Some(&["q1".into(), "q2".into()]), &names), Ok(vec![0, 1]));
+        let e = joint_columns(Some(&["a".into(), "c".into()]), &names).unwrap_err();
+        assert!(e.contains("columns c are not the robot's joints; missing: b"), "{e}");
+        assert_eq!(
+            read("0;0.5\n".as_bytes(), None).unwrap_err().to_string(),
+            "line 1: the fields are separated by ';', but goalbabble reads comma-separated values: write \"0,0.5\""
+        );
     }
 
     #[test]

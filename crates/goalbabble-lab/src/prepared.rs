@@ -14,15 +14,15 @@ use crate::config::Config;
 #[derive(Debug, Error)]
 pub enum PrepareError {
     /// A target set could not be built.
-    #[error("{field}: {source}")]
+    #[error("{field}: {error}")]
     Targets {
         /// `train_targets` or `test_targets`.
         field: &'static str,
         /// What went wrong.
-        source: TargetError,
+        error: TargetError,
     },
     /// The babbler could not be built from the config.
-    #[error("{0}")]
+    #[error(transparent)]
     Build(#[from] BuildError),
 }
 
@@ -46,7 +46,7 @@ impl Prepared {
         let n = model.n();
         let mut rng = stream(config.target_seed, 0, Stream::Targets);
         let reach = |only: bool| if only { Some(model) } else { None };
-        let targets = |field: &'static str| move |source| PrepareError::Targets { field, source };
+        let targets = |field: &'static str| move |error| PrepareError::Targets { field, error };
         let train = Targets::generate(&config.train.spec, n, reach(config.train.reachable_only), &mut rng)
             .map_err(targets("train_targets"))?;
         let test = Targets::generate(&config.test.spec, n, reach(config.test.reachable_only), &mut rng)
@@ -99,6 +99,7 @@ impl Prepared {
             .home_as_goal(cfg.home_goal)
             .replay(cfg.replay_passes)
             .samples_per_epoch(cfg.samples_per_epoch)
+            .plausible_distance(cfg.plausible_distance)
             .seed(seed)
             .repetition(rep);
         let mut start = 0;

@@ -127,19 +127,20 @@ pub fn write_run(
     res: &RunResult,
     wall_s: f64,
 ) -> Result<RunSummary, FileError> {
+    let joints = prepared.config.body.model.joint_names();
     write_atomic(&dir.join("epochs.csv"), epochs::write(&res.epochs).as_bytes())?;
     write_atomic(
         &dir.join("train_targets.csv"),
-        targets::write(&target_rows(&prepared.train, &res.train)).as_bytes(),
+        targets::write(&target_rows(&prepared.train, &res.train), &joints).as_bytes(),
     )?;
     write_atomic(
         &dir.join("test_targets.csv"),
-        targets::write(&target_rows(&prepared.test, &res.test)).as_bytes(),
+        targets::write(&target_rows(&prepared.test, &res.test), &joints).as_bytes(),
     )?;
     if let Some(o) = &res.oarbf {
         write_atomic(
             &dir.join("oarbf_queries.csv"),
-            queries::write(&query_rows(o)).as_bytes(),
+            queries::write(&query_rows(o), &joints).as_bytes(),
         )?;
     }
     if !res.interest.is_empty() {

@@ -27,10 +27,10 @@ use crate::prepared::{PrepareError, Prepared};
 #[derive(Debug, Error)]
 pub enum RunError {
     /// The config's targets or babbler.
-    #[error("{0}")]
+    #[error(transparent)]
     Prepare(#[from] PrepareError),
     /// The babbler could not be built or restored.
-    #[error("{0}")]
+    #[error(transparent)]
     Build(#[from] BuildError),
     /// The body's dimensions differ from the config's model's.
     #[error("the body has m = {body_m}, n = {body_n} but the config's model has m = {m}, n = {n}")]
@@ -48,10 +48,10 @@ pub enum RunError {
     #[error("the checkpoint does not fit this config: {0}")]
     Mismatch(String),
     /// A body that cannot be made.
-    #[error("{0}")]
+    #[error(transparent)]
     Body(#[from] BodyError),
     /// Writing or reading a file.
-    #[error("{0}")]
+    #[error(transparent)]
     File(#[from] FileError),
 }
 
@@ -216,8 +216,14 @@ impl<'p> Run<'p> {
                     }
                     Err(e) => {
                         self.stopped = Some(format!("epoch {epoch}: {e}"));
-                        done = self.babbler.samples_in_epoch();
-                        self.babbler.end_epoch();
+                        if self.babbler.epoch_started() {
+                            done = self.babbler.samples_in_epoch();
+                            // The run has stopped already; a divergence in this replay changes nothing.
+                            let _ = self.babbler.end_epoch();
+                        } else {
+                            // The error came with the epoch's last sample, which ended it.
+                            done = self.prepared.config.samples_per_epoch;
+                        }
                         break;
                     }
                 }

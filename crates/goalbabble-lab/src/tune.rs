@@ -33,13 +33,13 @@ pub enum TuneError {
     #[error("--seeds needs at least one seed")]
     NoSeeds,
     /// A config that cannot be read or checked (at the start or at a searched point).
-    #[error("{0}")]
+    #[error(transparent)]
     Config(#[from] ConfigError),
     /// Its targets.
-    #[error("{0}")]
+    #[error(transparent)]
     Prepare(#[from] PrepareError),
     /// A run.
-    #[error("{0}")]
+    #[error(transparent)]
     Run(#[from] RunError),
 }
 

@@ -278,6 +278,27 @@ enum Reply {
     Lost(String),
 }
 
+/// Text from the robot made safe to print: control characters (terminal escapes, newlines)
+/// shown escaped, at most 200 characters.
+pub fn sanitize(text: &str) -> String {
+    let mut out = String::new();
+    for c in text.chars() {
+        if out.chars().count() >= 200 {
+            out.push('…');
+            break;
+        }
+        if c.is_control() {
+            out.extend(c.escape_default());
+        } else {
+            out.push(c);
+        }
+    }
+    out
+}
+
+/// Incidents of one kind printed one by one before the rest are only counted.
+const SHOWN: u64 = 3;
+
 /// A robot behind the line protocol (see the module docs).
 pub struct RemoteBody {
     endpoint: Endpoint,
@@ -299,7 +320,10 @@ impl RemoteBody {
         opts: RemoteOptions,
         log: Box<dyn FnMut(&str) + Send>,
     ) -> Result<Self, BodyError> {
-        let (conn, hello) = open(&endpoint, opts.timeout).map_err(|e| BodyError::Lost(format!("{endpoint}: {e}")))?;
+        let (conn, hello) = open(&endpoint, opts.timeout).map_err(|e| match e {
+            ConnectError::Hello(_) | ConnectError::Changed { .. } => BodyError::Protocol(format!("{endpoint}: {e}")),
+            _ => BodyError::Lost(format!("{endpoint}: {e}")),
+        })?;
         let limits = hello.check().map_err(|e| BodyError::Invalid(e.to_string()))?;
         let m = limits.m();
         Ok(Self {
@@ -323,6 +347,19 @@ impl RemoteBody {
     /// What happened on the wire so far.
     pub fn stats(&self) -> RemoteStats {
         self.stats
+    }
+
+    /// Logs an incident of a kind already counted `count` times: the first few in full, then
+    /// once that further ones are only counted.
+    fn incident(&mut self, count: u64, what: &str, message: String) {
+        if count <= SHOWN {
+            (self.log)(&message);
+        }
+        if count == SHOWN {
+            (self.log)(&format!(
+                "further {what} are counted, not printed (the summary at the end has the totals)"
+            ));
+        }
     }
 
     fn reconnect(&mut self, attempt: usize) -> Result<(), ConnectError> {
@@ -430,8 +467,13 @@ impl Body for RemoteBody {
                 Reply::Observed(v) => {
                     if let Err(e) = check_observed(&v, self.n()) {
                         self.stats.failed += 1;
-                        (self.log)(&format!("command {id}: rejected reply: {e}"));
-                        return Err(BodyError::Failed(e.to_string()));
+                        let e = sanitize(&e.to_string());
+                        self.incident(
+                            self.stats.failed,
+                            "failures",
+                            format!("command {id}: rejected reply: {e}"),
+                        );
+                        return Err(BodyError::Failed(e));
                     }
                     self.stats.observed += 1;
                     x.copy_from_slice(&v);
@@ -439,17 +481,32 @@ impl Body for RemoteBody {
                 }
                 Reply::Refused(reason) => {
                     self.stats.refused += 1;
-                    (self.log)(&format!("command {id}: refused: {reason}"));
+                    let reason = sanitize(&reason);
+                    self.incident(
+                        self.stats.refused,
+                        "refusals",
+                        format!("command {id}: refused: {reason}"),
+                    );
                     return Err(BodyError::Refused(reason));
                 }
                 Reply::Failed(reason) => {
                     self.stats.failed += 1;
-                    (self.log)(&format!("command {id}: failed on the robot: {reason}"));
+                    let reason = sanitize(&reason);
+                    self.incident(
+                        self.stats.failed,
+                        "failures",
+                        format!("command {id}: failed on the robot: {reason}"),
+                    );
                     return Err(BodyError::Failed(reason));
                 }
                 Reply::Unusable(e) => {
                     self.stats.failed += 1;
-                    (self.log)(&format!("command {id}: rejected reply: {e}"));
+                    let e = sanitize(&e);
+                    self.incident(
+                        self.stats.failed,
+                        "failures",
+                        format!("command {id}: rejected reply: {e}"),
+                    );
                     return Err(BodyError::Failed(e));
                 }
                 Reply::Timeout => {
@@ -467,10 +524,8 @@ impl Body for RemoteBody {
                             self.opts.timeout, self.opts.retries
                         )));
                     }
-                    (self.log)(&format!(
-                        "command {id}: no reply within {:?}; sending again",
-                        self.opts.timeout
-                    ));
+                    let message = format!("command {id}: no reply within {:?}; sending again", self.opts.timeout);
+                    self.incident(self.stats.timeouts, "timeouts", message);
                 }
                 Reply::Lost(e) => {
                     (self.log)(&format!("command {id}: connection lost ({e}); reconnecting"));

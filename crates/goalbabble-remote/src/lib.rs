@@ -8,6 +8,6 @@ pub mod client;
 pub mod protocol;
 pub mod server;
 
-pub use client::{Endpoint, EndpointError, RemoteBody, RemoteOptions, RemoteStats};
+pub use client::{sanitize, Endpoint, EndpointError, RemoteBody, RemoteOptions, RemoteStats};
 pub use protocol::{Hello, PROTOCOL, VERSION};
 pub use server::{serve, ServeEnd, ServeOptions};

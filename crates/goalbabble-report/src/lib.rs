@@ -26,7 +26,7 @@ use thiserror::Error;
 #[derive(Debug, Error)]
 pub enum ReportError {
     /// A result file is missing or malformed.
-    #[error("{0}")]
+    #[error(transparent)]
     File(#[from] FileError),
     /// The folder holds no result files.
     #[error("{0} holds no results of goalbabble run or table1 (expected summary.json and epochs.csv, or table1.csv)")]

@@ -3,7 +3,18 @@
 //! learners — one gradient step each, no execution on the body, no new prototypes or neurons —
 //! then forgotten. Replays are not samples.
 
-use crate::learner::{Llm, Oarbf};
+use crate::learner::{Llm, LlmError, Oarbf, OarbfError};
+
+/// A learner diverged during replay.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum ReplayError {
+    /// The LLM.
+    #[error("replay: {0}")]
+    Llm(LlmError),
+    /// The OARBF.
+    #[error("replay: {0}")]
+    Oarbf(OarbfError),
+}
 
 /// The replay buffer of one epoch.
 #[derive(Debug, Clone, Default, serde::Serialize, serde::Deserialize)]
@@ -55,26 +66,40 @@ impl Replay {
     }
 
     /// Replays every kept sample `passes` times, in the order they were made, through the LLM (no
-    /// growth) and the OARBF, then empties the buffer. Returns the number of replayed steps.
-    pub fn replay(&mut self, llm: &mut Llm, mut oarbf: Option<&mut Oarbf>, passes: usize) -> usize {
-        for _ in 0..passes {
+    /// growth) and the OARBF, then empties the buffer. Returns the number of replayed steps; a
+    /// learner that diverges stops the replay there (what it learned until then is kept).
+    pub fn replay(
+        &mut self,
+        llm: &mut Llm,
+        mut oarbf: Option<&mut Oarbf>,
+        passes: usize,
+    ) -> Result<usize, ReplayError> {
+        let mut steps = 0;
+        let mut result = Ok(());
+        'all: for _ in 0..passes {
             for ((x, q), w) in self
                 .xs
                 .chunks_exact(self.n)
                 .zip(self.qs.chunks_exact(self.m))
                 .zip(&self.ws)
             {
-                llm.learn_unchecked(x, q, *w, false);
-                if let Some(net) = oarbf.as_deref_mut() {
-                    net.learn(x, q, *w);
+                if let Err(e) = llm.learn_unchecked(x, q, *w, false) {
+                    result = Err(ReplayError::Llm(e));
+                    break 'all;
                 }
+                if let Some(net) = oarbf.as_deref_mut() {
+                    if let Err(e) = net.learn(x, q, *w) {
+                        result = Err(ReplayError::Oarbf(e));
+                        break 'all;
+                    }
+                }
+                steps += 1;
             }
         }
-        let steps = passes * self.ws.len();
         self.xs.clear();
         self.qs.clear();
         self.ws.clear();
-        steps
+        result.map(|()| steps)
     }
 }
 
@@ -98,7 +123,7 @@ mod tests {
         buf.push(&[0.05, 0.0], &[1.0], 0.5);
         assert_eq!(buf.len(), 2);
         let before = llm.query(&[0.05, 0.0]).unwrap()[0];
-        assert_eq!(buf.replay(&mut llm, None, 3), 6);
+        assert_eq!(buf.replay(&mut llm, None, 3), Ok(6));
         assert!(buf.is_empty());
         assert_eq!(llm.prototypes(), 1);
         let after = llm.query(&[0.05, 0.0]).unwrap()[0];

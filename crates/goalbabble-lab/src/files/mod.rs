@@ -254,6 +254,11 @@ impl Table {
             .ok_or_else(|| self.bad(what, format!("no column {name:?}")))
     }
 
+    /// The number of columns.
+    pub fn width(&self) -> usize {
+        self.header.len()
+    }
+
     /// The indices of the columns whose names `pick` accepts, in order.
     pub fn cols(&self, pick: impl Fn(&str) -> bool) -> Vec<usize> {
         (0..self.header.len()).filter(|&k| pick(&self.header[k])).collect()

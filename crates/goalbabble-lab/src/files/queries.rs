@@ -3,7 +3,6 @@
 
 use std::path::Path;
 
-use super::targets::joint;
 use super::{csv_line, read_text, FileError, Table};
 
 /// One feedback query.
@@ -32,9 +31,8 @@ pub struct QueryRow {
 
 const WHAT: &str = "oarbf_queries.csv";
 
-/// The file for these rows.
-pub fn write(rows: &[QueryRow]) -> String {
-    let m = rows.first().map_or(0, |r| r.q.len());
+/// The file for these rows; `joints` names the posture's columns.
+pub fn write(rows: &[QueryRow], joints: &[String]) -> String {
     let mut head: Vec<String> = [
         "set",
         "target",
@@ -50,7 +48,7 @@ pub fn write(rows: &[QueryRow]) -> String {
     .iter()
     .map(|s| s.to_string())
     .collect();
-    head.extend((0..m).map(joint));
+    head.extend(joints.iter().cloned());
     let mut s = csv_line(&head);
     for r in rows {
         let mut f = vec![
@@ -90,10 +88,8 @@ pub fn parse(text: &str, source: &str) -> Result<Vec<QueryRow>, FileError> {
         c("other_solution_rad")?,
         c("solutions_apart_rad")?,
     ];
-    let qc = t.cols(|h| {
-        h.strip_prefix('q')
-            .is_some_and(|d| !d.is_empty() && d.chars().all(|c| c.is_ascii_digit()))
-    });
+    // The joints' columns follow the fixed ones.
+    let qc: Vec<usize> = ((dist[2] + 1)..t.width()).collect();
     (0..t.rows().len())
         .map(|i| {
             let r = &t.rows()[i];
@@ -156,7 +152,7 @@ mod tests {
                 q: vec![-0.1, 0.3],
             },
         ];
-        let text = write(&rows);
+        let text = write(&rows, &["q1".into(), "q2".into()]);
         assert!(text.starts_with("set,target,start,error_m,consistent,converged,iterations,own_solution_rad,other_solution_rad,solutions_apart_rad,q1,q2\n"));
         assert_eq!(parse(&text, "q.csv").unwrap(), rows);
     }

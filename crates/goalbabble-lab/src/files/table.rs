@@ -1,5 +1,5 @@
 //! `table1.csv`: one [`Table1Row`] per row of the paper's Table I that `goalbabble table1` ran,
-//! our figures beside the paper's (mm).
+//! our figures beside the paper's (mm); `table1.json` ([`TableMark`]): which table a folder holds.
 
 use serde::{Deserialize, Serialize};
 
@@ -70,6 +70,41 @@ impl CsvRow for Table1Row {
             f(self.paper_test_rmse_mm),
             f(self.paper_std_mm),
         ]
+    }
+}
+
+/// `table1.json`: the table a `table1` folder holds (its shards must all be of it).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TableMark {
+    /// Always `"goalbabble-table1"`.
+    pub format: String,
+    /// The rows' keys.
+    pub methods: Vec<String>,
+    /// Repetitions per row.
+    pub reps: u64,
+    /// The `--set` overrides of every row.
+    pub set: Vec<String>,
+    /// `--epochs`, if given.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub epochs: Option<usize>,
+}
+
+impl TableMark {
+    /// The `format` tag.
+    pub const FORMAT: &'static str = "goalbabble-table1";
+
+    /// Reads `dir/table1.json`, if it is there and readable.
+    pub fn read(dir: &std::path::Path) -> Option<Self> {
+        let text = std::fs::read_to_string(dir.join("table1.json")).ok()?;
+        serde_json::from_str::<Self>(&text)
+            .ok()
+            .filter(|m| m.format == Self::FORMAT)
+    }
+
+    /// As JSON.
+    pub fn to_json(&self) -> String {
+        serde_json::to_string_pretty(self).unwrap_or_default() + "\n"
     }
 }
 

@@ -1,5 +1,6 @@
 //! `train_targets.csv` and `test_targets.csv`: per target, the target, the position the model's
-//! posture reaches, the posture `q`, and the noise-free and observed errors.
+//! posture reaches, the posture (one column per joint, named as the robot names its joints:
+//! `q1, q2, …` for planar arms, the URDF's joint names), and the noise-free and observed errors.
 
 use std::path::Path;
 
@@ -27,23 +28,16 @@ pub fn axis(i: usize) -> String {
     ["x", "y", "z"].get(i).map_or(format!("x{i}"), |a| a.to_string())
 }
 
-/// The name of joint column `j` (0-based): `q1`, `q2`, ….
-pub fn joint(j: usize) -> String {
-    format!("q{}", j + 1)
-}
-
 fn is_joint(h: &str) -> bool {
-    h.strip_prefix('q')
-        .is_some_and(|d| !d.is_empty() && d.chars().all(|c| c.is_ascii_digit()))
+    !(h.starts_with("target_") || h.starts_with("reached_") || h == "error_m" || h == "observed_error_m")
 }
 
-/// The file for these rows (every row with the same sizes).
-pub fn write(rows: &[TargetRow]) -> String {
+/// The file for these rows (every row with the same sizes); `joints` names the posture's columns.
+pub fn write(rows: &[TargetRow], joints: &[String]) -> String {
     let n = rows.first().map_or(0, |r| r.target.len());
-    let m = rows.first().map_or(0, |r| r.q.len());
     let mut head: Vec<String> = (0..n).map(|i| format!("target_{}", axis(i))).collect();
     head.extend((0..n).map(|i| format!("reached_{}", axis(i))));
-    head.extend((0..m).map(joint));
+    head.extend(joints.iter().cloned());
     head.push("error_m".into());
     head.push("observed_error_m".into());
     let mut s = csv_line(&head);
@@ -108,8 +102,14 @@ mod tests {
             error_m: 0.014142135623730963,
             observed_error_m: None,
         }];
-        let text = write(&rows);
+        let text = write(&rows, &["q1".into(), "q2".into(), "q3".into()]);
         assert!(text.starts_with("target_x,target_y,reached_x,reached_y,q1,q2,q3,error_m,observed_error_m\n"));
         assert_eq!(parse(&text, "t.csv").unwrap(), rows);
+        let named = write(
+            &rows,
+            &["arm/shoulder".into(), "elbow, the second".into(), "wrist".into()],
+        );
+        assert!(named.starts_with("target_x,target_y,reached_x,reached_y,arm/shoulder,\"elbow, the second\",wrist,"));
+        assert_eq!(parse(&named, "t.csv").unwrap(), rows);
     }
 }

@@ -67,6 +67,10 @@ pub struct GoalBabblerParams {
     pub replay_passes: usize,
     /// Executed samples per epoch `M`.
     pub samples_per_epoch: usize,
+    /// Observed positions farther than this from the first home's hand position (m) are refused
+    /// as implausible, like a non-finite reading (`inf`: none).
+    #[serde(with = "crate::nonfinite")]
+    pub plausible_distance: f64,
 }
 
 /// Most OEMR passes per epoch.
@@ -78,13 +82,13 @@ pub const MAX_SAMPLES_PER_EPOCH: usize = 1_000_000_000;
 #[derive(Debug, Clone, PartialEq, Error)]
 pub enum BuildError {
     /// A parameter out of its range.
-    #[error("{0}")]
+    #[error(transparent)]
     Param(#[from] ParamError),
     /// The LLM's parameters or start.
-    #[error("{0}")]
+    #[error(transparent)]
     Llm(#[from] LlmError),
     /// The OARBF's parameters or normalisation.
-    #[error("{0}")]
+    #[error(transparent)]
     Oarbf(#[from] OarbfError),
     /// A vector of the wrong length.
     #[error("{what} should have {expected} values, but has {got}")]
@@ -187,6 +191,12 @@ impl GoalBabblerParams {
             "between 1 and 1000000000",
         )?;
         crate::params::require(
+            "explore.plausible_distance",
+            self.plausible_distance,
+            self.plausible_distance > 0.0,
+            "> 0 (inf for no limit)",
+        )?;
+        crate::params::require(
             "replay.passes",
             self.replay_passes as f64,
             self.replay_passes <= MAX_REPLAY_PASSES,
@@ -269,6 +279,7 @@ impl GoalBabbler {
                 oarbf: None,
                 replay_passes: 0,
                 samples_per_epoch: 100,
+                plausible_distance: f64::INFINITY,
             },
             home_as_goal: false,
             seed: 1,
@@ -328,6 +339,13 @@ impl GoalBabblerBuilder {
             home,
             restart_llm,
         });
+        self
+    }
+
+    /// Refuses observed positions farther than `distance` (m) from the home's hand position, as
+    /// implausible readings (default: no limit).
+    pub fn plausible_distance(mut self, distance: f64) -> Self {
+        self.params.plausible_distance = distance;
         self
     }
 

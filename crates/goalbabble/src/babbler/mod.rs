@@ -134,9 +134,37 @@ pub enum BabblerError {
         /// What was given.
         got: Vec<f64>,
     },
+    /// A learner diverged (too large a learning rate); the model stays finite.
+    #[error("the {learner} diverged at sample {sample}: {reason}")]
+    Diverged {
+        /// The sample (1-based) at which it was detected.
+        sample: u64,
+        /// Which learner: "LLM", "OARBF", or "replay".
+        learner: &'static str,
+        /// What was seen.
+        reason: String,
+    },
+    /// An observed position farther from home than is plausible for the arm.
+    #[error("the observed position is {distance} m from the home position, beyond the plausible {limit} m: a wrong unit or a bad reading?")]
+    ObservedImplausible {
+        /// Its distance from the first home's hand position (m).
+        distance: f64,
+        /// The plausible distance (m).
+        limit: f64,
+    },
     /// [`GoalBabbler::inverse_from`] without an OARBF.
     #[error("inverse_from needs the OARBF, but this babbler learns none (enable it with the builder's oarbf)")]
     NoOarbf,
+}
+
+impl BabblerError {
+    fn diverged(sample: u64, learner: &'static str, reason: String) -> Self {
+        BabblerError::Diverged {
+            sample,
+            learner,
+            reason,
+        }
+    }
 }
 
 /// Where the robot is and what it is doing.
@@ -324,6 +352,11 @@ impl GoalBabbler {
         self.progress.in_epoch
     }
 
+    /// Whether the epoch in progress has begun (a command of it was given); false between epochs.
+    pub fn epoch_started(&self) -> bool {
+        self.progress.started
+    }
+
     /// The phase in progress (an index into the parameters' phases).
     pub fn phase(&self) -> usize {
         self.progress.phase
@@ -471,8 +504,9 @@ impl GoalBabbler {
                 if let Some((coordinate, &value)) = x.iter().enumerate().find(|(_, v)| !v.is_finite()) {
                     return Err(BabblerError::ObservedNonFinite { coordinate, value });
                 }
+                self.plausible(x)?;
                 self.x_obs.copy_from_slice(x);
-                Ok(self.learn(p))
+                self.learn(p)
             }
             Outcome::Refused(reason) | Outcome::Failed(reason) => self.skip(p, reason),
         }
@@ -501,10 +535,17 @@ impl GoalBabbler {
             };
             match body.execute(&self.motion.q, &mut self.x_obs) {
                 Ok(()) => {
-                    if let Some((coordinate, &value)) = self.x_obs.iter().enumerate().find(|(_, v)| !v.is_finite()) {
-                        return Err(BabblerError::ObservedNonFinite { coordinate, value });
+                    // A reading that is not finite or not plausible fails the command.
+                    let bad = match self.x_obs.iter().enumerate().find(|(_, v)| !v.is_finite()) {
+                        Some((coordinate, &value)) => Some(BabblerError::ObservedNonFinite { coordinate, value }),
+                        None => self.plausible(&self.x_obs).err(),
+                    };
+                    match bad {
+                        Some(e) => {
+                            self.skip(p, &e.to_string())?;
+                        }
+                        None => return self.learn(p),
                     }
-                    return Ok(self.learn(p));
                 }
                 Err(e) if e.is_skippable() => {
                     let reason = match e {
@@ -518,10 +559,19 @@ impl GoalBabbler {
         }
     }
 
-    /// Learns the pending command's sample `(x⁺ = x_obs, q⁺, w)`.
-    fn learn(&mut self, p: Pending) -> Observation {
-        self.pending = None;
-        self.progress.consecutive_refusals = 0;
+    /// Refuses a position farther from home than `plausible_distance`.
+    fn plausible(&self, x: &[f64]) -> Result<(), BabblerError> {
+        let distance = dist(x, &self.params.phases[0].home.x);
+        let limit = self.params.plausible_distance;
+        if distance > limit {
+            return Err(BabblerError::ObservedImplausible { distance, limit });
+        }
+        Ok(())
+    }
+
+    /// Learns the pending command's sample `(x⁺ = x_obs, q⁺, w)`. An LLM that has diverged learns
+    /// nothing and leaves everything as it was (the command stays pending).
+    fn learn(&mut self, p: Pending) -> Result<Observation, BabblerError> {
         let cap = self.params.explore.w_eff_cap;
         let m = &mut self.motion;
         let x = &self.x_obs;
@@ -530,34 +580,48 @@ impl GoalBabbler {
             StepKind::Goal { .. } => weight::direction(&m.prev_target, &m.target, &m.prev_x, x) * w_eff,
             StepKind::Home => w_eff,
         };
-        let grew = self.llm.learn_unchecked(x, &m.q, w, true);
+        let sample = self.progress.samples + 1;
+        let grew = self
+            .llm
+            .learn_unchecked(x, &m.q, w, true)
+            .map_err(|e| BabblerError::diverged(sample, "LLM", e.to_string()))?;
+        self.pending = None;
+        self.progress.consecutive_refusals = 0;
         m.prev_target.copy_from_slice(&m.target);
         m.prev_x.copy_from_slice(x);
         m.prev_q.copy_from_slice(&m.q);
         if self.params.replay_passes > 0 {
             self.replay.push(x, &m.q, w);
         }
+        let mut failure = None;
         if let Some(net) = self.oarbf.as_mut() {
             // Parameter sharing: a neuron exactly when the LLM adds a prototype.
             if grew {
                 net.add_neuron(x, &m.q);
             }
-            net.learn(x, &m.q, w);
+            if let Err(e) = net.learn(x, &m.q, w) {
+                failure = Some(BabblerError::diverged(sample, "OARBF", e.to_string()));
+            }
         }
         self.progress.samples += 1;
         let trial = self.finish_trial(p);
         self.progress.in_epoch += 1;
         let epoch_ended = self.progress.in_epoch >= self.params.samples_per_epoch;
         if epoch_ended {
-            self.end_epoch();
+            if let Err(e) = self.end_epoch() {
+                failure.get_or_insert(e);
+            }
         }
-        Observation {
-            step: p.kind,
-            learned: true,
-            weight: w,
-            grew,
-            trial,
-            epoch_ended,
+        match failure {
+            Some(e) => Err(e),
+            None => Ok(Observation {
+                step: p.kind,
+                learned: true,
+                weight: w,
+                grew,
+                trial,
+                epoch_ended,
+            }),
         }
     }
 
@@ -601,14 +665,20 @@ impl GoalBabbler {
 
     /// Ends the epoch in progress now (it ends by itself after `samples_per_epoch` samples):
     /// replays its samples through the LLM and the OARBF (OEMR, docs/design.md §7) and counts it.
-    pub fn end_epoch(&mut self) {
-        if self.params.replay_passes > 0 {
+    /// A learner that diverges in the replay stops it ([`BabblerError::Diverged`]).
+    pub fn end_epoch(&mut self) -> Result<(), BabblerError> {
+        let replayed = if self.params.replay_passes > 0 {
             self.replay
-                .replay(&mut self.llm, self.oarbf.as_mut(), self.params.replay_passes);
-        }
+                .replay(&mut self.llm, self.oarbf.as_mut(), self.params.replay_passes)
+                .map(|_| ())
+                .map_err(|e| BabblerError::diverged(self.progress.samples, "replay", e.to_string()))
+        } else {
+            Ok(())
+        };
         self.progress.epochs += 1;
         self.progress.in_epoch = 0;
         self.progress.started = false;
+        replayed
     }
 
     /// `clip(g(x))`: the LLM's joint vector for target `x`, clipped to the joint limits.

@@ -19,6 +19,17 @@ pub enum JointKind {
     Fixed,
 }
 
+/// A joint that follows another (URDF `<mimic>`): `q = multiplier · q_master + offset`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Mimic {
+    /// The joint it follows (an independent moving joint of the same chain).
+    pub joint: String,
+    /// The factor on the master's value.
+    pub multiplier: f64,
+    /// The offset (rad, or m for prismatic joints).
+    pub offset: f64,
+}
+
 /// One joint as described: origin (xyz, rpy), axis and kind.
 #[derive(Debug, Clone, PartialEq)]
 pub struct JointSpec {
@@ -32,6 +43,8 @@ pub struct JointSpec {
     pub axis: [f64; 3],
     /// How it moves.
     pub kind: JointKind,
+    /// When it follows another joint instead of being commanded.
+    pub mimic: Option<Mimic>,
 }
 
 #[derive(Debug, Clone, PartialEq)]
@@ -42,6 +55,19 @@ enum Axis {
     Any(Vector3<f64>),
 }
 
+/// Where a moving joint's value comes from.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Source {
+    /// Independent joint `k` of the command.
+    Own(usize),
+    /// `multiplier · q_master + offset` of independent joint `master`.
+    Mimic {
+        master: usize,
+        multiplier: f64,
+        offset: f64,
+    },
+}
+
 #[derive(Debug, Clone, PartialEq)]
 struct MovingJoint {
     rot: Matrix3<f64>,
@@ -49,7 +75,11 @@ struct MovingJoint {
     axis: Axis,
     unit: Vector3<f64>,
     kind: JointKind,
+    source: Source,
 }
+
+/// The most joints a body may have (planar arms and chains alike).
+pub const MAX_JOINTS: usize = 10_000;
 
 /// A serial chain of moving joints with its limits.
 #[derive(Debug, Clone, PartialEq)]
@@ -67,9 +97,22 @@ fn origin(xyz: &[f64; 3], rpy: &[f64; 3]) -> (Matrix3<f64>, Vector3<f64>) {
 }
 
 impl SerialChain {
-    /// A chain from root to end: `joints` in order (fixed ones included), `limits` for the moving
-    /// ones in order, and a tool offset in the end link's frame.
+    /// A chain from root to end: `joints` in order (fixed ones included), `limits` for the
+    /// independent moving ones (not the mimic joints) in order, and a tool offset in the end
+    /// link's frame. A mimic joint's master must be an independent moving joint of the chain.
     pub fn new(joints: &[JointSpec], limits: JointLimits, tool: [f64; 3]) -> Result<Self, BodyError> {
+        if joints.len() > MAX_JOINTS {
+            return Err(BodyError::Invalid(format!(
+                "the chain has {} joints, at most {MAX_JOINTS} are supported",
+                joints.len()
+            )));
+        }
+        // The command's joints: the moving joints that follow no other.
+        let own: Vec<&str> = joints
+            .iter()
+            .filter(|j| j.kind != JointKind::Fixed && j.mimic.is_none())
+            .map(|j| j.name.as_str())
+            .collect();
         // Accumulated fixed transform since the last moving joint: (R, p).
         let mut acc_r = Matrix3::identity();
         let mut acc_p = Vector3::zeros();
@@ -107,24 +150,51 @@ impl SerialChain {
             } else {
                 Axis::Any(unit)
             };
+            let source = match &j.mimic {
+                None => {
+                    names.push(j.name.clone());
+                    Source::Own(names.len() - 1)
+                }
+                Some(mm) => {
+                    let Some(master) = own.iter().position(|n| *n == mm.joint) else {
+                        return Err(BodyError::Invalid(format!(
+                            "joint {:?} mimics {:?}, which is not an independent moving joint of the chain to the end link; mimic joints must follow one of: {}",
+                            j.name,
+                            mm.joint,
+                            own.join(", ")
+                        )));
+                    };
+                    if !(mm.multiplier.is_finite() && mm.offset.is_finite()) {
+                        return Err(BodyError::Invalid(format!(
+                            "joint {:?}: the mimic multiplier and offset should be finite",
+                            j.name
+                        )));
+                    }
+                    Source::Mimic {
+                        master,
+                        multiplier: mm.multiplier,
+                        offset: mm.offset,
+                    }
+                }
+            };
             moving.push(MovingJoint {
                 rot: acc_r,
                 trans: acc_p,
                 axis,
                 unit,
                 kind: j.kind,
+                source,
             });
-            names.push(j.name.clone());
             acc_r = Matrix3::identity();
             acc_p = Vector3::zeros();
         }
         if moving.is_empty() {
             return Err(BodyError::Invalid("the chain has no moving joint".into()));
         }
-        if moving.len() != limits.m() {
+        if names.len() != limits.m() {
             return Err(BodyError::Invalid(format!(
-                "{} moving joints but {} joint limits",
-                moving.len(),
+                "{} independent moving joints but {} joint limits",
+                names.len(),
                 limits.m()
             )));
         }
@@ -141,9 +211,14 @@ impl SerialChain {
         })
     }
 
-    /// Names of the moving joints, root first.
+    /// Names of the independent moving joints (the command's), root first.
     pub fn joint_names(&self) -> &[String] {
         &self.names
+    }
+
+    /// Moving joints that follow another (URDF `<mimic>`), not part of the command.
+    pub fn mimic_joints(&self) -> usize {
+        self.joints.len() - self.names.len()
     }
 
     /// Orientation of the end link relative to the last moving joint's frame (for tests and tools).
@@ -154,7 +229,7 @@ impl SerialChain {
 
 impl Kinematics for SerialChain {
     fn m(&self) -> usize {
-        self.joints.len()
+        self.names.len()
     }
     fn n(&self) -> usize {
         3
@@ -162,11 +237,22 @@ impl Kinematics for SerialChain {
     fn limits(&self) -> &JointLimits {
         &self.limits
     }
+    fn joint_names(&self) -> Vec<String> {
+        self.names.clone()
+    }
     /// `x = t₁ + R₁ A₁(q₁) (t₂ + R₂ A₂(q₂) ( … (t_m + R_m A_m(q_m) tail)))`, evaluated from the
     /// tool back to the root: matrix–vector products only, no matrix–matrix ones.
     fn fk_unchecked(&self, q: &[f64], x: &mut [f64]) {
         let mut v = self.tail;
-        for (j, &qi) in self.joints.iter().zip(q).rev() {
+        for j in self.joints.iter().rev() {
+            let qi = match j.source {
+                Source::Own(k) => q[k],
+                Source::Mimic {
+                    master,
+                    multiplier,
+                    offset,
+                } => multiplier * q[master] + offset,
+            };
             match j.kind {
                 JointKind::Prismatic => v += j.unit * qi,
                 _ => {
@@ -201,6 +287,7 @@ pub fn baxter_left_joints() -> (Vec<JointSpec>, JointLimits) {
         rpy,
         axis: z,
         kind: JointKind::Revolute,
+        mimic: None,
     };
     let fixed = |name: &str, xyz: [f64; 3], rpy: [f64; 3]| JointSpec {
         name: name.into(),
@@ -208,6 +295,7 @@ pub fn baxter_left_joints() -> (Vec<JointSpec>, JointLimits) {
         rpy,
         axis: z,
         kind: JointKind::Fixed,
+        mimic: None,
     };
     let joints = vec![
         fixed(
@@ -255,6 +343,7 @@ mod tests {
             rpy,
             axis,
             kind,
+            mimic: None,
         }
     }
 

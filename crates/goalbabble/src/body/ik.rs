@@ -92,6 +92,26 @@ pub fn solve(kin: &dyn Kinematics, target: &[f64], search: &ReachSearch, rng: &m
     None
 }
 
+/// The manipulability `sqrt(det(J Jᵀ))` of the arm at `q` (finite-difference Jacobian): 0 at a
+/// singular posture, larger where small joint motions move the hand in every direction.
+pub fn manipulability(kin: &dyn Kinematics, q: &[f64]) -> f64 {
+    let (m, n) = (kin.m(), kin.n());
+    let (mut x, mut xp) = (vec![0.0; n], vec![0.0; n]);
+    let mut jac = DMatrix::<f64>::zeros(n, m);
+    let mut qh = q.to_vec();
+    let h = 1e-6;
+    kin.fk_unchecked(q, &mut x);
+    for j in 0..m {
+        qh[j] = q[j] + h;
+        kin.fk_unchecked(&qh, &mut xp);
+        qh[j] = q[j];
+        for i in 0..n {
+            jac[(i, j)] = (xp[i] - x[i]) / h;
+        }
+    }
+    (&jac * jac.transpose()).determinant().max(0.0).sqrt()
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -7,6 +7,7 @@ pub mod ik;
 pub mod planar;
 #[cfg(feature = "urdf")]
 pub mod urdf;
+pub mod workspace;
 
 use std::sync::Arc;
 
@@ -15,7 +16,9 @@ use serde::{Deserialize, Serialize};
 use thiserror::Error;
 
 use crate::rng::Rng;
+pub use chain::MAX_JOINTS;
 pub use planar::PlanarArm;
+pub use workspace::Workspace;
 
 /// Errors a body reports. [`BodyError::Refused`] is the one a learner skips and survives; the
 /// others mean the command or the body itself is wrong.
@@ -51,6 +54,10 @@ pub enum BodyError {
     /// the run stops, keeping what it learned.
     #[error("the robot is unreachable: {0}")]
     Lost(String),
+    /// The robot answers, but not in the protocol (a bad hello, other dimensions after a
+    /// reconnection).
+    #[error("the robot does not speak the protocol as expected: {0}")]
+    Protocol(String),
 }
 
 impl BodyError {
@@ -155,6 +162,11 @@ pub trait Kinematics: Send + Sync {
     fn n(&self) -> usize;
     /// The joint limits.
     fn limits(&self) -> &JointLimits;
+    /// The joints' names, in command order (URDF joint names; `q1`, `q2`, … where the model has
+    /// none).
+    fn joint_names(&self) -> Vec<String> {
+        (1..=self.m()).map(|j| format!("q{j}")).collect()
+    }
     /// `x = f(q)` without checks: `q.len() == m`, `x.len() == n` are the caller's promise.
     /// Allocation-free.
     fn fk_unchecked(&self, q: &[f64], x: &mut [f64]);

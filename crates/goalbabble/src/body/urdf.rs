@@ -1,22 +1,93 @@
 //! Serial chains from URDF (parsed by urdf-rs; the one place URDF is handled): the chain from the
-//! root link to a named end link, with revolute, continuous, prismatic and fixed joints, joint
-//! limits from the file (continuous joints get `[−π, π]`) and an optional tool offset.
+//! root link to a named end link, with revolute, continuous, prismatic and fixed joints, `<mimic>`
+//! joints that follow an independent joint of the chain, joint limits from the file (continuous
+//! joints get `[−π, π]`) and an optional tool offset.
+//!
+//! Before urdf-rs reads the file it is checked and completed here: plain URDF with any namespace
+//! declarations is accepted (xacro leaves `xmlns:xacro` in its output); real xacro content —
+//! elements in the xacro namespace, `${…}` or `$(…)` substitutions — is refused; a `<limit>`
+//! without `velocity` (which goalbabble does not use) is completed; files with more than
+//! [`MAX_JOINTS`] joints or larger than [`MAX_URDF_BYTES`] are refused before they are parsed.
 
 use std::collections::HashMap;
 
-use super::chain::{JointKind, JointSpec, SerialChain};
+use super::chain::{JointKind, JointSpec, Mimic, SerialChain, MAX_JOINTS};
 use super::{BodyError, JointLimits};
+
+/// The largest URDF file read (bytes).
+pub const MAX_URDF_BYTES: usize = 64 << 20;
+
+/// The message for xacro content, with what gave it away.
+fn xacro(what: &str) -> String {
+    format!("this is a xacro file ({what}): expand it to plain URDF first (e.g. `xacro robot.urdf.xacro > robot.urdf`)")
+}
+
+/// The first xacro construct in `e` or below it, described.
+fn xacro_content(e: &xml::Element) -> Option<String> {
+    if e.ns.as_deref().is_some_and(|ns| ns.contains("xacro")) {
+        return Some(format!("it has a <xacro:{}> element", e.name));
+    }
+    for ((name, _), value) in &e.attributes {
+        if value.contains("${") || value.contains("$(") {
+            return Some(format!("<{} {name}=\"{value}\"> is a xacro substitution", e.name));
+        }
+    }
+    e.children.iter().find_map(|c| match c {
+        xml::Xml::ElementNode(child) => xacro_content(child),
+        xml::Xml::CharacterNode(t) if t.contains("${") || t.contains("$(") => {
+            Some(format!("the text {:?} is a xacro substitution", t.trim()))
+        }
+        _ => None,
+    })
+}
+
+/// Completes every `<limit>` without `velocity` (urdf-rs requires it; goalbabble does not use it).
+fn complete_limits(e: &mut xml::Element) {
+    if e.name == "limit" && e.get_attribute("velocity", None).is_none() {
+        e.set_attribute("velocity".into(), None, "0".into());
+    }
+    for c in &mut e.children {
+        if let xml::Xml::ElementNode(child) = c {
+            complete_limits(child);
+        }
+    }
+}
+
+/// Checks the text and returns it ready for urdf-rs.
+fn prepare(text: &str, bad: &dyn Fn(String) -> BodyError) -> Result<String, BodyError> {
+    if text.len() > MAX_URDF_BYTES {
+        return Err(bad(format!(
+            "the file has {} bytes, at most {MAX_URDF_BYTES} are read",
+            text.len()
+        )));
+    }
+    let joints = text.matches("<joint").count();
+    if joints > MAX_JOINTS {
+        return Err(bad(format!(
+            "the file has {joints} joints, at most {MAX_JOINTS} are supported"
+        )));
+    }
+    let mut root: xml::Element = match text.parse() {
+        Ok(e) => e,
+        Err(_) if text.contains("<xacro:") => return Err(bad(xacro("it has <xacro:…> elements"))),
+        Err(e) => return Err(bad(format!("not a valid URDF: {e}"))),
+    };
+    if let Some(what) = xacro_content(&root) {
+        return Err(bad(xacro(&what)));
+    }
+    complete_limits(&mut root);
+    Ok(format!("{root}"))
+}
 
 /// Builds the chain from the root of the URDF in `text` to `end_link`. `source` names the file in
 /// messages.
 pub fn chain_from_urdf(text: &str, source: &str, end_link: &str, tool: [f64; 3]) -> Result<SerialChain, BodyError> {
     let bad = |msg: String| BodyError::Invalid(format!("{source}: {msg}"));
-    if source.ends_with(".xacro") || text.contains("xmlns:xacro") || text.contains("<xacro:") {
-        return Err(bad(
-            "this is a xacro file: expand it to plain URDF first (e.g. `xacro robot.urdf.xacro > robot.urdf`)".into(),
-        ));
+    if source.ends_with(".xacro") {
+        return Err(bad(xacro("its name ends in .xacro")));
     }
-    let robot = urdf_rs::read_from_string(text).map_err(|e| bad(format!("not a valid URDF: {e}")))?;
+    let prepared = prepare(text, &bad)?;
+    let robot = urdf_rs::read_from_string(&prepared).map_err(|e| bad(format!("not a valid URDF: {e}")))?;
     if !robot.links.iter().any(|l| l.name == end_link) {
         let names: Vec<&str> = robot.links.iter().map(|l| l.name.as_str()).collect();
         return Err(bad(format!(
@@ -63,7 +134,15 @@ pub fn chain_from_urdf(text: &str, source: &str, end_link: &str, tool: [f64; 3])
                 )))
             }
         };
-        if kind != JointKind::Fixed {
+        let mimic = match (&j.mimic, kind) {
+            (Some(m), k) if k != JointKind::Fixed => Some(Mimic {
+                joint: m.joint.clone(),
+                multiplier: m.multiplier.unwrap_or(1.0),
+                offset: m.offset.unwrap_or(0.0),
+            }),
+            _ => None,
+        };
+        if kind != JointKind::Fixed && mimic.is_none() {
             let (l, u) = if j.joint_type == urdf_rs::JointType::Continuous {
                 (-std::f64::consts::PI, std::f64::consts::PI)
             } else {
@@ -84,7 +163,11 @@ pub fn chain_from_urdf(text: &str, source: &str, end_link: &str, tool: [f64; 3])
             rpy: *j.origin.rpy,
             axis: *j.axis.xyz,
             kind,
+            mimic,
         });
+    }
+    if lo.is_empty() {
+        return Err(bad(format!("the chain to {end_link:?} has no moving joint")));
     }
     let limits = JointLimits::new(lo, hi).map_err(|e| bad(e.to_string()))?;
     SerialChain::new(&specs, limits, tool).map_err(|e| bad(e.to_string()))
@@ -228,8 +311,11 @@ mod tests {
             "<link name=\"camera\"/><link name=\"island\"/>",
         );
         assert!(e(&two_roots, "tip").contains("no path from the root link"));
-        assert!(e("<robot xmlns:xacro=\"http://ros.org/wiki/xacro\"></robot>", "a")
-            .contains("expand it to plain URDF first"));
+        assert!(e(
+            "<robot xmlns:xacro=\"http://ros.org/wiki/xacro\"><xacro:macro name=\"m\"/></robot>",
+            "a"
+        )
+        .contains("this is a xacro file (it has a <xacro:macro> element): expand it to plain URDF first"));
         assert!(chain_from_urdf(TEST, "arm.urdf.xacro", "tip", [0.0; 3])
             .unwrap_err()
             .to_string()

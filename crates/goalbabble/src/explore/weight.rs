@@ -26,12 +26,12 @@ pub fn direction(target_prev: &[f64], target: &[f64], x_prev: &[f64], x: &[f64])
 }
 
 /// `w_eff`, optionally capped at `cap`; 0 when the joints did not move (no information about the
-/// efficiency, and the ratio is undefined).
+/// efficiency, and the ratio is undefined) or when the ratio overflows.
 pub fn efficiency(x_prev: &[f64], x: &[f64], q_prev: &[f64], q: &[f64], cap: Option<f64>) -> f64 {
     let dx = norm(x.iter().zip(x_prev).map(|(a, b)| a - b));
     let dq = norm(q.iter().zip(q_prev).map(|(a, b)| a - b));
-    if dq > 0.0 && dq.is_finite() && dx.is_finite() {
-        let w = dx / dq;
+    let w = dx / dq;
+    if dq > 0.0 && w.is_finite() {
         cap.map_or(w, |c| w.min(c))
     } else {
         0.0

@@ -303,7 +303,7 @@ impl Targets {
                 let total: usize = counts.iter().fold(1usize, |a, &c| a.saturating_mul(c));
                 if total > 1_000_000 {
                     return Err(TargetError::Region(format!(
-                        "a grid of spacing {spacing} has {total} points (at most 1000000)"
+                        "a grid of spacing {spacing} m has {total} points (at most 1000000): is the spacing or the region in other units than metres?"
                     )));
                 }
                 let mut out = Vec::new();

@@ -48,7 +48,19 @@ pub enum LlmError {
     /// A model file is not an LLM model of a version this build reads.
     #[error("not a goalbabble LLM model: {0}")]
     Format(String),
+    /// The estimate has diverged: its error at a sample is this large (or not finite).
+    #[error(
+        "the inverse estimate has diverged (a joint error of {error} at a sample); lower the learning rate llm.eta"
+    )]
+    Diverged {
+        /// The largest joint error at the sample.
+        error: f64,
+    },
 }
+
+/// A joint error at a sample (rad, or m for prismatic joints) beyond which the estimate counts as
+/// diverged: no healthy estimate of any arm is off by a million radians.
+pub const DIVERGED: f64 = 1e6;
 
 /// The LLM's hyperparameters (plain data; [`LlmParams::check`] validates them).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -261,7 +273,12 @@ impl Llm {
         s.nearest_d2 = d2min;
         let inv = 1.0 / (2.0 * self.params.width * self.params.width);
         s.psi.clear();
-        s.psi.extend(s.d2.iter().map(|d2| (-(d2 - d2min) * inv).exp()));
+        if d2min.is_finite() {
+            s.psi.extend(s.d2.iter().map(|d2| (-(d2 - d2min) * inv).exp()));
+        } else {
+            // So far from every prototype that the distances overflow: the first one answers.
+            s.psi.extend((0..s.d2.len()).map(|j| if j == 0 { 1.0 } else { 0.0 }));
+        }
         let total: f64 = s.psi.iter().sum();
         s.psi.iter_mut().for_each(|p| *p /= total);
         s.diff.clear();
@@ -372,33 +389,49 @@ impl Llm {
                 value: w,
             });
         }
-        Ok(self.learn_unchecked(x, q, w, grow))
+        self.learn_unchecked(x, q, w, grow)
     }
 
-    /// [`Llm::learn`] without the checks.
-    pub fn learn_unchecked(&mut self, x: &[f64], q: &[f64], w: f64, grow: bool) -> bool {
+    /// [`Llm::learn`] without the checks of its inputs. An estimate that has diverged — a joint
+    /// error at the sample of more than [`DIVERGED`] or not finite — learns nothing and gives
+    /// [`LlmError::Diverged`], so that the model stays finite.
+    pub fn learn_unchecked(&mut self, x: &[f64], q: &[f64], w: f64, grow: bool) -> Result<bool, LlmError> {
         let (m, n) = (self.m, self.n);
         let mut s = std::mem::take(&mut self.scratch);
         s.out.resize(m, 0.0);
         s.err.resize(m, 0.0);
         self.gather(x, &mut s);
+        let mut out = std::mem::take(&mut s.out);
+        self.predict_gathered(&s, &mut out);
+        let mut worst: f64 = 0.0;
+        for (qi, gi) in q.iter().zip(&out) {
+            let d = (qi - gi).abs();
+            if d.is_nan() || d > DIVERGED {
+                worst = d;
+                break;
+            }
+            worst = worst.max(d);
+        }
+        if worst.is_nan() || worst > DIVERGED {
+            s.out = out;
+            self.scratch = s;
+            return Err(LlmError::Diverged { error: worst });
+        }
         let r = self.params.radius;
         let grew = grow && s.nearest_d2 > r * r;
         if grew {
-            let mut o = vec![0.0; m];
             let mut jac = vec![0.0; m * n];
-            self.predict_gathered(&s, &mut o);
             self.jacobian_gathered(&mut s, &mut jac);
-            self.push(x, &o, &jac);
+            self.push(x, &out, &jac);
             self.gather(x, &mut s);
         }
         if w > 0.0 {
-            let mut out = std::mem::take(&mut s.out);
-            self.predict_gathered(&s, &mut out);
+            if grew {
+                self.predict_gathered(&s, &mut out);
+            }
             for ((e, qi), gi) in s.err.iter_mut().zip(q).zip(&out) {
                 *e = qi - gi;
             }
-            s.out = out;
             let mn = m * n;
             let rate = self.params.eta * w;
             let e = DVectorView::from_slice(&s.err, m);
@@ -410,8 +443,9 @@ impl Llm {
                 wk.ger(a, &e, &DVectorView::from_slice(&s.diff[j * n..(j + 1) * n], n), 1.0);
             }
         }
+        s.out = out;
         self.scratch = s;
-        grew
+        Ok(grew)
     }
 
     /// The model as plain data, for saving.

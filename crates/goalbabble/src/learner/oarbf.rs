@@ -33,6 +33,12 @@ pub enum OarbfError {
     /// Bounds or vectors of inconsistent sizes, or bounds with `lo >= hi`.
     #[error("{0}")]
     Shape(String),
+    /// The network's output has diverged: its error at a sample is this large (or not finite).
+    #[error("the OARBF has diverged (an output error of {error} at a sample); lower the learning rate llm.eta")]
+    Diverged {
+        /// The largest error at the sample (normalised units).
+        error: f64,
+    },
 }
 
 /// Affine map of each coordinate from `[lo, hi]` to `[−1, 1]`.
@@ -323,11 +329,25 @@ impl Oarbf {
         (raw, q_hat)
     }
 
-    /// One weighted gradient step on sample `(x, q, w)` (eq. 8): `W_out += η w (z − ẑ) hᵀ`.
-    pub fn learn(&mut self, x: &[f64], q: &[f64], w: f64) {
+    /// One weighted gradient step on sample `(x, q, w)` (eq. 8): `W_out += η w (z − ẑ) hᵀ`. A
+    /// network whose output has diverged (an error of more than [`crate::learner::llm::DIVERGED`]
+    /// in normalised units, or not finite) learns nothing and gives [`OarbfError::Diverged`].
+    pub fn learn(&mut self, x: &[f64], q: &[f64], w: f64) -> Result<(), OarbfError> {
         self.load(x, q);
         self.activate();
         self.output();
+        let worst = self
+            .z
+            .iter()
+            .zip(&self.out)
+            .map(|(a, b)| (a - b).abs())
+            .fold(
+                0.0,
+                |m: f64, v| if v.is_nan() || m.is_nan() { f64::NAN } else { m.max(v) },
+            );
+        if worst.is_nan() || worst > super::llm::DIVERGED {
+            return Err(OarbfError::Diverged { error: worst });
+        }
         let d = self.n + self.m;
         let rate = self.params.eta * w;
         for (wi, h) in self.weights.chunks_exact_mut(d).zip(&self.h) {
@@ -336,6 +356,7 @@ impl Oarbf {
                 *wk += a * (z - o);
             }
         }
+        Ok(())
     }
 
     /// Adds a neuron centred on the sample `(x, q)`, its output weights copied from the closest
@@ -615,7 +636,8 @@ mod tests {
         let mut rng = crate::rng::stream(1, 0, crate::rng::Stream::Targets);
         for _ in 0..20_000 {
             let (x, up, down) = data[rng.random_range(0..data.len())];
-            net.learn(&x, if rng.random::<bool>() { &up } else { &down }, 1.0);
+            net.learn(&x, if rng.random::<bool>() { &up } else { &down }, 1.0)
+                .unwrap();
         }
         (arm, net, data)
     }

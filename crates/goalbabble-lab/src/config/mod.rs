@@ -1,20 +1,29 @@
 //! Run configuration: TOML as plain data ([`RawConfig`]), merged over an embedded preset and
-//! `--set` overrides, then checked once into a [`Config`] (linfa's `ParamGuard` pattern). Errors
-//! name the field, the value and what was expected.
+//! `--set` overrides ([`layers`]), then checked once into a [`Config`] (linfa's `ParamGuard`
+//! pattern). Errors name the field, the value and what was expected, and where the user wrote it.
+//! The reference is the repository's `docs/config.md`.
+
+mod body;
+mod layers;
+mod presets;
+mod targets;
+
+pub use body::{body_preset, body_spec, robot_body, BodySpec, RawBody};
+pub use layers::{apply_overrides, parse, parse_file, Parsed};
+pub use presets::{preset, preset_toml, Preset, PRESETS};
+pub use targets::{Fill, RawTargets, TargetSource};
 
 use std::path::{Path, PathBuf};
-use std::sync::Arc;
 
 use serde::{Deserialize, Serialize};
 use thiserror::Error;
 
-use goalbabble::body::{JointLimits, Kinematics, PlanarArm};
+use goalbabble::body::{JointLimits, Workspace};
 use goalbabble::explore::{ExploreParams, PathLength};
-use goalbabble::goal::{ChoiceRule, CompetenceParams, InterestParams, Region, SelectorParams, TargetSpec};
+use goalbabble::goal::{ChoiceRule, CompetenceParams, InterestParams, SelectorParams};
 use goalbabble::learner::{LlmParams, NeuronInit, OarbfParams};
+use goalbabble::rng::{stream, Stream};
 use goalbabble::ParamError;
-
-use crate::points;
 
 /// Errors of reading and checking a config.
 #[derive(Debug, Error)]
@@ -33,12 +42,15 @@ pub enum ConfigError {
         /// The names there are.
         known: String,
     },
+    /// A `--robot` spec that names no robot or model.
+    #[error("{0}")]
+    Robot(String),
     /// A `--set` override that is not `key=value`.
     #[error("--set {0:?} should be key=value, e.g. llm.eta=0.5")]
     Override(String),
     /// A parameter out of its range (the learning core's own check).
     #[error("config: {0}")]
-    Param(#[from] ParamError),
+    Param(ParamError),
     /// A file named in the config could not be read.
     #[error("config: {field}: {message}")]
     File {
@@ -49,95 +61,14 @@ pub enum ConfigError {
     },
 }
 
-fn invalid<T>(msg: impl Into<String>) -> Result<T, ConfigError> {
+impl From<ParamError> for ConfigError {
+    fn from(e: ParamError) -> Self {
+        ConfigError::Param(e)
+    }
+}
+
+pub(crate) fn invalid<T>(msg: impl Into<String>) -> Result<T, ConfigError> {
     Err(ConfigError::Invalid(msg.into()))
-}
-
-/// An embedded preset: a complete config.
-#[derive(Debug, Clone, Copy)]
-pub struct Preset {
-    /// Its name (`--preset NAME`).
-    pub name: &'static str,
-    /// One line on what it runs.
-    pub description: &'static str,
-    /// The whole TOML, with comments.
-    pub toml: &'static str,
-}
-
-/// The embedded presets; the first is the default base of every config.
-pub const PRESETS: &[Preset] = &[
-    Preset {
-        name: "planar10",
-        description: "10R planar arm (10 links of 0.1 m), original goal babbling with random goals (the default)",
-        toml: include_str!("../presets/planar10.toml"),
-    },
-    Preset {
-        name: "planar10-random",
-        description: "10R arm, Table I row \"Original GB\": random goals with pattern-search tuned parameters",
-        toml: include_str!("../presets/planar10-random.toml"),
-    },
-    Preset {
-        name: "planar10-interest-prog",
-        description: "10R arm, Table I row \"RE, Prog\": interest-driven goal selection with γ = 1",
-        toml: include_str!("../presets/planar10-interest-prog.toml"),
-    },
-    Preset {
-        name: "planar10-interest-reg",
-        description: "10R arm, Table I row \"RE, REg\": interest-driven goal selection with γ = 0",
-        toml: include_str!("../presets/planar10-interest-reg.toml"),
-    },
-    Preset {
-        name: "planar10-interest",
-        description: "10R arm, Table I row \"RE, Prog, REg\": interest-driven goal selection with γ = 0.5",
-        toml: include_str!("../presets/planar10-interest.toml"),
-    },
-    Preset {
-        name: "planar10-competence",
-        description: "10R arm, Table I row \"Competence\": competence progress mixed with random goals",
-        toml: include_str!("../presets/planar10-competence.toml"),
-    },
-    Preset {
-        name: "planar10-agb",
-        description: "10R arm, Table I row \"AGB, random\": OARBF learned from two home postures, random goals",
-        toml: include_str!("../presets/planar10-agb.toml"),
-    },
-    Preset {
-        name: "planar10-agb-interest",
-        description: "10R arm, Table I row \"AGB, interest\": OARBF from two home postures, interest-driven goals",
-        toml: include_str!("../presets/planar10-agb-interest.toml"),
-    },
-    Preset {
-        name: "baxter",
-        description: "Baxter's left arm (simulated, ±5 mm), interest-driven GB with replay: the paper's Sec. IV-B.1",
-        toml: include_str!("../presets/baxter.toml"),
-    },
-    Preset {
-        name: "baxter-agb",
-        description: "Baxter's left arm (simulated), AGB from the paper's two home postures: Sec. IV-B.2",
-        toml: include_str!("../presets/baxter-agb.toml"),
-    },
-    Preset {
-        name: "baxter-agb-tuned",
-        description:
-            "Baxter AGB (simulated): random selection, r = 0.04, β_x = 20, joint normalisation around the homes",
-        toml: include_str!("../presets/baxter-agb-tuned.toml"),
-    },
-    Preset {
-        name: "explauto50",
-        description: "explauto's 50-joint planar arm (0.02 m links, limits ±π/12, noise 0.02), goals in the unit disc",
-        toml: include_str!("../presets/explauto50.toml"),
-    },
-];
-
-/// The preset called `name`.
-pub fn preset(name: &str) -> Result<&'static Preset, ConfigError> {
-    PRESETS
-        .iter()
-        .find(|p| p.name == name)
-        .ok_or_else(|| ConfigError::UnknownPreset {
-            name: name.into(),
-            known: PRESETS.iter().map(|p| p.name).collect::<Vec<_>>().join(", "),
-        })
 }
 
 /// A number for every joint, or an array with one per joint.
@@ -167,147 +98,6 @@ impl PerJoint {
             return invalid(format!("{field}[{j}] should be finite, but is {x}"));
         }
         Ok(v)
-    }
-}
-
-/// The `[body]` table: which robot, as data.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
-pub enum RawBody {
-    /// A planar N-R arm.
-    Planar {
-        /// Number of joints `m`.
-        joints: usize,
-        /// Link lengths (m).
-        link_length: PerJoint,
-        /// Direction of the stretched arm from the x axis (rad).
-        base_angle: f64,
-        /// Lower joint limits (rad).
-        joint_min: PerJoint,
-        /// Upper joint limits (rad).
-        joint_max: PerJoint,
-        /// Gaussian observation noise per coordinate (m).
-        noise_sigma: f64,
-    },
-    /// A serial chain from a URDF file (relative to the config file's folder).
-    Urdf {
-        /// The URDF file (plain URDF; expand xacro first).
-        path: PathBuf,
-        /// The link whose position is the task space.
-        end_link: String,
-        /// A tool offset in the end link's frame (m).
-        #[serde(default)]
-        tool: [f64; 3],
-        /// Gaussian observation noise per coordinate (m).
-        #[serde(default)]
-        noise_sigma: f64,
-    },
-    /// Baxter's left arm, built in (docs/design.md §2), end link `left_hand`.
-    BaxterLeft {
-        /// Gaussian observation noise per coordinate (m); the real arm repeats to about ±5 mm,
-        /// modelled as σ = 2.5 mm per coordinate (±5 mm ≈ 2σ).
-        #[serde(default = "default_baxter_noise")]
-        noise_sigma: f64,
-    },
-}
-
-fn default_baxter_noise() -> f64 {
-    0.0025
-}
-
-/// A checked body: the noise-free model and the observation noise.
-#[derive(Clone)]
-pub struct BodySpec {
-    /// The forward kinematics.
-    pub model: Arc<dyn Kinematics>,
-    /// Observation noise σ per coordinate (m).
-    pub noise_sigma: f64,
-}
-
-impl std::fmt::Debug for BodySpec {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        write!(
-            f,
-            "BodySpec {{ m: {}, n: {}, noise_sigma: {} }}",
-            self.model.m(),
-            self.model.n(),
-            self.noise_sigma
-        )
-    }
-}
-
-impl RawBody {
-    /// Checks the description and builds the model; `base_dir` resolves a relative URDF path.
-    pub fn build(&self, base_dir: &Path) -> Result<BodySpec, ConfigError> {
-        match self {
-            RawBody::Urdf {
-                path,
-                end_link,
-                tool,
-                noise_sigma,
-            } => {
-                check_nonneg("body.noise_sigma", *noise_sigma)?;
-                let full = if path.is_absolute() {
-                    path.clone()
-                } else {
-                    base_dir.join(path)
-                };
-                let text = std::fs::read_to_string(&full).map_err(|e| ConfigError::File {
-                    field: "body.path".into(),
-                    message: format!("cannot read {}: {e}", full.display()),
-                })?;
-                let chain =
-                    goalbabble::body::urdf::chain_from_urdf(&text, &full.display().to_string(), end_link, *tool)
-                        .map_err(|e| ConfigError::Invalid(format!("body: {e}")))?;
-                Ok(BodySpec {
-                    model: Arc::new(chain),
-                    noise_sigma: *noise_sigma,
-                })
-            }
-            RawBody::BaxterLeft { noise_sigma } => {
-                check_nonneg("body.noise_sigma", *noise_sigma)?;
-                Ok(BodySpec {
-                    model: Arc::new(goalbabble::body::chain::baxter_left()),
-                    noise_sigma: *noise_sigma,
-                })
-            }
-            RawBody::Planar {
-                joints,
-                link_length,
-                base_angle,
-                joint_min,
-                joint_max,
-                noise_sigma,
-            } => {
-                if !(1..=10_000).contains(joints) {
-                    return invalid(format!("body.joints should be between 1 and 10000, but is {joints}"));
-                }
-                let m = *joints;
-                let links = link_length.expand(m, "body.link_length")?;
-                if let Some((j, l)) = links.iter().enumerate().find(|(_, l)| **l <= 0.0) {
-                    return invalid(format!("body.link_length[{j}] should be > 0, but is {l}"));
-                }
-                let lo = joint_min.expand(m, "body.joint_min")?;
-                let hi = joint_max.expand(m, "body.joint_max")?;
-                if let Some(j) = (0..m).find(|&j| lo[j] >= hi[j]) {
-                    return invalid(format!(
-                        "body.joint_max[{j}] should be > body.joint_min[{j}] ({}), but is {}",
-                        lo[j], hi[j]
-                    ));
-                }
-                if !base_angle.is_finite() {
-                    return invalid(format!("body.base_angle should be finite, but is {base_angle}"));
-                }
-                check_nonneg("body.noise_sigma", *noise_sigma)?;
-                let limits = JointLimits::new(lo, hi).map_err(|e| ConfigError::Invalid(format!("body: {e}")))?;
-                let arm = PlanarArm::new(links, *base_angle, limits)
-                    .map_err(|e| ConfigError::Invalid(format!("body: {e}")))?;
-                Ok(BodySpec {
-                    model: Arc::new(arm),
-                    noise_sigma: *noise_sigma,
-                })
-            }
-        }
     }
 }
 
@@ -343,6 +133,10 @@ pub struct RawExplore {
     /// Perturb the last step of a path (at the goal) too; `false` makes the trial's error the
     /// estimate's own error at the goal.
     pub noise_at_goal: bool,
+    /// Observed positions farther than this from the home's hand position (m) are refused like a
+    /// non-finite reading; 0 (the default): 10 × the arm's reach.
+    #[serde(default)]
+    pub plausible_distance: f64,
 }
 
 /// The `[schedule]` table.
@@ -360,7 +154,7 @@ pub struct RawSchedule {
 #[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
 pub enum RawSelector {
     /// Uniform random goals, never the same twice in a row (original goal babbling).
-    Random,
+    Random {},
     /// The paper's interest measure (Sec. II-A).
     Interest {
         /// Sliding window `n` of trials per goal (even).
@@ -416,79 +210,6 @@ fn default_true() -> bool {
 }
 fn default_p_random() -> f64 {
     0.3
-}
-
-/// A target set table (`[train_targets]`, `[test_targets]`).
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
-pub enum RawTargets {
-    /// Explicit points.
-    List {
-        /// The points, each with `n` coordinates.
-        points: Vec<Vec<f64>>,
-        /// Drop points the body cannot reach.
-        reachable_only: bool,
-    },
-    /// Points from a CSV file (one row per point, `n` columns, optional header), relative to the
-    /// config file's folder.
-    Csv {
-        /// The file.
-        path: PathBuf,
-        /// Drop points the body cannot reach.
-        reachable_only: bool,
-    },
-    /// Grid points of the given spacing inside a region.
-    Grid {
-        /// The region.
-        region: Region,
-        /// Grid spacing (m).
-        spacing: f64,
-        /// Drop points the body cannot reach.
-        reachable_only: bool,
-    },
-    /// Uniform random points in a region.
-    Random {
-        /// The region.
-        region: Region,
-        /// How many.
-        count: usize,
-        /// Drop points the body cannot reach (and draw until `count` reachable ones are found).
-        reachable_only: bool,
-    },
-    /// The workspace an experimenter shows by moving the arm (the paper's Sec. IV-B): the box
-    /// around the hand positions of the demonstrated `postures`, filled with a grid of `spacing`
-    /// (`fill = "grid"`) or with `count` uniform random points (`fill = "random"`).
-    Demonstration {
-        /// Joint vectors the arm was moved through (rad).
-        postures: Vec<Vec<f64>>,
-        /// `"grid"` or `"random"`.
-        fill: Fill,
-        /// Grid spacing (m), for `fill = "grid"` (default 0.1).
-        #[serde(default = "default_spacing")]
-        spacing: f64,
-        /// Number of random points, for `fill = "random"` (default 100).
-        #[serde(default = "default_count")]
-        count: usize,
-        /// Drop points the body cannot reach.
-        reachable_only: bool,
-    },
-}
-
-/// How a demonstrated workspace is filled with targets.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum Fill {
-    /// A grid of `spacing`.
-    Grid,
-    /// `count` uniform random points.
-    Random,
-}
-
-fn default_spacing() -> f64 {
-    0.1
-}
-fn default_count() -> usize {
-    100
 }
 
 /// A whole config as written in TOML. Every field is required after merging over the base preset.
@@ -665,15 +386,6 @@ pub struct OarbfConfig {
     pub joint_margin: Option<f64>,
 }
 
-/// A target set as checked: how to make it, and whether to keep only reachable points.
-#[derive(Debug, Clone, PartialEq)]
-pub struct TargetSource {
-    /// The points or the generator.
-    pub spec: TargetSpec,
-    /// Drop unreachable points.
-    pub reachable_only: bool,
-}
-
 /// How the consistency of associative goal babbling's solutions is judged (docs/design.md §6).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum BranchRule {
@@ -725,9 +437,50 @@ pub struct Config {
     pub replay_passes: usize,
     /// The paper's figures for this experiment, printed beside ours.
     pub paper: Option<PaperFigures>,
+    /// What the layering of the config did that its author should know (see [`Parsed::notes`]).
+    pub notes: Vec<String>,
+    /// Observed positions farther than this from home are refused (m).
+    pub plausible_distance: f64,
+    /// The arm's workspace, estimated from its model.
+    pub workspace: Workspace,
 }
 
-fn check_nonneg(field: &str, v: f64) -> Result<(), ConfigError> {
+/// Checks a posture against the joint limits, with a hint when it looks like degrees; notes
+/// values of more than half a turn that are within wide limits.
+pub(crate) fn check_posture(
+    field: &str,
+    q: &[f64],
+    limits: &JointLimits,
+    notes: &mut Vec<String>,
+) -> Result<(), ConfigError> {
+    let (lo, hi) = (limits.min(), limits.max());
+    if let Some(j) = (0..q.len()).find(|&j| !(lo[j]..=hi[j]).contains(&q[j])) {
+        let radians: Vec<f64> = q.iter().map(|v| v.to_radians()).collect();
+        let hint = if limits.contains(&radians) {
+            format!(
+                "; in degrees? ({}° = {:.4} rad; goalbabble takes radians)",
+                q[j],
+                q[j].to_radians()
+            )
+        } else {
+            String::new()
+        };
+        return invalid(format!(
+            "{field}[{j}] should be within the joint limits [{}, {}], but is {}{hint}",
+            lo[j], hi[j], q[j]
+        ));
+    }
+    if let Some(j) = (0..q.len()).find(|&j| q[j].abs() > std::f64::consts::PI) {
+        notes.push(format!(
+            "{field}[{j}] = {} rad is more than half a turn: if it is in degrees, write {:.4} (radians)",
+            q[j],
+            q[j].to_radians()
+        ));
+    }
+    Ok(())
+}
+
+pub(crate) fn check_nonneg(field: &str, v: f64) -> Result<(), ConfigError> {
     if v.is_finite() && v >= 0.0 {
         Ok(())
     } else {
@@ -735,7 +488,7 @@ fn check_nonneg(field: &str, v: f64) -> Result<(), ConfigError> {
     }
 }
 
-fn check_pos(field: &str, v: f64) -> Result<(), ConfigError> {
+pub(crate) fn check_pos(field: &str, v: f64) -> Result<(), ConfigError> {
     if v.is_finite() && v > 0.0 {
         Ok(())
     } else {
@@ -743,151 +496,32 @@ fn check_pos(field: &str, v: f64) -> Result<(), ConfigError> {
     }
 }
 
-impl RawTargets {
-    fn check(&self, field: &str, model: &dyn Kinematics, base_dir: &Path) -> Result<TargetSource, ConfigError> {
-        let n = model.n();
-        let region_err = |e: goalbabble::goal::TargetError| ConfigError::Invalid(e.to_string());
-        let (spec, reachable_only) = match self {
-            RawTargets::Demonstration {
-                postures,
-                fill,
-                spacing,
-                count,
-                reachable_only,
-            } => {
-                if postures.is_empty() {
-                    return invalid(format!(
-                        "{field}.postures is empty, but a demonstration needs at least one posture"
-                    ));
-                }
-                let (mut lo, mut hi) = (vec![f64::INFINITY; n], vec![f64::NEG_INFINITY; n]);
-                let mut x = vec![0.0; n];
-                for (i, q) in postures.iter().enumerate() {
-                    model
-                        .fk(q, &mut x)
-                        .map_err(|e| ConfigError::Invalid(format!("{field}.postures[{i}]: {e}")))?;
-                    for k in 0..n {
-                        lo[k] = lo[k].min(x[k]);
-                        hi[k] = hi[k].max(x[k]);
-                    }
-                }
-                if let Some(k) = (0..n).find(|&k| hi[k] - lo[k] < 1e-6) {
-                    return invalid(format!(
-                        "{field}.postures span no volume: every hand position has coordinate {k} = {}",
-                        lo[k]
-                    ));
-                }
-                let region = Region::Box { min: lo, max: hi };
-                match fill {
-                    Fill::Grid => {
-                        check_pos(&format!("{field}.spacing"), *spacing)?;
-                        (
-                            TargetSpec::Grid {
-                                region,
-                                spacing: *spacing,
-                            },
-                            *reachable_only,
-                        )
-                    }
-                    Fill::Random if (1..=1_000_000).contains(count) => {
-                        (TargetSpec::Random { region, count: *count }, *reachable_only)
-                    }
-                    Fill::Random => {
-                        return invalid(format!("{field}.count should be between 1 and 1000000, but is {count}"))
-                    }
-                }
-            }
-            RawTargets::List { points, reachable_only } => {
-                check_points(field, points, n)?;
-                (TargetSpec::List(points.clone()), *reachable_only)
-            }
-            RawTargets::Csv { path, reachable_only } => {
-                let full = if path.is_absolute() {
-                    path.clone()
-                } else {
-                    base_dir.join(path)
-                };
-                let pts = points::read_file(&full, Some(n)).map_err(|e| ConfigError::File {
-                    field: format!("{field}.path"),
-                    message: e.to_string(),
-                })?;
-                check_points(field, &pts, n)?;
-                (TargetSpec::List(pts), *reachable_only)
-            }
-            RawTargets::Grid {
-                region,
-                spacing,
-                reachable_only,
-            } => {
-                region.check(&format!("{field}.region"), n).map_err(region_err)?;
-                check_pos(&format!("{field}.spacing"), *spacing)?;
-                (
-                    TargetSpec::Grid {
-                        region: region.clone(),
-                        spacing: *spacing,
-                    },
-                    *reachable_only,
-                )
-            }
-            RawTargets::Random {
-                region,
-                count,
-                reachable_only,
-            } => {
-                region.check(&format!("{field}.region"), n).map_err(region_err)?;
-                if *count == 0 || *count > 1_000_000 {
-                    return invalid(format!("{field}.count should be between 1 and 1000000, but is {count}"));
-                }
-                (
-                    TargetSpec::Random {
-                        region: region.clone(),
-                        count: *count,
-                    },
-                    *reachable_only,
-                )
-            }
-        };
-        Ok(TargetSource { spec, reachable_only })
-    }
-}
-
-fn check_points(field: &str, points: &[Vec<f64>], n: usize) -> Result<(), ConfigError> {
-    if points.is_empty() {
-        return invalid(format!("{field} is empty, but a target set needs at least one point"));
-    }
-    for (i, p) in points.iter().enumerate() {
-        if p.len() != n {
-            return invalid(format!(
-                "{field} point {i} should have {n} coordinates (the body's task space), but has {}",
-                p.len()
-            ));
-        }
-        if let Some(v) = p.iter().find(|v| !v.is_finite()) {
-            return invalid(format!("{field} point {i} should be finite, but has {v}"));
-        }
-    }
-    Ok(())
-}
-
 impl RawConfig {
     /// Checks every field into a [`Config`]. `base_dir` resolves relative file names (the config
     /// file's folder). Reads CSV target files; nothing else.
     pub fn check(self, base_dir: &Path) -> Result<Config, ConfigError> {
-        let body = self.body.build(base_dir)?;
-        let m = body.model.m();
-        let q_home = self.home.q.expand(m, "home.q")?;
-        if !body.model.limits().contains(&q_home) {
-            let l = body.model.limits();
-            let j = (0..m)
-                .find(|&j| q_home[j] < l.min()[j] || q_home[j] > l.max()[j])
-                .unwrap_or(0);
+        let name = &self.name;
+        let plain = Path::new(name).components().count() == 1
+            && matches!(
+                Path::new(name).components().next(),
+                Some(std::path::Component::Normal(_))
+            )
+            && !name.contains(['/', '\\', '\0']);
+        if !plain {
             return invalid(format!(
-                "home.q[{j}] should be within the joint limits [{}, {}], but is {}",
-                l.min()[j],
-                l.max()[j],
-                q_home[j]
+                "name should be a plain folder name (results go to results/NAME), but is {name:?}"
             ));
         }
+        let body = self.body.build(base_dir)?;
+        let m = body.model.m();
+        let mut notes = Vec::new();
+        let q_home = self.home.q.expand(m, "home.q")?;
+        check_posture("home.q", &q_home, body.model.limits(), &mut notes)?;
+        let workspace = Workspace::estimate(
+            body.model.as_ref(),
+            2000,
+            &mut stream(self.target_seed, 1, Stream::Targets),
+        );
         self.llm.check().map_err(|e| ConfigError::Invalid(e.to_string()))?;
         let e = &self.explore;
         if e.path_steps == 0 {
@@ -919,6 +553,12 @@ impl RawConfig {
             noise_at_goal: e.noise_at_goal,
         };
         explore.check()?;
+        check_nonneg("explore.plausible_distance", e.plausible_distance)?;
+        let plausible_distance = if e.plausible_distance > 0.0 {
+            e.plausible_distance
+        } else {
+            10.0 * workspace.reach.max(0.1)
+        };
         if !(1..=MAX_EPOCHS).contains(&self.schedule.epochs) {
             return invalid(format!(
                 "schedule.epochs should be between 1 and {MAX_EPOCHS}, but is {}",
@@ -932,7 +572,7 @@ impl RawConfig {
             ));
         }
         let (selector, home_goal) = match self.selector {
-            RawSelector::Random => (SelectorParams::Random, false),
+            RawSelector::Random {} => (SelectorParams::Random, false),
             RawSelector::Interest {
                 window,
                 lambda,
@@ -967,8 +607,10 @@ impl RawConfig {
         selector.check()?;
         let train = self
             .train_targets
-            .check("train_targets", body.model.as_ref(), base_dir)?;
-        let test = self.test_targets.check("test_targets", body.model.as_ref(), base_dir)?;
+            .check("train_targets", body.model.as_ref(), &workspace, base_dir)?;
+        let test = self
+            .test_targets
+            .check("test_targets", body.model.as_ref(), &workspace, base_dir)?;
         let o = &self.oarbf;
         let oarbf = if o.enabled {
             check_pos("oarbf.beta_x", o.beta_x)?;
@@ -1012,14 +654,8 @@ impl RawConfig {
             for (k, ph) in self.phase.iter().enumerate() {
                 let field = format!("phase[{k}].q_home");
                 let q = ph.q_home.expand(m, &field)?;
-                let l = body.model.limits();
-                if let Some(j) = (0..m).find(|&j| q[j] < l.min()[j] || q[j] > l.max()[j]) {
-                    return invalid(format!(
-                        "{field}[{j}] should be within the joint limits [{}, {}], but is {}",
-                        l.min()[j],
-                        l.max()[j],
-                        q[j]
-                    ));
+                if k > 0 {
+                    check_posture(&field, &q, body.model.limits(), &mut notes)?;
                 }
                 if !(1..=MAX_EPOCHS).contains(&ph.epochs) {
                     return invalid(format!(
@@ -1061,6 +697,9 @@ impl RawConfig {
             seed: self.seed,
             target_seed: self.target_seed,
             paper: self.paper.clone(),
+            notes,
+            plausible_distance,
+            workspace,
             replay_passes,
             oarbf,
             branch,
@@ -1080,169 +719,6 @@ impl RawConfig {
     }
 }
 
-/// Merges `over` into `base`: tables merge key by key; a table whose `kind` or `shape` differs
-/// from the base's replaces it whole (a different variant has different fields).
-fn merge(base: &mut toml::Table, over: toml::Table) {
-    for (k, v) in over {
-        match (base.get_mut(&k), v) {
-            (Some(toml::Value::Table(b)), toml::Value::Table(o)) => {
-                let differs = ["kind", "shape"]
-                    .iter()
-                    .any(|tag| o.get(*tag).is_some_and(|t| b.get(*tag) != Some(t)));
-                if differs {
-                    *b = o;
-                } else {
-                    merge(b, o);
-                }
-            }
-            (_, v) => {
-                base.insert(k, v);
-            }
-        }
-    }
-}
-
-fn parse_table(text: &str, what: &str) -> Result<toml::Table, ConfigError> {
-    text.parse::<toml::Table>()
-        .map_err(|e| ConfigError::Parse(format!("{what}: {e}")))
-}
-
-/// Parses a `--set` value as TOML (`0.5`, `true`, `[1, 2]`, `"text"`), or else as a bare string.
-fn parse_value(text: &str) -> toml::Value {
-    match format!("v = {text}").parse::<toml::Table>() {
-        Ok(mut t) => t.remove("v").unwrap_or_else(|| toml::Value::String(text.into())),
-        Err(_) => toml::Value::String(text.into()),
-    }
-}
-
-/// Applies `key.path=value` overrides to a table.
-pub fn apply_overrides(table: &mut toml::Table, overrides: &[String]) -> Result<(), ConfigError> {
-    'next: for ov in overrides {
-        let Some((key, value)) = ov.split_once('=') else {
-            return Err(ConfigError::Override(ov.clone()));
-        };
-        let key = key.trim();
-        let parts: Vec<&str> = key.split('.').collect();
-        if key.is_empty() || parts.iter().any(|p| p.is_empty()) {
-            return Err(ConfigError::Override(ov.clone()));
-        }
-        let mut t = &mut *table;
-        for p in &parts[..parts.len() - 1] {
-            let entry = t
-                .entry(p.to_string())
-                .or_insert_with(|| toml::Value::Table(toml::Table::new()));
-            t = match entry {
-                toml::Value::Table(inner) => inner,
-                // `phase.1.epochs`: an element of an array of tables, by index.
-                toml::Value::Array(items) => {
-                    set_in_array(items, &parts, p, value.trim(), key)?;
-                    continue 'next;
-                }
-                _ => return Err(ConfigError::Parse(format!("--set {key}: {p} is a value, not a table"))),
-            };
-        }
-        t.insert(parts[parts.len() - 1].to_string(), parse_value(value.trim()));
-    }
-    Ok(())
-}
-
-/// `--set a.K.rest=value` where `a` is an array of tables: sets `rest` in element `K`.
-fn set_in_array(
-    items: &mut [toml::Value],
-    parts: &[&str],
-    array: &str,
-    value: &str,
-    key: &str,
-) -> Result<(), ConfigError> {
-    let at = parts.iter().position(|p| p == &array).unwrap_or(0);
-    let bad = |why: String| Err(ConfigError::Parse(format!("--set {key}: {why}")));
-    let Some(index) = parts.get(at + 1) else {
-        return bad(format!("{array} is an array; name an element, e.g. {array}.0.<field>"));
-    };
-    let Ok(k) = index.parse::<usize>() else {
-        return bad(format!(
-            "{array} is an array; {index} should be an index 0..{}",
-            items.len()
-        ));
-    };
-    let len = items.len();
-    let Some(toml::Value::Table(t)) = items.get_mut(k) else {
-        return bad(format!("{array} has {len} elements, so index {k} is out of range"));
-    };
-    let rest = &parts[at + 2..];
-    if rest.is_empty() {
-        return bad(format!("name a field of {array}.{k}"));
-    }
-    let rest_key = rest.join(".");
-    let mut sub = t.clone();
-    apply_overrides(&mut sub, &[format!("{rest_key}={value}")])?;
-    *t = sub;
-    Ok(())
-}
-
-/// The whole table of a preset: its TOML merged over its own base preset, if it names one.
-fn preset_table(name: &str, depth: usize) -> Result<toml::Table, ConfigError> {
-    let p = preset(name)?;
-    let table = parse_table(p.toml, "preset")?;
-    match table.get("preset") {
-        Some(toml::Value::String(base)) if depth < 8 => {
-            let mut full = preset_table(base, depth + 1)?;
-            merge(&mut full, table);
-            Ok(full)
-        }
-        Some(_) => Err(ConfigError::Parse(format!(
-            "preset {name}: bad or circular `preset` key"
-        ))),
-        None => Ok(table),
-    }
-}
-
-/// Reads a config: `text` (a file's contents; `None` for just the preset) merged over its base
-/// preset (its `preset` key, else `base_preset`, else `planar10`), then `overrides`, then
-/// deserialised strictly (unknown keys and wrong types are errors).
-pub fn parse(text: Option<&str>, base_preset: Option<&str>, overrides: &[String]) -> Result<RawConfig, ConfigError> {
-    let user = match text {
-        Some(t) => parse_table(t, "the config file")?,
-        None => toml::Table::new(),
-    };
-    let base_name = match user.get("preset") {
-        Some(toml::Value::String(s)) => s.clone(),
-        Some(other) => {
-            return Err(ConfigError::Parse(format!(
-                "preset should be a preset name, but is {other}"
-            )))
-        }
-        None => base_preset.unwrap_or(PRESETS[0].name).to_string(),
-    };
-    let mut table = preset_table(&base_name, 0)?;
-    merge(&mut table, user);
-    apply_overrides(&mut table, overrides)?;
-    table.insert("preset".into(), toml::Value::String(base_name));
-    // Round trip through text so that errors point at the offending line.
-    let merged = toml::to_string(&table).map_err(|e| ConfigError::Parse(e.to_string()))?;
-    toml::from_str::<RawConfig>(&merged).map_err(|e| ConfigError::Parse(e.to_string()))
-}
-
-/// A preset's whole config as TOML: a complete preset file as it is (with its comments); a
-/// partial one as its comments followed by the merged config, every field written out.
-pub fn preset_toml(name: &str) -> Result<String, ConfigError> {
-    let p = preset(name)?;
-    let table = parse_table(p.toml, "preset")?;
-    if !table.contains_key("preset") {
-        return Ok(p.toml.to_string());
-    }
-    let mut raw = parse(None, Some(name), &[])?;
-    raw.preset = None;
-    let comments: String = p
-        .toml
-        .lines()
-        .take_while(|l| l.starts_with('#'))
-        .map(|l| format!("{l}\n"))
-        .collect();
-    let body = toml::to_string(&raw).map_err(|e| ConfigError::Parse(e.to_string()))?;
-    Ok(format!("{comments}# Every field, merged over its base preset:\n{body}"))
-}
-
 /// Reads the config file at `path` (or the preset alone), applies overrides and checks it.
 /// The one function that does I/O for configs.
 pub fn load(path: Option<&Path>, base_preset: Option<&str>, overrides: &[String]) -> Result<Config, ConfigError> {
@@ -1256,45 +732,172 @@ pub fn load(path: Option<&Path>, base_preset: Option<&str>, overrides: &[String]
         }
         None => (None, PathBuf::from(".")),
     };
-    parse(text.as_deref(), base_preset, overrides)?.check(&dir)
+    let name = path.map(|p| p.display().to_string()).unwrap_or_default();
+    check_source(
+        text.as_deref().map(|t| (t, name.as_str())),
+        &dir,
+        base_preset,
+        overrides,
+    )
 }
 
-/// The body of a preset, by name (for `goalbabble fk --robot NAME`).
-pub fn body_preset(name: &str) -> Result<BodySpec, ConfigError> {
-    parse(None, Some(name), &[])?.body.build(Path::new("."))
+/// Parses and checks a config from a file's `(text, name)` (or the preset alone): the errors of
+/// the check name where the offending field was written, as the parser's do.
+pub fn check_source(
+    file: Option<(&str, &str)>,
+    dir: &Path,
+    base_preset: Option<&str>,
+    overrides: &[String],
+) -> Result<Config, ConfigError> {
+    let parsed = parse_file(file, base_preset, overrides)?;
+    let preset = parsed.raw.preset.clone().unwrap_or_default();
+    let notes = parsed.notes;
+    let mut cfg = parsed.raw.check(dir).map_err(|e| locate(e, file, overrides, &preset))?;
+    cfg.notes.splice(0..0, notes);
+    Ok(cfg)
 }
 
-/// A body from a `--robot` spec: `baxter-left`, `urdf:PATH#END_LINK`, or a preset's name (its body).
-pub fn body_spec(spec: &str) -> Result<BodySpec, ConfigError> {
-    if spec == "baxter-left" {
-        return RawBody::BaxterLeft { noise_sigma: 0.0 }.build(Path::new("."));
+/// A check error with where its field was written, when its message starts with the field.
+fn locate(e: ConfigError, file: Option<(&str, &str)>, overrides: &[String], preset: &str) -> ConfigError {
+    let message = match &e {
+        ConfigError::Invalid(m) => m.clone(),
+        ConfigError::Param(p) => p.to_string(),
+        _ => return e,
+    };
+    let field: String = message
+        .split([' ', ':'])
+        .next()
+        .unwrap_or("")
+        .chars()
+        .take_while(|c| c.is_alphanumeric() || matches!(c, '_' | '.' | '[' | ']'))
+        .collect();
+    if field.is_empty() || !field.contains('.') {
+        return e;
     }
-    if let Some(rest) = spec.strip_prefix("urdf:") {
-        let Some((path, end_link)) = rest.rsplit_once('#') else {
-            return Err(ConfigError::Invalid(format!(
-                "--robot {spec:?} should be urdf:PATH#END_LINK, e.g. urdf:arm.urdf#tool0"
-            )));
-        };
-        return RawBody::Urdf {
-            path: path.into(),
-            end_link: end_link.into(),
-            tool: [0.0; 3],
-            noise_sigma: 0.0,
-        }
-        .build(Path::new("."));
-    }
-    body_preset(spec)
+    let at = layers::Origin::find(file, overrides, preset, &field, "");
+    ConfigError::Invalid(at.describe("", &message))
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+    use goalbabble::goal::Region;
 
     fn err(text: &str) -> String {
         match parse(Some(text), None, &[]).and_then(|r| r.check(Path::new("."))) {
             Ok(_) => panic!("config should have been rejected:\n{text}"),
             Err(e) => e.to_string(),
         }
+    }
+
+    /// Every dotted key path of a table (array elements by index).
+    fn paths(t: &toml::Table, prefix: &str, out: &mut Vec<String>) {
+        for (k, v) in t {
+            let p = if prefix.is_empty() {
+                k.clone()
+            } else {
+                format!("{prefix}.{k}")
+            };
+            match v {
+                toml::Value::Table(sub) => paths(sub, &p, out),
+                toml::Value::Array(items) if items.iter().all(|i| i.is_table()) && !items.is_empty() => {
+                    for (j, item) in items.iter().enumerate() {
+                        if let toml::Value::Table(sub) = item {
+                            paths(sub, &format!("{p}.{j}"), out);
+                        }
+                    }
+                }
+                _ => out.push(p),
+            }
+        }
+    }
+
+    #[test]
+    fn config_preset_prints_every_field() {
+        for p in PRESETS {
+            let printed: toml::Table = preset_toml(p.name).unwrap().parse().unwrap();
+            let full = toml::Table::try_from(parse(None, Some(p.name), &[]).unwrap()).unwrap();
+            let (mut want, mut got) = (Vec::new(), Vec::new());
+            paths(&full, "", &mut want);
+            paths(&printed, "", &mut got);
+            for w in want.iter().filter(|w| *w != "preset") {
+                assert!(got.contains(w), "`config --preset {}` leaves out {w}", p.name);
+            }
+            // And it reads back as the same config.
+            let again = parse(Some(&preset_toml(p.name).unwrap()), None, &[]).unwrap();
+            let mut want_raw = parse(None, Some(p.name), &[]).unwrap();
+            want_raw.preset = again.preset.clone();
+            assert_eq!(again, want_raw, "{}", p.name);
+        }
+    }
+
+    #[test]
+    fn layering_keeps_what_the_new_variant_has_and_says_so() {
+        // A URDF body over Baxter's keeps its observation noise, and says so.
+        let file = "preset = \"baxter\"\n[body]\nkind = \"urdf\"\npath = \"arm.urdf\"\nend_link = \"tool0\"\n";
+        let parsed = parse_file(Some((file, "mine.toml")), None, &[]).unwrap();
+        match &parsed.raw.body {
+            RawBody::Urdf { noise_sigma, .. } => assert_eq!(*noise_sigma, 0.0025),
+            other => panic!("{other:?}"),
+        }
+        assert_eq!(
+            parsed.notes,
+            vec!["body.kind changes from \"baxter_left\" to \"urdf\": kept noise_sigma = 0.0025 from the base"]
+        );
+        // The paper's figures belong to the preset, not to a user's arm.
+        assert!(parsed.raw.paper.is_none());
+        assert!(parse(None, Some("baxter"), &[]).unwrap().paper.is_some());
+        assert!(parse(
+            Some("preset = \"baxter\"\n[paper]\nvalidation_rmse_mm = 1.0\n"),
+            None,
+            &[]
+        )
+        .unwrap()
+        .paper
+        .is_some());
+        // --set of another kind drops the fields the new variant does not have.
+        let p = parse_file(None, Some("planar10-interest"), &["selector.kind=\"random\"".into()]).unwrap();
+        assert_eq!(p.raw.selector, RawSelector::Random {});
+        // Unknown keys are errors in every table, and name the line of the user's file.
+        let e = parse_file(
+            Some(("[selector]\nkind = \"random\"\nwindwo = 12\n", "a.toml")),
+            None,
+            &[],
+        )
+        .unwrap_err()
+        .to_string();
+        assert!(
+            e.contains("a.toml, line 3, column 1: selector: unknown field `windwo`"),
+            "{e}"
+        );
+        let e = parse_file(Some(("name = \"x\"\n\n[llm]\neta = \"fast\"\n", "b.toml")), None, &[])
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("b.toml, line 4, column 1: llm.eta: invalid type: string \"fast\""),
+            "{e}"
+        );
+        let e = check_source(
+            Some(("[explore]\n\np_home = 1.5\n", "c.toml")),
+            Path::new("."),
+            None,
+            &[],
+        )
+        .unwrap_err()
+        .to_string();
+        assert!(
+            e.contains("c.toml, line 3, column 1: explore.p_home should be in [0, 1], but is 1.5"),
+            "{e}"
+        );
+        let e = check_source(None, Path::new("."), None, &["llm.eta=-1".into()])
+            .unwrap_err()
+            .to_string();
+        assert!(e.ends_with("(from --set llm.eta=-1)"), "{e}");
+        let e = parse(None, None, &["preset=\"nonexistent\"".into()])
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("use --preset NAME"), "{e}");
+        assert!(parse(Some("preset = \"nonexistent\"\n"), None, &[]).is_err());
     }
 
     #[test]

@@ -1,0 +1,212 @@
+//! The `[body]` table ([`RawBody`]) and the checked body it builds ([`BodySpec`]); `--robot`
+//! specs of the models goalbabble knows ([`body_spec`]).
+
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+
+use serde::{Deserialize, Serialize};
+
+use goalbabble::body::{JointLimits, Kinematics, PlanarArm};
+
+use super::{check_nonneg, invalid, parse, ConfigError, PerJoint};
+
+/// The `[body]` table: which robot, as data.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
+pub enum RawBody {
+    /// A planar N-R arm.
+    Planar {
+        /// Number of joints `m`.
+        joints: usize,
+        /// Link lengths (m).
+        link_length: PerJoint,
+        /// Direction of the stretched arm from the x axis (rad).
+        base_angle: f64,
+        /// Lower joint limits (rad).
+        joint_min: PerJoint,
+        /// Upper joint limits (rad).
+        joint_max: PerJoint,
+        /// Gaussian observation noise per coordinate (m).
+        noise_sigma: f64,
+    },
+    /// A serial chain from a URDF file (relative to the config file's folder).
+    Urdf {
+        /// The URDF file (plain URDF; expand xacro first).
+        path: PathBuf,
+        /// The link whose position is the task space.
+        end_link: String,
+        /// A tool offset in the end link's frame (m).
+        #[serde(default)]
+        tool: [f64; 3],
+        /// Gaussian observation noise per coordinate (m).
+        #[serde(default)]
+        noise_sigma: f64,
+    },
+    /// Baxter's left arm, built in (docs/design.md §2), end link `left_hand`.
+    BaxterLeft {
+        /// Gaussian observation noise per coordinate (m); the real arm repeats to about ±5 mm,
+        /// modelled as σ = 2.5 mm per coordinate (±5 mm ≈ 2σ).
+        #[serde(default = "default_baxter_noise")]
+        noise_sigma: f64,
+    },
+}
+
+fn default_baxter_noise() -> f64 {
+    0.0025
+}
+
+/// A checked body: the noise-free model and the observation noise.
+#[derive(Clone)]
+pub struct BodySpec {
+    /// The forward kinematics.
+    pub model: Arc<dyn Kinematics>,
+    /// Observation noise σ per coordinate (m).
+    pub noise_sigma: f64,
+}
+
+impl std::fmt::Debug for BodySpec {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(
+            f,
+            "BodySpec {{ m: {}, n: {}, noise_sigma: {} }}",
+            self.model.m(),
+            self.model.n(),
+            self.noise_sigma
+        )
+    }
+}
+
+impl RawBody {
+    /// Checks the description and builds the model; `base_dir` resolves a relative URDF path.
+    pub fn build(&self, base_dir: &Path) -> Result<BodySpec, ConfigError> {
+        match self {
+            RawBody::Urdf {
+                path,
+                end_link,
+                tool,
+                noise_sigma,
+            } => {
+                check_nonneg("body.noise_sigma", *noise_sigma)?;
+                let full = if path.is_absolute() {
+                    path.clone()
+                } else {
+                    base_dir.join(path)
+                };
+                let text = std::fs::read_to_string(&full).map_err(|e| ConfigError::File {
+                    field: "body.path".into(),
+                    message: format!("cannot read {}: {e}", full.display()),
+                })?;
+                let chain =
+                    goalbabble::body::urdf::chain_from_urdf(&text, &full.display().to_string(), end_link, *tool)
+                        .map_err(|e| ConfigError::Invalid(format!("body: {e}")))?;
+                Ok(BodySpec {
+                    model: Arc::new(chain),
+                    noise_sigma: *noise_sigma,
+                })
+            }
+            RawBody::BaxterLeft { noise_sigma } => {
+                check_nonneg("body.noise_sigma", *noise_sigma)?;
+                Ok(BodySpec {
+                    model: Arc::new(goalbabble::body::chain::baxter_left()),
+                    noise_sigma: *noise_sigma,
+                })
+            }
+            RawBody::Planar {
+                joints,
+                link_length,
+                base_angle,
+                joint_min,
+                joint_max,
+                noise_sigma,
+            } => {
+                if !(1..=goalbabble::body::MAX_JOINTS).contains(joints) {
+                    return invalid(format!("body.joints should be between 1 and 10000, but is {joints}"));
+                }
+                let m = *joints;
+                let links = link_length.expand(m, "body.link_length")?;
+                if let Some((j, l)) = links.iter().enumerate().find(|(_, l)| **l <= 0.0) {
+                    return invalid(format!("body.link_length[{j}] should be > 0, but is {l}"));
+                }
+                let lo = joint_min.expand(m, "body.joint_min")?;
+                let hi = joint_max.expand(m, "body.joint_max")?;
+                if let Some(j) = (0..m).find(|&j| lo[j] >= hi[j]) {
+                    return invalid(format!(
+                        "body.joint_max[{j}] should be > body.joint_min[{j}] ({}), but is {}",
+                        lo[j], hi[j]
+                    ));
+                }
+                if !base_angle.is_finite() {
+                    return invalid(format!("body.base_angle should be finite, but is {base_angle}"));
+                }
+                check_nonneg("body.noise_sigma", *noise_sigma)?;
+                let limits = JointLimits::new(lo, hi).map_err(|e| ConfigError::Invalid(format!("body: {e}")))?;
+                let arm = PlanarArm::new(links, *base_angle, limits)
+                    .map_err(|e| ConfigError::Invalid(format!("body: {e}")))?;
+                Ok(BodySpec {
+                    model: Arc::new(arm),
+                    noise_sigma: *noise_sigma,
+                })
+            }
+        }
+    }
+}
+
+/// The body of a preset, by name (for `goalbabble fk --robot NAME`).
+pub fn body_preset(name: &str) -> Result<BodySpec, ConfigError> {
+    parse(None, Some(name), &[])?.body.build(Path::new("."))
+}
+
+/// The model a `--robot` spec names, as a `[body]` table: `baxter-left`, `urdf:PATH#END_LINK`
+/// (a relative path is taken from the working folder) or a preset's name (its body, with its
+/// observation noise). `None` for a remote robot (`tcp://…`, `exec:…`), which has no model.
+pub fn robot_body(spec: &str) -> Result<Option<RawBody>, ConfigError> {
+    if spec.starts_with("tcp://") || spec.starts_with("exec:") {
+        return Ok(None);
+    }
+    if spec == "baxter-left" {
+        return Ok(Some(RawBody::BaxterLeft {
+            noise_sigma: default_baxter_noise(),
+        }));
+    }
+    if let Some(rest) = spec.strip_prefix("urdf:") {
+        let Some((path, end_link)) = rest.rsplit_once('#') else {
+            return Err(ConfigError::Robot(format!(
+                "{spec:?} should be urdf:PATH#END_LINK, e.g. urdf:arm.urdf#tool0"
+            )));
+        };
+        let path = PathBuf::from(path);
+        let path = if path.is_absolute() {
+            path
+        } else {
+            std::env::current_dir().map(|d| d.join(&path)).unwrap_or(path)
+        };
+        return Ok(Some(RawBody::Urdf {
+            path,
+            end_link: end_link.into(),
+            tool: [0.0; 3],
+            noise_sigma: 0.0,
+        }));
+    }
+    if super::preset(spec).is_err() {
+        return Err(ConfigError::Robot(format!(
+            "unknown robot {spec:?}: it should be tcp://HOST:PORT or exec:COMMAND ARGS (a robot speaking the goalbabble-robot protocol), or a model: baxter-left, urdf:PATH#END_LINK or a preset's name ({})",
+            super::PRESETS.iter().map(|p| p.name).collect::<Vec<_>>().join(", ")
+        )));
+    }
+    Ok(Some(parse(None, Some(spec), &[])?.body))
+}
+
+/// A noise-free body from a `--robot` spec (for `fk`, `reach`, `serve-sim`, `init`): as
+/// [`robot_body`], with the noise of a preset kept and that of the bare `baxter-left` model set
+/// to 0; remote robots are refused.
+pub fn body_spec(spec: &str) -> Result<BodySpec, ConfigError> {
+    match robot_body(spec)? {
+        Some(RawBody::BaxterLeft { .. }) if spec == "baxter-left" => {
+            RawBody::BaxterLeft { noise_sigma: 0.0 }.build(Path::new("."))
+        }
+        Some(raw) => raw.build(Path::new(".")),
+        None => Err(ConfigError::Invalid(format!(
+            "--robot {spec:?} is a remote robot; this command needs a model: baxter-left, urdf:PATH#END_LINK or a preset's name"
+        ))),
+    }
+}

@@ -1,0 +1,466 @@
+//! `goalbabble init`: a commented config for a new arm that runs as it is — its body, a home
+//! posture (given, solved for a hand position by numerical IK on the model, or one with good
+//! manipulability near the middle of the joint ranges), training and test targets in a region
+//! derived from the arm (a box around the home's hand position scaled to its reach, reachable
+//! points only) or from a demonstration, and the parameters scaled to the arm's size.
+
+use std::fmt::Write as _;
+use std::path::Path;
+
+use goalbabble::body::ik::{self, ReachSearch};
+use goalbabble::body::{Kinematics, Workspace};
+use goalbabble::rng::{stream, Stream};
+use rand::Rng as _;
+use thiserror::Error;
+
+use crate::config::{self, robot_body, ConfigError, RawBody};
+use crate::prepared::{PrepareError, Prepared};
+
+/// What `init` is asked for.
+#[derive(Debug, Clone, Default)]
+pub struct InitOptions {
+    /// The model: `baxter-left`, `urdf:PATH#END_LINK` or a preset's name.
+    pub robot: String,
+    /// The home posture (rad), if given.
+    pub home_q: Option<Vec<f64>>,
+    /// A hand position (m) to solve the home posture for, if given.
+    pub home_x: Option<Vec<f64>>,
+    /// Demonstrated postures (one per row) whose hand positions span the workspace, if given.
+    pub demonstration: Option<Vec<Vec<f64>>>,
+    /// Observation noise σ per coordinate (m); default: the model's (Baxter's ±5 mm, else 0).
+    pub noise: Option<f64>,
+    /// The config's name (default: from the robot).
+    pub name: Option<String>,
+}
+
+/// A config written by `init`, and what to tell its user.
+#[derive(Debug, Clone)]
+pub struct Init {
+    /// The config's name.
+    pub name: String,
+    /// The config file's text.
+    pub toml: String,
+    /// What was chosen, and what to edit first.
+    pub summary: Vec<String>,
+}
+
+/// Why no config could be made.
+#[derive(Debug, Error)]
+pub enum InitError {
+    /// The robot spec or a value.
+    #[error("{0}")]
+    Config(#[from] ConfigError),
+    /// The targets.
+    #[error("{0}")]
+    Prepare(#[from] PrepareError),
+    /// Something about the arm or the options.
+    #[error("{0}")]
+    Invalid(String),
+}
+
+fn list(v: &[f64]) -> String {
+    format!(
+        "[{}]",
+        v.iter()
+            .map(|x| format!("{}", round(*x)))
+            .collect::<Vec<_>>()
+            .join(", ")
+    )
+}
+
+/// Six significant decimals are plenty for a config a person edits.
+fn round(v: f64) -> f64 {
+    (v * 1e6).round() / 1e6
+}
+
+/// The body table as TOML lines.
+fn body_toml(body: &RawBody) -> String {
+    let mut t = toml::Table::new();
+    t.insert(
+        "body".into(),
+        toml::Value::try_from(body).unwrap_or(toml::Value::Table(Default::default())),
+    );
+    toml::to_string(&t).unwrap_or_default()
+}
+
+/// A home posture with good manipulability near the middle of the joint ranges.
+fn comfortable_home(model: &dyn Kinematics) -> Vec<f64> {
+    let limits = model.limits();
+    let mid = limits.mid();
+    let mut rng = stream(0, 0, Stream::Targets);
+    let mut best = (ik::manipulability(model, &mid), mid.clone());
+    for _ in 0..400 {
+        let q: Vec<f64> = (0..model.m())
+            .map(|j| {
+                let half = 0.25 * (limits.max()[j] - limits.min()[j]);
+                (mid[j] + rng.random_range(-half..=half)).clamp(limits.min()[j], limits.max()[j])
+            })
+            .collect();
+        let w = ik::manipulability(model, &q);
+        if w > best.0 {
+            best = (w, q);
+        }
+    }
+    best.1
+}
+
+/// Makes the config (see the module docs); `dir` is where it will be written (for the check).
+pub fn init(opts: &InitOptions, dir: &Path) -> Result<Init, InitError> {
+    let bad = |m: String| InitError::Invalid(m);
+    let mut raw = robot_body(&opts.robot)?.ok_or_else(|| {
+        bad(format!(
+            "--robot {}: init needs a model (baxter-left, urdf:PATH#END_LINK or a preset's name), not a remote robot",
+            opts.robot
+        ))
+    })?;
+    if let Some(sigma) = opts.noise {
+        if !(sigma.is_finite() && sigma >= 0.0) {
+            return Err(bad(format!(
+                "--noise should be a standard deviation in metres >= 0, but is {sigma}"
+            )));
+        }
+        match &mut raw {
+            RawBody::Planar { noise_sigma, .. }
+            | RawBody::Urdf { noise_sigma, .. }
+            | RawBody::BaxterLeft { noise_sigma } => *noise_sigma = sigma,
+        }
+    }
+    let spec = raw.build(Path::new("."))?;
+    let model = spec.model.as_ref();
+    let (m, n) = (model.m(), model.n());
+    let names = model.joint_names();
+    let ws = Workspace::estimate(model, 4000, &mut stream(0, 1, Stream::Targets));
+    // The arm's size: half the largest side of its workspace (its mount's offset aside).
+    let size = |w: &Workspace| (0..w.lo.len()).map(|i| w.hi[i] - w.lo[i]).fold(0.0, f64::max).max(2e-3) / 2.0;
+    // The home posture.
+    let (q_home, how) = match (&opts.home_q, &opts.home_x) {
+        (Some(q), _) => {
+            if q.len() != m {
+                return Err(bad(format!(
+                    "--home-q has {} values, but the arm has {m} joints ({})",
+                    q.len(),
+                    names.join(", ")
+                )));
+            }
+            config::check_posture("--home-q", q, model.limits(), &mut Vec::new())?;
+            (q.clone(), "as given".to_string())
+        }
+        (None, Some(x)) => {
+            if x.len() != n {
+                return Err(bad(format!(
+                    "--home-x has {} values, but the arm's hand has {n} coordinates",
+                    x.len()
+                )));
+            }
+            let search = ReachSearch {
+                tolerance: 1e-4,
+                starts: 60,
+                iterations: 300,
+            };
+            let q = ik::solve(model, x, &search, &mut stream(0, 2, Stream::Targets)).ok_or_else(|| {
+                bad(format!(
+                    "--home-x {}: no posture within the joint limits reaches it (the hand stays within {}); is it in metres, in the root frame?",
+                    list(x),
+                    ws.describe()
+                ))
+            })?;
+            (q, format!("solved by numerical IK for the hand at {}", list(x)))
+        }
+        (None, None) => (
+            comfortable_home(model),
+            "the posture of best manipulability near the middle of the joint ranges".to_string(),
+        ),
+    };
+    let mut x_home = vec![0.0; n];
+    model.fk_unchecked(&q_home, &mut x_home);
+    let name = opts.name.clone().unwrap_or_else(|| match &raw {
+        RawBody::Urdf { path, .. } => path
+            .file_stem()
+            .map(|s| s.to_string_lossy().to_string())
+            .unwrap_or_else(|| "arm".into()),
+        RawBody::BaxterLeft { .. } => "baxter-left".into(),
+        RawBody::Planar { .. } => opts.robot.clone(),
+    });
+    let name: String = name
+        .chars()
+        .map(|c| {
+            if c.is_alphanumeric() || c == '-' || c == '_' {
+                c
+            } else {
+                '-'
+            }
+        })
+        .collect();
+    // Parameters scaled to the arm: lengths with its reach, the learning rate inversely (η · w_eff
+    // stays what it was for the arm the values were tuned on).
+    let (base_size, eta, r, sigma, step) = if n == 3 {
+        // Baxter's tuned values (preset `baxter`), on an arm of Baxter's size.
+        let baxter = goalbabble::body::chain::baxter_left();
+        let b = Workspace::estimate(&baxter, 4000, &mut stream(0, 1, Stream::Targets));
+        // σ = 0.1 and home returns after 30 % of the trials measured better than Baxter's
+        // σ = 0.0452 and 10 % on four arms of 0.3 to 2.9 m (docs/results.md, "New arms").
+        (size(&b), 1.5475, 0.0869, 0.1, 0.02)
+    } else {
+        // docs/design.md §10's calibration on the paper's 1 m 10R arm (preset `planar10`).
+        let arm = config::parse(None, Some("planar10"), &[])?.body.build(Path::new("."))?;
+        let p = Workspace::estimate(arm.model.as_ref(), 4000, &mut stream(0, 1, Stream::Targets));
+        // Paths of a fixed 10 steps there (step length 0).
+        (size(&p), 0.9, 0.1, 0.1, 0.0)
+    };
+    let k = size(&ws) / base_size;
+    let (eta, r, step) = (round(eta / k), round(r * k), round(step * k));
+    // The target region: a box around the home's hand position, ±30 % of the reach, within what
+    // the arm reaches.
+    let half = 0.3 * size(&ws);
+    let lo: Vec<f64> = (0..n).map(|i| round((x_home[i] - half).max(ws.lo[i]))).collect();
+    let hi: Vec<f64> = (0..n).map(|i| round((x_home[i] + half).min(ws.hi[i]))).collect();
+    let side = (0..n).map(|i| hi[i] - lo[i]).fold(0.0, f64::max);
+    let mut spacing = round(side / if n == 3 { 4.0 } else { 10.0 });
+    let demo = opts.demonstration.as_ref();
+    if let Some(postures) = demo {
+        for (i, p) in postures.iter().enumerate() {
+            if p.len() != m {
+                return Err(bad(format!(
+                    "--demonstration row {}: {} values, but the arm has {m} joints",
+                    i + 1,
+                    p.len()
+                )));
+            }
+        }
+    }
+    if let Some(postures) = demo {
+        // The grid's spacing from the box of the demonstrated hand positions.
+        let mut x = vec![0.0; n];
+        let (mut dlo, mut dhi) = (vec![f64::INFINITY; n], vec![f64::NEG_INFINITY; n]);
+        for p in postures {
+            model.fk_unchecked(p, &mut x);
+            for i in 0..n {
+                dlo[i] = dlo[i].min(x[i]);
+                dhi[i] = dhi[i].max(x[i]);
+            }
+        }
+        let dside = (0..n).map(|i| dhi[i] - dlo[i]).fold(0.0, f64::max);
+        spacing = round(dside / if n == 3 { 4.0 } else { 10.0 }).max(1e-3);
+    }
+    for _ in 0..4 {
+        let text = compose(&Compose {
+            name: &name,
+            robot: &opts.robot,
+            body: &raw,
+            names: &names,
+            q_home: &q_home,
+            how: &how,
+            x_home: &x_home,
+            ws: &ws,
+            n,
+            eta,
+            r,
+            sigma,
+            step,
+            w_eff_cap: round(2.0 * k),
+            lo: &lo,
+            hi: &hi,
+            spacing,
+            demo,
+        });
+        let cfg = config::check_source(Some((&text, "the generated config")), dir, None, &[])?;
+        let prepared = Prepared::new(cfg)?;
+        let targets = prepared.train.len();
+        if targets >= if n == 3 { 30 } else { 40 } {
+            let summary = vec![
+                format!(
+                    "{name}: {m} joints ({}), hand in {} dimensions; the hand stays within {}",
+                    names.join(", "),
+                    n,
+                    ws.describe()
+                ),
+                format!("home posture {} ({how}), the hand there at {} m", list(&q_home), list(&x_home)),
+                match demo {
+                    Some(p) => format!(
+                        "{targets} training targets on a grid in the box of {} demonstrated postures; {} test targets in it",
+                        p.len(),
+                        prepared.test.len()
+                    ),
+                    None => format!(
+                        "{targets} training targets on a {spacing} m grid in the box {} – {} m around the home's hand, reachable only; {} test targets there",
+                        list(&lo),
+                        list(&hi),
+                        prepared.test.len()
+                    ),
+                },
+                format!(
+                    "parameters scaled to the arm's size ({:.3} m, half its workspace's largest side): llm.eta = {eta}, llm.radius = llm.width = {r} m, explore.step_length = {step} m",
+                    size(&ws)
+                ),
+                "edit first: [home] q (a posture the arm can rest in safely), the target region, and body.noise_sigma (the robot's repeatability)".into(),
+            ];
+            return Ok(Init {
+                name,
+                toml: text,
+                summary,
+            });
+        }
+        spacing = round(spacing * 0.6);
+    }
+    Err(bad(format!(
+        "too few of the targets around the home's hand position {} are reachable; give --home-q, --home-x or --demonstration",
+        list(&x_home)
+    )))
+}
+
+struct Compose<'a> {
+    name: &'a str,
+    robot: &'a str,
+    body: &'a RawBody,
+    names: &'a [String],
+    q_home: &'a [f64],
+    how: &'a str,
+    x_home: &'a [f64],
+    ws: &'a Workspace,
+    n: usize,
+    eta: f64,
+    r: f64,
+    sigma: f64,
+    step: f64,
+    w_eff_cap: f64,
+    lo: &'a [f64],
+    hi: &'a [f64],
+    spacing: f64,
+    demo: Option<&'a Vec<Vec<f64>>>,
+}
+
+/// The config's text, every field written out and commented.
+fn compose(c: &Compose) -> String {
+    let mut s = String::new();
+    let w = &mut s;
+    let _ = writeln!(
+        w,
+        "# goalbabble config for {}, written by `goalbabble init --robot {}`.",
+        c.name, c.robot
+    );
+    let _ = writeln!(
+        w,
+        "# It runs as it is: `goalbabble run {}.toml`. Edit first: [home] q (a posture the arm can",
+        c.name
+    );
+    let _ = writeln!(
+        w,
+        "# rest in safely), the target region ([train_targets], [test_targets]) and body.noise_sigma"
+    );
+    let _ = writeln!(
+        w,
+        "# (the robot's repeatability). Every field is listed; docs/config.md says what each means."
+    );
+    let _ = writeln!(w, "# The arm's hand stays within {}.", c.ws.describe());
+    let _ = writeln!(w, "name = {:?}", c.name);
+    let _ = writeln!(
+        w,
+        "description = \"{} learning its inverse kinematics by goal babbling\"",
+        c.name
+    );
+    let _ = writeln!(w, "seed = 1");
+    let _ = writeln!(w, "target_seed = 7\n");
+    let _ = writeln!(w, "{}", body_toml(c.body).trim_end());
+    let _ = writeln!(w, "\n[home]");
+    let _ = writeln!(w, "# The home posture (rad; joints {}), {}:", c.names.join(", "), c.how);
+    let _ = writeln!(w, "# the hand is there at {} m.", list(c.x_home));
+    let _ = writeln!(w, "q = {}\n", list(c.q_home));
+    let _ = writeln!(w, "[llm]");
+    let _ = writeln!(
+        w,
+        "# Learning rate η, insertion radius r = kernel width s (m, scaled to the arm's reach), cutoff."
+    );
+    let _ = writeln!(w, "eta = {}\nradius = {}\nwidth = {}\ncutoff = 4.0\n", c.eta, c.r, c.r);
+    let _ = writeln!(w, "[explore]");
+    let _ = writeln!(
+        w,
+        "# Exploratory noise σ and the σ_Δ of its drift; paths in steps of at most step_length (m)."
+    );
+    let _ = writeln!(w, "sigma = {}\nsigma_delta = {}", c.sigma, round(0.6 * c.sigma));
+    let _ = writeln!(w, "path_steps = 10\nstep_length = {}", c.step);
+    let _ = writeln!(
+        w,
+        "# Home returns after 30 % of the trials anchor the solution the arm learns."
+    );
+    let _ = writeln!(w, "p_home = 0.3\nhome_steps = 10");
+    let _ = writeln!(
+        w,
+        "# A cap on w_eff = |Δx|/|Δq| (m/rad): near the joint limits it is mostly observation noise."
+    );
+    let _ = writeln!(w, "w_eff_cap = {}", c.w_eff_cap);
+    let _ = writeln!(w, "max_consecutive_refusals = 100\nnoise_at_goal = false");
+    let _ = writeln!(
+        w,
+        "# Readings farther than this from home (m) are refused; 0: 10 × the arm's reach."
+    );
+    let _ = writeln!(w, "plausible_distance = 0.0\n");
+    let _ = writeln!(
+        w,
+        "[schedule]\n# 20 epochs of 1000 executed samples.\nepochs = 20\nsamples_per_epoch = 1000\n"
+    );
+    let _ = writeln!(w, "[selector]");
+    let _ = writeln!(
+        w,
+        "# Random goals measured as well as the paper's interest-driven selection on new arms"
+    );
+    let _ = writeln!(
+        w,
+        "# (docs/results.md, \"New arms\"); for that, write kind = \"interest\" with window = 12,"
+    );
+    let _ = writeln!(
+        w,
+        "# lambda = 0.5, gamma = 0.5, min_trials = 1, rule = \"max\", include_home = true."
+    );
+    let _ = writeln!(w, "kind = \"random\"\n");
+    let _ = writeln!(
+        w,
+        "[oarbf]\n# The associative memory of associative goal babbling (off)."
+    );
+    let _ = writeln!(w, "enabled = false\nbeta_x = 5.0\ninit = \"copy_nearest\"\ntolerance = 1e-6\nmax_iterations = 200\nmargin = 0.1\n");
+    let _ = writeln!(
+        w,
+        "[replay]\n# Each epoch's samples replayed once at its end (online episodic mental replay)."
+    );
+    let _ = writeln!(w, "enabled = true\npasses = 1\n");
+    match c.demo {
+        Some(postures) => {
+            let rows: Vec<String> = postures.iter().map(|p| format!("  {},", list(p))).collect();
+            let _ = writeln!(
+                w,
+                "[train_targets]\n# A grid in the box around the hand positions of the demonstrated postures."
+            );
+            let _ = writeln!(
+                w,
+                "kind = \"demonstration\"\nfill = \"grid\"\nspacing = {}\nreachable_only = true",
+                c.spacing
+            );
+            let _ = writeln!(w, "postures = [\n{}\n]\n", rows.join("\n"));
+            let _ = writeln!(w, "[test_targets]\n# Random points in the same box, held out.");
+            let _ = writeln!(
+                w,
+                "kind = \"demonstration\"\nfill = \"random\"\ncount = 100\nreachable_only = true"
+            );
+            let _ = writeln!(w, "postures = [\n{}\n]", rows.join("\n"));
+        }
+        None => {
+            let _ = writeln!(w, "[train_targets]\n# A grid in a box around the home's hand position (±30 % of the reach), reachable only.");
+            let _ = writeln!(w, "kind = \"grid\"\nspacing = {}\nreachable_only = true\n", c.spacing);
+            let _ = writeln!(
+                w,
+                "[train_targets.region]\nshape = \"box\"\nmin = {}\nmax = {}\n",
+                list(c.lo),
+                list(c.hi)
+            );
+            let _ = writeln!(w, "[test_targets]\n# Random points of the same box, held out.");
+            let _ = writeln!(w, "kind = \"random\"\ncount = 100\nreachable_only = true\n");
+            let _ = writeln!(
+                w,
+                "[test_targets.region]\nshape = \"box\"\nmin = {}\nmax = {}",
+                list(c.lo),
+                list(c.hi)
+            );
+        }
+    }
+    let _ = c.n;
+    s
+}
