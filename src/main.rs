@@ -48,11 +48,17 @@ enum Command {
     Tune(TuneArgs),
     /// Write a commented config for a new arm (from its URDF) that runs as it is.
     Init(cmd::init::InitArgs),
-    /// Print a preset's whole TOML config, to copy and edit.
+    /// Print a preset's whole commented TOML config, to copy and edit; with a config file or
+    /// `--set`, the whole config they resolve to (checked, as `run` would use it).
     Config {
-        /// The preset (see `goalbabble presets`).
-        #[arg(long, default_value = "planar10")]
-        preset: String,
+        /// A config file to resolve over its base preset.
+        file: Option<PathBuf>,
+        /// The preset (see `goalbabble presets`; default: the file's `preset` key, else planar10).
+        #[arg(long)]
+        preset: Option<String>,
+        /// Override a config field (repeatable).
+        #[arg(long = "set", value_name = "KEY=VALUE")]
+        set: Vec<String>,
     },
     /// List the embedded presets.
     Presets,
@@ -95,7 +101,22 @@ fn main() {
         Some(Command::Merge(args)) => cmd::table::merge(args),
         Some(Command::Tune(args)) => cmd::tune::tune(args),
         Some(Command::Init(args)) => cmd::init::init(args),
-        Some(Command::Config { preset }) => config::preset_toml(&preset).map(|t| print!("{t}")).map_err(Into::into),
+        Some(Command::Config {
+            file: None,
+            preset,
+            set,
+        }) if set.is_empty() => config::preset_toml(preset.as_deref().unwrap_or("planar10"))
+            .map(|t| print!("{t}"))
+            .map_err(Into::into),
+        Some(Command::Config { file, preset, set }) => config::load(file.as_deref(), preset.as_deref(), &set)
+            .map_err(anyhow::Error::from)
+            .and_then(|cfg| {
+                for note in &cfg.notes {
+                    eprintln!("note: {note}");
+                }
+                print!("{}", toml::to_string(&cfg.raw)?);
+                Ok(())
+            }),
         Some(Command::Presets) => {
             for p in PRESETS {
                 println!("{:<22} {}", p.name, p.description);

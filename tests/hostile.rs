@@ -143,6 +143,58 @@ proptest! {
     #[test]
     fn urdfs_never_panic(text in input("urdf")) {
         let _ = chain_from_urdf(&text, "fuzz.urdf", "tip", [0.0; 3]);
+        let _ = chain_from_urdf(&text, "fuzz.urdf.xacro", &last_link(&text), [0.0; 3]);
+    }
+}
+
+/// The name of the last `<link name="…">` in `text` (a chain's likely end), or "tip".
+fn last_link(text: &str) -> String {
+    text.rsplit("<link name=\"")
+        .next()
+        .filter(|_| text.contains("<link name=\""))
+        .and_then(|rest| rest.split('"').next())
+        .unwrap_or("tip")
+        .to_string()
+}
+
+/// Every corpus file as it is, valid or not, is read or refused with a message; none panics.
+#[test]
+fn every_corpus_file_is_read_or_refused_with_a_message() {
+    for text in corpus("config") {
+        match config::parse(Some(&text), None, &[]) {
+            Ok(raw) => match raw.check(Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/urdf").as_path()) {
+                Ok(cfg) => {
+                    let _ = Prepared::new(cfg);
+                }
+                Err(e) => assert!(!e.to_string().is_empty()),
+            },
+            Err(e) => assert!(!e.to_string().is_empty()),
+        }
+    }
+    let mut chains = 0;
+    for text in corpus("urdf") {
+        for end in [last_link(&text), "tip".into(), "arm6/tool0".into()] {
+            if chain_from_urdf(&text, "corpus.urdf", &end, [0.0; 3]).is_ok() {
+                chains += 1;
+                break;
+            }
+        }
+    }
+    assert!(chains >= 3, "the corpus' plain URDFs build chains");
+    for text in corpus("csv") {
+        if let Err(e) = points::read(text.as_bytes(), None) {
+            assert!(!e.to_string().is_empty());
+        }
+    }
+    let e = points::read("q1;q2;q3\n0;0.5;1\n".as_bytes(), None)
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("separated by ';'"), "{e}");
+    for text in corpus("protocol") {
+        for line in text.lines() {
+            let _ = parse_robot_line(line);
+            let _ = parse_command_line(line);
+        }
     }
 }
 
@@ -151,6 +203,10 @@ proptest! {
 
     #[test]
     fn csvs_never_panic(text in input("csv"), width in prop::option::of(0usize..8)) {
+        let names: Vec<String> = ["arm6/elbow_joint", "arm6/shoulder_pan_joint", "q1"].iter().map(|s| s.to_string()).collect();
+        if let Ok(rows) = points::read_joints(&text, &names[..width.unwrap_or(2).min(3)]) {
+            prop_assert!(rows.iter().flatten().all(|v| v.is_finite()));
+        }
         match points::read(text.as_bytes(), width) {
             Ok(rows) => {
                 prop_assert!(!rows.is_empty());

@@ -79,12 +79,21 @@ fn a_run_draws_its_figures_and_page() {
             ("targets", (560, 580)),
             ("interest", (1200, 750)),
             ("interest_goals", (760, 640)),
-            ("arm", (1200, 640)),
+            ("arm", (640, 640)),
         ],
     );
     // Drawn again from the files alone: the same set.
     let out = ok(p, &["plot", "one"]);
     assert!(out.contains("7 figures"), "{out}");
+    // A single run: no spread claimed; the summary in readable rows with units.
+    let html = std::fs::read_to_string(p.join("one/index.html")).unwrap();
+    assert!(!html.contains("mean ± std") && !html.contains("repetitions"), "{html}");
+    assert!(html.contains("<tr><td>test RMSE [mm]</td><td>"), "{html}");
+    let arm = std::fs::read_to_string(p.join("one/arm.svg")).unwrap();
+    assert!(
+        arm.contains("its training target") && arm.contains("learned posture"),
+        "a legend for the marks"
+    );
 }
 
 #[test]
@@ -147,12 +156,28 @@ fn a_table_draws_one_line_per_method_and_no_plots_draws_none() {
             ("rmse_log", (1200, 750)),
             ("growth", (1200, 750)),
             ("targets", (1120, 580)),
-            ("arm_random", (1200, 640)),
+            ("arm_random", (640, 640)),
             ("interest_competence", (1200, 750)),
             ("interest_goals_competence", (760, 640)),
-            ("arm_competence", (1200, 640)),
+            ("arm_competence", (640, 640)),
         ],
     );
+    // The summary reads like the paper's table: readable headers with units, the paper beside us.
+    let html = std::fs::read_to_string(t.join("index.html")).unwrap();
+    assert!(
+        html.contains("<th>goal selection</th><th>reps</th><th>validation RMSE [mm]</th><th>paper [mm]</th><th>test RMSE [mm]</th><th>paper [mm]</th>"),
+        "{html}"
+    );
+    assert!(
+        html.contains("<tr><td>Original GB (random selection)</td><td>2</td>"),
+        "{html}"
+    );
+    assert!(
+        html.contains("</td><td>7.4</td><td>"),
+        "the paper's 7.4 mm beside ours: {html}"
+    );
+    assert!(!html.contains("val_rmse_mm"), "no raw CSV names: {html}");
+    assert!(html.contains("(mean ± std over 2 repetitions)"), "{html}");
     let svg = std::fs::read_to_string(t.join("rmse.svg")).unwrap();
     assert!(
         svg.contains("Original GB") && svg.contains("Competence progress"),

@@ -324,3 +324,72 @@ fn the_python_example_robot_drives_goalbabble() {
     let rmse = summary(&py)["validation"]["rmse_m"].as_f64().unwrap();
     assert!(rmse < 0.03, "validation RMSE after 100 epochs {rmse}");
 }
+
+#[test]
+fn implausible_readings_and_hostile_reasons_from_a_robot_are_rejected_and_summarised() {
+    if Command::new("python3").arg("--version").output().is_err() {
+        eprintln!("WARNING: python3 not found: the hostile-robot test is SKIPPED");
+        return;
+    }
+    let tmp = tempfile::tempdir().unwrap();
+    // The example robot, every 50th reading 1e300 and every 61st command failing with a reason
+    // full of terminal escapes and a newline.
+    let script = tmp.path().join("bad_robot.py");
+    std::fs::write(
+        &script,
+        format!(
+            r#"import sys
+sys.path.insert(0, {examples:?})
+import robot
+orig = robot.move_and_observe
+count = [0]
+def bad(q):
+    count[0] += 1
+    if count[0] % 50 == 0:
+        return [1e300, -1e300]
+    if count[0] % 61 == 0:
+        raise RuntimeError("\x1b[31mred\x1b[0m\nsecond line")
+    return orig(q)
+robot.move_and_observe = bad
+robot.main()
+"#,
+            examples = concat!(env!("CARGO_MANIFEST_DIR"), "/examples")
+        ),
+    )
+    .unwrap();
+    let out = tmp.path().join("run");
+    let run = goalbabble(&[
+        "run",
+        "--robot",
+        &format!("exec:python3 {}", script.display()),
+        "--set",
+        "schedule.epochs=20",
+        "--out",
+        out.to_str().unwrap(),
+        "--no-plots",
+    ]);
+    let (stdout, stderr) = (
+        String::from_utf8_lossy(&run.stdout),
+        String::from_utf8_lossy(&run.stderr),
+    );
+    assert!(run.status.success(), "{stderr}");
+    assert!(stdout.contains("2000 samples"), "{stdout}");
+    assert!(
+        stdout.contains("(41 rejected: not finite, or beyond the plausible distance)"),
+        "{stdout}"
+    );
+    assert!(stdout.contains("34 failed"), "{stdout}");
+    let model = read(out.join("model.json"));
+    assert!(
+        !model.contains("null") && !model.contains("e300"),
+        "nothing of the bad readings learned"
+    );
+    // Reasons are printed escaped, on one line each, three of them, then a count.
+    assert!(!stderr.contains('\u{1b}'), "raw escapes printed: {stderr:?}");
+    assert!(
+        stderr.contains(r"failed on the robot: \u{1b}[31mred\u{1b}[0m\nsecond line"),
+        "{stderr}"
+    );
+    assert_eq!(stderr.matches("failed on the robot").count(), 3, "{stderr}");
+    assert!(stderr.contains("further failures are counted, not printed"), "{stderr}");
+}

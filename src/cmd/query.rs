@@ -17,10 +17,7 @@ pub fn fk(robot: &str, q_file: &Path) -> Result<()> {
     let body = config::body_spec(robot).with_context(|| format!("--robot {robot}"))?;
     let model = body.model;
     let names = model.joint_names();
-    let table =
-        points::read_table_file(q_file, Some(model.m())).with_context(|| format!("--q {}", q_file.display()))?;
-    let cols = points::joint_columns(table.header.as_deref(), &names)
-        .map_err(|e| anyhow::anyhow!("--q {}: {e}", q_file.display()))?;
+    let rows = points::read_joints_file(q_file, &names).with_context(|| format!("--q {}", q_file.display()))?;
     let mut out = std::io::stdout().lock();
     let axes = ["x", "y", "z"];
     writeln!(out, "{}", axes[..model.n().min(3)].join(","))?;
@@ -28,10 +25,8 @@ pub fn fk(robot: &str, q_file: &Path) -> Result<()> {
     let mut q = vec![0.0; model.m()];
     let (lo, hi) = (model.limits().min(), model.limits().max());
     let mut outside = 0;
-    for (i, row) in table.rows.iter().enumerate() {
-        for (j, &c) in cols.iter().enumerate() {
-            q[j] = row[c];
-        }
+    for (i, row) in rows.iter().enumerate() {
+        q.copy_from_slice(row);
         if let Some(j) = (0..q.len()).find(|&j| !(lo[j]..=hi[j]).contains(&q[j])) {
             outside += 1;
             if outside <= SHOWN {
@@ -51,7 +46,7 @@ pub fn fk(robot: &str, q_file: &Path) -> Result<()> {
     if outside > SHOWN {
         eprintln!(
             "warning: {outside} of {} postures are outside the joint limits",
-            table.rows.len()
+            rows.len()
         );
     }
     Ok(())
@@ -99,15 +94,8 @@ pub fn reach(model_file: &Path, targets_file: &Path, robot: Option<&str>, start:
                     model_file.display()
                 )
             })?;
-            let table = points::read_table_file(path, Some(m))
+            let starts = points::read_joints_file(path, &names)
                 .with_context(|| format!("--start {} (the model has m = {m})", path.display()))?;
-            let cols = points::joint_columns(table.header.as_deref(), &names)
-                .map_err(|e| anyhow::anyhow!("--start {}: {e}", path.display()))?;
-            let starts: Vec<Vec<f64>> = table
-                .rows
-                .iter()
-                .map(|r| cols.iter().map(|&c| r[c]).collect())
-                .collect();
             if starts.len() != 1 && starts.len() != targets.len() {
                 bail!(
                     "--start {} has {} rows, but there are {} targets: give one row per target or a single row for all",
@@ -120,7 +108,6 @@ pub fn reach(model_file: &Path, targets_file: &Path, robot: Option<&str>, start:
         }
         None => None,
     };
-    let mut out = std::io::stdout().lock();
     let axes = ["x", "y", "z"];
     let mut head: Vec<String> = names.clone();
     if body.is_some() {
@@ -131,7 +118,8 @@ pub fn reach(model_file: &Path, targets_file: &Path, robot: Option<&str>, start:
         head.push("converged".into());
         head.push("iterations".into());
     }
-    writeln!(out, "{}", head.join(","))?;
+    // Every row first: a target that gives a non-finite result fails before anything is printed.
+    let mut lines = vec![head.join(",")];
     let mut q = vec![0.0; m];
     let mut x = vec![0.0; n];
     let mut scratch = Default::default();
@@ -147,9 +135,23 @@ pub fn reach(model_file: &Path, targets_file: &Path, robot: Option<&str>, start:
             }
             None => llm.predict(t, &mut q, &mut scratch)?,
         }
-        if let Some(bad) = q.iter().find(|v| !v.is_finite()) {
+        let mut error = 0.0;
+        if let Some(model) = &body {
+            if q.iter().all(|v| v.is_finite()) {
+                model.limits().clip(&mut q);
+                model.fk(&q, &mut x)?;
+                error = goalbabble::distance(&x, t);
+            }
+        }
+        let bad = q
+            .iter()
+            .map(|v| ("a joint value", *v))
+            .chain(x.iter().map(|v| ("a hand coordinate", *v)))
+            .chain(std::iter::once(("the error", error)))
+            .find(|(_, v)| !v.is_finite());
+        if let Some((what, value)) = bad {
             bail!(
-                "--targets {}, target {} ({}): the model gives a non-finite joint value ({bad}); is the target within the arm's workspace and in metres?",
+                "--targets {}, target {} ({}): the result is not finite ({what} is {value}); is the target within the arm's workspace and in metres?",
                 targets_file.display(),
                 i + 1,
                 t.iter()
@@ -158,18 +160,17 @@ pub fn reach(model_file: &Path, targets_file: &Path, robot: Option<&str>, start:
                     .join(", ")
             );
         }
-        let mut row: Vec<String> = Vec::new();
-        if let Some(model) = &body {
-            model.limits().clip(&mut q);
-            model.fk(&q, &mut x)?;
-        }
-        row.extend(q.iter().map(f64::to_string));
+        let mut row: Vec<String> = q.iter().map(f64::to_string).collect();
         if body.is_some() {
             row.extend(x.iter().map(f64::to_string));
-            row.push(goalbabble::distance(&x, t).to_string());
+            row.push(error.to_string());
         }
         row.extend(tail);
-        writeln!(out, "{}", row.join(","))?;
+        lines.push(row.join(","));
+    }
+    let mut out = std::io::stdout().lock();
+    for line in &lines {
+        writeln!(out, "{line}")?;
     }
     Ok(())
 }

@@ -27,6 +27,9 @@ use super::{progress, ShowArgs};
 pub struct RunArgs {
     /// A TOML config file; fields it leaves out come from its base preset.
     pub config: Option<PathBuf>,
+    /// The config file, as a flag (the same as giving it as the argument).
+    #[arg(long = "config", value_name = "CONFIG", conflicts_with = "config")]
+    pub config_flag: Option<PathBuf>,
     /// The base preset (default: the file's `preset` key, else planar10).
     #[arg(long)]
     pub preset: Option<String>,
@@ -63,9 +66,10 @@ impl RunArgs {
 /// How to reach a remote robot, and checkpointing.
 #[derive(Args, Clone)]
 pub struct RobotArgs {
-    /// Learn on a remote robot instead of the config's simulated body: tcp://HOST:PORT, or
-    /// 'exec:COMMAND ARGS' for a program speaking the protocol on stdin/stdout. The config's body
-    /// stays the model for targets and evaluation; its dimensions must match the robot's.
+    /// The robot to learn on: a remote one, tcp://HOST:PORT or 'exec:COMMAND ARGS' (a program
+    /// speaking the protocol on stdin/stdout; the config's body stays the model for targets and
+    /// evaluation, and its dimensions must match the robot's), or a model simulated in place of
+    /// the config's body: baxter-left, urdf:PATH#END_LINK or a preset's name.
     #[arg(long)]
     pub robot: Option<String>,
     /// Seconds to wait for the robot's reply to one command (and for its hello).
@@ -102,7 +106,10 @@ pub struct ResumeArgs {
 }
 
 /// `goalbabble run`.
-pub fn run(args: RunArgs) -> Result<()> {
+pub fn run(mut args: RunArgs) -> Result<()> {
+    if let Some(c) = args.config_flag.take() {
+        args.config = Some(c);
+    }
     let mut overrides = args.set.clone();
     if let Some(seed) = args.seed {
         overrides.push(format!("seed={seed}"));
@@ -135,7 +142,9 @@ pub fn run(args: RunArgs) -> Result<()> {
         );
     }
     let lock = take_folder(&out, args.show.quiet)?;
-    folders::claim(&out, args.force)?;
+    // The same simulated run again writes the same files: no --force needed to replace them.
+    let same = remote.is_none() && folders::holds_same_run(&out, &cfg.raw, args.reps);
+    folders::claim(&out, args.force || same)?;
     let spinner = progress::spinner(&cfg.name, args.show.quiet);
     spinner.set_message("building the target sets");
     let prepared = Prepared::new(cfg).context("building the target sets")?;
@@ -323,6 +332,13 @@ pub fn resume(args: ResumeArgs) -> Result<()> {
             args.dir.display()
         );
     }
+    if let Some(why) = cp.run.stopped.as_deref().filter(|w| w.contains("diverged")) {
+        bail!(
+            "the run in {} stopped early ({why}); resuming would diverge again at the same sample (its last finite model is in {})",
+            args.dir.display(),
+            args.dir.join("model.json").display()
+        );
+    }
     let prepared = Prepared::new(config).context("building the target sets")?;
     if cp.finished {
         // Finished, but the result files are missing or incomplete (a crash or a full disk
@@ -507,15 +523,20 @@ fn single(
         print_one(prepared, &result, wall);
         if let Some(b) = &remote {
             let st = b.stats();
+            let learned = result.samples - samples_at_start;
+            let rejected = match st.observed.saturating_sub(learned) {
+                0 => String::new(),
+                k => format!(" ({k} rejected: not finite, or beyond the plausible distance)"),
+            };
             println!(
-                "  robot: {} commands sent, {} positions, {} refused, {} failed, {} timeouts, {} reconnections; {:.1} samples/s",
+                "  robot: {} commands sent, {} positions{rejected}, {} refused, {} failed, {} timeouts, {} reconnections; {:.1} samples/s",
                 st.sent,
                 st.observed,
                 st.refused,
                 st.failed,
                 st.timeouts,
                 st.reconnects,
-                (result.samples - samples_at_start) as f64 / wall.max(1e-9)
+                learned as f64 / wall.max(1e-9)
             );
         }
         println!("results in {}", out.display());
@@ -523,7 +544,7 @@ fn single(
     if let Some(why) = stopped {
         if why.contains("diverged") {
             bail!(
-                "the run stopped early ({why}); the last finite model is written to {dir}; run it again with a lower llm.eta",
+                "the run stopped early ({why}); the last finite model is written to {dir}",
                 dir = out.display()
             );
         }

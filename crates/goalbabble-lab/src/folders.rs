@@ -7,6 +7,7 @@ use std::path::{Path, PathBuf};
 
 use thiserror::Error;
 
+use crate::config::RawConfig;
 use crate::files::checkpoint::{CHECKPOINT, CHECKPOINT_PREV};
 use crate::files::summary::SummaryFile;
 
@@ -164,6 +165,20 @@ pub fn holds(dir: &Path) -> Option<String> {
         return Some("goalbabble's result files".into());
     }
     None
+}
+
+/// Whether `dir` holds the finished results of exactly this simulated run: the same config
+/// (seed included) and number of repetitions, learned without a remote robot. Running it again
+/// writes the same files, so it may replace them without `--force`.
+pub fn holds_same_run(dir: &Path, raw: &RawConfig, reps: u64) -> bool {
+    use crate::files::checkpoint::CheckpointFile;
+    let same = match SummaryFile::read(dir) {
+        Ok(SummaryFile::Run(s)) => reps == 1 && s.config == *raw,
+        Ok(SummaryFile::Repetitions(s)) => reps == s.reps as u64 && s.config == *raw,
+        Err(_) => false,
+    };
+    let cp = dir.join(CHECKPOINT);
+    same && (!cp.exists() || CheckpointFile::read(&cp).is_ok_and(|c| c.robot.is_none() && c.finished))
 }
 
 /// Makes `dir` ready for fresh results: refuses a folder that holds results unless `force`, in

@@ -126,6 +126,13 @@ pub fn init(opts: &InitOptions, dir: &Path) -> Result<Init, InitError> {
         }
     }
     let spec = raw.build(Path::new("."))?;
+    // The URDF's path relative to the config's folder when the file is in it, so that the two
+    // can move together.
+    if let RawBody::Urdf { path, .. } = &mut raw {
+        if let Some(rel) = std::path::absolute(dir).ok().and_then(|d| path.strip_prefix(d).ok()) {
+            *path = rel.to_path_buf();
+        }
+    }
     let model = spec.model.as_ref();
     let (m, n) = (model.m(), model.n());
     let names = model.joint_names();
@@ -419,9 +426,9 @@ fn compose(c: &Compose) -> String {
     let _ = writeln!(w, "enabled = false\nbeta_x = 5.0\ninit = \"copy_nearest\"\ntolerance = 1e-6\nmax_iterations = 200\nmargin = 0.1\n");
     let _ = writeln!(
         w,
-        "[replay]\n# Each epoch's samples replayed once at its end (online episodic mental replay)."
+        "[replay]\n# Each epoch's samples replayed 4 times at its end (online episodic mental replay; no\n# robot time): 20 to 30 % lower errors than once on five arms (docs/results.md, \"New arms\")."
     );
-    let _ = writeln!(w, "enabled = true\npasses = 1\n");
+    let _ = writeln!(w, "enabled = true\npasses = 4\n");
     match c.demo {
         Some(postures) => {
             let rows: Vec<String> = postures.iter().map(|p| format!("  {},", list(p))).collect();

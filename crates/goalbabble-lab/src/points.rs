@@ -156,6 +156,94 @@ pub fn read_table_file(path: &Path, width: Option<usize>) -> Result<PointsTable,
     read_table(std::io::BufReader::new(file), width)
 }
 
+/// Joint vectors from a CSV, in the order of a robot's joints `names`. A header naming every
+/// joint (in any order, beside other columns such as goalbabble's own result files have) selects
+/// those columns, and only they must hold numbers; otherwise the rows must hold exactly the `m`
+/// joint values, under no header, a `q1, q2, …` header or one of the joint names
+/// ([`joint_columns`] says what does not match).
+pub fn read_joints(text: &str, names: &[String]) -> Result<Vec<Vec<f64>>, JointsError> {
+    let mut reader = csv::ReaderBuilder::new()
+        .has_headers(false)
+        .comment(Some(b'#'))
+        .trim(csv::Trim::All)
+        .flexible(true)
+        .from_reader(text.as_bytes());
+    let mut records = reader.records();
+    let first = records.next().transpose().map_err(|e| {
+        JointsError::Points(PointsError::Csv {
+            line: e.position().map_or(0, |p| p.line()),
+            message: e.to_string(),
+        })
+    })?;
+    let named: Option<Vec<usize>> = first.as_ref().and_then(|h| {
+        let h: Vec<&str> = h.iter().collect();
+        let is_header = h.iter().all(|f| f.parse::<f64>().is_err());
+        let cols: Option<Vec<usize>> = names.iter().map(|n| h.iter().position(|c| c == n)).collect();
+        cols.filter(|_| is_header && h.len() > names.len())
+    });
+    let Some(cols) = named else {
+        let table = read_table(text.as_bytes(), Some(names.len()))?;
+        let cols = joint_columns(table.header.as_deref(), names).map_err(JointsError::Header)?;
+        return Ok(table
+            .rows
+            .iter()
+            .map(|r| cols.iter().map(|&c| r[c]).collect())
+            .collect());
+    };
+    let mut rows = Vec::new();
+    for (i, rec) in records.enumerate() {
+        let rec = rec.map_err(|e| {
+            JointsError::Points(PointsError::Csv {
+                line: e.position().map_or(0, |p| p.line()),
+                message: e.to_string(),
+            })
+        })?;
+        let line = rec.position().map_or(i as u64 + 2, |p| p.line());
+        if rec.iter().all(|f| f.is_empty()) {
+            continue;
+        }
+        let row: Result<Vec<f64>, PointsError> = cols
+            .iter()
+            .map(|&c| {
+                let text = rec.get(c).unwrap_or("");
+                text.parse::<f64>()
+                    .ok()
+                    .filter(|v| v.is_finite())
+                    .ok_or_else(|| PointsError::NotANumber {
+                        line,
+                        column: c + 1,
+                        text: text.to_string(),
+                    })
+            })
+            .collect();
+        rows.push(row?);
+    }
+    if rows.is_empty() {
+        return Err(JointsError::Points(PointsError::Empty));
+    }
+    Ok(rows)
+}
+
+/// Why joint vectors could not be read ([`read_joints`]).
+#[derive(Debug, Error)]
+pub enum JointsError {
+    /// The CSV itself.
+    #[error(transparent)]
+    Points(#[from] PointsError),
+    /// A header that does not name the robot's joints.
+    #[error("{0}")]
+    Header(String),
+}
+
+/// [`read_joints`] from a file.
+pub fn read_joints_file(path: &Path, names: &[String]) -> Result<Vec<Vec<f64>>, JointsError> {
+    let text = std::fs::read_to_string(path).map_err(|e| PointsError::Io {
+        path: path.display().to_string(),
+        message: e.to_string(),
+    })?;
+    read_joints(&text, names)
+}
+
 /// The columns of a table of joint vectors in the order of a robot's joints `names`: a header
 /// of the robot's names (in any order) is matched by name; `q1, q2, …` or no header is taken in
 /// order. Returns the column of each joint, or what does not match.
@@ -222,6 +310,25 @@ mod tests {
             read("0;0.5\n".as_bytes(), None).unwrap_err().to_string(),
             "line 1: the fields are separated by ';', but goalbabble reads comma-separated values: write \"0,0.5\""
         );
+    }
+
+    #[test]
+    fn joint_columns_are_picked_by_name_from_wider_tables() {
+        let names: Vec<String> = ["a", "b"].iter().map(|s| s.to_string()).collect();
+        // A result file's layout: other columns, some empty; the joints by name.
+        let text = "target_x,b,a,error_m,observed_error_m\n0.5,2,1,0.1,\n0.6,4,3,0.2,\n";
+        assert_eq!(read_joints(text, &names).unwrap(), vec![vec![1.0, 2.0], vec![3.0, 4.0]]);
+        assert_eq!(read_joints("1,2\n", &names).unwrap(), vec![vec![1.0, 2.0]]);
+        assert_eq!(read_joints("q1,q2\n1,2\n", &names).unwrap(), vec![vec![1.0, 2.0]]);
+        let e = read_joints("target_x,b,a\n0.5,x,1\n", &names).unwrap_err().to_string();
+        assert_eq!(e, "line 2, column 2: \"x\" should be a finite number");
+        let e = read_joints("c,a\n1,2\n", &names).unwrap_err().to_string();
+        assert!(
+            e.contains("the header's columns c are not the robot's joints; missing: b"),
+            "{e}"
+        );
+        let e = read_joints("a,b\n1,2,3\n", &names).unwrap_err().to_string();
+        assert!(e.contains("line 2 has 3 values, but 2 were expected"), "{e}");
     }
 
     #[test]

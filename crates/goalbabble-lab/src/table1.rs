@@ -168,36 +168,68 @@ pub fn csv(rows: &[Table1Row]) -> String {
     crate::files::table::write(rows)
 }
 
-/// `table1.md`: ours beside the paper's, in mm.
-pub fn markdown(rows: &[Table1Row], targets: (usize, usize)) -> String {
-    let mut s = String::from(
-        "| goal selection | reps | val. RMSE [mm] (paper) | test RMSE [mm] (paper) | RMSE std [mm] (paper) | median val. RMSE [mm] | std over epochs [mm] | converged at epoch | missed > 1 cm (train / test) | consistent | neurons | wall [s] |\n|---|---|---|---|---|---|---|---|---|---|---|---|\n",
-    );
-    for r in rows {
-        s.push_str(&format!(
-            "| {} | {} | {:.1} ({}) | {:.1} ({}) | {:.1} ({}) | {:.1} | {:.1} | {} | {:.1} / {:.1} | {} | {} | {:.1} |\n",
-            r.label,
-            r.reps,
-            r.val_rmse_mm,
-            r.paper_val_rmse_mm,
-            r.test_rmse_mm,
-            r.paper_test_rmse_mm,
-            r.std_mm,
-            r.paper_std_mm,
-            r.median_mm,
-            r.std_epochs_mm,
-            r.converge_epoch,
-            r.missed_targets,
-            r.missed_test,
-            r.consistency.map(|c| format!("{:.1} %", 100.0 * c)).unwrap_or_else(|| "–".into()),
-            r.neurons.map(|k| format!("{k:.0}")).unwrap_or_else(|| "–".into()),
-            r.wall_s
-        ));
-    }
-    s.push_str(&format!(
-        "\n{} training and {} test targets; RMSE of the final epoch, mean over repetitions; definitions in docs/results.md (\"How the figures are computed\").\n",
+/// Column headers of the table as people read it (`table1.md`, `index.html`): units in brackets,
+/// each of our RMSE figures followed by the paper's.
+pub const DISPLAY_HEADER: [&str; 14] = [
+    "goal selection",
+    "reps",
+    "validation RMSE [mm]",
+    "paper [mm]",
+    "test RMSE [mm]",
+    "paper [mm]",
+    "RMSE std over reps [mm]",
+    "paper [mm]",
+    "median validation RMSE [mm]",
+    "converged at epoch",
+    "missed > 1 cm (train / test)",
+    "consistent [%]",
+    "OARBF neurons",
+    "wall [s]",
+];
+
+/// One row's cells under [`DISPLAY_HEADER`] (mm with one decimal; "–" where there is no figure).
+pub fn display_row(r: &Table1Row) -> Vec<String> {
+    let mm = |v: f64| if v.is_finite() { format!("{v:.1}") } else { "–".into() };
+    let paper = |v: f64| if v.is_finite() { format!("{v}") } else { "–".into() };
+    vec![
+        r.label.clone(),
+        r.reps.to_string(),
+        mm(r.val_rmse_mm),
+        paper(r.paper_val_rmse_mm),
+        mm(r.test_rmse_mm),
+        paper(r.paper_test_rmse_mm),
+        mm(r.std_mm),
+        paper(r.paper_std_mm),
+        mm(r.median_mm),
+        r.converge_epoch.to_string(),
+        format!("{:.1} / {:.1}", r.missed_targets, r.missed_test),
+        r.consistency
+            .map_or_else(|| "–".into(), |c| format!("{:.1}", 100.0 * c)),
+        r.neurons.map_or_else(|| "–".into(), |k| format!("{k:.0}")),
+        format!("{:.1}", r.wall_s),
+    ]
+}
+
+/// The sentence under the table: what the figures are.
+pub fn display_note(targets: (usize, usize)) -> String {
+    format!(
+        "{} training and {} test targets; RMSE of the final epoch, mean over repetitions; the paper's figures from its Table I; definitions in docs/results.md (\"How the figures are computed\").",
         targets.0, targets.1
-    ));
+    )
+}
+
+/// `table1.md`: [`DISPLAY_HEADER`] and [`display_row`] as a Markdown table, then [`display_note`].
+pub fn markdown(rows: &[Table1Row], targets: (usize, usize)) -> String {
+    let line = |cells: &[String]| format!("| {} |\n", cells.join(" | "));
+    let head: Vec<String> = DISPLAY_HEADER.iter().map(|h| h.to_string()).collect();
+    let mut s = line(&head);
+    s.push_str(&line(&vec!["---".to_string(); head.len()]));
+    for r in rows {
+        s.push_str(&line(&display_row(r)));
+    }
+    s.push('\n');
+    s.push_str(&display_note(targets));
+    s.push('\n');
     s
 }
 
@@ -273,6 +305,13 @@ mod tests {
         let back = crate::files::table::parse(&c, "t.csv").unwrap();
         assert_eq!(back[0], r);
         let md = markdown(&[r], (120, 100));
-        assert!(md.contains("| 5.0 (7.4) | 4.0 (3.6) | 1.4 (5) | 5.0 |"), "{md}");
+        assert!(
+            md.contains("| 2 | 5.0 | 7.4 | 4.0 | 3.6 | 1.4 | 5 | 5.0 | 2 | 3.0 / 0.0 | – | – | 3.0 |"),
+            "{md}"
+        );
+        assert!(
+            md.starts_with("| goal selection | reps | validation RMSE [mm] | paper [mm] |"),
+            "{md}"
+        );
     }
 }

@@ -139,7 +139,16 @@ pub fn size_of(kind: Kind, report: &Report) -> (u32, u32) {
         }
         Kind::InterestGoals if n == 3 => (1500, 520),
         Kind::InterestGoals => (760, 640),
-        Kind::Arm => (1200, 640),
+        Kind::Arm => {
+            // One panel per OARBF start (one for the LLM alone), each about as wide as tall.
+            let panels = report.series.iter().find_map(|s| s.run.as_ref()).map_or(1, |r| {
+                let mut starts: Vec<usize> = r.queries.iter().map(|q| q.start).collect();
+                starts.sort_unstable();
+                starts.dedup();
+                starts.len().max(1)
+            }) as u32;
+            (640 * panels, 640)
+        }
     }
 }
 
@@ -196,12 +205,16 @@ pub fn draw_all(report: &Report, dir: &Path) -> Result<Vec<(String, String, Stri
         kind,
         series: None,
     };
+    let mut reps: Vec<usize> = report.series.iter().map(|s| s.reps).collect();
+    reps.sort_unstable();
+    reps.dedup();
+    let rmse_title = match reps[..] {
+        [1] | [] => "Validation RMSE over executed samples".to_string(),
+        [n] => format!("Validation RMSE over executed samples (mean ± std over {n} repetitions)"),
+        _ => "Validation RMSE over executed samples (mean ± std over the repetitions of each row)".to_string(),
+    };
     let mut figs = vec![
-        whole(
-            "rmse",
-            "Validation RMSE over executed samples (mean ± std over repetitions)",
-            Kind::Rmse { log: false },
-        ),
+        whole("rmse", &rmse_title, Kind::Rmse { log: false }),
         whole(
             "rmse_log",
             "Validation RMSE, logarithmic axis",
@@ -409,8 +422,28 @@ fn growth<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, report: &Report) ->
 
 const AXES: [&str; 3] = ["x", "y", "z"];
 
-/// A chart with equal scales on both axes around `points` (with a margin), its mesh and axis
-/// labels `x_desc`, `y_desc` drawn: the frame of every spatial panel.
+/// Margin, x-label height and y-label width of every spatial panel (pixels).
+const PANEL_MARGIN: u32 = 12;
+const PANEL_X_LABELS: u32 = 55;
+const PANEL_Y_LABELS: u32 = 75;
+
+/// Ranges around the box `(x0, x1) × (y0, y1)` (with a 10 % margin) that a `width` × `height`
+/// pixel plot shows at one scale on both axes: the same pixels per metre on x and y.
+fn equal_scale_ranges(
+    (x0, x1): (f64, f64),
+    (y0, y1): (f64, f64),
+    (width, height): (f64, f64),
+) -> ((f64, f64), (f64, f64)) {
+    let (w, h) = (width.max(1.0), height.max(1.0));
+    let (dx, dy) = (1.1 * (x1 - x0).max(1e-9), 1.1 * (y1 - y0).max(1e-9));
+    let px_per_m = (w / dx).min(h / dy);
+    let (hx, hy) = (0.5 * w / px_per_m, 0.5 * h / px_per_m);
+    let (cx, cy) = (0.5 * (x0 + x1), 0.5 * (y0 + y1));
+    ((cx - hx, cx + hx), (cy - hy, cy + hy))
+}
+
+/// A chart with equal scales on both axes (the same pixels per metre) around `points`, its
+/// mesh and axis labels `x_desc`, `y_desc` drawn: the frame of every spatial panel.
 fn square_chart<'a, DB: DrawingBackend>(
     area: &'a DrawingArea<DB, Shift>,
     title: &str,
@@ -418,16 +451,24 @@ fn square_chart<'a, DB: DrawingBackend>(
     (x_desc, y_desc): (&str, &str),
 ) -> Result<ChartContext<'a, DB, Cartesian2d<RangedCoordf64, RangedCoordf64>>, DrawError> {
     let (xs, ys): (Vec<f64>, Vec<f64>) = points.unzip();
-    let (x0, x1) = finite_range(xs.into_iter());
-    let (y0, y1) = finite_range(ys.into_iter());
-    let half = 0.55 * (x1 - x0).max(y1 - y0);
-    let (cx, cy) = (0.5 * (x0 + x1), 0.5 * (y0 + y1));
+    let (xr, yr) = (finite_range(xs.into_iter()), finite_range(ys.into_iter()));
+    // The plot is what the caption, the margins and the label areas leave of the area.
+    // (The caption takes its text height plus plotters' padding of up to 5 px above and below.)
+    let style: TextStyle = (FONT, LABEL).into();
+    let (_, text_h) = area.estimate_text_size(title, &style).map_err(e)?;
+    let caption_h = text_h + 2 * (text_h / 2).min(5);
+    let (w, h) = area.dim_in_pixel();
+    let plot = (
+        w.saturating_sub(2 * PANEL_MARGIN + PANEL_Y_LABELS) as f64,
+        h.saturating_sub(2 * PANEL_MARGIN + PANEL_X_LABELS + caption_h) as f64,
+    );
+    let ((x0, x1), (y0, y1)) = equal_scale_ranges(xr, yr, plot);
     let mut chart = ChartBuilder::on(area)
         .caption(title, (FONT, LABEL))
-        .margin(12)
-        .x_label_area_size(55)
-        .y_label_area_size(75)
-        .build_cartesian_2d(cx - half..cx + half, cy - half..cy + half)
+        .margin(PANEL_MARGIN)
+        .x_label_area_size(PANEL_X_LABELS)
+        .y_label_area_size(PANEL_Y_LABELS)
+        .build_cartesian_2d(x0..x1, y0..y1)
         .map_err(e)?;
     chart
         .configure_mesh()
@@ -747,19 +788,31 @@ fn arm<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, s: &Series, run: &RunF
         let frame = xs.iter().copied().zip(ys.iter().copied());
         let mut chart = square_chart(area, &title, frame, ("x [m]", "y [m]"))?;
         let c = colour(k);
-        for (i, q) in qs {
+        for (j, (i, q)) in qs.iter().enumerate() {
             if let Some(pts) = planar_points(body, q) {
-                chart
+                let line = chart
                     .draw_series(LineSeries::new(pts.clone(), c.stroke_width(3)))
                     .map_err(e)?;
+                if j == 0 {
+                    line.label("learned posture (links and joints)")
+                        .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 28, y)], c.stroke_width(3)));
+                }
                 chart
                     .draw_series(pts.iter().map(|p| Circle::new(*p, 3, c.filled())))
                     .map_err(e)?;
             }
             let t = &run.train[*i].target;
-            chart
+            let cross = chart
                 .draw_series(std::iter::once(Cross::new((t[0], t[1]), 7, BLACK.stroke_width(2))))
                 .map_err(e)?;
+            if j == 0 {
+                cross
+                    .label("its training target")
+                    .legend(|(x, y)| Cross::new((x + 14, y), 7, BLACK.stroke_width(2)));
+            }
+        }
+        if !qs.is_empty() {
+            legend(&mut chart, SeriesLabelPosition::LowerLeft)?;
         }
     }
     Ok(())
@@ -830,6 +883,44 @@ fn postures<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, s: &Series, run: 
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// Pixels per metre on x and y of a spatial panel of `size` around `points`.
+    fn scales(size: (u32, u32), points: &[(f64, f64)]) -> (f64, f64) {
+        register_font();
+        let mut buf = vec![0u8; (size.0 * size.1 * 3) as usize];
+        let root = BitMapBackend::with_buffer(&mut buf, size).into_drawing_area();
+        let chart = square_chart(&root, "panel", points.iter().copied(), ("x [m]", "y [m]")).unwrap();
+        // Over the whole plot, so that rounding to pixels is below 1 %.
+        let (x, y) = (chart.x_range(), chart.y_range());
+        let (a, b) = (
+            chart.backend_coord(&(x.start, y.start)),
+            chart.backend_coord(&(x.end, y.end)),
+        );
+        (
+            (b.0 - a.0) as f64 / (x.end - x.start),
+            (a.1 - b.1) as f64 / (y.end - y.start),
+        )
+    }
+
+    #[test]
+    fn spatial_panels_have_equal_scales_on_both_axes() {
+        // A wide arm in a wide figure, a tall one in a narrow figure, a single point.
+        for (size, pts) in [
+            ((1200, 640), vec![(-1.0, 0.0), (1.0, 0.4)]),
+            ((560, 900), vec![(0.0, -0.3), (0.2, 0.9)]),
+            ((640, 640), vec![(0.5, 0.5)]),
+        ] {
+            let (sx, sy) = scales(size, &pts);
+            assert!(sx > 0.0 && (sx - sy).abs() <= 0.01 * sx, "{size:?}: {sx} vs {sy} px/m");
+        }
+    }
+
+    #[test]
+    fn equal_scale_ranges_cover_the_points() {
+        let ((x0, x1), (y0, y1)) = equal_scale_ranges((0.0, 2.0), (0.0, 0.5), (1000.0, 500.0));
+        assert!(x0 < 0.0 && x1 > 2.0 && y0 < 0.0 && y1 > 0.5);
+        assert!(((x1 - x0) / (y1 - y0) - 2.0).abs() < 1e-12);
+    }
 
     #[test]
     fn tick_labels_are_short() {

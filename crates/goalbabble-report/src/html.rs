@@ -20,8 +20,9 @@ pub fn write(report: &Report, figures: &[(String, String, String)], dir: &Path) 
     h.push_str(&format!("<title>goalbabble: {}</title>\n", escape(&report.title)));
     h.push_str(
         "<style>body{font-family:sans-serif;max-width:1300px;margin:2em auto;padding:0 1em;color:#222}\
-         table{border-collapse:collapse;margin:1em 0}td,th{border:1px solid #bbb;padding:4px 8px;text-align:left}\
-         th{background:#eee}figure{margin:2em 0}img{max-width:100%;border:1px solid #ddd}\
+         table{border-collapse:collapse;margin:1em 0 .3em;font-size:.92em}td,th{border:1px solid #bbb;padding:4px 7px}\
+         th{background:#eee;text-align:center;vertical-align:bottom}td{text-align:right}td:first-child{text-align:left}\
+         .note{font-size:.9em;color:#444;margin:0 0 1.5em}figure{margin:2em 0}img{max-width:100%;border:1px solid #ddd}\
          figcaption{font-size:1.05em;margin:.4em 0}</style>\n</head>\n<body>\n",
     );
     h.push_str(&format!("<h1>goalbabble: {}</h1>\n", escape(&report.title)));
@@ -44,6 +45,9 @@ pub fn write(report: &Report, figures: &[(String, String, String)], dir: &Path) 
             h.push_str("</tr>\n");
         }
         h.push_str("</table>\n");
+    }
+    if let Some(note) = &report.note {
+        h.push_str(&format!("<p class=\"note\">{}</p>\n", escape(note)));
     }
     for (title, png, svg) in figures {
         h.push_str(&format!(

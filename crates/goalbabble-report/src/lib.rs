@@ -20,6 +20,7 @@ use goalbabble_lab::files::summary::SummaryFile;
 use goalbabble_lab::files::table;
 use goalbabble_lab::files::targets::{self, TargetRow};
 use goalbabble_lab::files::{interest, read_text, FileError};
+use goalbabble_lab::table1;
 use thiserror::Error;
 
 /// Why a folder could not be plotted.
@@ -86,8 +87,10 @@ pub struct Report {
     pub title: String,
     /// The series to draw.
     pub series: Vec<Series>,
-    /// The summary as rows of (label, value) cells, header first.
+    /// The summary as rows of cells, header first: ours beside the paper's where it has a figure.
     pub table: Vec<Vec<String>>,
+    /// A sentence under the table (what the figures are), if any.
+    pub note: Option<String>,
 }
 
 /// The postures a per-joint value stands for, for `m` joints.
@@ -186,40 +189,18 @@ pub fn load(dir: &Path) -> Result<Report, ReportError> {
         for r in &rows {
             all.push(series(&dir.join(&r.method), &r.method, &r.label)?);
         }
-        let mut cells: Vec<Vec<String>> = Vec::new();
-        let mut lines = text.lines();
-        if let Some(h) = lines.next() {
-            cells.push(h.split(',').map(str::to_string).collect());
-        }
-        let f = |v: f64| format!("{v:.3}");
-        let o = |v: Option<f64>| v.map(f).unwrap_or_default();
-        for r in &rows {
-            cells.push(vec![
-                r.method.clone(),
-                r.label.clone(),
-                r.reps.to_string(),
-                f(r.val_rmse_mm),
-                f(r.test_rmse_mm),
-                f(r.std_mm),
-                f(r.median_mm),
-                f(r.std_epochs_mm),
-                r.converge_epoch.to_string(),
-                f(r.missed_targets),
-                f(r.missed_test),
-                f(r.prototypes),
-                o(r.consistency),
-                o(r.neurons),
-                f(r.wall_s),
-                f(r.paper_val_rmse_mm),
-                f(r.paper_test_rmse_mm),
-                f(r.paper_std_mm),
-            ]);
-        }
+        let mut cells: Vec<Vec<String>> = vec![table1::DISPLAY_HEADER.iter().map(|h| h.to_string()).collect()];
+        cells.extend(rows.iter().map(table1::display_row));
+        let targets = all
+            .iter()
+            .find_map(|s| s.run.as_ref())
+            .map(|r| (r.train.len(), r.test.len()));
         return Ok(Report {
             dir: dir.to_path_buf(),
             title: "Table I".into(),
             series: all,
             table: cells,
+            note: targets.map(table1::display_note),
         });
     }
     if !dir.join("summary.json").exists() || !dir.join("epochs.csv").exists() {
@@ -227,73 +208,98 @@ pub fn load(dir: &Path) -> Result<Report, ReportError> {
     }
     let summary = SummaryFile::read(dir)?;
     let name = summary.name().to_string();
-    let mut cells = vec![vec!["figure".to_string(), "value".to_string()]];
-    let mut add = |label: &str, value: String| cells.push(vec![label.to_string(), value]);
-    add("config", name.clone());
+    let paper = summary.config().paper.clone();
+    let show = |v: Option<f64>| v.map_or("–".into(), |v| format!("{v}"));
+    let (paper_val, paper_test) = match &paper {
+        Some(p) => (show(p.validation_rmse_mm), show(p.test_rmse_mm)),
+        None => (String::new(), String::new()),
+    };
+    let mut cells = vec![vec!["figure".to_string(), "this run".to_string()]];
+    if paper.is_some() {
+        cells[0].push("paper".into());
+    }
+    let mut add = |label: &str, value: String, theirs: &str| {
+        let mut row = vec![label.to_string(), value];
+        if paper.is_some() {
+            row.push(theirs.to_string());
+        }
+        cells.push(row);
+    };
+    add("config", name.clone(), "");
+    let note;
     match &summary {
         SummaryFile::Run(s) => {
-            add("seed", s.seed.to_string());
-            add("executed samples", s.samples.to_string());
-            add("validation RMSE [mm]", mm(s.validation.rmse_m));
-            add("test RMSE [mm]", mm(s.test.rmse_m));
+            note = None;
+            add("seed", s.seed.to_string(), "");
+            add("executed samples", s.samples.to_string(), "");
+            let what = if s.oarbf.is_some() { "LLM " } else { "" };
+            add(
+                &format!("{what}validation RMSE [mm]"),
+                mm(s.validation.rmse_m),
+                &paper_val,
+            );
+            add(&format!("{what}test RMSE [mm]"), mm(s.test.rmse_m), &paper_test);
             if let (Some(v), Some(t)) = (s.validation.observed_rmse_m, s.test.observed_rmse_m) {
                 add(
                     "validation / test RMSE as observed [mm]",
                     format!("{} / {}", mm(v), mm(t)),
+                    "",
                 );
             }
-            add("LLM prototypes", s.prototypes.to_string());
+            add("LLM prototypes", s.prototypes.to_string(), "");
             if let Some(o) = &s.oarbf {
-                add("OARBF neurons", o.neurons.to_string());
+                add("OARBF neurons", o.neurons.to_string(), "");
                 add(
                     "OARBF training / test RMSE [mm]",
                     format!("{} / {}", mm(o.train.rmse_m), mm(o.test.rmse_m)),
+                    "",
                 );
-                add("consistency", format!("{:.1} %", 100.0 * o.consistency));
+                add("consistent [%]", format!("{:.1}", 100.0 * o.consistency), "");
             }
         }
         SummaryFile::Repetitions(s) => {
-            add("seed", s.seed.to_string());
-            add("repetitions", s.reps.to_string());
-            add("executed samples", format!("{}", s.samples));
+            note = Some(format!("Mean ± std over {} repetitions.", s.reps));
+            add("seed", s.seed.to_string(), "");
+            add("repetitions", s.reps.to_string(), "");
+            add("executed samples", format!("{}", s.samples), "");
             let what = if s.oarbf.is_some() { "OARBF " } else { "" };
             add(
                 &format!("{what}validation RMSE [mm]"),
                 format!("{} ± {}", mm(s.validation.mean_m), mm(s.validation.std_m)),
+                &paper_val,
             );
             add(
                 &format!("{what}test RMSE [mm]"),
                 format!("{} ± {}", mm(s.test.mean_m), mm(s.test.std_m)),
+                &paper_test,
             );
             if let (Some(v), Some(t)) = (s.validation.observed_mean_m, s.test.observed_mean_m) {
                 add(
                     "validation / test RMSE as observed [mm]",
                     format!("{} / {}", mm(v), mm(t)),
+                    "",
                 );
             }
-            add("LLM prototypes", format!("{}", s.prototypes));
+            add("LLM prototypes", format!("{}", s.prototypes), "");
             if let Some(o) = &s.oarbf {
-                add("OARBF neurons", format!("{:.0}", o.neurons));
-                add("consistency", format!("{:.1} %", 100.0 * o.consistency.mean));
+                add("OARBF neurons", format!("{:.0}", o.neurons), "");
+                add("consistent [%]", format!("{:.1}", 100.0 * o.consistency.mean), "");
             }
         }
     }
-    if let Some(p) = &summary.config().paper {
-        let show = |v: Option<f64>| v.map_or("–".into(), |v| format!("{v}"));
-        add(
-            "paper: validation / test RMSE [mm]",
-            format!("{} / {}", show(p.validation_rmse_mm), show(p.test_rmse_mm)),
-        );
-        if !p.note.is_empty() {
-            add("paper", p.note.clone());
+    let note = match (&paper, note) {
+        (Some(p), n) if !p.note.is_empty() => {
+            Some(format!("{}Paper: {}", n.map_or(String::new(), |n| n + " "), p.note))
         }
-    }
+        (_, n) => n,
+    };
     let one = series(dir, &name, &name)?;
     Ok(Report {
         dir: dir.to_path_buf(),
         title: name,
         series: vec![one],
         table: cells,
+        note,
     })
 }
 

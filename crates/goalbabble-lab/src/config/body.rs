@@ -20,13 +20,17 @@ pub enum RawBody {
         joints: usize,
         /// Link lengths (m).
         link_length: PerJoint,
-        /// Direction of the stretched arm from the x axis (rad).
+        /// Direction of the stretched arm from the x axis (rad; default 0).
+        #[serde(default)]
         base_angle: f64,
-        /// Lower joint limits (rad).
+        /// Lower joint limits (rad; default −π).
+        #[serde(default = "minus_pi")]
         joint_min: PerJoint,
-        /// Upper joint limits (rad).
+        /// Upper joint limits (rad; default π).
+        #[serde(default = "plus_pi")]
         joint_max: PerJoint,
-        /// Gaussian observation noise per coordinate (m).
+        /// Gaussian observation noise per coordinate (m; default 0).
+        #[serde(default)]
         noise_sigma: f64,
     },
     /// A serial chain from a URDF file (relative to the config file's folder).
@@ -194,6 +198,14 @@ pub fn robot_body(spec: &str) -> Result<Option<RawBody>, ConfigError> {
         )));
     }
     Ok(Some(parse(None, Some(spec), &[])?.body))
+}
+
+fn minus_pi() -> PerJoint {
+    PerJoint::One(-std::f64::consts::PI)
+}
+
+fn plus_pi() -> PerJoint {
+    PerJoint::One(std::f64::consts::PI)
 }
 
 /// A noise-free body from a `--robot` spec (for `fk`, `reach`, `serve-sim`, `init`): as

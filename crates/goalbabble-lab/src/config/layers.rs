@@ -99,10 +99,22 @@ fn merge(base: &mut toml::Table, over: toml::Table, path: &str, notes: &mut Vec<
     }
 }
 
-/// Parses TOML text; `what` names it in errors (the message has its line and column).
+/// Parses TOML text; `what` names it in errors (the message has its line and column, and the
+/// line itself, cut to 120 characters when it is longer).
 pub(super) fn parse_table(text: &str, what: &str) -> Result<toml::Table, ConfigError> {
     text.parse::<toml::Table>()
-        .map_err(|e| ConfigError::Parse(format!("{what}: {e}")))
+        .map_err(|e| ConfigError::Parse(format!("{what}: {}", shorten_lines(&e.to_string(), 120))))
+}
+
+/// `text` with every line longer than `max` characters cut to `max` and marked with "…".
+fn shorten_lines(text: &str, max: usize) -> String {
+    text.lines()
+        .map(|l| match l.char_indices().nth(max) {
+            Some((cut, _)) => format!("{}…", &l[..cut]),
+            None => l.to_string(),
+        })
+        .collect::<Vec<_>>()
+        .join("\n")
 }
 
 /// Parses a `--set` value as TOML (`0.5`, `true`, `[1, 2]`, `"text"`), or else as a bare string.

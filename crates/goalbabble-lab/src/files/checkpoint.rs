@@ -38,6 +38,7 @@ pub struct RunState {
     /// The stream of the "as observed" evaluation noise.
     pub eval_rng: Rng,
     /// Why the run stopped early, if it did.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub stopped: Option<String>,
     /// Sum of the weights of the epoch in progress, and its samples.
     pub weight_sum: f64,
@@ -58,8 +59,10 @@ pub struct CheckpointFile {
     /// The folder relative paths in the config are resolved against.
     pub base_dir: PathBuf,
     /// The remote robot (`--robot`), if the run learned on one.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub robot: Option<String>,
     /// The simulated body's observation-noise stream, for a simulated body.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub body_rng: Option<Rng>,
     /// Whether the run had finished (its results are written).
     pub finished: bool,

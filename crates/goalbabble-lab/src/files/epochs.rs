@@ -26,6 +26,7 @@ pub struct EpochRow {
     /// Largest validation error (m).
     pub val_max_m: f64,
     /// Validation RMSE as observed, for noisy bodies (m).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub val_observed_rmse_m: Option<f64>,
     /// Mean sample weight `w` during the epoch.
     pub mean_weight: f64,
@@ -132,7 +133,8 @@ mod tests {
         ];
         let text = write(&rows);
         assert_eq!(text.lines().next(), Some(HEADER));
-        assert_eq!(super::super::serde_header(&rows[0]), HEADER);
+        // (A row with every optional field present: None is left out of JSON checkpoints.)
+        assert_eq!(super::super::serde_header(&rows[1]), HEADER);
         let json = serde_json::to_string(&rows).unwrap();
         assert_eq!(
             serde_json::from_str::<Vec<EpochRow>>(&json).unwrap(),

@@ -62,13 +62,14 @@ pub struct GoalBabblerParams {
     /// Goal selection.
     pub selector: SelectorParams,
     /// The OARBF, when it learns alongside.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub oarbf: Option<OarbfSetup>,
     /// OEMR passes over each epoch's samples at its end (0: no replay).
     pub replay_passes: usize,
     /// Executed samples per epoch `M`.
     pub samples_per_epoch: usize,
     /// Observed positions farther than this from the first home's hand position (m) are refused
-    /// as implausible, like a non-finite reading (`inf`: none).
+    /// as implausible, like a non-finite reading (`inf`: only those at a non-finite distance).
     #[serde(with = "crate::nonfinite")]
     pub plausible_distance: f64,
 }
@@ -257,6 +258,7 @@ impl GoalBabblerParams {
 pub struct GoalBabblerBuilder {
     params: GoalBabblerParams,
     home_as_goal: bool,
+    plausible_set: bool,
     seed: u64,
     repetition: u64,
 }
@@ -282,6 +284,7 @@ impl GoalBabbler {
                 plausible_distance: f64::INFINITY,
             },
             home_as_goal: false,
+            plausible_set: false,
             seed: 1,
             repetition: 0,
         }
@@ -343,9 +346,12 @@ impl GoalBabblerBuilder {
     }
 
     /// Refuses observed positions farther than `distance` (m) from the home's hand position, as
-    /// implausible readings (default: no limit).
+    /// implausible readings (`inf`: only non-finite distances). Default: 1000 × the distance of
+    /// the farthest goal from home, at least 1000 m; far beyond any arm's reach, near enough to
+    /// catch a reading in wrong units or a garbage value.
     pub fn plausible_distance(mut self, distance: f64) -> Self {
         self.params.plausible_distance = distance;
+        self.plausible_set = true;
         self
     }
 
@@ -377,6 +383,16 @@ impl GoalBabblerBuilder {
             points.push(x.clone());
             params.goals = Targets::new(params.goals.n(), &points)
                 .map_err(|_| BuildError::Shape("the goals should be at least one finite point"))?;
+        }
+        if !self.plausible_set {
+            let home = &params.phases[0].home.x;
+            let farthest = params
+                .goals
+                .iter()
+                .filter(|g| g.len() == home.len())
+                .map(|g| crate::distance(g, home))
+                .fold(1.0, f64::max);
+            params.plausible_distance = 1000.0 * farthest;
         }
         params.check()?;
         // Every phase's fresh LLM must start; checked here so that a phase change cannot fail.

@@ -135,7 +135,7 @@ pub enum BabblerError {
         got: Vec<f64>,
     },
     /// A learner diverged (too large a learning rate); the model stays finite.
-    #[error("the {learner} diverged at sample {sample}: {reason}")]
+    #[error("at sample {sample}, {reason}")]
     Diverged {
         /// The sample (1-based) at which it was detected.
         sample: u64,
@@ -563,7 +563,7 @@ impl GoalBabbler {
     fn plausible(&self, x: &[f64]) -> Result<(), BabblerError> {
         let distance = dist(x, &self.params.phases[0].home.x);
         let limit = self.params.plausible_distance;
-        if distance > limit {
+        if !distance.is_finite() || distance > limit {
             return Err(BabblerError::ObservedImplausible { distance, limit });
         }
         Ok(())
@@ -737,6 +737,7 @@ pub struct Model {
     /// The LLM.
     pub llm: LlmModel,
     /// The OARBF, when it learned alongside.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub oarbf: Option<OarbfModel>,
 }
 

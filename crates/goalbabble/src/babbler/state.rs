@@ -18,6 +18,7 @@ use crate::rng::Rng;
 pub struct GoalBabblerState {
     params: GoalBabblerParams,
     llm: LlmModel,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     oarbf: Option<OarbfModel>,
     phase_llms: Vec<LlmModel>,
     selector: Selector,
@@ -27,6 +28,7 @@ pub struct GoalBabblerState {
     goal_rng: Rng,
     motion: Motion,
     progress: Progress,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     pending: Option<Pending>,
 }
 

@@ -138,6 +138,115 @@ fn refusals_are_skipped_and_too_many_stop_cleanly() {
     assert!(b.inverse(&[0.3, 0.3]).unwrap().iter().all(|v| v.is_finite()));
 }
 
+/// A body that reports `x = [1e300, -1e300]` (or `[7e3, 0]`, finite but far) for every `every`-th
+/// command.
+struct Garbage {
+    inner: SimBody,
+    every: u64,
+    count: u64,
+    far: bool,
+}
+
+impl Body for Garbage {
+    fn m(&self) -> usize {
+        self.inner.m()
+    }
+    fn n(&self) -> usize {
+        self.inner.n()
+    }
+    fn limits(&self) -> &JointLimits {
+        self.inner.limits()
+    }
+    fn execute(&mut self, q: &[f64], x: &mut [f64]) -> Result<(), BodyError> {
+        self.count += 1;
+        self.inner.execute(q, x)?;
+        if self.count.is_multiple_of(self.every) {
+            let bad = if self.far { [7e3, 0.0] } else { [1e300, -1e300] };
+            x.copy_from_slice(&bad);
+        }
+        Ok(())
+    }
+    fn kinematics(&self) -> Option<&dyn Kinematics> {
+        self.inner.kinematics()
+    }
+    fn observation_noise(&self) -> f64 {
+        0.0
+    }
+}
+
+#[test]
+fn implausible_readings_are_skipped_and_never_learned() {
+    for far in [false, true] {
+        let mut b = builder().build().unwrap();
+        // The default: 1000 × the farthest goal's distance from home, at least 1000 m.
+        assert_eq!(b.params().plausible_distance, 1000.0);
+        let mut body = Garbage {
+            inner: body(0).inner,
+            every: 5,
+            count: 0,
+            far,
+        };
+        for _ in 0..400 {
+            b.step(&mut body).unwrap();
+        }
+        // 499 commands: every 5th (99) skipped as a failed one, 400 learned.
+        assert_eq!((b.samples(), b.refused()), (400, 99), "far = {far}");
+        let llm = serde_json::to_string(&b.to_model().llm).unwrap();
+        assert!(
+            !llm.contains("null") && !llm.contains("e300"),
+            "nothing of it learned: {llm}"
+        );
+        assert!(b.llm().prototypes() > 0);
+        // Through the pull API: an error, and nothing changes.
+        b.next_command();
+        let before = serde_json::to_string(&b.state()).unwrap();
+        let e = b.observe(Outcome::Observed(&[1e300, -1e300])).unwrap_err();
+        assert!(matches!(e, BabblerError::ObservedImplausible { .. }), "{e}");
+        assert!(e.to_string().contains("a wrong unit or a bad reading?"), "{e}");
+        assert_eq!(serde_json::to_string(&b.state()).unwrap(), before);
+    }
+    // A configured limit refuses what the default lets through.
+    let mut b = builder().plausible_distance(2.0).build().unwrap();
+    b.next_command();
+    assert!(matches!(
+        b.observe(Outcome::Observed(&[3.0, 0.0])),
+        Err(BabblerError::ObservedImplausible { limit, .. }) if limit == 2.0
+    ));
+}
+
+#[test]
+fn a_diverging_llm_stops_with_the_sample_and_keeps_a_finite_model() {
+    let mut b = builder()
+        .llm(LlmParams {
+            eta: 30.0,
+            radius: 0.1,
+            width: 0.1,
+            cutoff: 4.0,
+        })
+        .build()
+        .unwrap();
+    let mut body = body(0);
+    let mut stopped = None;
+    for _ in 0..5000 {
+        match b.step(&mut body) {
+            Ok(_) => {}
+            Err(e) => {
+                stopped = Some(e);
+                break;
+            }
+        }
+    }
+    let Some(BabblerError::Diverged { sample, learner, .. }) = stopped else {
+        panic!("η = 30 should diverge: {stopped:?}");
+    };
+    assert_eq!(learner, "LLM");
+    assert_eq!(sample, b.samples() + 1, "the sample it diverged at is not counted");
+    let llm = serde_json::to_string(&b.to_model().llm).unwrap();
+    assert!(!llm.contains("null"), "the model stays finite: {llm}");
+    assert!(b.llm().prototypes() > 0);
+    assert!(b.inverse(&[0.3, 0.3]).unwrap().iter().all(|v| v.is_finite()));
+}
+
 /// The pull API with the caller's own loop and forward model learns exactly what `step` learns.
 #[test]
 fn the_pull_loop_and_step_learn_the_same() {

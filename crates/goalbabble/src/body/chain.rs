@@ -271,6 +271,41 @@ impl Kinematics for SerialChain {
         x[1] = v[1];
         x[2] = v[2];
     }
+    /// The geometric Jacobian from root to tool in `O(m)`: joint `j` at `o_j` with axis `a_j`
+    /// (both in the root frame) contributes `a_j × (x − o_j)` (revolute) or `a_j` (prismatic) to
+    /// its column; a mimic joint adds `multiplier ·` its own to its master's.
+    fn jacobian_unchecked(&self, q: &[f64], x: &[f64], jac: &mut nalgebra::DMatrix<f64>) {
+        jac.fill(0.0);
+        let xe = Vector3::new(x[0], x[1], x[2]);
+        let (mut r, mut p) = (Matrix3::<f64>::identity(), Vector3::<f64>::zeros());
+        for j in &self.joints {
+            let (col, scale, qi) = match j.source {
+                Source::Own(k) => (k, 1.0, q[k]),
+                Source::Mimic {
+                    master,
+                    multiplier,
+                    offset,
+                } => (master, multiplier, multiplier * q[master] + offset),
+            };
+            p += r * j.trans;
+            r *= j.rot;
+            let a = r * j.unit;
+            let d = match j.kind {
+                JointKind::Prismatic => {
+                    p += a * qi;
+                    a
+                }
+                _ => {
+                    let d = a.cross(&(xe - p));
+                    r *= Rotation3::from_axis_angle(&Unit::new_unchecked(j.unit), qi).matrix();
+                    d
+                }
+            };
+            for i in 0..3 {
+                jac[(i, col)] += scale * d[i];
+            }
+        }
+    }
 }
 
 /// Baxter's left arm as built in (docs/design.md §2, from Rethink Robotics' `baxter_description`): root
@@ -441,6 +476,74 @@ mod tests {
             for i in 0..3 {
                 assert!((xa[i] - xb[i]).abs() < 1e-12, "{axis:?}: {xa:?} vs {xb:?}");
             }
+        }
+    }
+
+    #[test]
+    fn the_geometric_jacobian_is_the_finite_difference_one() {
+        // Revolute about z, a fixed joint mid-chain, prismatic along a tilted axis, revolute about
+        // a general axis, a mimic of the first joint, and Baxter.
+        let mut joints = vec![
+            joint(
+                "a",
+                [0.0, 0.0, 0.2],
+                [0.1, 0.0, 0.3],
+                [0.0, 0.0, 1.0],
+                JointKind::Revolute,
+            ),
+            joint(
+                "fix",
+                [0.3, 0.0, 0.0],
+                [0.0, 0.4, 0.0],
+                [0.0, 0.0, 1.0],
+                JointKind::Fixed,
+            ),
+            joint(
+                "s",
+                [0.1, 0.1, 0.0],
+                [0.0, 0.0, 0.0],
+                [1.0, 0.0, 1.0],
+                JointKind::Prismatic,
+            ),
+            joint(
+                "g",
+                [0.0, 0.2, 0.1],
+                [0.2, -0.3, 0.1],
+                [0.3, 1.0, -0.5],
+                JointKind::Revolute,
+            ),
+            joint(
+                "f",
+                [0.2, 0.0, 0.0],
+                [0.0, 0.0, 0.0],
+                [0.0, 1.0, 0.0],
+                JointKind::Revolute,
+            ),
+        ];
+        joints[4].mimic = Some(Mimic {
+            joint: "a".into(),
+            multiplier: -0.7,
+            offset: 0.2,
+        });
+        let c = SerialChain::new(
+            &joints,
+            JointLimits::new(vec![-3.0, 0.0, -3.0], vec![3.0, 0.5, 3.0]).unwrap(),
+            [0.05, 0.02, 0.1],
+        )
+        .unwrap();
+        let bax = baxter_left();
+        for (kin, q) in [
+            (&c as &dyn Kinematics, vec![0.4, 0.2, -1.1]),
+            (&c, vec![-2.0, 0.45, 2.5]),
+            (&bax, vec![0.1, -0.5, 0.3, 1.2, -0.4, 0.9, 0.2]),
+        ] {
+            let (n, m) = (kin.n(), kin.m());
+            let mut x = vec![0.0; n];
+            kin.fk_unchecked(&q, &mut x);
+            let (mut exact, mut fd) = (nalgebra::DMatrix::zeros(n, m), nalgebra::DMatrix::zeros(n, m));
+            kin.jacobian_unchecked(&q, &x, &mut exact);
+            crate::body::finite_difference_jacobian(kin, &q, &x, &mut fd);
+            assert!((&exact - &fd).amax() < 1e-5, "{exact} vs {fd}");
         }
     }
 

@@ -1,5 +1,5 @@
-//! Numerical inverse kinematics on a known [`Kinematics`] model: damped least squares with a
-//! finite-difference Jacobian, from several starts. Used only to decide whether a generated target
+//! Numerical inverse kinematics on a known [`Kinematics`] model: damped least squares with the
+//! model's Jacobian ([`Kinematics::jacobian_unchecked`]), from several starts. Used only to decide whether a generated target
 //! is reachable (docs/design.md §8: "keeping only reachable ones"), never by the learner.
 
 use nalgebra::{DMatrix, DVector};
@@ -37,7 +37,6 @@ pub fn solve(kin: &dyn Kinematics, target: &[f64], search: &ReachSearch, rng: &m
     let mut x = vec![0.0; n];
     let mut xp = vec![0.0; n];
     let mut jac = DMatrix::<f64>::zeros(n, m);
-    let h = 1e-6;
     for start in 0..search.starts {
         let mut q: Vec<f64> = if start == 0 {
             limits.mid()
@@ -53,15 +52,7 @@ pub fn solve(kin: &dyn Kinematics, target: &[f64], search: &ReachSearch, rng: &m
             if err < search.tolerance {
                 return Some(q);
             }
-            for j in 0..m {
-                let keep = q[j];
-                q[j] = keep + h;
-                kin.fk_unchecked(&q, &mut xp);
-                q[j] = keep;
-                for i in 0..n {
-                    jac[(i, j)] = (xp[i] - x[i]) / h;
-                }
-            }
+            kin.jacobian_unchecked(&q, &x, &mut jac);
             let e = DVector::from_iterator(n, target.iter().zip(&x).map(|(t, v)| t - v));
             let jjt = &jac * jac.transpose() + DMatrix::identity(n, n) * (lambda * lambda);
             let Some(y) = jjt.lu().solve(&e) else { break };
@@ -92,23 +83,14 @@ pub fn solve(kin: &dyn Kinematics, target: &[f64], search: &ReachSearch, rng: &m
     None
 }
 
-/// The manipulability `sqrt(det(J Jᵀ))` of the arm at `q` (finite-difference Jacobian): 0 at a
+/// The manipulability `sqrt(det(J Jᵀ))` of the arm at `q` (the model's Jacobian): 0 at a
 /// singular posture, larger where small joint motions move the hand in every direction.
 pub fn manipulability(kin: &dyn Kinematics, q: &[f64]) -> f64 {
     let (m, n) = (kin.m(), kin.n());
-    let (mut x, mut xp) = (vec![0.0; n], vec![0.0; n]);
+    let mut x = vec![0.0; n];
     let mut jac = DMatrix::<f64>::zeros(n, m);
-    let mut qh = q.to_vec();
-    let h = 1e-6;
     kin.fk_unchecked(q, &mut x);
-    for j in 0..m {
-        qh[j] = q[j] + h;
-        kin.fk_unchecked(&qh, &mut xp);
-        qh[j] = q[j];
-        for i in 0..n {
-            jac[(i, j)] = (xp[i] - x[i]) / h;
-        }
-    }
+    kin.jacobian_unchecked(q, &x, &mut jac);
     (&jac * jac.transpose()).determinant().max(0.0).sqrt()
 }
 

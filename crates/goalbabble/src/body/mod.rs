@@ -170,6 +170,13 @@ pub trait Kinematics: Send + Sync {
     /// `x = f(q)` without checks: `q.len() == m`, `x.len() == n` are the caller's promise.
     /// Allocation-free.
     fn fk_unchecked(&self, q: &[f64], x: &mut [f64]);
+    /// The Jacobian `J = ∂f/∂q` (`n × m`) at `q`, given `x = f(q)`, without checks (the lengths
+    /// and `jac`'s shape are the caller's promise). The default is [`finite_difference_jacobian`]
+    /// (`m` evaluations of `f`); the built-in models give their closed forms in `O(m)`. Used by
+    /// the numerical IK of [`ik`], never by the learner.
+    fn jacobian_unchecked(&self, q: &[f64], x: &[f64], jac: &mut nalgebra::DMatrix<f64>) {
+        finite_difference_jacobian(self, q, x, jac);
+    }
     /// `x = f(q)`, checking the lengths and that `q` is finite.
     fn fk(&self, q: &[f64], x: &mut [f64]) -> Result<(), BodyError> {
         check_command(self.m(), q)?;
@@ -182,6 +189,27 @@ pub trait Kinematics: Send + Sync {
         }
         self.fk_unchecked(q, x);
         Ok(())
+    }
+}
+
+/// Forward differences `J[i][j] = (f_i(q + h e_j) − x_i) / h` with `h = 1e-6`, given `x = f(q)`:
+/// the Jacobian of any [`Kinematics`], at `m` evaluations of `f`.
+pub fn finite_difference_jacobian<K: Kinematics + ?Sized>(
+    kin: &K,
+    q: &[f64],
+    x: &[f64],
+    jac: &mut nalgebra::DMatrix<f64>,
+) {
+    let h = 1e-6;
+    let mut qh = q.to_vec();
+    let mut xp = vec![0.0; x.len()];
+    for j in 0..q.len() {
+        qh[j] = q[j] + h;
+        kin.fk_unchecked(&qh, &mut xp);
+        qh[j] = q[j];
+        for i in 0..x.len() {
+            jac[(i, j)] = (xp[i] - x[i]) / h;
+        }
     }
 }
 

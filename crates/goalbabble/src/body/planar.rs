@@ -81,6 +81,20 @@ impl Kinematics for PlanarArm {
         x[0] = px;
         x[1] = py;
     }
+    /// `∂x/∂q_j = Σ_{i≥j} l_i (−sin φ_i, cos φ_i)`: each link's term, then suffix sums, in `O(m)`.
+    fn jacobian_unchecked(&self, q: &[f64], _x: &[f64], jac: &mut nalgebra::DMatrix<f64>) {
+        let mut phi = self.base_angle;
+        for (i, (l, qi)) in self.links.iter().zip(q).enumerate() {
+            phi += qi;
+            let (s, c) = phi.sin_cos();
+            jac[(0, i)] = -l * s;
+            jac[(1, i)] = l * c;
+        }
+        for i in (0..self.links.len().saturating_sub(1)).rev() {
+            jac[(0, i)] += jac[(0, i + 1)];
+            jac[(1, i)] += jac[(1, i + 1)];
+        }
+    }
 }
 
 #[cfg(test)]
@@ -119,6 +133,19 @@ mod tests {
         let pts = arm.joint_positions(&q);
         assert_eq!(pts.len(), 11);
         assert!((pts[10][0] - x[0]).abs() < 1e-12);
+    }
+
+    #[test]
+    fn the_closed_form_jacobian_is_the_finite_difference_one() {
+        let arm = PlanarArm::new(vec![0.3, 0.2, 0.1, 0.25], 0.4, limits(4)).unwrap();
+        for q in [[0.0; 4], [0.3, -1.2, 2.0, 0.7], [-2.5, 0.1, 1.3, -0.4]] {
+            let mut x = [0.0; 2];
+            arm.fk_unchecked(&q, &mut x);
+            let (mut exact, mut fd) = (nalgebra::DMatrix::zeros(2, 4), nalgebra::DMatrix::zeros(2, 4));
+            arm.jacobian_unchecked(&q, &x, &mut exact);
+            crate::body::finite_difference_jacobian(&arm, &q, &x, &mut fd);
+            assert!((&exact - &fd).amax() < 1e-5, "{exact} vs {fd}");
+        }
     }
 
     #[test]

@@ -7,7 +7,8 @@
 //! declarations is accepted (xacro leaves `xmlns:xacro` in its output); real xacro content —
 //! elements in the xacro namespace, `${…}` or `$(…)` substitutions — is refused; a `<limit>`
 //! without `velocity` (which goalbabble does not use) is completed; files with more than
-//! [`MAX_JOINTS`] joints or larger than [`MAX_URDF_BYTES`] are refused before they are parsed.
+//! [`MAX_JOINTS`] joints, larger than [`MAX_URDF_BYTES`] or nested deeper than [`MAX_URDF_DEPTH`]
+//! are refused before they are parsed.
 
 use std::collections::HashMap;
 
@@ -16,6 +17,46 @@ use super::{BodyError, JointLimits};
 
 /// The largest URDF file read (bytes).
 pub const MAX_URDF_BYTES: usize = 64 << 20;
+
+/// The deepest element nesting read (URDF needs about 5 levels: robot, link, visual, geometry,
+/// mesh); deeper files are refused before they are parsed, so that nothing recurses too deep.
+pub const MAX_URDF_DEPTH: usize = 200;
+
+/// The deepest nesting of elements in `text`, counted on the raw text (comments, CDATA,
+/// declarations and self-closing elements do not nest); stops counting past `limit`.
+fn nesting_depth(text: &str, limit: usize) -> usize {
+    let b = text.as_bytes();
+    let (mut i, mut depth, mut deepest) = (0, 0usize, 0usize);
+    while let Some(k) = b[i..].iter().position(|&c| c == b'<') {
+        i += k;
+        let rest = &text[i..];
+        let skip_to = |end: &str| rest.find(end).map_or(b.len(), |e| i + e + end.len());
+        if rest.starts_with("<!--") {
+            i = skip_to("-->");
+        } else if rest.starts_with("<![CDATA[") {
+            i = skip_to("]]>");
+        } else if rest.starts_with("<?") || rest.starts_with("<!") {
+            i = skip_to(">");
+        } else if rest.starts_with("</") {
+            depth = depth.saturating_sub(1);
+            i = skip_to(">");
+        } else {
+            let end = rest.find('>').map_or(b.len(), |e| i + e);
+            if end == b.len() || b[end - 1] != b'/' {
+                depth += 1;
+                deepest = deepest.max(depth);
+                if deepest > limit {
+                    return deepest;
+                }
+            }
+            i = (end + 1).min(b.len());
+        }
+        if i >= b.len() {
+            break;
+        }
+    }
+    deepest
+}
 
 /// The message for xacro content, with what gave it away.
 fn xacro(what: &str) -> String {
@@ -67,6 +108,12 @@ fn prepare(text: &str, bad: &dyn Fn(String) -> BodyError) -> Result<String, Body
             "the file has {joints} joints, at most {MAX_JOINTS} are supported"
         )));
     }
+    let depth = nesting_depth(text, MAX_URDF_DEPTH);
+    if depth > MAX_URDF_DEPTH {
+        return Err(bad(format!(
+            "elements are nested more than {MAX_URDF_DEPTH} deep (a URDF needs about 5 levels)"
+        )));
+    }
     let mut root: xml::Element = match text.parse() {
         Ok(e) => e,
         Err(_) if text.contains("<xacro:") => return Err(bad(xacro("it has <xacro:…> elements"))),
@@ -82,10 +129,17 @@ fn prepare(text: &str, bad: &dyn Fn(String) -> BodyError) -> Result<String, Body
 /// Builds the chain from the root of the URDF in `text` to `end_link`. `source` names the file in
 /// messages.
 pub fn chain_from_urdf(text: &str, source: &str, end_link: &str, tool: [f64; 3]) -> Result<SerialChain, BodyError> {
+    // A `.xacro` name alone is no error (the content decides), but a hint when the content fails.
+    chain(text, source, end_link, tool).map_err(|e| match e {
+        BodyError::Invalid(m) if source.ends_with(".xacro") && !m.contains("xacro file") => BodyError::Invalid(format!(
+            "{m} (its name ends in .xacro: if it is a xacro file, expand it to plain URDF first, e.g. `xacro robot.urdf.xacro > robot.urdf`)"
+        )),
+        e => e,
+    })
+}
+
+fn chain(text: &str, source: &str, end_link: &str, tool: [f64; 3]) -> Result<SerialChain, BodyError> {
     let bad = |msg: String| BodyError::Invalid(format!("{source}: {msg}"));
-    if source.ends_with(".xacro") {
-        return Err(bad(xacro("its name ends in .xacro")));
-    }
     let prepared = prepare(text, &bad)?;
     let robot = urdf_rs::read_from_string(&prepared).map_err(|e| bad(format!("not a valid URDF: {e}")))?;
     if !robot.links.iter().any(|l| l.name == end_link) {
@@ -316,9 +370,27 @@ mod tests {
             "a"
         )
         .contains("this is a xacro file (it has a <xacro:macro> element): expand it to plain URDF first"));
-        assert!(chain_from_urdf(TEST, "arm.urdf.xacro", "tip", [0.0; 3])
+        // A plain URDF named .xacro is read; a broken one gets the hint.
+        assert!(chain_from_urdf(TEST, "arm.urdf.xacro", "tip", [0.0; 3]).is_ok());
+        assert!(e("<robot name=\"x\"", "a").contains("not a valid URDF"));
+        let broken = chain_from_urdf("<robot", "arm.urdf.xacro", "tip", [0.0; 3])
             .unwrap_err()
-            .to_string()
-            .contains("xacro"));
+            .to_string();
+        assert!(
+            broken.contains("its name ends in .xacro: if it is a xacro file, expand it"),
+            "{broken}"
+        );
+        // Nesting far deeper than URDF's is refused before anything recurses.
+        let deep = format!(
+            "<robot name=\"r\">{}{}</robot>",
+            "<a>".repeat(100_000),
+            "</a>".repeat(100_000)
+        );
+        assert!(e(&deep, "a").contains("nested more than 200 deep"), "{}", e(&deep, "a"));
+        assert_eq!(nesting_depth(TEST, 200), 2);
+        assert_eq!(
+            nesting_depth("<a><!-- <b><c> --><![CDATA[<d>]]><?x <e>?><f/></a>", 200),
+            1
+        );
     }
 }

@@ -27,6 +27,7 @@ pub struct ExploreParams {
     /// Samples of a home return.
     pub home_steps: usize,
     /// Cap on `w_eff` (`None`: no cap).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub w_eff_cap: Option<f64>,
     /// Consecutive refused or failed commands after which the babbler reports
     /// [`crate::BabblerError::TooManyRefusals`].

@@ -52,6 +52,7 @@ pub struct CompetenceSelector {
     params: CompetenceParams,
     windows: Vec<VecDeque<f64>>,
     trials: Vec<u64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     previous: Option<usize>,
     #[serde(skip)]
     buf: Vec<f64>,

@@ -126,6 +126,7 @@ pub fn interest(re: f64, prog: f64, reg: f64, lambda: f64, gamma: f64) -> f64 {
 
 #[derive(Debug, Clone, serde::Serialize, serde::Deserialize)]
 struct GoalStats {
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     latest: Option<f64>,
     window: VecDeque<f64>,
     trials: u64,
@@ -139,6 +140,7 @@ struct GoalStats {
 pub struct InterestSelector {
     params: InterestParams,
     goals: Vec<GoalStats>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     previous: Option<usize>,
     #[serde(skip)]
     window_buf: Vec<f64>,

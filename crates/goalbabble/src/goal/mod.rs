@@ -143,6 +143,7 @@ impl GoalSelector for Selector {
 #[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct RandomSelector {
     count: usize,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     previous: Option<usize>,
 }
 

@@ -34,7 +34,7 @@ pub enum OarbfError {
     #[error("{0}")]
     Shape(String),
     /// The network's output has diverged: its error at a sample is this large (or not finite).
-    #[error("the OARBF has diverged (an output error of {error} at a sample); lower the learning rate llm.eta")]
+    #[error("the OARBF diverged (an output error of {error:.3e} at a sample, more than 1e6): lower the learning rate llm.eta")]
     Diverged {
         /// The largest error at the sample (normalised units).
         error: f64,

@@ -1,0 +1,313 @@
+//! Setting up a new arm with the real binary: `init` on a URDF the tests ship, then `run` on the
+//! config it wrote, unedited; the options of `init`; joint names in every CSV with joint columns;
+//! `--robot` spelled the same for every command.
+
+use std::path::Path;
+
+mod common;
+use common::{fails, ok, read};
+
+fn arm6(dir: &Path) {
+    let src = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/urdf/arm6.urdf");
+    std::fs::copy(src, dir.join("arm6.urdf")).unwrap();
+}
+
+const ARM6: &str = "urdf:arm6.urdf#arm6/tool0";
+
+fn summary(dir: &Path) -> serde_json::Value {
+    serde_json::from_str(&read(dir.join("summary.json"))).unwrap()
+}
+
+#[test]
+fn init_then_run_learns_a_6_dof_urdf_arm_below_10_mm_in_20000_samples() {
+    let tmp = tempfile::tempdir().unwrap();
+    let p = tmp.path();
+    arm6(p);
+    let out = ok(p, &["init", "--robot", ARM6]);
+    assert!(out.contains("wrote arm6.toml"), "{out}");
+    assert!(out.contains("6 joints (arm6/shoulder_pan_joint,"), "{out}");
+    assert!(
+        out.contains("the hand there at ["),
+        "the home's hand position is printed: {out}"
+    );
+    assert!(out.contains("edit first: [home] q"), "{out}");
+    assert!(out.contains("then: goalbabble run arm6.toml"), "{out}");
+    let cfg = read(p.join("arm6.toml"));
+    assert!(
+        cfg.contains("path = \"arm6.urdf\""),
+        "the URDF relative to the config: {cfg}"
+    );
+    assert!(cfg.starts_with("# goalbabble config for arm6"), "a commented config");
+    for table in [
+        "[body]",
+        "[home]",
+        "[llm]",
+        "[explore]",
+        "[schedule]",
+        "[selector]",
+        "[oarbf]",
+        "[replay]",
+        "[train_targets]",
+        "[test_targets]",
+    ] {
+        assert!(cfg.contains(table), "{table} in {cfg}");
+    }
+    // Refuses to overwrite it.
+    let e = fails(p, &["init", "--robot", ARM6]);
+    assert!(e.contains("arm6.toml exists; use --force"), "{e}");
+    // Runs as it is: 20 epochs of 1000 samples, below 10 mm on the held-out test targets.
+    ok(p, &["run", "--config", "arm6.toml", "--out", "r", "-q", "--no-plots"]);
+    let s = summary(&p.join("r"));
+    assert_eq!(s["samples"].as_u64(), Some(20_000));
+    let test = s["test"]["rmse_m"].as_f64().unwrap();
+    assert!(test < 0.010, "test RMSE {test} m after 20 000 samples");
+    assert!(s["test"]["targets"].as_u64().unwrap() >= 50);
+    // Every CSV with joint columns names the URDF's joints.
+    for f in ["r/train_targets.csv", "r/test_targets.csv"] {
+        let head = read(p.join(f)).lines().next().unwrap().to_string();
+        assert!(head.contains("target_x,target_y,target_z,reached_x,reached_y,reached_z,arm6/shoulder_pan_joint,arm6/shoulder_lift_joint"), "{f}: {head}");
+    }
+    // `reach` on the saved model writes the joint names too, and reproduces a test target's reach.
+    std::fs::write(p.join("t.csv"), "x,y,z\n0.6,0.3,0.05\n").unwrap();
+    let out = ok(
+        p,
+        &[
+            "reach",
+            "--model",
+            "r/model.json",
+            "--targets",
+            "t.csv",
+            "--robot",
+            ARM6,
+        ],
+    );
+    assert!(out.starts_with("arm6/shoulder_pan_joint,"), "{out}");
+    let row: Vec<f64> = out
+        .lines()
+        .nth(1)
+        .unwrap()
+        .split(',')
+        .map(|v| v.parse().unwrap())
+        .collect();
+    assert!(row[9] < 0.02, "the learned inverse reaches an inner target: {row:?}");
+}
+
+#[test]
+fn init_solves_a_home_for_a_hand_position_and_checks_its_options() {
+    let tmp = tempfile::tempdir().unwrap();
+    let p = tmp.path();
+    arm6(p);
+    let out = ok(
+        p,
+        &[
+            "init",
+            "--robot",
+            ARM6,
+            "--home-x",
+            "0.5,0.2,0.3",
+            "--name",
+            "x-home",
+            "--noise",
+            "0.002",
+        ],
+    );
+    assert!(
+        out.contains("solved by numerical IK for the hand at [0.5, 0.2, 0.3]"),
+        "{out}"
+    );
+    let cfg = read(p.join("x-home.toml"));
+    assert!(cfg.contains("noise_sigma = 0.002"), "{cfg}");
+    // The home posture written puts the hand where asked.
+    let q_line = cfg.lines().find(|l| l.starts_with("q = [")).unwrap();
+    let q = q_line.trim_start_matches("q = [").trim_end_matches(']');
+    std::fs::write(p.join("home.csv"), format!("{q}\n")).unwrap();
+    let fk = ok(p, &["fk", "--robot", ARM6, "--q", "home.csv"]);
+    let x: Vec<f64> = fk
+        .lines()
+        .nth(1)
+        .unwrap()
+        .split(',')
+        .map(|v| v.parse().unwrap())
+        .collect();
+    let d = ((x[0] - 0.5).powi(2) + (x[1] - 0.2).powi(2) + (x[2] - 0.3).powi(2)).sqrt();
+    assert!(d < 1e-3, "the hand at {x:?}");
+    // A given home.
+    let out = ok(
+        p,
+        &[
+            "init",
+            "--robot",
+            ARM6,
+            "--home-q",
+            "0.2,-0.7,1.4,-0.8,1.1,-0.8",
+            "--out",
+            "given.toml",
+            "-q",
+        ],
+    );
+    assert!(out.is_empty());
+    assert!(read(p.join("given.toml")).contains("q = [0.2, -0.7, 1.4, -0.8, 1.1, -0.8]"));
+    // What can go wrong, each with its message.
+    let cases: [(&[&str], &str); 6] = [
+        (&["--home-x", "5,5,5"], "no posture within the joint limits reaches it"),
+        (&["--home-x", "500,200,300"], "is it in metres"),
+        (
+            &["--home-q", "0,0,0"],
+            "--home-q has 3 values, but the arm has 6 joints (arm6/shoulder_pan_joint",
+        ),
+        (&["--home-q", "20,0,0,0,0,0"], "in degrees?"),
+        (
+            &["--noise", "-1"],
+            "--noise should be a standard deviation in metres >= 0, but is -1",
+        ),
+        (
+            &["--home-q", "0,0,0,0,0,0", "--home-x", "0.5,0.2,0.3"],
+            "cannot be used with",
+        ),
+    ];
+    for (args, want) in cases {
+        let mut all = vec!["init", "--robot", ARM6, "--out", "bad.toml"];
+        all.extend_from_slice(args);
+        let e = fails(p, &all);
+        assert!(e.contains(want), "{args:?}: {e}");
+    }
+    assert!(!p.join("bad.toml").exists(), "nothing written on an error");
+    let e = fails(p, &["init", "--robot", "tcp://127.0.0.1:9"]);
+    assert!(e.contains("init needs a model"), "{e}");
+    // Other arms: the built-in Baxter and a planar preset.
+    let out = ok(p, &["init", "--robot", "baxter-left"]);
+    assert!(out.contains("7 joints (left_s0,"), "{out}");
+    ok(p, &["init", "--robot", "planar10", "--name", "flat"]);
+    ok(
+        p,
+        &[
+            "run",
+            "flat.toml",
+            "--set",
+            "schedule.epochs=2",
+            "--out",
+            "flat",
+            "-q",
+            "--no-plots",
+        ],
+    );
+}
+
+#[test]
+fn fk_matches_a_csv_header_to_the_joint_names_and_warns_outside_the_limits() {
+    let tmp = tempfile::tempdir().unwrap();
+    let p = tmp.path();
+    arm6(p);
+    let names = [
+        "arm6/shoulder_pan_joint",
+        "arm6/shoulder_lift_joint",
+        "arm6/elbow_joint",
+        "arm6/wrist_1_joint",
+        "arm6/wrist_2_joint",
+        "arm6/wrist_3_joint",
+    ];
+    std::fs::write(p.join("plain.csv"), "0.1,0.2,0.3,0.4,0.5,0.6\n").unwrap();
+    // The same posture, columns in another order, named.
+    let mut order: Vec<usize> = (0..6).rev().collect();
+    order.swap(0, 3);
+    let head: Vec<&str> = order.iter().map(|&i| names[i]).collect();
+    let vals: Vec<String> = order.iter().map(|&i| format!("0.{}", i + 1)).collect();
+    std::fs::write(p.join("named.csv"), format!("{}\n{}\n", head.join(","), vals.join(","))).unwrap();
+    let a = ok(p, &["fk", "--robot", ARM6, "--q", "plain.csv"]);
+    let b = ok(p, &["fk", "--robot", ARM6, "--q", "named.csv"]);
+    assert_eq!(a, b, "named columns are matched by name");
+    // A header that does not name the joints.
+    let mut wrong = head.clone();
+    wrong[2] = "arm6/elbow";
+    std::fs::write(
+        p.join("wrong.csv"),
+        format!("{}\n{}\n", wrong.join(","), vals.join(",")),
+    )
+    .unwrap();
+    let e = fails(p, &["fk", "--robot", ARM6, "--q", "wrong.csv"]);
+    assert!(
+        e.contains("the header's columns arm6/elbow are not the robot's joints"),
+        "{e}"
+    );
+    // Outside the limits: computed, with a warning.
+    std::fs::write(p.join("out.csv"), "4,0,0,0,0,0\n0,0,0,0,0,0\n").unwrap();
+    let run = common::goalbabble(p, &["fk", "--robot", ARM6, "--q", "out.csv"]);
+    assert!(run.status.success());
+    let err = String::from_utf8_lossy(&run.stderr);
+    assert!(
+        err.contains("--q row 1: arm6/shoulder_pan_joint = 4 is outside its limits [-3.14159265, 3.14159265]"),
+        "{err}"
+    );
+    assert_eq!(String::from_utf8_lossy(&run.stdout).lines().count(), 3);
+    // Semicolons.
+    std::fs::write(p.join("semi.csv"), "0;0;0;0;0;0\n").unwrap();
+    let e = fails(p, &["fk", "--robot", ARM6, "--q", "semi.csv"]);
+    assert!(
+        e.contains("separated by ';', but goalbabble reads comma-separated values"),
+        "{e}"
+    );
+}
+
+#[test]
+fn one_robot_spelling_for_every_command() {
+    let tmp = tempfile::tempdir().unwrap();
+    let p = tmp.path();
+    arm6(p);
+    // `run --robot MODEL` simulates that model in place of the config's body.
+    ok(p, &["init", "--robot", ARM6, "-q"]);
+    ok(
+        p,
+        &[
+            "run",
+            "arm6.toml",
+            "--robot",
+            ARM6,
+            "--set",
+            "schedule.epochs=1",
+            "--out",
+            "a",
+            "-q",
+            "--no-plots",
+        ],
+    );
+    ok(
+        p,
+        &[
+            "run",
+            "--preset",
+            "baxter",
+            "--robot",
+            "baxter-left",
+            "--set",
+            "schedule.epochs=1",
+            "--out",
+            "b",
+            "-q",
+            "--no-plots",
+        ],
+    );
+    ok(
+        p,
+        &[
+            "run",
+            "--robot",
+            "planar10",
+            "--set",
+            "schedule.epochs=1",
+            "--out",
+            "c",
+            "-q",
+            "--no-plots",
+        ],
+    );
+    let e = fails(p, &["run", "--robot", "urdf:arm6.urdf", "-q"]);
+    assert!(e.contains("should be urdf:PATH#END_LINK"), "{e}");
+    // fk, reach, serve-sim and init take the same models; remote robots only where they make sense.
+    std::fs::write(p.join("q.csv"), "0,0,0,0,0,0,0\n").unwrap();
+    ok(p, &["fk", "--robot", "baxter-left", "--q", "q.csv"]);
+    ok(p, &["fk", "--robot", "baxter", "--q", "q.csv"]);
+    let e = fails(p, &["fk", "--robot", "tcp://127.0.0.1:9", "--q", "q.csv"]);
+    assert!(e.contains("is a remote robot; this command needs a model"), "{e}");
+    let e = fails(p, &["serve-sim", "--robot", "exec:cat", "--stdio"]);
+    assert!(e.contains("is a remote robot"), "{e}");
+}

@@ -1,0 +1,71 @@
+//! Every command the README shows in a `sh` block runs, in order, in a fresh folder holding what
+//! the repository holds for it (`tests/urdf/`): `goalbabble ARGS` and `cargo run --release [-- ARGS]`
+//! run the real binary with ARGS; `cargo test` and `cargo bench` lines are what this test is run
+//! by, or measure speed, and are not run again.
+
+use std::path::Path;
+
+mod common;
+use common::goalbabble;
+
+/// The command lines of the README's `sh` blocks (comments after `#` removed).
+fn readme_commands() -> Vec<String> {
+    let text = std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("README.md")).unwrap();
+    let mut out = Vec::new();
+    let mut in_sh = false;
+    for line in text.lines() {
+        let t = line.trim();
+        if t.starts_with("```") {
+            in_sh = !in_sh && t == "```sh";
+            continue;
+        }
+        if in_sh {
+            let cmd = t.split(" #").next().unwrap_or("").trim();
+            if !cmd.is_empty() && !cmd.starts_with('#') {
+                out.push(cmd.to_string());
+            }
+        }
+    }
+    out
+}
+
+/// The binary's arguments for a README command, or `None` for the ones not run here.
+fn args_of(cmd: &str) -> Option<Vec<String>> {
+    let words: Vec<String> = cmd.split_whitespace().map(str::to_string).collect();
+    match words.first().map(String::as_str) {
+        Some("goalbabble") => Some(words[1..].to_vec()),
+        Some("cargo") if words.get(1).map(String::as_str) == Some("run") => {
+            Some(match words.iter().position(|w| w == "--") {
+                Some(i) => words[i + 1..].to_vec(),
+                None => Vec::new(),
+            })
+        }
+        Some("cargo") if matches!(words.get(1).map(String::as_str), Some("test" | "bench" | "install")) => None,
+        _ => panic!("the README shows a command this test does not know how to run: {cmd}"),
+    }
+}
+
+#[test]
+fn every_command_the_readme_shows_runs() {
+    let commands = readme_commands();
+    assert!(commands.len() >= 5, "the README's commands: {commands:?}");
+    let tmp = tempfile::tempdir().unwrap();
+    let p = tmp.path();
+    let urdf = p.join("tests/urdf");
+    std::fs::create_dir_all(&urdf).unwrap();
+    let shipped = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/urdf");
+    std::fs::copy(shipped.join("arm6.urdf"), urdf.join("arm6.urdf")).unwrap();
+    let mut ran = 0;
+    for cmd in &commands {
+        let Some(args) = args_of(cmd) else { continue };
+        let args: Vec<&str> = args.iter().map(String::as_str).collect();
+        let out = goalbabble(p, &args);
+        assert!(
+            out.status.success(),
+            "README: `{cmd}` failed:\n{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        ran += 1;
+    }
+    assert!(ran >= 4, "{ran} commands run");
+}
