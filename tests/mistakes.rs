@@ -396,7 +396,7 @@ fn unit_mistakes_name_the_limits_or_the_reach() {
 fn unchecked_flags_and_unclear_messages_are_fixed() {
     let tmp = tempfile::tempdir().unwrap();
     let p = tmp.path();
-    let cases: [(&[&str], &str); 9] = [
+    let cases: [(&[&str], &str); 11] = [
         (
             &["tune", "--param", "llm.eta=0.2..2", "--budget", "0"],
             "--budget should be at least 1 evaluation, but is 0",
@@ -426,6 +426,15 @@ fn unchecked_flags_and_unclear_messages_are_fixed() {
         (
             &["run", "--timeout-s=-1", "--robot", "tcp://127.0.0.1:9", "-q"],
             "--timeout-s should be > 0, but is -1",
+        ),
+        // A robot that answers, but not in the protocol, is told apart from one that is not there.
+        (
+            &["run", "--robot", "exec:echo hello", "--out", "pe", "-q"],
+            "the robot does not speak the protocol as expected: exec:echo hello: the robot's hello: malformed protocol line",
+        ),
+        (
+            &["run", "--robot", "exec:no-such-robot-program", "--out", "pe", "-q"],
+            "the robot is unreachable: exec:no-such-robot-program: cannot start",
         ),
     ];
     for (args, want) in cases {

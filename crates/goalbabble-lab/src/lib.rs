@@ -2,7 +2,7 @@
 //!
 //! The lab layer over the learning core ([`goalbabble`]): TOML configs merged over embedded
 //! presets and checked once ([`config`]), a config with its targets built ([`prepared`]), runs
-//! with per-epoch evaluation, checkpoints and repetitions ([`run`]), the result files with one
+//! with per-epoch evaluation, checkpoints and repetitions ([`mod@run`]), the result files with one
 //! typed schema each ([`files`]) and how a run's are written and read back ([`results`]),
 //! statistics over repetitions ([`stats`]), the paper's Table I ([`table1`]) and pattern-search
 //! tuning ([`tune`]). The references live in the repository's `docs/`: `docs/config.md`,

@@ -75,6 +75,14 @@ pub struct PointsTable {
     pub rows: Vec<Vec<f64>>,
 }
 
+/// A CSV reader's error, with its line.
+fn csv_error(e: csv::Error) -> PointsError {
+    PointsError::Csv {
+        line: e.position().map_or(0, |p| p.line()),
+        message: e.to_string(),
+    }
+}
+
 /// [`read`], keeping the header row.
 pub fn read_table(source: impl Read, width: Option<usize>) -> Result<PointsTable, PointsError> {
     let mut reader = csv::ReaderBuilder::new()
@@ -87,10 +95,7 @@ pub fn read_table(source: impl Read, width: Option<usize>) -> Result<PointsTable
     let mut header = None;
     let mut expected = width;
     for (i, rec) in reader.records().enumerate() {
-        let rec = rec.map_err(|e| PointsError::Csv {
-            line: e.position().map_or(0, |p| p.line()),
-            message: e.to_string(),
-        })?;
+        let rec = rec.map_err(csv_error)?;
         let line = rec.position().map_or(i as u64 + 1, |p| p.line());
         if rec.iter().all(|f| f.is_empty()) {
             continue;
@@ -169,12 +174,7 @@ pub fn read_joints(text: &str, names: &[String]) -> Result<Vec<Vec<f64>>, Joints
         .flexible(true)
         .from_reader(text.as_bytes());
     let mut records = reader.records();
-    let first = records.next().transpose().map_err(|e| {
-        JointsError::Points(PointsError::Csv {
-            line: e.position().map_or(0, |p| p.line()),
-            message: e.to_string(),
-        })
-    })?;
+    let first = records.next().transpose().map_err(csv_error)?;
     let named: Option<Vec<usize>> = first.as_ref().and_then(|h| {
         let h: Vec<&str> = h.iter().collect();
         let is_header = h.iter().all(|f| f.parse::<f64>().is_err());
@@ -192,12 +192,7 @@ pub fn read_joints(text: &str, names: &[String]) -> Result<Vec<Vec<f64>>, Joints
     };
     let mut rows = Vec::new();
     for (i, rec) in records.enumerate() {
-        let rec = rec.map_err(|e| {
-            JointsError::Points(PointsError::Csv {
-                line: e.position().map_or(0, |p| p.line()),
-                message: e.to_string(),
-            })
-        })?;
+        let rec = rec.map_err(csv_error)?;
         let line = rec.position().map_or(i as u64 + 2, |p| p.line());
         if rec.iter().all(|f| f.is_empty()) {
             continue;

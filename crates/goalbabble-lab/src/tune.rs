@@ -1,5 +1,5 @@
 //! Tuning: pattern search (compass search with step halving; the paper tuned its parameters by
-//! pattern search, its [35]) over a box of continuous parameters — poll `x ± step·(hi − lo)` along
+//! pattern search, its \[35\]) over a box of continuous parameters — poll `x ± step·(hi − lo)` along
 //! each coordinate, move to the first improvement, halve the step after a full poll without one;
 //! stop at the evaluation budget or when the step falls below `min_step`; points are never
 //! evaluated twice — and [`tune`], which searches config fields for the lowest mean final

@@ -1,5 +1,5 @@
 //! Run configuration: TOML as plain data ([`RawConfig`]), merged over an embedded preset and
-//! `--set` overrides ([`layers`]), then checked once into a [`Config`] (linfa's `ParamGuard`
+//! `--set` overrides (`layers`), then checked once into a [`Config`] (linfa's `ParamGuard`
 //! pattern). Errors name the field, the value and what was expected, and where the user wrote it.
 //! The reference is the repository's `docs/config.md`.
 
@@ -176,7 +176,7 @@ pub enum RawSelector {
         #[serde(default = "default_true")]
         include_home: bool,
     },
-    /// Competence progress mixed with random choice (the paper's [12]).
+    /// Competence progress mixed with random choice (the paper's \[12\]).
     Competence {
         /// Window `ζ` of competences per goal.
         #[serde(default = "default_window")]

@@ -6,10 +6,13 @@ use crate::explore::{ExploreParams, PathLength};
 use crate::goal::{InterestParams, SelectorParams, Targets};
 use crate::learner::LlmParams;
 
+/// The 2-link arm that refuses every `every`-th command and, with `garbage`, reports the given
+/// position instead of the true one for every `k`-th.
 struct Refuser {
     inner: SimBody,
     every: u64,
     count: u64,
+    garbage: Option<(u64, [f64; 2])>,
 }
 
 impl Body for Refuser {
@@ -27,7 +30,11 @@ impl Body for Refuser {
         if self.every > 0 && self.count.is_multiple_of(self.every) {
             return Err(BodyError::Refused("self-collision".into()));
         }
-        self.inner.execute(q, x)
+        self.inner.execute(q, x)?;
+        if let Some((_, bad)) = self.garbage.filter(|(k, _)| self.count.is_multiple_of(*k)) {
+            x.copy_from_slice(&bad);
+        }
+        Ok(())
     }
     fn kinematics(&self) -> Option<&dyn Kinematics> {
         self.inner.kinematics()
@@ -79,6 +86,7 @@ fn body(every: u64) -> Refuser {
         inner: SimBody::new(Arc::new(arm()), 0.0, crate::rng::stream(0, 0, Stream::Body)).unwrap(),
         every,
         count: 0,
+        garbage: None,
     }
 }
 
@@ -138,53 +146,16 @@ fn refusals_are_skipped_and_too_many_stop_cleanly() {
     assert!(b.inverse(&[0.3, 0.3]).unwrap().iter().all(|v| v.is_finite()));
 }
 
-/// A body that reports `x = [1e300, -1e300]` (or `[7e3, 0]`, finite but far) for every `every`-th
-/// command.
-struct Garbage {
-    inner: SimBody,
-    every: u64,
-    count: u64,
-    far: bool,
-}
-
-impl Body for Garbage {
-    fn m(&self) -> usize {
-        self.inner.m()
-    }
-    fn n(&self) -> usize {
-        self.inner.n()
-    }
-    fn limits(&self) -> &JointLimits {
-        self.inner.limits()
-    }
-    fn execute(&mut self, q: &[f64], x: &mut [f64]) -> Result<(), BodyError> {
-        self.count += 1;
-        self.inner.execute(q, x)?;
-        if self.count.is_multiple_of(self.every) {
-            let bad = if self.far { [7e3, 0.0] } else { [1e300, -1e300] };
-            x.copy_from_slice(&bad);
-        }
-        Ok(())
-    }
-    fn kinematics(&self) -> Option<&dyn Kinematics> {
-        self.inner.kinematics()
-    }
-    fn observation_noise(&self) -> f64 {
-        0.0
-    }
-}
-
 #[test]
 fn implausible_readings_are_skipped_and_never_learned() {
     for far in [false, true] {
         let mut b = builder().build().unwrap();
         // The default: 1000 × the farthest goal's distance from home, at least 1000 m.
         assert_eq!(b.params().plausible_distance, 1000.0);
-        let mut body = Garbage {
-            inner: body(0).inner,
-            every: 5,
-            count: 0,
-            far,
+        let bad = if far { [7e3, 0.0] } else { [1e300, -1e300] };
+        let mut body = Refuser {
+            garbage: Some((5, bad)),
+            ..body(0)
         };
         for _ in 0..400 {
             b.step(&mut body).unwrap();

@@ -1,4 +1,4 @@
-//! Competence-progress goal selection (the paper's [12], after Baranes & Oudeyer's SAGG-RIAC,
+//! Competence-progress goal selection (the paper's \[12\], after Baranes & Oudeyer's SAGG-RIAC,
 //! adapted to a finite goal set; docs/design.md §5): the competence of a trial is `c = −‖x⁺ − g_i‖`; the
 //! interest of a goal is `|mean(newer half) − mean(older half)|` of its last `ζ` competences, so it
 //! rewards progress in either direction. With probability `p_random` the next goal is uniform at

@@ -38,7 +38,7 @@ pub enum SelectorParams {
     Random,
     /// [`InterestSelector`]: the paper's interest measure (eqs. 1–5).
     Interest(InterestParams),
-    /// [`CompetenceSelector`]: competence progress (the paper's [12]).
+    /// [`CompetenceSelector`]: competence progress (the paper's \[12\]).
     Competence(CompetenceParams),
 }
 
