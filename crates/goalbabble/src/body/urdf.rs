@@ -223,8 +223,13 @@ fn chain(text: &str, source: &str, end_link: &str, tool: [f64; 3]) -> Result<Ser
     if lo.is_empty() {
         return Err(bad(format!("the chain to {end_link:?} has no moving joint")));
     }
-    let limits = JointLimits::new(lo, hi).map_err(|e| bad(e.to_string()))?;
-    SerialChain::new(&specs, limits, tool).map_err(|e| bad(e.to_string()))
+    // (Their errors are `Invalid` already: keep the message, prefixed by the file once.)
+    let inner = |e: BodyError| match e {
+        BodyError::Invalid(m) => bad(m),
+        other => bad(other.to_string()),
+    };
+    let limits = JointLimits::new(lo, hi).map_err(inner)?;
+    SerialChain::new(&specs, limits, tool).map_err(inner)
 }
 
 #[cfg(test)]
