@@ -10,7 +10,7 @@
 //! ```
 //!
 //! With the defaults (docs/design.md §10's calibration, seed 1) this is exactly the run of
-//! `goalbabble run --preset planar10`: `tests/embedding.rs` checks that both write the same
+//! `goalbabble run --preset planar10-paper` (the paper's scheme): `tests/embedding.rs` checks that both write the same
 //! model.json, byte for byte.
 
 use std::f64::consts::{FRAC_PI_2, PI};

@@ -44,8 +44,11 @@ enum Command {
     Table1(TableArgs),
     /// Combine the folders of sharded `table1` runs into one table.
     Merge(MergeArgs),
-    /// Pattern search over config fields, minimising the mean final validation RMSE.
+    /// Pattern search over config fields (mean + std of the final validation RMSEs over seeds),
+    /// reported on seeds it was not tuned on.
     Tune(TuneArgs),
+    /// The learning benchmark: RMSE after 1k–50k samples, samples to 10 / 5 mm, collapses.
+    Bench(cmd::bench::BenchArgs),
     /// Write a commented config for a new arm (from its URDF) that runs as it is.
     Init(cmd::init::InitArgs),
     /// Print a preset's whole commented TOML config, to copy and edit; with a config file or
@@ -100,6 +103,7 @@ fn main() {
         Some(Command::Table1(args)) => cmd::table::table1(args),
         Some(Command::Merge(args)) => cmd::table::merge(args),
         Some(Command::Tune(args)) => cmd::tune::tune(args),
+        Some(Command::Bench(args)) => cmd::bench::bench(args),
         Some(Command::Init(args)) => cmd::init::init(args),
         Some(Command::Config {
             file: None,

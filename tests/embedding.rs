@@ -1,6 +1,6 @@
 //! The learner embedded in someone's own robot loop (issue 11): `examples/pull_loop.rs` drives the
 //! 10R arm through the pull API; the same run through `GoalBabbler::step` on a simulated body and
-//! through the CLI's `run --preset planar10` writes the same model.json, byte for byte; a babbler
+//! through the CLI's `run --preset planar10-paper` (the paper's scheme) writes the same model.json, byte for byte; a babbler
 //! saved at random samples and restored continues identically.
 
 #[path = "../examples/pull_loop.rs"]
@@ -45,10 +45,10 @@ fn the_pull_loop_example_learns_the_10r_arm_and_writes_the_clis_model() {
     let tmp = tempfile::tempdir().unwrap();
     common::ok(
         tmp.path(),
-        &["run", "--preset", "planar10", "--out", "cli", "-q", "--no-plots"],
+        &["run", "--preset", "planar10-paper", "--out", "cli", "-q", "--no-plots"],
     );
     let cli = common::read(tmp.path().join("cli/model.json"));
-    let body = config::parse(None, Some("planar10"), &[]).unwrap().body;
+    let body = config::parse(None, Some("planar10-paper"), &[]).unwrap().body;
     assert_eq!(ModelFile::new(body, pulled.to_model()).to_json(), cli, "model.json");
 }
 

@@ -1,11 +1,12 @@
-//! Learning outcomes on fixed seeds: original goal babbling on the paper's 10R arm.
+//! Learning outcomes on fixed seeds: original goal babbling on the paper's 10R arm, with the
+//! paper's scheme (preset planar10-paper; goalbabble's defaults are tests/efficient.rs').
 
 use goalbabble_lab::files::epochs;
 use goalbabble_lab::{config, run, run_reps, stats, Prepared};
 
 fn prepared(overrides: &[&str]) -> Prepared {
     let ov: Vec<String> = overrides.iter().map(|s| s.to_string()).collect();
-    Prepared::new(config::load(None, Some("planar10"), &ov).unwrap()).unwrap()
+    Prepared::new(config::load(None, Some("planar10-paper"), &ov).unwrap()).unwrap()
 }
 
 /// docs/design.md §10 measured ≈ 7 mm after 500 epochs with these parameters; the paper's original GB

@@ -192,7 +192,21 @@ fn every_crash_window_is_recovered_by_plain_resume() {
 fn a_diverging_run_stops_with_a_finite_model_and_says_what_to_do() {
     let tmp = tempfile::tempdir().unwrap();
     let p = tmp.path();
-    let e = fails(p, &["run", "--set", "llm.eta=30", "--out", "d", "-q", "--no-plots"]);
+    // Without the collapse guard's recovery (the paper's scheme), a diverging run stops.
+    let e = fails(
+        p,
+        &[
+            "run",
+            "--preset",
+            "planar10-paper",
+            "--set",
+            "llm.eta=30",
+            "--out",
+            "d",
+            "-q",
+            "--no-plots",
+        ],
+    );
     assert!(e.contains("the inverse estimate diverged"), "{e}");
     assert!(
         e.contains("at sample ") && e.contains("lower the learning rate llm.eta"),
@@ -338,7 +352,7 @@ fn config_mistakes_are_located_in_the_users_file() {
         "{err}"
     );
     // Every field is listed.
-    let listed = ok(p, &["config", "--preset", "planar10"]);
+    let listed = ok(p, &["config", "--preset", "planar10-paper"]);
     for table in [
         "[body]",
         "[home]",

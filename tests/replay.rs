@@ -7,7 +7,7 @@ use goalbabble_lab::{config, run_reps, Prepared};
 /// `threshold` (m), and the samples of the whole run.
 fn samples_to(replay: bool, threshold: f64) -> (u64, u64) {
     let ov = vec![format!("replay.enabled={replay}"), "schedule.epochs=200".into()];
-    let p = Prepared::new(config::load(None, Some("planar10"), &ov).unwrap()).unwrap();
+    let p = Prepared::new(config::load(None, Some("planar10-paper"), &ov).unwrap()).unwrap();
     let out = run_reps(&p, 2001, &[0, 1, 2, 3], &|_, _| {}).unwrap();
     let epochs = out[0].result.epochs.len();
     let mean = |e: usize| out.iter().map(|o| o.result.epochs[e].val_rmse_m).sum::<f64>() / out.len() as f64;

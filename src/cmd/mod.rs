@@ -1,5 +1,6 @@
 //! The subcommands of the `goalbabble` binary, one module each.
 
+pub mod bench;
 pub mod init;
 pub mod plot;
 pub mod progress;

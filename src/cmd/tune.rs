@@ -1,6 +1,8 @@
-//! `goalbabble tune`: pattern search over named continuous config fields, minimising the mean
-//! final validation RMSE over a few seeds (the paper found its parameters so): the LLM's, or with
-//! an OARBF the RMSE of its feedback queries from every phase's home.
+//! `goalbabble tune`: pattern search over named continuous config fields (the paper found its
+//! parameters so), minimising an objective of the final validation RMSEs over several seeds (the
+//! LLM's, or with an OARBF its feedback queries' from every phase's home): by default their mean
+//! plus their standard deviation. The start and the best point are then run on reporting seeds
+//! apart from the tuning seeds, and both are printed.
 
 use std::path::PathBuf;
 
@@ -8,7 +10,7 @@ use anyhow::{bail, Context, Result};
 use clap::Args;
 
 use goalbabble_lab::files::{tune as tune_file, write_atomic};
-use goalbabble_lab::tune::{tune as search, ConfigSource, PatternSearch, TuneParam};
+use goalbabble_lab::tune::{tune as search, ConfigSource, Objective, PatternSearch, TuneParam};
 
 use super::progress;
 
@@ -23,9 +25,23 @@ pub struct TuneArgs {
     /// A parameter and its bounds, e.g. --param llm.eta=0.2..1.5 (repeatable).
     #[arg(long = "param", value_name = "KEY=LO..HI", required = true)]
     pub params: Vec<String>,
-    /// Seeds whose mean final validation RMSE is minimised (keep them apart from reporting seeds).
-    #[arg(long, value_delimiter = ',', default_value = "1001,1002,1003")]
+    /// Seeds whose final validation RMSEs the objective is taken over.
+    #[arg(
+        long,
+        value_delimiter = ',',
+        default_value = "1001,1002,1003,1004,1005,1006,1007,1008"
+    )]
     pub seeds: Vec<u64>,
+    /// Seeds apart from the tuning seeds on which the start and the best point are reported.
+    #[arg(
+        long,
+        value_delimiter = ',',
+        default_value = "2001,2002,2003,2004,2005,2006,2007,2008"
+    )]
+    pub report_seeds: Vec<u64>,
+    /// What is minimised: mean, mean+std (the default), mean+Kstd (e.g. mean+2std), or worst.
+    #[arg(long, default_value = "mean+std")]
+    pub objective: String,
     /// Most evaluations of the objective.
     #[arg(long, default_value_t = 40)]
     pub budget: usize,
@@ -57,6 +73,12 @@ pub fn tune(args: TuneArgs) -> Result<()> {
     {
         bail!("--param {} is given twice", p.1.key);
     }
+    let Some(objective) = Objective::parse(&args.objective) else {
+        bail!(
+            "--objective should be mean, mean+std, mean+Kstd (e.g. mean+2std) or worst, but is {:?}",
+            args.objective
+        );
+    };
     if args.budget == 0 {
         bail!("--budget should be at least 1 evaluation, but is 0");
     }
@@ -87,10 +109,18 @@ pub fn tune(args: TuneArgs) -> Result<()> {
         preset: args.preset.as_deref(),
         overrides: &args.set,
     };
-    let tuned = search(source, &params, &args.seeds, &settings, &mut |mean| {
-        bar.inc(1);
-        bar.set_message(format!("{:.2} mm", mean * 1e3));
-    })?;
+    let tuned = search(
+        source,
+        &params,
+        &args.seeds,
+        &args.report_seeds,
+        objective,
+        &settings,
+        &mut |v| {
+            bar.inc(1);
+            bar.set_message(format!("{:.2} mm", v * 1e3));
+        },
+    )?;
     bar.finish_and_clear();
     let out = args
         .out
@@ -103,12 +133,30 @@ pub fn tune(args: TuneArgs) -> Result<()> {
         let seeds = args.seeds.iter().map(|s| s.to_string()).collect::<Vec<_>>().join(",");
         let first = tuned.trace.first().map_or(f64::NAN, |t| t.value);
         println!(
-            "{}: {} evaluations, mean validation RMSE over seeds {seeds}: {:.2} mm at the start, {:.2} mm at the best",
+            "{}: {} evaluations, {} of the validation RMSEs over the tuning seeds {seeds}: {:.2} mm at the start, {:.2} mm at the best",
             tuned.name,
             tuned.trace.len(),
+            objective.name(),
             first * 1e3,
             tuned.value * 1e3
         );
+        let h = &tuned.held_out;
+        let mm = |v: &[f64]| {
+            format!(
+                "{} {:.2} mm (mean {:.2}, worst {:.2})",
+                objective.name(),
+                objective.of(v) * 1e3,
+                Objective::Mean.of(v) * 1e3,
+                Objective::Worst.of(v) * 1e3
+            )
+        };
+        let report = h.seeds.iter().map(|s| s.to_string()).collect::<Vec<_>>().join(",");
+        println!("on the reporting seeds {report} (not tuned on):");
+        println!("  start: {}", mm(&h.start));
+        println!("  best:  {}", mm(&h.best));
+        if objective.of(&h.best) >= objective.of(&h.start) {
+            println!("  the best point is not better than the start on seeds it was not tuned on: keep the start");
+        }
         let flags: Vec<String> = params
             .iter()
             .zip(&tuned.best)

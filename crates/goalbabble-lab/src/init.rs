@@ -13,7 +13,7 @@ use goalbabble::rng::{stream, Stream};
 use rand::Rng as _;
 use thiserror::Error;
 
-use crate::config::{self, robot_body, ConfigError, RawBody};
+use crate::config::{self, robot_body, ConfigError, RawBody, RawConfig};
 use crate::prepared::{PrepareError, Prepared};
 
 /// What `init` is asked for.
@@ -138,7 +138,7 @@ pub fn init(opts: &InitOptions, dir: &Path) -> Result<Init, InitError> {
     let names = model.joint_names();
     let ws = Workspace::estimate(model, 4000, &mut stream(0, 1, Stream::Targets));
     // The arm's size: half the largest side of its workspace (its mount's offset aside).
-    let size = |w: &Workspace| (0..w.lo.len()).map(|i| w.hi[i] - w.lo[i]).fold(0.0, f64::max).max(2e-3) / 2.0;
+    let size = |w: &Workspace| w.size();
     // The home posture.
     let (q_home, how) = match (&opts.home_q, &opts.home_x) {
         (Some(q), _) => {
@@ -198,31 +198,19 @@ pub fn init(opts: &InitOptions, dir: &Path) -> Result<Init, InitError> {
             }
         })
         .collect();
-    // Parameters scaled to the arm: lengths with its reach, the learning rate inversely (η · w_eff
-    // stays what it was for the arm the values were tuned on).
-    let (base_size, eta, r, sigma, step) = if n == 3 {
-        // Baxter's tuned values (preset `baxter`), on an arm of Baxter's size.
-        let baxter = goalbabble::body::chain::baxter_left();
-        let b = Workspace::estimate(&baxter, 4000, &mut stream(0, 1, Stream::Targets));
-        // σ = 0.1 and home returns after 30 % of the trials measured better than Baxter's
-        // σ = 0.0452 and 10 % on four arms of 0.3 to 2.9 m (docs/results.md, "New arms").
-        (size(&b), 1.5475, 0.0869, 0.1, 0.02)
-    } else {
-        // docs/design.md §10's calibration on the paper's 1 m 10R arm (preset `planar10`).
-        let arm = config::parse(None, Some("planar10"), &[])?.body.build(Path::new("."))?;
-        let p = Workspace::estimate(arm.model.as_ref(), 4000, &mut stream(0, 1, Stream::Targets));
-        // Paths of a fixed 10 steps there (step length 0).
-        (size(&p), 0.9, 0.1, 0.1, 0.0)
-    };
-    let k = size(&ws) / base_size;
-    let (eta, r, step) = (round(eta / k), round(r * k), round(step * k));
+    // The parameters: goalbabble's defaults (those of the preset planar10), in units of the arm's
+    // size (`scale = "auto"`), so nothing is scaled by hand (docs/design.md §11).
+    let defaults = config::parse(None, Some("planar10"), &[])?;
     // The target region: a box around the home's hand position, ±30 % of the reach, within what
     // the arm reaches.
     let half = 0.3 * size(&ws);
     let lo: Vec<f64> = (0..n).map(|i| round((x_home[i] - half).max(ws.lo[i]))).collect();
     let hi: Vec<f64> = (0..n).map(|i| round((x_home[i] + half).min(ws.hi[i]))).collect();
     let side = (0..n).map(|i| hi[i] - lo[i]).fold(0.0, f64::max);
-    let mut spacing = round(side / if n == 3 { 4.0 } else { 10.0 });
+    // Goals ~0.15 of the box's side apart in 3D (0.1 in 2D): with one-step trials the samples
+    // gather at the goals, and a finer grid than 1/4 of the side lowered the test error by
+    // 10–40 % on four arms (docs/results.md, "Faster learning").
+    let mut spacing = round(side / if n == 3 { 6.5 } else { 10.0 });
     let demo = opts.demonstration.as_ref();
     if let Some(postures) = demo {
         for (i, p) in postures.iter().enumerate() {
@@ -247,7 +235,7 @@ pub fn init(opts: &InitOptions, dir: &Path) -> Result<Init, InitError> {
             }
         }
         let dside = (0..n).map(|i| dhi[i] - dlo[i]).fold(0.0, f64::max);
-        spacing = round(dside / if n == 3 { 4.0 } else { 10.0 }).max(1e-3);
+        spacing = round(dside / if n == 3 { 6.5 } else { 10.0 }).max(1e-3);
     }
     for _ in 0..4 {
         let text = compose(&Compose {
@@ -260,11 +248,7 @@ pub fn init(opts: &InitOptions, dir: &Path) -> Result<Init, InitError> {
             x_home: &x_home,
             ws: &ws,
             n,
-            eta,
-            r,
-            sigma,
-            step,
-            w_eff_cap: round(2.0 * k),
+            defaults: &defaults,
             lo: &lo,
             hi: &hi,
             spacing,
@@ -296,7 +280,7 @@ pub fn init(opts: &InitOptions, dir: &Path) -> Result<Init, InitError> {
                     ),
                 },
                 format!(
-                    "parameters scaled to the arm's size ({:.3} m, half its workspace's largest side): llm.eta = {eta}, llm.radius = llm.width = {r} m, explore.step_length = {step} m",
+                    "goalbabble's default parameters, lengths in units of the arm's size (scale = \"auto\": {:.3} m, half its workspace's largest side)",
                     size(&ws)
                 ),
                 "edit first: [home] q (a posture the arm can rest in safely), the target region, and body.noise_sigma (the robot's repeatability)".into(),
@@ -325,11 +309,7 @@ struct Compose<'a> {
     x_home: &'a [f64],
     ws: &'a Workspace,
     n: usize,
-    eta: f64,
-    r: f64,
-    sigma: f64,
-    step: f64,
-    w_eff_cap: f64,
+    defaults: &'a RawConfig,
     lo: &'a [f64],
     hi: &'a [f64],
     spacing: f64,
@@ -366,36 +346,59 @@ fn compose(c: &Compose) -> String {
         c.name
     );
     let _ = writeln!(w, "seed = 1");
-    let _ = writeln!(w, "target_seed = 7\n");
+    let _ = writeln!(w, "target_seed = 7");
+    let _ = writeln!(
+        w,
+        "# The arm's size, the unit of the lengths in [llm] and [explore]: \"auto\" is half the"
+    );
+    let _ = writeln!(w, "# largest side of its workspace.");
+    let _ = writeln!(w, "scale = \"auto\"\n");
     let _ = writeln!(w, "{}", body_toml(c.body).trim_end());
     let _ = writeln!(w, "\n[home]");
     let _ = writeln!(w, "# The home posture (rad; joints {}), {}:", c.names.join(", "), c.how);
     let _ = writeln!(w, "# the hand is there at {} m.", list(c.x_home));
     let _ = writeln!(w, "q = {}\n", list(c.q_home));
+    let d = c.defaults;
+    let (l, e) = (&d.llm, &d.explore);
     let _ = writeln!(w, "[llm]");
     let _ = writeln!(
         w,
-        "# Learning rate η, insertion radius r = kernel width s (m, scaled to the arm's reach), cutoff."
+        "# goalbabble's defaults (docs/config.md); lengths in units of the arm's size (scale, above)."
     );
-    let _ = writeln!(w, "eta = {}\nradius = {}\nwidth = {}\ncutoff = 4.0\n", c.eta, c.r, c.r);
+    let _ = writeln!(
+        w,
+        "# Learning rate η, insertion radius r, kernel width s, cutoff (in s), the maps' rate (per size²)."
+    );
+    let _ = writeln!(
+        w,
+        "eta = {}\nradius = {}\nwidth = {}\ncutoff = {}\nmap_rate = {:?}\n",
+        l.eta, l.radius, l.width, l.cutoff, l.map_rate
+    );
     let _ = writeln!(w, "[explore]");
     let _ = writeln!(
         w,
-        "# Exploratory noise σ and the σ_Δ of its drift; paths in steps of at most step_length (m)."
+        "# Exploratory noise σ (rad per size) and the σ_Δ of its drift; one-step trials."
     );
-    let _ = writeln!(w, "sigma = {}\nsigma_delta = {}", c.sigma, round(0.6 * c.sigma));
-    let _ = writeln!(w, "path_steps = 10\nstep_length = {}", c.step);
+    let _ = writeln!(w, "sigma = {}\nsigma_delta = {}", e.sigma, e.sigma_delta);
+    let _ = writeln!(w, "path_steps = {}\nstep_length = {:?}", e.path_steps, e.step_length);
+    let _ = writeln!(w, "# Home returns anchor the solution the arm learns.");
+    let _ = writeln!(w, "p_home = {}\nhome_steps = {}", e.p_home, e.home_steps);
+    let _ = writeln!(w, "# A cap on w_eff = |Δx|/|Δq| (size per rad; inf: none).");
+    let _ = writeln!(w, "w_eff_cap = {}", e.w_eff_cap);
     let _ = writeln!(
         w,
-        "# Home returns after 30 % of the trials anchor the solution the arm learns."
+        "max_consecutive_refusals = {}\nnoise_at_goal = {}",
+        e.max_consecutive_refusals, e.noise_at_goal
     );
-    let _ = writeln!(w, "p_home = 0.3\nhome_steps = 10");
     let _ = writeln!(
         w,
-        "# A cap on w_eff = |Δx|/|Δq| (m/rad): near the joint limits it is mostly observation noise."
+        "# Noise-free probe trials measure each goal's competence; the noise shrinks with it."
     );
-    let _ = writeln!(w, "w_eff_cap = {}", c.w_eff_cap);
-    let _ = writeln!(w, "max_consecutive_refusals = 100\nnoise_at_goal = false");
+    let _ = writeln!(
+        w,
+        "probe = {}\nreference_error = {}\nnoise_floor = {}",
+        e.probe, e.reference_error, e.noise_floor
+    );
     let _ = writeln!(
         w,
         "# Readings farther than this from home (m) are refused; 0: 10 × the arm's reach."
@@ -403,7 +406,8 @@ fn compose(c: &Compose) -> String {
     let _ = writeln!(w, "plausible_distance = 0.0\n");
     let _ = writeln!(
         w,
-        "[schedule]\n# 20 epochs of 1000 executed samples.\nepochs = 20\nsamples_per_epoch = 1000\n"
+        "[schedule]\n# 200 epochs of {0} executed samples.\nepochs = 200\nsamples_per_epoch = {0}\n",
+        d.schedule.samples_per_epoch
     );
     let _ = writeln!(w, "[selector]");
     let _ = writeln!(
@@ -426,9 +430,20 @@ fn compose(c: &Compose) -> String {
     let _ = writeln!(w, "enabled = false\nbeta_x = 5.0\ninit = \"copy_nearest\"\ntolerance = 1e-6\nmax_iterations = 200\nmargin = 0.1\n");
     let _ = writeln!(
         w,
-        "[replay]\n# Each epoch's samples replayed 4 times at its end (online episodic mental replay; no\n# robot time): 20 to 30 % lower errors than once on five arms (docs/results.md, \"New arms\")."
+        "[replay]\n# Each epoch's samples replayed at its end (online episodic mental replay; no robot time)."
     );
-    let _ = writeln!(w, "enabled = true\npasses = 4\n");
+    let _ = writeln!(w, "enabled = {}\npasses = {}\n", d.replay.enabled, d.replay.passes);
+    let g = &d.guard;
+    let _ = writeln!(
+        w,
+        "[guard]\n# A collapse (an epoch's or a goal's error `factor` × its best, above floor × size) is\n# recovered from: back to the last healthy estimate, the learning rate × damping, home."
+    );
+    let _ = writeln!(
+        w,
+        "factor = {:?}\nfloor = {}\nrecover = {}\ndamping = {}\n",
+        g.factor, g.floor, g.recover, g.damping
+    );
+
     match c.demo {
         Some(postures) => {
             let rows: Vec<String> = postures.iter().map(|p| format!("  {},", list(p))).collect();

@@ -9,6 +9,7 @@
 //! `docs/files.md`, `docs/results.md`.
 #![warn(missing_docs)]
 
+pub mod bench;
 pub mod checkpoints;
 pub mod config;
 pub mod files;

@@ -100,6 +100,8 @@ impl Prepared {
             .replay(cfg.replay_passes)
             .samples_per_epoch(cfg.samples_per_epoch)
             .plausible_distance(cfg.plausible_distance)
+            .scale(cfg.scale)
+            .guard(cfg.guard)
             .seed(seed)
             .repetition(rep);
         let mut start = 0;

@@ -77,6 +77,8 @@ pub fn summary(prepared: &Prepared, seed: u64, rep: u64, res: &RunResult, wall_s
         test: set_figures(&res.test),
         samples_to_1cm: samples_to(&res.epochs, 0.01),
         stopped: res.stopped.clone(),
+        collapses: res.babbler.collapses(),
+        recoveries: res.babbler.recoveries(),
         oarbf: res.oarbf.as_ref().map(oarbf_figures),
         config: cfg.raw.clone(),
     }
@@ -206,6 +208,7 @@ impl Rep {
             test_observed_rmse_m: s.test_observed_rmse(),
             train_missed_1cm: s.train_missed(),
             test_missed_1cm: s.test_missed(),
+            collapses: s.collapses,
         }
     }
 }
@@ -256,6 +259,9 @@ pub fn reps_summary(name: &str, config: &RawConfig, seed: u64, reps: &[Rep]) -> 
         converge_epoch: converge_epoch(&epoch_stats(&runs)),
         reached_1cm: to_1cm.len(),
         samples_to_1cm_median: (!to_1cm.is_empty()).then(|| median(&to_1cm)),
+        collapses: reps.iter().map(|r| r.summary.collapses).sum(),
+        collapsed_reps: reps.iter().filter(|r| r.summary.collapses > 0).count(),
+        recoveries: reps.iter().map(|r| r.summary.recoveries).sum(),
         oarbf,
         config: config.clone(),
     }

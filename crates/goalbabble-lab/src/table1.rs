@@ -280,6 +280,8 @@ mod tests {
                 test: set(test, 0),
                 samples_to_1cm: None,
                 stopped: None,
+                collapses: 0,
+                recoveries: 0,
                 oarbf: None,
                 config: config::parse(None, None, &[]).unwrap(),
             },

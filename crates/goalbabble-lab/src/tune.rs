@@ -2,8 +2,11 @@
 //! pattern search, its \[35\]) over a box of continuous parameters — poll `x ± step·(hi − lo)` along
 //! each coordinate, move to the first improvement, halve the step after a full poll without one;
 //! stop at the evaluation budget or when the step falls below `min_step`; points are never
-//! evaluated twice — and [`tune`], which searches config fields for the lowest mean final
-//! validation RMSE over a few seeds (the OARBF's queries' when one learns).
+//! evaluated twice — and [`tune`], which searches config fields for the lowest [`Objective`] of the
+//! final validation RMSEs over several seeds (the OARBF's queries' when one learns; by default
+//! their mean plus their standard deviation, so that a point that works on most seeds and
+//! collapses on one does not win), then reports the start and the best point on seeds apart from
+//! the tuning seeds.
 
 use std::path::Path;
 
@@ -32,6 +35,9 @@ pub enum TuneError {
     /// No seeds.
     #[error("--seeds needs at least one seed")]
     NoSeeds,
+    /// Reporting seeds that are tuning seeds too, or none.
+    #[error("--report-seeds should be at least one seed apart from the tuning seeds, but {0}")]
+    ReportSeeds(String),
     /// A config that cannot be read or checked (at the start or at a searched point).
     #[error(transparent)]
     Config(#[from] ConfigError),
@@ -110,6 +116,71 @@ impl TracePoint {
     }
 }
 
+/// What `tune` minimises over the seeds' final validation RMSEs.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Objective {
+    /// Their mean (the paper's).
+    Mean,
+    /// Their mean plus `k` sample standard deviations (`mean+std` is `k = 1`).
+    MeanStd(f64),
+    /// The worst seed's.
+    Worst,
+}
+
+impl Objective {
+    /// Parses `mean`, `mean+std`, `mean+Kstd` (e.g. `mean+2std`) or `worst`.
+    pub fn parse(s: &str) -> Option<Self> {
+        match s {
+            "mean" => Some(Objective::Mean),
+            "worst" => Some(Objective::Worst),
+            "mean+std" => Some(Objective::MeanStd(1.0)),
+            _ => {
+                let k: f64 = s.strip_prefix("mean+")?.strip_suffix("std")?.parse().ok()?;
+                (k.is_finite() && k >= 0.0).then_some(Objective::MeanStd(k))
+            }
+        }
+    }
+
+    /// The objective of `values` (at least one).
+    pub fn of(&self, values: &[f64]) -> f64 {
+        let n = values.len() as f64;
+        let mean = values.iter().sum::<f64>() / n;
+        match *self {
+            Objective::Mean => mean,
+            Objective::Worst => values.iter().copied().fold(f64::NEG_INFINITY, f64::max),
+            Objective::MeanStd(k) => {
+                let var = if values.len() > 1 {
+                    values.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / (n - 1.0)
+                } else {
+                    0.0
+                };
+                mean + k * var.sqrt()
+            }
+        }
+    }
+
+    /// How it is written on the command line.
+    pub fn name(&self) -> String {
+        match *self {
+            Objective::Mean => "mean".into(),
+            Objective::Worst => "worst".into(),
+            Objective::MeanStd(1.0) => "mean+std".into(),
+            Objective::MeanStd(k) => format!("mean+{k}std"),
+        }
+    }
+}
+
+/// The start and the best point on the reporting seeds (none of them a tuning seed).
+#[derive(Debug, Clone, PartialEq)]
+pub struct HeldOut {
+    /// The reporting seeds.
+    pub seeds: Vec<u64>,
+    /// The start's final validation RMSEs (m), one per seed.
+    pub start: Vec<f64>,
+    /// The best point's.
+    pub best: Vec<f64>,
+}
+
 /// What a search found.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Tuned {
@@ -121,6 +192,8 @@ pub struct Tuned {
     pub value: f64,
     /// Every evaluation.
     pub trace: Vec<TracePoint>,
+    /// The start and the best on the reporting seeds.
+    pub held_out: HeldOut,
 }
 
 /// Where a tuned config comes from: a file's text (`None`: the preset alone) and the folder its
@@ -137,42 +210,71 @@ pub struct ConfigSource<'a> {
     pub overrides: &'a [String],
 }
 
-/// Searches the fields `params` of the config from `source` for the lowest mean final
-/// validation RMSE over `seeds` (run in parallel); `on_eval` hears every objective value.
+/// Searches the fields `params` of the config from `source` for the lowest `objective` of the
+/// final validation RMSEs over `seeds` (run in parallel), then runs the start and the best point
+/// on `report_seeds` (none of them a tuning seed); `on_eval` hears every objective value.
 pub fn tune(
     source: ConfigSource<'_>,
     params: &[TuneParam],
     seeds: &[u64],
+    report_seeds: &[u64],
+    objective: Objective,
     settings: &PatternSearch,
     on_eval: &mut dyn FnMut(f64),
 ) -> Result<Tuned, TuneError> {
     if seeds.is_empty() {
         return Err(TuneError::NoSeeds);
     }
+    if report_seeds.is_empty() {
+        return Err(TuneError::ReportSeeds("none is given".into()));
+    }
+    if let Some(s) = report_seeds.iter().find(|s| seeds.contains(s)) {
+        return Err(TuneError::ReportSeeds(format!("{s} is a tuning seed")));
+    }
     let base = config::parse(source.text, source.preset, source.overrides)?;
     let table = toml::Table::try_from(&base).map_err(|e| ConfigError::Parse(e.to_string()))?;
     let x0: Vec<f64> = params.iter().map(|p| field(&table, &p.key)).collect::<Result<_, _>>()?;
     let lo: Vec<f64> = params.iter().map(|p| p.lo).collect();
     let hi: Vec<f64> = params.iter().map(|p| p.hi).collect();
-    let mut objective = |x: &[f64]| -> Result<f64, TuneError> {
+    let finals = |x: &[f64], seeds: &[u64]| -> Result<Vec<f64>, TuneError> {
         let mut ov = source.overrides.to_vec();
         ov.extend(params.iter().zip(x).map(|(p, v)| format!("{}={v}", p.key)));
         let cfg = config::parse(source.text, source.preset, &ov)?.check(source.dir)?;
         let prepared = Prepared::new(cfg)?;
-        let vals: Vec<f64> = seeds
+        seeds
             .par_iter()
-            .map(|&s| run(&prepared, s, 0, &mut |_| {}).map(|r| r.validation_rmse()))
-            .collect::<Result<_, _>>()?;
-        let mean = vals.iter().sum::<f64>() / vals.len() as f64;
-        on_eval(mean);
-        Ok(mean)
+            .map(|&s| {
+                run(&prepared, s, 0, &mut |_| {}).map(|r| {
+                    // A run that ended in NaN counts as the worst possible.
+                    let v = r.validation_rmse();
+                    if v.is_finite() {
+                        v
+                    } else {
+                        f64::MAX
+                    }
+                })
+            })
+            .collect::<Result<_, _>>()
+            .map_err(TuneError::from)
     };
-    let (best, value, trace) = pattern_search(&x0, &lo, &hi, settings, &mut objective)?;
+    let mut f = |x: &[f64]| -> Result<f64, TuneError> {
+        let v = objective.of(&finals(x, seeds)?);
+        on_eval(v);
+        Ok(v)
+    };
+    let (best, value, trace) = pattern_search(&x0, &lo, &hi, settings, &mut f)?;
+    let start = trace.first().map_or(x0.clone(), |t| t.x.clone());
+    let held_out = HeldOut {
+        seeds: report_seeds.to_vec(),
+        start: finals(&start, report_seeds)?,
+        best: finals(&best, report_seeds)?,
+    };
     Ok(Tuned {
         name: base.name,
         best,
         value,
         trace,
+        held_out,
     })
 }
 
@@ -299,6 +401,26 @@ mod tests {
         let mut g = |x: &[f64]| -> Result<f64, ()> { Ok((x[0] - 5.0).powi(2)) };
         let (x, _, _) = pattern_search(&[0.5], &[0.0], &[1.0], &s, &mut g).unwrap();
         assert_eq!(x, vec![1.0]);
+    }
+
+    #[test]
+    fn objectives_weigh_the_spread_and_the_worst_seed() {
+        let v = [1.0, 2.0, 3.0];
+        assert_eq!(Objective::Mean.of(&v), 2.0);
+        assert_eq!(Objective::Worst.of(&v), 3.0);
+        assert!((Objective::MeanStd(1.0).of(&v) - 3.0).abs() < 1e-12);
+        assert!((Objective::MeanStd(2.0).of(&v) - 4.0).abs() < 1e-12);
+        assert_eq!(Objective::MeanStd(1.0).of(&[5.0]), 5.0);
+        // A point good on two seeds and bad on one loses to a steady one under mean+std.
+        let (spiky, steady) = ([1.0, 1.0, 7.0], [3.2, 3.0, 3.1]);
+        assert!(Objective::Mean.of(&spiky) < Objective::Mean.of(&steady));
+        assert!(Objective::MeanStd(1.0).of(&spiky) > Objective::MeanStd(1.0).of(&steady));
+        for s in ["mean", "worst", "mean+std", "mean+2std", "mean+0.5std"] {
+            assert_eq!(Objective::parse(s).map(|o| o.name()), Some(s.to_string()));
+        }
+        for s in ["median", "mean+", "mean+-1std", "mean+xstd"] {
+            assert_eq!(Objective::parse(s), None, "{s}");
+        }
     }
 
     #[test]

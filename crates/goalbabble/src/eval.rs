@@ -280,6 +280,7 @@ mod tests {
                 radius: 0.1,
                 width: 0.1,
                 cutoff: 4.0,
+                ..LlmParams::default()
             },
             &[1.0, 0.0],
             &[0.0, 0.0],

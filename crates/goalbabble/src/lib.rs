@@ -52,8 +52,8 @@ pub mod replay;
 pub mod rng;
 
 pub use babbler::{
-    BabblerError, BuildError, GoalBabbler, GoalBabblerBuilder, GoalBabblerParams, GoalBabblerState, Home, Model,
-    OarbfSetup, Observation, Outcome, Phase, StepKind, Trial,
+    BabblerError, BuildError, GoalBabbler, GoalBabblerBuilder, GoalBabblerParams, GoalBabblerState, GuardParams, Home,
+    Model, OarbfSetup, Observation, Outcome, Phase, StepKind, Trial,
 };
 pub use body::{Body, BodyError, JointLimits, Kinematics, PlanarArm, SimBody};
 pub use params::ParamError;

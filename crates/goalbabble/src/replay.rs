@@ -115,6 +115,7 @@ mod tests {
             radius: 0.1,
             width: 0.1,
             cutoff: 4.0,
+            ..LlmParams::default()
         };
         let mut llm = Llm::new(p, &[0.0, 0.0], &[0.0]).unwrap();
         let mut buf = Replay::new(2, 1);

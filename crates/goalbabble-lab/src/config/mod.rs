@@ -23,7 +23,7 @@ use goalbabble::explore::{ExploreParams, PathLength};
 use goalbabble::goal::{ChoiceRule, CompetenceParams, InterestParams, SelectorParams};
 use goalbabble::learner::{LlmParams, NeuronInit, OarbfParams};
 use goalbabble::rng::{stream, Stream};
-use goalbabble::ParamError;
+use goalbabble::{GuardParams, ParamError};
 
 /// Errors of reading and checking a config.
 #[derive(Debug, Error)]
@@ -137,6 +137,53 @@ pub struct RawExplore {
     /// non-finite reading; 0 (the default): 10 × the arm's reach.
     #[serde(default)]
     pub plausible_distance: f64,
+    /// Probability of a noise-free probe trial, whose error is the goal's competence (0: none).
+    #[serde(default, skip_serializing_if = "is_zero")]
+    pub probe: f64,
+    /// Competence-adaptive noise: a trial's noise is scaled by `clamp(ε_i / reference_error,
+    /// noise_floor, 1)` (in units of `scale`; 0: off).
+    #[serde(default, skip_serializing_if = "is_zero")]
+    pub reference_error: f64,
+    /// The smallest factor of competence-adaptive noise.
+    #[serde(default = "default_noise_floor", skip_serializing_if = "is_default_noise_floor")]
+    pub noise_floor: f64,
+}
+
+fn is_zero(v: &f64) -> bool {
+    *v == 0.0
+}
+
+fn default_noise_floor() -> f64 {
+    ExploreParams::default().noise_floor
+}
+
+fn is_default_noise_floor(v: &f64) -> bool {
+    *v == default_noise_floor()
+}
+
+/// The `scale` key: the arm's size `S` in metres, or `"auto"` (half the largest side of its
+/// workspace). Every length in `[llm]` and `[explore]` is in units of `S` (docs/config.md).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(untagged, expecting = "a size in metres, or \"auto\"")]
+pub enum RawScale {
+    /// A size in metres.
+    Metres(f64),
+    /// `"auto"`.
+    Word(String),
+}
+
+impl Default for RawScale {
+    fn default() -> Self {
+        RawScale::Metres(1.0)
+    }
+}
+
+fn is_metre(s: &RawScale) -> bool {
+    *s == RawScale::Metres(1.0)
+}
+
+fn is_default_guard(g: &GuardParams) -> bool {
+    *g == GuardParams::default()
 }
 
 /// The `[schedule]` table.
@@ -253,6 +300,12 @@ pub struct RawConfig {
     /// Online episodic mental replay (off by default).
     #[serde(default)]
     pub replay: RawReplay,
+    /// The arm's size: the unit of every length in `[llm]` and `[explore]` (default 1 m).
+    #[serde(default, skip_serializing_if = "is_metre")]
+    pub scale: RawScale,
+    /// The collapse guard (default: count collapses, do not recover).
+    #[serde(default, skip_serializing_if = "is_default_guard")]
+    pub guard: GuardParams,
     /// The paper's figures for this experiment, printed beside ours (informative only).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub paper: Option<PaperFigures>,
@@ -443,6 +496,10 @@ pub struct Config {
     pub plausible_distance: f64,
     /// The arm's workspace, estimated from its model.
     pub workspace: Workspace,
+    /// The arm's size `S` (m): the unit of the lengths of `[llm]` and `[explore]`.
+    pub scale: f64,
+    /// The collapse guard.
+    pub guard: GuardParams,
 }
 
 /// Checks a posture against the joint limits, with a hint when it looks like degrees; notes
@@ -522,7 +579,16 @@ impl RawConfig {
             2000,
             &mut stream(self.target_seed, 1, Stream::Targets),
         );
+        let scale = match &self.scale {
+            RawScale::Metres(s) => {
+                check_pos("scale", *s)?;
+                *s
+            }
+            RawScale::Word(w) if w == "auto" => workspace.size(),
+            RawScale::Word(w) => return invalid(format!("scale should be a size in metres or \"auto\", but is {w:?}")),
+        };
         self.llm.check().map_err(|e| ConfigError::Invalid(e.to_string()))?;
+        self.guard.check()?;
         let e = &self.explore;
         if e.path_steps == 0 {
             return invalid("explore.path_steps should be >= 1, but is 0");
@@ -551,8 +617,12 @@ impl RawConfig {
             },
             max_consecutive_refusals: e.max_consecutive_refusals,
             noise_at_goal: e.noise_at_goal,
+            probe: e.probe,
+            reference_error: e.reference_error,
+            noise_floor: e.noise_floor,
         };
         explore.check()?;
+        let explore = explore.scaled(scale);
         check_nonneg("explore.plausible_distance", e.plausible_distance)?;
         let plausible_distance = if e.plausible_distance > 0.0 {
             e.plausible_distance
@@ -706,8 +776,10 @@ impl RawConfig {
             phases,
             body,
             q_home,
-            llm: self.llm,
+            llm: self.llm.scaled(scale),
             explore,
+            scale,
+            guard: self.guard,
             epochs: self.schedule.epochs,
             samples_per_epoch: self.schedule.samples_per_epoch,
             selector,

@@ -18,8 +18,13 @@ pub struct Preset {
 pub const PRESETS: &[Preset] = &[
     Preset {
         name: "planar10",
-        description: "10R planar arm (10 links of 0.1 m), original goal babbling with random goals (the default)",
+        description: "10R planar arm (10 links of 0.1 m), random goals, goalbabble's scale-free defaults (the default)",
         toml: include_str!("../../presets/planar10.toml"),
+    },
+    Preset {
+        name: "planar10-paper",
+        description: "10R planar arm, original goal babbling with random goals as in the paper (the base of Table I)",
+        toml: include_str!("../../presets/planar10-paper.toml"),
     },
     Preset {
         name: "planar10-random",
@@ -62,6 +67,11 @@ pub const PRESETS: &[Preset] = &[
         toml: include_str!("../../presets/baxter.toml"),
     },
     Preset {
+        name: "baxter-default",
+        description: "Baxter's left arm (simulated, ±5 mm), random goals, goalbabble's defaults (those of planar10)",
+        toml: include_str!("../../presets/baxter-default.toml"),
+    },
+    Preset {
         name: "baxter-agb",
         description: "Baxter's left arm (simulated), AGB from the paper's two home postures: Sec. IV-B.2",
         toml: include_str!("../../presets/baxter-agb.toml"),
@@ -99,7 +109,13 @@ pub fn preset_toml(name: &str) -> Result<String, ConfigError> {
         return Ok(p.toml.to_string());
     }
     let mut raw = parse(None, Some(name), &[])?;
-    raw.preset = None;
+    // Over the complete preset at the root of its chain, so that what serialisation leaves out
+    // (values at their defaults) reads back as the same defaults.
+    let mut root = p;
+    while let Some(base) = parse_table(root.toml, "preset")?.get("preset").and_then(|v| v.as_str()) {
+        root = preset(base)?;
+    }
+    raw.preset = Some(root.name.to_string());
     let comments: String = p
         .toml
         .lines()

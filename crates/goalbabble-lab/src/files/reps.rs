@@ -27,10 +27,13 @@ pub struct RepRow {
     pub train_missed_1cm: usize,
     /// Test targets (OARBF: queries) missed by more than 1 cm.
     pub test_missed_1cm: usize,
+    /// Collapses the guard detected (absent in older files: 0).
+    #[serde(default)]
+    pub collapses: u64,
 }
 
 impl CsvRow for RepRow {
-    const HEADER: &'static str = "rep,seed,samples,prototypes,val_rmse_m,test_rmse_m,val_observed_rmse_m,test_observed_rmse_m,train_missed_1cm,test_missed_1cm";
+    const HEADER: &'static str = "rep,seed,samples,prototypes,val_rmse_m,test_rmse_m,val_observed_rmse_m,test_observed_rmse_m,train_missed_1cm,test_missed_1cm,collapses";
     fn fields(&self) -> Vec<String> {
         vec![
             self.rep.to_string(),
@@ -43,6 +46,7 @@ impl CsvRow for RepRow {
             opt(self.test_observed_rmse_m),
             self.train_missed_1cm.to_string(),
             self.test_missed_1cm.to_string(),
+            self.collapses.to_string(),
         ]
     }
 }
@@ -74,10 +78,11 @@ mod tests {
             test_observed_rmse_m: None,
             train_missed_1cm: 3,
             test_missed_1cm: 0,
+            collapses: 1,
         }];
         assert_eq!(super::super::serde_header(&rows[0]), RepRow::HEADER);
         let text = write(&rows);
-        assert!(text.ends_with("\n2,1,5000,40,0.0071,0.0052,0.0093,,3,0\n"), "{text}");
+        assert!(text.ends_with("\n2,1,5000,40,0.0071,0.0052,0.0093,,3,0,1\n"), "{text}");
         assert_eq!(parse(&text, "reps.csv").unwrap(), rows);
     }
 }

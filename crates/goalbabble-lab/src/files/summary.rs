@@ -99,6 +99,12 @@ pub struct RunSummary {
     /// Why the run stopped early, if it did.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub stopped: Option<String>,
+    /// Collapses the guard detected (docs/design.md §13).
+    #[serde(default)]
+    pub collapses: u64,
+    /// Recoveries from them (reverts to the last healthy estimate).
+    #[serde(default)]
+    pub recoveries: u64,
     /// The OARBF, when it learned alongside.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub oarbf: Option<OarbfFigures>,
@@ -212,6 +218,15 @@ pub struct RepsSummary {
     /// Median over those repetitions of the executed samples until then.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub samples_to_1cm_median: Option<f64>,
+    /// Collapses detected, summed over the repetitions.
+    #[serde(default)]
+    pub collapses: u64,
+    /// Repetitions with at least one collapse.
+    #[serde(default)]
+    pub collapsed_reps: usize,
+    /// Recoveries, summed over the repetitions.
+    #[serde(default)]
+    pub recoveries: u64,
     /// The OARBF, when it learned.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub oarbf: Option<OarbfSpread>,

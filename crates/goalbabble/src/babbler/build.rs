@@ -4,7 +4,7 @@
 use serde::{Deserialize, Serialize};
 use thiserror::Error;
 
-use super::GoalBabbler;
+use super::{GoalBabbler, GuardParams};
 use crate::body::JointLimits;
 use crate::explore::ExploreParams;
 use crate::goal::{SelectorParams, Targets};
@@ -72,6 +72,27 @@ pub struct GoalBabblerParams {
     /// as implausible, like a non-finite reading (`inf`: only those at a non-finite distance).
     #[serde(with = "crate::nonfinite")]
     pub plausible_distance: f64,
+    /// The arm's size `S` (m): the exploratory noise's input is `x / S` (so `σ` of `A_t` is in rad
+    /// per `S`), `w_eff` is measured in `S` per rad (so `η · w` and `w_eff_cap` do not change
+    /// meaning with the arm's size), and the guard's floor and `explore.reference_error` are in
+    /// units of `S` (docs/design.md §11). 1: metres, the paper.
+    #[serde(default = "one", skip_serializing_if = "is_one")]
+    pub scale: f64,
+    /// The collapse guard.
+    #[serde(default, skip_serializing_if = "is_default_guard")]
+    pub guard: GuardParams,
+}
+
+fn one() -> f64 {
+    1.0
+}
+
+fn is_one(v: &f64) -> bool {
+    *v == 1.0
+}
+
+fn is_default_guard(g: &GuardParams) -> bool {
+    *g == GuardParams::default()
 }
 
 /// Most OEMR passes per epoch.
@@ -185,6 +206,8 @@ impl GoalBabblerParams {
         self.llm.check()?;
         self.explore.check()?;
         self.selector.check()?;
+        self.guard.check()?;
+        crate::params::positive("scale", self.scale)?;
         crate::params::require(
             "schedule.samples_per_epoch",
             self.samples_per_epoch as f64,
@@ -282,6 +305,8 @@ impl GoalBabbler {
                 replay_passes: 0,
                 samples_per_epoch: 100,
                 plausible_distance: f64::INFINITY,
+                scale: 1.0,
+                guard: GuardParams::default(),
             },
             home_as_goal: false,
             plausible_set: false,
@@ -352,6 +377,20 @@ impl GoalBabblerBuilder {
     pub fn plausible_distance(mut self, distance: f64) -> Self {
         self.params.plausible_distance = distance;
         self.plausible_set = true;
+        self
+    }
+
+    /// The arm's size `S` (m; default 1): see [`GoalBabblerParams::scale`]. The LLM's lengths and
+    /// the path's step length stay in metres; [`LlmParams::scaled`] and [`ExploreParams::scaled`]
+    /// convert values given in units of `S`.
+    pub fn scale(mut self, size: f64) -> Self {
+        self.params.scale = size;
+        self
+    }
+
+    /// The collapse guard: how a collapse is detected and whether it is recovered from.
+    pub fn guard(mut self, params: GuardParams) -> Self {
+        self.params.guard = params;
         self
     }
 

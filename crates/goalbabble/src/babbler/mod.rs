@@ -13,13 +13,17 @@
 //! ([`GoalBabbler::state`], [`GoalBabbler::from_state`]).
 
 mod build;
+mod guard;
 mod state;
 
 use serde::{Deserialize, Serialize};
 use thiserror::Error;
 
 pub use build::{BuildError, GoalBabblerBuilder, GoalBabblerParams, Home, OarbfSetup, Phase, MAX_REPLAY_PASSES};
+pub use guard::{GuardParams, MIN_DAMPING};
 pub use state::GoalBabblerState;
+
+use guard::{Guard, Verdict};
 
 use crate::body::{Body, BodyError};
 use crate::explore::path::interpolate;
@@ -172,8 +176,14 @@ impl BabblerError {
 enum Movement {
     /// Between movements; `after_goal`: the last one was a goal trial (a home return may follow).
     Idle { after_goal: bool },
-    /// Step `i` of `steps` on the path from `start_x` to the goal.
-    ToGoal { goal: usize, steps: usize, i: usize },
+    /// Step `i` of `steps` on the path from `start_x` to the goal; a probe trial has no noise.
+    ToGoal {
+        goal: usize,
+        steps: usize,
+        i: usize,
+        #[serde(default)]
+        probe: bool,
+    },
     /// Step `i` of `steps` on the joint-space line from `start_q` to the home posture.
     Home { steps: usize, i: usize },
 }
@@ -208,6 +218,9 @@ struct Progress {
     /// The phase in progress.
     phase: usize,
     consecutive_refusals: usize,
+    /// The collapse guard.
+    #[serde(default)]
+    guard: Guard,
 }
 
 /// A command handed out and not yet observed.
@@ -216,6 +229,26 @@ struct Pending {
     kind: StepKind,
     /// Whether it is the last step of its movement.
     last: bool,
+    /// Whether the step was executed without exploratory noise (its error is the estimate's own).
+    #[serde(default)]
+    clean: bool,
+}
+
+/// The learners as they were at the end of the last healthy epoch (the collapse guard's).
+#[derive(Debug, Clone)]
+struct Healthy {
+    llm: Llm,
+    oarbf: Option<Oarbf>,
+}
+
+/// The noise factor of a trial towards a goal of competence `eps` (m; negative: unknown):
+/// `clamp(ε / (reference_error · S), noise_floor, 1)`, 1 when off or unknown (docs/design.md §12).
+fn noise_factor(e: &crate::explore::ExploreParams, scale: f64, eps: f64) -> f64 {
+    if e.reference_error > 0.0 && eps >= 0.0 {
+        (eps / (e.reference_error * scale)).clamp(e.noise_floor, 1.0)
+    } else {
+        1.0
+    }
 }
 
 /// The goal-babbling learner (see the module docs). Build one with [`GoalBabbler::builder`].
@@ -237,6 +270,12 @@ pub struct GoalBabbler {
     scratch: LlmScratch,
     /// The observed position of the command in progress.
     x_obs: Vec<f64>,
+    /// Each goal's competence `ε_i`: the error of its last noise-free trial (m; −1: none yet).
+    competence: Vec<f64>,
+    /// Each goal's best noise-free error (m; −1: none yet), for the guard's fold detection.
+    best: Vec<f64>,
+    /// The last healthy epoch's learners (kept when the guard recovers).
+    healthy: Option<Box<Healthy>>,
 }
 
 fn dist(a: &[f64], b: &[f64]) -> f64 {
@@ -253,6 +292,14 @@ impl GoalBabbler {
             Some(o) => Some(Oarbf::new(o.params, o.normaliser.clone(), &home.x, &home.q)?),
             None => None,
         };
+        // With recovery on, the start is the first healthy estimate: a learning rate too large
+        // from the first sample on is damped from there.
+        let healthy = params.guard.recover.then(|| {
+            Box::new(Healthy {
+                llm: llm.clone(),
+                oarbf: oarbf.clone(),
+            })
+        });
         let mut noise_rng = stream(seed, repetition, Stream::Noise);
         let e = &params.explore;
         let noise = ExploratoryNoise::new(m, n, e.sigma, e.sigma_delta, &mut noise_rng);
@@ -284,10 +331,14 @@ impl GoalBabbler {
                 started: false,
                 phase: 0,
                 consecutive_refusals: 0,
+                guard: Guard::default(),
             },
             pending: None,
             scratch: LlmScratch::default(),
             x_obs: vec![0.0; n],
+            competence: vec![-1.0; params.goals.len()],
+            best: vec![-1.0; params.goals.len()],
+            healthy,
             params,
         })
     }
@@ -372,6 +423,26 @@ impl GoalBabbler {
         (&self.motion.prev_q, &self.motion.prev_x)
     }
 
+    /// Collapses the guard detected so far (onsets; docs/design.md §13).
+    pub fn collapses(&self) -> u64 {
+        self.progress.guard.collapses
+    }
+
+    /// Recoveries from collapses so far (reverts to the last healthy estimate).
+    pub fn recoveries(&self) -> u64 {
+        self.progress.guard.recoveries
+    }
+
+    /// The factor on the learning rate (1; halved by each recovery, down to [`MIN_DAMPING`]).
+    pub fn damping(&self) -> f64 {
+        self.progress.guard.damping
+    }
+
+    /// Each goal's competence: the error of its last noise-free trial (m), `None` before one.
+    pub fn competence(&self) -> impl Iterator<Item = Option<f64>> + '_ {
+        self.competence.iter().map(|&e| (e >= 0.0).then_some(e))
+    }
+
     /// The goal selector's interest in every goal, for selectors that have one.
     pub fn interest(&mut self) -> Option<Vec<f64>> {
         self.selector.interest()
@@ -401,26 +472,30 @@ impl GoalBabbler {
             self.plan(after_goal);
         }
         let m = &mut self.motion;
-        let (kind, last) = match &mut m.movement {
-            Movement::ToGoal { goal, steps, i } => {
+        let scale = self.params.scale;
+        let (kind, last, clean) = match &mut m.movement {
+            Movement::ToGoal { goal, steps, i, probe } => {
                 *i += 1;
                 interpolate(&m.start_x, self.params.goals.get(*goal), *i, *steps, &mut m.target);
                 self.llm.predict_unchecked(&m.target, &mut m.q, &mut self.scratch);
                 let at_goal = *i == *steps;
-                if !at_goal || self.params.explore.noise_at_goal {
-                    self.noise.apply(&m.target, &mut m.q);
+                let e = &self.params.explore;
+                let noisy = !*probe && (!at_goal || e.noise_at_goal);
+                if noisy {
+                    let f = noise_factor(e, scale, self.competence[*goal]);
+                    self.noise.apply_scaled(&m.target, 1.0 / scale, f, &mut m.q);
                 }
-                (StepKind::Goal { goal: *goal }, at_goal)
+                (StepKind::Goal { goal: *goal }, at_goal, !noisy)
             }
             Movement::Home { steps, i } => {
                 *i += 1;
                 let home = &self.params.phases[self.progress.phase].home;
                 interpolate(&m.start_q, &home.q, *i, *steps, &mut m.q);
                 m.target.copy_from_slice(&home.x);
-                (StepKind::Home, *i == *steps)
+                (StepKind::Home, *i == *steps, true)
             }
             // `plan` never leaves the robot idle.
-            Movement::Idle { .. } => (StepKind::Home, true),
+            Movement::Idle { .. } => (StepKind::Home, true, true),
         };
         self.params.limits.clip(&mut m.q);
         self.noise.advance(&mut self.noise_rng);
@@ -429,7 +504,7 @@ impl GoalBabbler {
                 after_goal: matches!(kind, StepKind::Goal { .. }),
             };
         }
-        let p = Pending { kind, last };
+        let p = Pending { kind, last, clean };
         self.pending = Some(p);
         p
     }
@@ -452,8 +527,12 @@ impl GoalBabbler {
             steps: self.params.explore.home_steps.max(1),
             i: 0,
         };
+        self.progress.guard.new_phase();
+        self.healthy = None;
         let ph = &self.params.phases[k];
         if ph.restart_llm {
+            self.competence.iter_mut().for_each(|e| *e = -1.0);
+            self.best.iter_mut().for_each(|e| *e = -1.0);
             // Cannot fail: `build` started an LLM at every phase's home with these parameters.
             if let Ok(llm) = Llm::new(self.params.llm, &ph.home.x, &ph.home.q) {
                 self.llm = llm;
@@ -479,8 +558,15 @@ impl GoalBabbler {
         } else {
             let goal = self.selector.select(&mut self.goal_rng);
             let steps = e.path.steps(&m.prev_target, self.params.goals.get(goal));
+            // Drawn only when probes are on, so that the paper's runs keep their goal draws.
+            let probe = e.probe > 0.0 && self.goal_rng.random::<f64>() < e.probe;
             m.start_x.copy_from_slice(&m.prev_target);
-            m.movement = Movement::ToGoal { goal, steps, i: 0 };
+            m.movement = Movement::ToGoal {
+                goal,
+                steps,
+                i: 0,
+                probe,
+            };
         }
     }
 
@@ -575,23 +661,38 @@ impl GoalBabbler {
         let cap = self.params.explore.w_eff_cap;
         let m = &mut self.motion;
         let x = &self.x_obs;
-        let w_eff = weight::efficiency(&m.prev_x, x, &m.prev_q, &m.q, cap);
+        // `w_eff` in units of the arm's size per rad (eq. 6; docs/design.md §11).
+        let w_eff = weight::efficiency(&m.prev_x, x, &m.prev_q, &m.q, None) / self.params.scale;
+        let w_eff = cap.map_or(w_eff, |c| w_eff.min(c));
         let w = match p.kind {
             StepKind::Goal { .. } => weight::direction(&m.prev_target, &m.target, &m.prev_x, x) * w_eff,
             StepKind::Home => w_eff,
         };
         let sample = self.progress.samples + 1;
-        let grew = self
-            .llm
-            .learn_unchecked(x, &m.q, w, true)
-            .map_err(|e| BabblerError::diverged(sample, "LLM", e.to_string()))?;
+        let grew = match self.llm.learn_unchecked(x, &m.q, w * self.progress.guard.damping, true) {
+            Ok(grew) => grew,
+            Err(e) if self.params.guard.recover && self.healthy.is_some() => {
+                // A diverging update is a collapse: revert, damp, and learn the sample again.
+                self.progress.guard.collapses += 1;
+                self.recover(0.5);
+                let m = &mut self.motion;
+                let x = &self.x_obs;
+                self.llm
+                    .learn_unchecked(x, &m.q, w * self.progress.guard.damping, true)
+                    .map_err(|_| BabblerError::diverged(sample, "LLM", e.to_string()))?
+            }
+            Err(e) => return Err(BabblerError::diverged(sample, "LLM", e.to_string())),
+        };
+        let m = &mut self.motion;
+        let x = &self.x_obs;
+        let w_learn = w * self.progress.guard.damping;
         self.pending = None;
         self.progress.consecutive_refusals = 0;
         m.prev_target.copy_from_slice(&m.target);
         m.prev_x.copy_from_slice(x);
         m.prev_q.copy_from_slice(&m.q);
         if self.params.replay_passes > 0 {
-            self.replay.push(x, &m.q, w);
+            self.replay.push(x, &m.q, w_learn);
         }
         let mut failure = None;
         if let Some(net) = self.oarbf.as_mut() {
@@ -599,7 +700,7 @@ impl GoalBabbler {
             if grew {
                 net.add_neuron(x, &m.q);
             }
-            if let Err(e) = net.learn(x, &m.q, w) {
+            if let Err(e) = net.learn(x, &m.q, w_learn) {
                 failure = Some(BabblerError::diverged(sample, "OARBF", e.to_string()));
             }
         }
@@ -656,6 +757,15 @@ impl GoalBabbler {
             StepKind::Goal { goal } if p.last => {
                 let error = dist(&self.motion.prev_x, self.params.goals.get(goal));
                 self.selector.record(goal, error);
+                self.progress.guard.record(error);
+                if p.clean {
+                    self.competence[goal] = error;
+                    let g = &self.params.guard;
+                    self.best[goal] = self
+                        .progress
+                        .guard
+                        .probe(g, g.floor * self.params.scale, self.best[goal], error);
+                }
                 self.progress.trials += 1;
                 Some(Trial { goal, error })
             }
@@ -667,7 +777,7 @@ impl GoalBabbler {
     /// replays its samples through the LLM and the OARBF (OEMR, docs/design.md §7) and counts it.
     /// A learner that diverges in the replay stops it ([`BabblerError::Diverged`]).
     pub fn end_epoch(&mut self) -> Result<(), BabblerError> {
-        let replayed = if self.params.replay_passes > 0 {
+        let mut replayed = if self.params.replay_passes > 0 {
             self.replay
                 .replay(&mut self.llm, self.oarbf.as_mut(), self.params.replay_passes)
                 .map(|_| ())
@@ -675,10 +785,52 @@ impl GoalBabbler {
         } else {
             Ok(())
         };
+        let g = self.params.guard;
+        let verdict = self.progress.guard.end_epoch(&g, g.floor * self.params.scale);
+        if g.recover {
+            if replayed.is_err() && self.healthy.is_some() {
+                self.progress.guard.collapses += 1;
+                self.recover(0.5);
+                replayed = Ok(());
+            } else {
+                if verdict == Verdict::Accept {
+                    self.best.copy_from_slice(&self.competence);
+                }
+                match verdict {
+                    Verdict::Healthy | Verdict::Accept => {
+                        self.healthy = Some(Box::new(Healthy {
+                            llm: self.llm.clone(),
+                            oarbf: self.oarbf.clone(),
+                        }))
+                    }
+                    Verdict::Collapse if self.healthy.is_some() => self.recover(g.damping),
+                    _ => {}
+                }
+            }
+        }
         self.progress.epochs += 1;
         self.progress.in_epoch = 0;
         self.progress.started = false;
         replayed
+    }
+
+    /// Recovers from a collapse: the learners as at the last healthy epoch's end, the learning
+    /// rate multiplied by `damping`, the goals' competences forgotten, and a return home
+    /// (docs/design.md §13).
+    fn recover(&mut self, damping: f64) {
+        if let Some(h) = &self.healthy {
+            self.llm = h.llm.clone();
+            self.oarbf = h.oarbf.clone();
+        }
+        self.progress.guard.recovered(damping);
+        self.competence.iter_mut().for_each(|e| *e = -1.0);
+        if self.pending.is_none() {
+            self.motion.start_q.copy_from_slice(&self.motion.prev_q);
+            self.motion.movement = Movement::Home {
+                steps: self.params.explore.home_steps.max(1),
+                i: 0,
+            };
+        }
     }
 
     /// `clip(g(x))`: the LLM's joint vector for target `x`, clipped to the joint limits.

@@ -6,7 +6,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use super::{BuildError, GoalBabbler, GoalBabblerParams, Motion, Movement, Pending, Progress, StepKind};
+use super::{BuildError, GoalBabbler, GoalBabblerParams, Healthy, Motion, Movement, Pending, Progress, StepKind};
 use crate::explore::ExploratoryNoise;
 use crate::goal::{GoalSelector, Selector};
 use crate::learner::{Llm, LlmModel, LlmScratch, Oarbf, OarbfModel};
@@ -30,6 +30,17 @@ pub struct GoalBabblerState {
     progress: Progress,
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pending: Option<Pending>,
+    /// Each goal's competence (m; −1: none yet); absent in older states: none yet.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    competence: Vec<f64>,
+    /// Each goal's best noise-free error (m; −1: none yet).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    best: Vec<f64>,
+    /// The collapse guard's last healthy learners.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    healthy_llm: Option<LlmModel>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    healthy_oarbf: Option<OarbfModel>,
 }
 
 impl GoalBabblerState {
@@ -62,6 +73,21 @@ impl GoalBabbler {
             motion: self.motion.clone(),
             progress: self.progress,
             pending: self.pending,
+            competence: if self.competence.iter().all(|&e| e < 0.0) {
+                Vec::new()
+            } else {
+                self.competence.clone()
+            },
+            best: if self.best.iter().all(|&e| e < 0.0) {
+                Vec::new()
+            } else {
+                self.best.clone()
+            },
+            healthy_llm: self.healthy.as_ref().map(|h| h.llm.to_model()),
+            healthy_oarbf: self
+                .healthy
+                .as_ref()
+                .and_then(|h| h.oarbf.as_ref().map(Oarbf::to_model)),
         }
     }
 
@@ -81,6 +107,41 @@ impl GoalBabbler {
             Ok(llm)
         };
         let llm = llm_of(&state.llm)?;
+        let healthy = match &state.healthy_llm {
+            Some(model) => {
+                let oarbf = match (&state.healthy_oarbf, &p.oarbf) {
+                    (Some(model), Some(setup)) => {
+                        let net = Oarbf::from_model(model)?;
+                        if net.n() != n || net.m() != m || *net.params() != setup.params {
+                            return Err(bad("healthy OARBF", "its dimensions or parameters differ"));
+                        }
+                        Some(net)
+                    }
+                    (None, None) => None,
+                    _ => return Err(bad("healthy OARBF", "it does not match the parameters' OARBF")),
+                };
+                Some(Box::new(Healthy {
+                    llm: llm_of(model)?,
+                    oarbf,
+                }))
+            }
+            None => None,
+        };
+        let goals = p.goals.len();
+        let per_goal = |what: &'static str, v: &[f64]| {
+            if v.is_empty() {
+                Ok(vec![-1.0; goals])
+            } else if v.len() != goals || v.iter().any(|e| !e.is_finite()) {
+                Err(bad(what, format!("{goals} finite values are needed, one per goal")))
+            } else {
+                Ok(v.to_vec())
+            }
+        };
+        let competence = per_goal("competences", &state.competence)?;
+        let best = per_goal("best competences", &state.best)?;
+        if !state.progress.guard.is_valid() {
+            return Err(bad("collapse guard", "its values are out of range"));
+        }
         let phase_llms = state.phase_llms.iter().map(llm_of).collect::<Result<Vec<_>, _>>()?;
         let oarbf = match (&state.oarbf, &p.oarbf) {
             (Some(model), Some(setup)) => {
@@ -132,7 +193,6 @@ impl GoalBabbler {
         if lens.iter().any(|(a, b)| a != b) || !finite {
             return Err(bad("motion", format!("it is not for n = {n}, m = {m} finite values")));
         }
-        let goals = p.goals.len();
         match mo.movement {
             Movement::ToGoal { goal, .. } if goal >= goals => {
                 return Err(bad("motion", format!("it aims at goal {goal} of {goals}")));
@@ -177,6 +237,9 @@ impl GoalBabbler {
             pending: state.pending,
             scratch: LlmScratch::default(),
             x_obs: vec![0.0; n],
+            competence,
+            best,
+            healthy,
             params: state.params,
         })
     }

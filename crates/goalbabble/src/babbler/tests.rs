@@ -68,6 +68,7 @@ fn builder() -> GoalBabblerBuilder {
             radius: 0.1,
             width: 0.1,
             cutoff: 4.0,
+            ..LlmParams::default()
         })
         .explore(ExploreParams {
             sigma: 0.05,
@@ -78,6 +79,7 @@ fn builder() -> GoalBabblerBuilder {
             w_eff_cap: None,
             max_consecutive_refusals: 3,
             noise_at_goal: true,
+            ..ExploreParams::default()
         })
 }
 
@@ -193,6 +195,7 @@ fn a_diverging_llm_stops_with_the_sample_and_keeps_a_finite_model() {
             radius: 0.1,
             width: 0.1,
             cutoff: 4.0,
+            ..LlmParams::default()
         })
         .build()
         .unwrap();

@@ -48,6 +48,16 @@ impl Workspace {
         Self { lo, hi, reach }
     }
 
+    /// The arm's size: half the largest side of the workspace box (its mount's offset aside),
+    /// at least 1 mm (docs/design.md §11).
+    pub fn size(&self) -> f64 {
+        (0..self.lo.len())
+            .map(|i| self.hi[i] - self.lo[i])
+            .fold(0.0, f64::max)
+            .max(2e-3)
+            / 2.0
+    }
+
     /// The workspace box written out, `x ∈ [a, b], y ∈ [c, d] m`.
     pub fn describe(&self) -> String {
         let axes = ["x", "y", "z"];

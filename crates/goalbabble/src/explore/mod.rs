@@ -36,12 +36,37 @@ pub struct ExploreParams {
     /// the trial's error `‖x⁺ − g_i‖` is the inverse estimate's own error at the goal, which the
     /// goal selectors learn from; the step is still executed, learned and counted.
     pub noise_at_goal: bool,
+    /// Probability that a goal trial is a *probe*: no noise on any of its steps, so its error
+    /// `‖x⁺ − g_i‖` is the estimate's own error at the goal, kept as that goal's competence
+    /// `ε_i` (docs/design.md §12; 0: no probes, the paper).
+    #[serde(default, skip_serializing_if = "is_zero")]
+    pub probe: f64,
+    /// Competence-adaptive noise: the noise of a trial towards goal `i` is scaled by
+    /// `clamp(ε_i / reference_error, noise_floor, 1)`, where `ε_i` is the goal's last probe error
+    /// (unknown: 1). In units of the arm's size (`GoalBabblerParams::scale`); 0: off (the paper).
+    #[serde(default, skip_serializing_if = "is_zero")]
+    pub reference_error: f64,
+    /// The smallest noise factor of competence-adaptive noise, in (0, 1].
+    #[serde(default = "default_floor", skip_serializing_if = "is_default_floor")]
+    pub noise_floor: f64,
+}
+
+fn is_zero(v: &f64) -> bool {
+    *v == 0.0
+}
+
+fn default_floor() -> f64 {
+    0.2
+}
+
+fn is_default_floor(v: &f64) -> bool {
+    *v == default_floor()
 }
 
 impl Default for ExploreParams {
     /// docs/design.md §10's calibration on the paper's 10R arm (a ~1 m arm): `σ = 0.1`,
     /// `σ_Δ = 0.06`, paths of 10 steps, home returns after 10 % of the trials (10 steps), no
-    /// `w_eff` cap, noise on the goal step.
+    /// `w_eff` cap, noise on the goal step, no probes, no competence-adaptive noise.
     fn default() -> Self {
         Self {
             sigma: 0.1,
@@ -52,11 +77,23 @@ impl Default for ExploreParams {
             w_eff_cap: None,
             max_consecutive_refusals: 100,
             noise_at_goal: true,
+            probe: 0.0,
+            reference_error: 0.0,
+            noise_floor: default_floor(),
         }
     }
 }
 
 impl ExploreParams {
+    /// These parameters with the path's step length given in units of `size` metres converted to
+    /// metres (the other values are already relative to [`crate::GoalBabblerParams::scale`]).
+    pub fn scaled(mut self, size: f64) -> Self {
+        if let PathLength::StepLength(s) = self.path {
+            self.path = PathLength::StepLength(s * size);
+        }
+        self
+    }
+
     /// Checks every parameter.
     pub fn check(&self) -> Result<(), ParamError> {
         non_negative("explore.sigma", self.sigma)?;
@@ -75,6 +112,14 @@ impl ExploreParams {
         if let Some(cap) = self.w_eff_cap {
             positive("explore.w_eff_cap", cap)?;
         }
+        unit("explore.probe", self.probe)?;
+        non_negative("explore.reference_error", self.reference_error)?;
+        require(
+            "explore.noise_floor",
+            self.noise_floor,
+            self.noise_floor > 0.0 && self.noise_floor <= 1.0,
+            "in (0, 1]",
+        )?;
         require(
             "explore.max_consecutive_refusals",
             self.max_consecutive_refusals as f64,

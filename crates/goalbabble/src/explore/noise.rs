@@ -64,12 +64,18 @@ impl ExploratoryNoise {
 
     /// Adds `E_t(x) = A_t x + b_t` to `q`.
     pub fn apply(&self, x: &[f64], q: &mut [f64]) {
+        self.apply_scaled(x, 1.0, 1.0, q);
+    }
+
+    /// Adds `f · E_t(x · inv_scale)` to `q`: the noise of an arm whose task space is measured in
+    /// units of `1 / inv_scale` metres, scaled by the factor `f` (docs/design.md §11).
+    pub fn apply_scaled(&self, x: &[f64], inv_scale: f64, f: f64, q: &mut [f64]) {
         for (i, qi) in q.iter_mut().enumerate().take(self.m) {
             let mut v = self.b[i];
             for (j, xj) in x.iter().enumerate().take(self.n) {
-                v += self.a[j * self.m + i] * xj;
+                v += self.a[j * self.m + i] * (xj * inv_scale);
             }
-            *qi += v;
+            *qi += f * v;
         }
     }
 

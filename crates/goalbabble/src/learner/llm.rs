@@ -62,6 +62,32 @@ pub enum LlmError {
 /// diverged: no healthy estimate of any arm is off by a million radians.
 pub const DIVERGED: f64 = 1e6;
 
+/// How each sample changes the prototypes (docs/design.md §3).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum LlmUpdate {
+    /// The paper's weighted gradient step on the blended error (eq. 7).
+    #[default]
+    Gradient,
+    /// Recursive weighted least squares of each prototype's own local model on its own error
+    /// (as LWPR does), with forgetting; `η` is not used.
+    Rls,
+}
+
+impl LlmUpdate {
+    fn is_gradient(&self) -> bool {
+        *self == LlmUpdate::Gradient
+    }
+}
+
+fn one() -> f64 {
+    1.0
+}
+
+fn is_one(v: &f64) -> bool {
+    *v == 1.0
+}
+
 /// The LLM's hyperparameters (plain data; [`LlmParams::check`] validates them).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -74,29 +100,60 @@ pub struct LlmParams {
     pub width: f64,
     /// Prototypes farther than `cutoff · s` from the query are left out (their weight is < e^{-cutoff²/2}).
     pub cutoff: f64,
+    /// Gradient step: the maps' learning rate relative to the offsets' (`W_k += η · map_rate · w ψ_k e
+    /// dᵀ`; 1 in the paper). The maps see the sample through `d = x − c_k`, which is small within a
+    /// prototype's reach, so they learn `|d|²` times slower than the offsets at `map_rate = 1`.
+    #[serde(default = "one", skip_serializing_if = "is_one")]
+    pub map_rate: f64,
+    /// The update rule (default the paper's gradient step).
+    #[serde(default, skip_serializing_if = "LlmUpdate::is_gradient")]
+    pub update: LlmUpdate,
+    /// RLS: the forgetting factor `λ` in (0, 1] per unit of sample weight (1: none).
+    #[serde(default = "one", skip_serializing_if = "is_one")]
+    pub forgetting: f64,
+    /// RLS: the prior covariance `p₀` of a new prototype's local model (inputs in units of `s`):
+    /// how few samples outweigh its first guess (larger: fewer).
+    #[serde(default = "one", skip_serializing_if = "is_one")]
+    pub prior: f64,
 }
 
 impl Default for LlmParams {
     /// docs/design.md §10's calibration on the paper's 10R arm (a ~1 m arm): `η = 0.9`,
-    /// `r = s = 0.1` m, cutoff 4.
+    /// `r = s = 0.1` m, cutoff 4, the gradient step.
     fn default() -> Self {
         Self {
             eta: 0.9,
             radius: 0.1,
             width: 0.1,
             cutoff: 4.0,
+            map_rate: 1.0,
+            update: LlmUpdate::Gradient,
+            forgetting: 1.0,
+            prior: 1.0,
         }
     }
 }
 
 impl LlmParams {
-    /// Checks every parameter: all finite and > 0.
+    /// These parameters with `r` and `s` given in units of `size` metres converted to metres, and
+    /// `map_rate` to the same rate per unit of size (`map_rate / size²`: the maps' step grows with
+    /// `|x − c_k|²`, docs/design.md §11).
+    pub fn scaled(mut self, size: f64) -> Self {
+        self.radius *= size;
+        self.width *= size;
+        self.map_rate /= size * size;
+        self
+    }
+
+    /// Checks every parameter: all finite and > 0, the forgetting factor in (0, 1].
     pub fn check(&self) -> Result<(), LlmError> {
         for (name, value) in [
             ("eta", self.eta),
             ("radius", self.radius),
             ("width", self.width),
             ("cutoff", self.cutoff),
+            ("map_rate", self.map_rate),
+            ("prior", self.prior),
         ] {
             if !(value.is_finite() && value > 0.0) {
                 return Err(LlmError::Param {
@@ -105,6 +162,13 @@ impl LlmParams {
                     expected: "finite and > 0",
                 });
             }
+        }
+        if !(self.forgetting > 0.0 && self.forgetting <= 1.0) {
+            return Err(LlmError::Param {
+                name: "forgetting",
+                value: self.forgetting,
+                expected: "in (0, 1]",
+            });
         }
         Ok(())
     }
@@ -127,6 +191,10 @@ pub struct LlmScratch {
     gk: Vec<f64>,
     out: Vec<f64>,
     err: Vec<f64>,
+    z: Vec<f64>,
+    pz: Vec<f64>,
+    e: Vec<f64>,
+    raw: Vec<f64>,
     nearest_d2: f64,
 }
 
@@ -141,6 +209,9 @@ pub struct Llm {
     offsets: Vec<f64>,
     /// Column-major `m × n` per prototype.
     maps: Vec<f64>,
+    /// RLS: the covariance `P_k` of each prototype's local model, `(n+1) × (n+1)` row-major,
+    /// inputs `z = [1, (x − c_k)/s]` (empty for the gradient step).
+    covs: Vec<f64>,
     grid: Grid,
     scratch: LlmScratch,
 }
@@ -181,6 +252,7 @@ impl Llm {
             centers: Vec::new(),
             offsets: Vec::new(),
             maps: Vec::new(),
+            covs: Vec::new(),
             grid: Grid::new(n, params.query_radius()),
             scratch: LlmScratch::default(),
         };
@@ -236,7 +308,76 @@ impl Llm {
         self.centers.extend_from_slice(c);
         self.offsets.extend_from_slice(o);
         self.maps.extend_from_slice(w);
+        if self.params.update == LlmUpdate::Rls {
+            let d = self.n + 1;
+            self.covs
+                .extend((0..d * d).map(|i| if i % (d + 1) == 0 { self.params.prior } else { 0.0 }));
+        }
         self.grid.insert(id, c);
+    }
+
+    /// The RLS covariance of prototype `k` (`(n+1)²`, row-major), if the LLM learns by RLS.
+    pub fn covariance(&self, k: usize) -> Option<&[f64]> {
+        let d = (self.n + 1) * (self.n + 1);
+        self.covs.get(k * d..(k + 1) * d)
+    }
+
+    /// One weighted RLS step of prototype `k` (the `j`-th gathered one)'s own local model
+    /// `o_k + W_k (x − c_k)` towards `q`, with sample weight `a` (docs/design.md §3): `z = [1, d/s]`, `g = a P z / (λ^a + a zᵀ P z)`,
+    /// `[o, W s] += (q − o − W d) gᵀ`, `P = (P − g zᵀ P) / λ^a`, then `P` capped at the prior.
+    fn rls_step(&mut self, k: usize, j: usize, q: &[f64], a: f64, s: &mut LlmScratch) {
+        let (m, n) = (self.m, self.n);
+        let dz = n + 1;
+        let width = self.params.width;
+        let lambda = self.params.forgetting.powf(a.min(1.0));
+        let d = &s.diff[j * n..(j + 1) * n];
+        s.z.clear();
+        s.z.push(1.0);
+        s.z.extend(d.iter().map(|v| v / width));
+        let p = &mut self.covs[k * dz * dz..(k + 1) * dz * dz];
+        s.pz.clear();
+        s.pz.extend((0..dz).map(|i| (0..dz).map(|j| p[i * dz + j] * s.z[j]).sum::<f64>()));
+        let zpz: f64 = s.z.iter().zip(&s.pz).map(|(a, b)| a * b).sum();
+        let denom = lambda + a * zpz;
+        if !(denom.is_finite() && denom > 0.0) {
+            return;
+        }
+        // The local model's own error.
+        let mn = m * n;
+        let o = &mut self.offsets[k * m..(k + 1) * m];
+        let w = &mut self.maps[k * mn..(k + 1) * mn];
+        s.e.clear();
+        for r in 0..m {
+            let mut y = o[r];
+            for c in 0..n {
+                y += w[c * m + r] * s.diff[j * n + c];
+            }
+            s.e.push(q[r] - y);
+        }
+        let g0 = a * s.pz[0] / denom;
+        for (or, er) in o.iter_mut().zip(&s.e) {
+            *or += er * g0;
+        }
+        for c in 0..n {
+            let gc = a * s.pz[c + 1] / denom / width;
+            for r in 0..m {
+                w[c * m + r] += s.e[r] * gc;
+            }
+        }
+        // P = (P − g (Pz)ᵀ) / λ, g = a Pz / denom (P symmetric).
+        let mut top: f64 = 0.0;
+        for i in 0..dz {
+            for j in 0..dz {
+                let v = (p[i * dz + j] - a * s.pz[i] * s.pz[j] / denom) / lambda;
+                p[i * dz + j] = v;
+            }
+            top = top.max(p[i * dz + i]);
+        }
+        // No wind-up in directions the samples do not excite: never less certain than the prior.
+        if top > self.params.prior {
+            let f = self.params.prior / top;
+            p.iter_mut().for_each(|v| *v *= f);
+        }
     }
 
     /// Finds the prototypes that take part at `x` and their normalised weights `ψ_k`.
@@ -425,7 +566,18 @@ impl Llm {
             self.push(x, &out, &jac);
             self.gather(x, &mut s);
         }
-        if w > 0.0 {
+        if w > 0.0 && self.params.update == LlmUpdate::Rls {
+            // Each prototype's own model, weighted by its unnormalised activation.
+            let inv = 1.0 / (2.0 * self.params.width * self.params.width);
+            s.raw.clear();
+            s.raw.extend(s.d2.iter().map(|d2| (-d2 * inv).exp()));
+            for j in 0..s.ids.len() {
+                let a = w * s.raw[j];
+                if a > 1e-12 {
+                    self.rls_step(s.ids[j] as usize, j, q, a, &mut s);
+                }
+            }
+        } else if w > 0.0 {
             if grew {
                 self.predict_gathered(&s, &mut out);
             }
@@ -440,7 +592,12 @@ impl Llm {
                 let a = rate * s.psi[j];
                 DVectorViewMut::from_slice(&mut self.offsets[k * m..(k + 1) * m], m).axpy(a, &e, 1.0);
                 let mut wk = DMatrixViewMut::from_slice(&mut self.maps[k * mn..(k + 1) * mn], m, n);
-                wk.ger(a, &e, &DVectorView::from_slice(&s.diff[j * n..(j + 1) * n], n), 1.0);
+                wk.ger(
+                    a * self.params.map_rate,
+                    &e,
+                    &DVectorView::from_slice(&s.diff[j * n..(j + 1) * n], n),
+                    1.0,
+                );
             }
         }
         s.out = out;
@@ -468,6 +625,7 @@ impl Llm {
             centers: self.centers.chunks_exact(n).map(<[f64]>::to_vec).collect(),
             offsets: self.offsets.chunks_exact(m).map(<[f64]>::to_vec).collect(),
             maps,
+            covariances: self.covs.chunks_exact((n + 1) * (n + 1)).map(<[f64]>::to_vec).collect(),
         }
     }
 
@@ -509,6 +667,7 @@ impl Llm {
         llm.centers.clear();
         llm.offsets.clear();
         llm.maps.clear();
+        llm.covs.clear();
         llm.grid = Grid::new(n, model.params.query_radius());
         for ((c, o), w) in model.centers.iter().zip(&model.offsets).zip(&model.maps) {
             check_vec("model centre", c, n)?;
@@ -516,6 +675,21 @@ impl Llm {
             check_vec("model map", w, m * n)?;
             let col: Vec<f64> = (0..n).flat_map(|c| (0..m).map(move |r| w[r * n + c])).collect();
             llm.push(c, o, &col);
+        }
+        if model.params.update == LlmUpdate::Rls && !model.covariances.is_empty() {
+            let d = (n + 1) * (n + 1);
+            if model.covariances.len() != model.centers.len() {
+                return Err(LlmError::Format(format!(
+                    "{} covariances for {} prototypes",
+                    model.covariances.len(),
+                    model.centers.len()
+                )));
+            }
+            llm.covs.clear();
+            for p in &model.covariances {
+                check_vec("model covariance", p, d)?;
+                llm.covs.extend_from_slice(p);
+            }
         }
         Ok(llm)
     }
@@ -541,6 +715,9 @@ pub struct LlmModel {
     pub offsets: Vec<Vec<f64>>,
     /// Maps `W_k`, row-major.
     pub maps: Vec<Vec<f64>>,
+    /// RLS: the covariances `P_k` (`(n+1)²` each, row-major); absent for the gradient step.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub covariances: Vec<Vec<f64>>,
 }
 
 impl LlmModel {
@@ -561,6 +738,7 @@ mod tests {
             radius: r,
             width: r,
             cutoff: 4.0,
+            ..LlmParams::default()
         }
     }
 
@@ -698,6 +876,7 @@ mod tests {
             radius: 1.0,
             width: 1.0,
             cutoff: 4.0,
+            ..LlmParams::default()
         };
         let mut llm = Llm::new(p, &[0.0], &[1.0]).unwrap();
         // Second prototype at x = 2 (farther than r): o = g(2) = 1, W = J_g(2) = 0.
@@ -747,7 +926,8 @@ mod tests {
             eta: 0.1,
             radius: -0.1,
             width: 0.1,
-            cutoff: 4.0
+            cutoff: 4.0,
+            ..LlmParams::default()
         }
         .check()
         .unwrap_err()

@@ -1,0 +1,108 @@
+//! The learning benchmark (`goalbabble bench`, docs/results.md "Benchmark"): each case (a preset
+//! or a config file) run for several repetitions on seeds apart from the tuning seeds, reduced to
+//! one [`BenchRow`]: the mean validation RMSE after 1 000 / 3 500 / 10 000 / 20 000 / 50 000
+//! samples, the samples until the mean falls below 10 and 5 mm, the test RMSE's median and worst
+//! repetition, and the collapses the guard detected.
+
+use crate::run::RepOutcome;
+use crate::stats::{epoch_stats, median, samples_to};
+
+/// The sample counts at which the benchmark reads the mean validation RMSE.
+pub const MILESTONES: [u64; 5] = [1_000, 3_500, 10_000, 20_000, 50_000];
+
+/// One case's figures over its repetitions (m).
+#[derive(Debug, Clone, PartialEq)]
+pub struct BenchRow {
+    /// The case (preset or file name).
+    pub name: String,
+    /// Repetitions.
+    pub reps: usize,
+    /// The mean validation RMSE at each of [`MILESTONES`] (the epoch end nearest to it, within
+    /// half an epoch; `None` beyond the run).
+    pub at: [Option<f64>; 5],
+    /// Samples until the mean validation RMSE first fell below 10 mm and 5 mm.
+    pub to_10mm: Option<u64>,
+    /// The same for 5 mm.
+    pub to_5mm: Option<u64>,
+    /// The final mean validation RMSE and its standard deviation over the repetitions.
+    pub final_mean: f64,
+    /// Standard deviation.
+    pub final_std: f64,
+    /// Median and worst test RMSE over the repetitions.
+    pub test_median: f64,
+    /// Worst.
+    pub test_worst: f64,
+    /// Collapses detected, summed, and the repetitions with any.
+    pub collapses: u64,
+    /// Repetitions with a collapse.
+    pub collapsed_reps: usize,
+    /// Executed samples (mean).
+    pub samples: f64,
+}
+
+/// The figures of `outcomes` (at least one repetition).
+pub fn row(name: &str, outcomes: &[RepOutcome]) -> BenchRow {
+    let runs: Vec<&[_]> = outcomes.iter().map(|o| o.result.epochs.as_slice()).collect();
+    let stats = epoch_stats(&runs);
+    let half_epoch = stats
+        .windows(2)
+        .map(|w| w[1].samples.saturating_sub(w[0].samples))
+        .max()
+        .unwrap_or(0)
+        / 2;
+    let at = MILESTONES.map(|k| {
+        stats
+            .iter()
+            .min_by_key(|e| e.samples.abs_diff(k))
+            .filter(|e| e.samples.abs_diff(k) <= half_epoch.max(1))
+            .map(|e| e.val_rmse_m)
+    });
+    let finals: Vec<f64> = outcomes.iter().map(|o| o.result.validation_rmse()).collect();
+    let (final_mean, final_std) = crate::stats::mean_std(&finals);
+    let tests: Vec<f64> = outcomes.iter().map(|o| o.result.test_rmse()).collect();
+    BenchRow {
+        name: name.into(),
+        reps: outcomes.len(),
+        at,
+        to_10mm: samples_to(&stats, 0.010),
+        to_5mm: samples_to(&stats, 0.005),
+        final_mean,
+        final_std,
+        test_median: median(&tests),
+        test_worst: tests.iter().copied().fold(f64::NEG_INFINITY, f64::max),
+        collapses: outcomes.iter().map(|o| o.result.babbler.collapses()).sum(),
+        collapsed_reps: outcomes.iter().filter(|o| o.result.babbler.collapses() > 0).count(),
+        samples: outcomes.iter().map(|o| o.result.samples as f64).sum::<f64>() / outcomes.len() as f64,
+    }
+}
+
+/// The header of [`table`].
+pub const HEADER: &str = "| case | reps | 1k | 3.5k | 10k | 20k | 50k | to 10 mm | to 5 mm | final ± std | test median | test worst | collapses (reps) |";
+
+/// The rows as a Markdown table (mm).
+pub fn table(rows: &[BenchRow]) -> String {
+    let mm = |v: Option<f64>| v.map_or("–".to_string(), |v| format!("{:.1}", v * 1e3));
+    let n = |v: Option<u64>| v.map_or("–".to_string(), |v| v.to_string());
+    let mut s = format!("{HEADER}\n|{}\n", "---|".repeat(13));
+    for r in rows {
+        s += &format!(
+            "| {} | {} | {} | {} | {} | {} | {} | {} | {} | {:.1} ± {:.1} | {:.1} | {:.1} | {} ({}) |\n",
+            r.name,
+            r.reps,
+            mm(r.at[0]),
+            mm(r.at[1]),
+            mm(r.at[2]),
+            mm(r.at[3]),
+            mm(r.at[4]),
+            n(r.to_10mm),
+            n(r.to_5mm),
+            r.final_mean * 1e3,
+            r.final_std * 1e3,
+            r.test_median * 1e3,
+            r.test_worst * 1e3,
+            r.collapses,
+            r.collapsed_reps
+        );
+    }
+    s
+}

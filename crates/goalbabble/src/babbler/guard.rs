@@ -1,0 +1,259 @@
+//! The collapse guard (docs/design.md §13): each epoch's mean goal-trial error, compared with the
+//! best epoch's of the phase, and each noise-free trial's error, compared with the best its goal
+//! ever had. An epoch far worse than the best, or a goal far worse than its best (a fold in one
+//! part of the workspace), means the inverse estimate folded or locked (a joint jumped to another branch for part of the workspace, a too-large learning
+//! rate). It is counted; with `recover`, the babbler reverts its learners to the last healthy
+//! epoch's, halves their learning rate and returns home. Needs no forward model: trial errors are
+//! what a real robot observes.
+
+use serde::{Deserialize, Serialize};
+
+use crate::params::{positive, require, ParamError};
+
+/// The collapse guard's parameters (plain data; [`GuardParams::check`] validates them).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct GuardParams {
+    /// An epoch whose mean trial error exceeds `factor` × max(best epoch's, `floor`) collapsed, and
+    /// so did one with a noise-free trial whose error exceeds `factor` × max(its goal's best, `floor`).
+    pub factor: f64,
+    /// The smallest error the comparison takes as the best, in units of the arm's size
+    /// (`GoalBabblerParams::scale`): below it, a jump is noise, not a collapse.
+    pub floor: f64,
+    /// Recover from a collapse (revert to the last healthy estimate, halve the learning rate,
+    /// return home); `false`: only count.
+    pub recover: bool,
+    /// The factor on the learning rate at each recovery, in (0, 1] (1: unchanged); the rate does
+    /// not go below [`MIN_DAMPING`]. A diverging update always halves it.
+    pub damping: f64,
+}
+
+impl Default for GuardParams {
+    /// A collapse is an epoch or a goal 3× worse than its best (and than 1 % of the arm's size); counted,
+    /// not recovered (the paper's behaviour).
+    fn default() -> Self {
+        Self {
+            factor: 3.0,
+            floor: 0.01,
+            recover: false,
+            damping: 0.8,
+        }
+    }
+}
+
+impl GuardParams {
+    /// Checks every parameter: `factor > 1`, `floor > 0`.
+    pub fn check(&self) -> Result<(), ParamError> {
+        require(
+            "guard.factor",
+            self.factor,
+            self.factor.is_finite() && self.factor > 1.0,
+            "> 1",
+        )?;
+        positive("guard.floor", self.floor)?;
+        require(
+            "guard.damping",
+            self.damping,
+            self.damping > 0.0 && self.damping <= 1.0,
+            "in (0, 1]",
+        )
+    }
+}
+
+/// Fewest trials an epoch needs to be judged.
+const MIN_TRIALS: u64 = 3;
+/// Collapses in a row after which the guard takes the new level as the best (it did not go away
+/// by reverting, so it is what the arm can do from here).
+const MAX_IN_A_ROW: u32 = 3;
+/// The smallest learning-rate factor recoveries go down to.
+pub const MIN_DAMPING: f64 = 1.0 / 16.0;
+
+/// What an epoch's end found.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) enum Verdict {
+    /// Too few trials to judge.
+    Quiet,
+    /// Healthy: the estimate is worth keeping as the last good one.
+    Healthy,
+    /// Not much worse than the best, not good enough to keep.
+    Fair,
+    /// Collapsed.
+    Collapse,
+    /// Collapsed for the third epoch in a row: taken as the new level (the goals' bests too).
+    Accept,
+}
+
+/// The guard's running state (part of a checkpoint).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub(crate) struct Guard {
+    /// Sum and count of the epoch's trial errors (m).
+    sum: f64,
+    trials: u64,
+    /// The phase's best epoch mean (m); negative: none yet.
+    best: f64,
+    in_a_row: u32,
+    /// Whether a goal folded during the epoch.
+    #[serde(default)]
+    folded: bool,
+    /// Collapses detected (onsets) and recoveries made.
+    pub collapses: u64,
+    pub recoveries: u64,
+    /// The learning-rate factor (1 until a recovery).
+    pub damping: f64,
+}
+
+impl Default for Guard {
+    fn default() -> Self {
+        Self {
+            sum: 0.0,
+            trials: 0,
+            best: -1.0,
+            in_a_row: 0,
+            folded: false,
+            collapses: 0,
+            recoveries: 0,
+            damping: 1.0,
+        }
+    }
+}
+
+impl Guard {
+    /// Counts a finished trial's error.
+    pub fn record(&mut self, error: f64) {
+        if error.is_finite() {
+            self.sum += error;
+            self.trials += 1;
+        }
+    }
+
+    /// Judges a noise-free trial's `error` at a goal whose best is `best` (negative: none yet; all
+    /// in m) and returns the goal's new best.
+    pub fn probe(&mut self, params: &GuardParams, floor: f64, best: f64, error: f64) -> f64 {
+        if best < 0.0 {
+            return error;
+        }
+        if error > params.factor * best.max(floor) {
+            self.folded = true;
+        }
+        best.min(error)
+    }
+
+    /// Judges the epoch that ended (errors in m; `floor` in m) and starts the next.
+    pub fn end_epoch(&mut self, params: &GuardParams, floor: f64) -> Verdict {
+        let (sum, trials, folded) = (self.sum, self.trials, self.folded);
+        self.sum = 0.0;
+        self.trials = 0;
+        self.folded = false;
+        if trials < MIN_TRIALS && !folded {
+            return Verdict::Quiet;
+        }
+        let mean = if trials > 0 {
+            sum / trials as f64
+        } else {
+            self.best.max(0.0)
+        };
+        if self.best < 0.0 {
+            self.best = mean;
+            return Verdict::Healthy;
+        }
+        if folded || mean > params.factor * self.best.max(floor) {
+            if self.in_a_row == 0 {
+                self.collapses += 1;
+            }
+            self.in_a_row += 1;
+            if self.in_a_row >= MAX_IN_A_ROW {
+                self.best = mean;
+                self.in_a_row = 0;
+                return Verdict::Accept;
+            }
+            return Verdict::Collapse;
+        }
+        self.in_a_row = 0;
+        self.best = self.best.min(mean);
+        if mean <= 1.5 * self.best.max(floor) {
+            Verdict::Healthy
+        } else {
+            Verdict::Fair
+        }
+    }
+
+    /// A recovery: the learning rate is multiplied by `factor` (down to [`MIN_DAMPING`]).
+    pub fn recovered(&mut self, factor: f64) {
+        self.recoveries += 1;
+        self.damping = (self.damping * factor).max(MIN_DAMPING);
+    }
+
+    /// A new phase (a new home, perhaps a fresh LLM): no best yet.
+    pub fn new_phase(&mut self) {
+        self.best = -1.0;
+        self.in_a_row = 0;
+        self.folded = false;
+        self.sum = 0.0;
+        self.trials = 0;
+    }
+
+    /// Whether the state holds finite values in range.
+    pub fn is_valid(&self) -> bool {
+        self.sum.is_finite()
+            && self.best.is_finite()
+            && self.damping.is_finite()
+            && (MIN_DAMPING..=1.0).contains(&self.damping)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn epoch(g: &mut Guard, p: &GuardParams, e: f64) -> Verdict {
+        for _ in 0..5 {
+            g.record(e);
+        }
+        g.end_epoch(p, 0.01)
+    }
+
+    #[test]
+    fn a_jump_is_a_collapse_and_a_lasting_one_becomes_the_new_level() {
+        let p = GuardParams::default();
+        let mut g = Guard::default();
+        assert_eq!(epoch(&mut g, &p, 0.1), Verdict::Healthy);
+        assert_eq!(epoch(&mut g, &p, 0.05), Verdict::Healthy);
+        assert_eq!(epoch(&mut g, &p, 0.1), Verdict::Fair);
+        assert_eq!(epoch(&mut g, &p, 0.2), Verdict::Collapse);
+        assert_eq!(g.collapses, 1);
+        assert_eq!(epoch(&mut g, &p, 0.2), Verdict::Collapse);
+        assert_eq!(epoch(&mut g, &p, 0.2), Verdict::Accept);
+        assert_eq!(g.collapses, 1, "one onset");
+        assert_eq!(epoch(&mut g, &p, 0.2), Verdict::Healthy);
+        // A goal far worse than its best is a fold, even when the mean is fine.
+        assert_eq!(g.probe(&p, 0.01, 0.002, 0.001), 0.001);
+        assert_eq!(epoch(&mut g, &p, 0.2), Verdict::Healthy);
+        assert_eq!(g.probe(&p, 0.01, 0.002, 0.05), 0.002);
+        assert_eq!(epoch(&mut g, &p, 0.2), Verdict::Collapse);
+        assert_eq!(g.collapses, 2);
+        // Below the floor, a jump is noise.
+        let mut g = Guard::default();
+        epoch(&mut g, &p, 0.001);
+        assert_eq!(epoch(&mut g, &p, 0.02), Verdict::Fair);
+        // Too few trials: no judgement.
+        g.record(1.0);
+        assert_eq!(g.end_epoch(&p, 0.01), Verdict::Quiet);
+    }
+
+    #[test]
+    fn recoveries_halve_the_rate_down_to_a_floor() {
+        let mut g = Guard::default();
+        for _ in 0..10 {
+            g.recovered(0.5);
+        }
+        assert_eq!(g.damping, MIN_DAMPING);
+        assert_eq!(g.recoveries, 10);
+        assert!(g.is_valid());
+        assert!(GuardParams {
+            factor: 1.0,
+            ..GuardParams::default()
+        }
+        .check()
+        .is_err());
+    }
+}

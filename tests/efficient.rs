@@ -1,0 +1,177 @@
+//! Issue 13's learning outcomes on fixed seeds (none of them the tuning seed 7): goalbabble's
+//! defaults (preset planar10) on the 10R arm; the same arm scaled by 0.3 and 3 learns to the same
+//! error relative to its size; a URDF arm from `init`; a run whose sensor goes wrong for a while is
+//! caught by the collapse guard and recovers. docs/results.md, "Faster learning", has the figures.
+
+use goalbabble_lab::stats::{mean_std, median};
+use goalbabble_lab::{config, run_reps, Prepared};
+
+fn prepared(preset: &str, overrides: &[String]) -> Prepared {
+    Prepared::new(config::load(None, Some(preset), overrides).unwrap()).unwrap()
+}
+
+/// The mean over repetitions of the validation RMSE at each epoch.
+fn mean_curve(p: &Prepared, seed: u64, reps: u64) -> (Vec<f64>, Vec<f64>) {
+    let reps: Vec<u64> = (0..reps).collect();
+    let out = run_reps(p, seed, &reps, &|_, _| {}).unwrap();
+    let epochs = out[0].result.epochs.len();
+    let curve = (0..epochs)
+        .map(|e| mean_std(&out.iter().map(|o| o.result.epochs[e].val_rmse_m).collect::<Vec<_>>()).0)
+        .collect();
+    let finals = out.iter().map(|o| o.result.validation_rmse()).collect();
+    (curve, finals)
+}
+
+/// 20 repetitions on seed 1 measured 7.3 / 3.6 / 2.3 ± 1.0 mm after 3 500 / 10 000 / 50 000
+/// samples (the paper's scheme, planar10-paper: 35 / 18 / 7.9 mm). Here 8 repetitions on seed 11.
+#[test]
+fn the_defaults_learn_the_10r_arm_in_tens_of_epochs() {
+    let p = prepared("planar10", &[]);
+    let (curve, finals) = mean_curve(&p, 11, 8);
+    let (at35, at100, at500) = (curve[35], curve[100], curve[500]);
+    eprintln!(
+        "planar10: {:.1} / {:.1} / {:.1} mm after 3 500 / 10 000 / 50 000 samples",
+        at35 * 1e3,
+        at100 * 1e3,
+        at500 * 1e3
+    );
+    assert!(at35 < 0.012, "mean {at35} m after 3 500 samples");
+    assert!(at100 < 0.0065, "mean {at100} m after 10 000 samples");
+    assert!(at500 < 0.0035, "mean {at500} m after 50 000 samples");
+    assert!(finals.iter().all(|v| v.is_finite() && *v < 0.008), "{finals:?}");
+}
+
+/// The 10R arm with links of 0.03 m and of 0.3 m (and its targets scaled alike), with the same
+/// defaults: the RMSE relative to the arm's size is the same within 20 %.
+#[test]
+fn an_arm_scaled_by_03_and_by_3_learns_to_the_same_relative_error() {
+    let relative = |k: f64| {
+        let ov: Vec<String> = vec![
+            format!("body.link_length={}", 0.1 * k),
+            format!("train_targets.spacing={}", 0.1 * k),
+            format!("train_targets.region.r_min={}", 0.2999 * k),
+            format!("train_targets.region.r_max={}", 0.9001 * k),
+            format!("test_targets.region.r_min={}", 0.2999 * k),
+            format!("test_targets.region.r_max={}", 0.9001 * k),
+            "schedule.epochs=100".into(),
+        ];
+        let p = prepared("planar10", &ov);
+        let (_, finals) = mean_curve(&p, 3, 8);
+        (mean_std(&finals).0 / k, p.train.len())
+    };
+    let (one, goals) = relative(1.0);
+    for k in [0.3, 3.0] {
+        let (r, g) = relative(k);
+        assert_eq!(g, goals, "the same grid at scale {k}");
+        eprintln!("scale {k}: {:.2} mm per metre of arm (1×: {:.2})", r * 1e3, one * 1e3);
+        assert!((r / one - 1.0).abs() < 0.2, "scale {k}: {r} against {one}");
+    }
+    // The paper's absolute parameters do not carry over: at 0.3× its r = s = 0.1 m is a third of
+    // the arm.
+    let ov = |k: f64| -> Vec<String> {
+        vec![
+            format!("body.link_length={}", 0.1 * k),
+            format!("train_targets.spacing={}", 0.1 * k),
+            format!("train_targets.region.r_min={}", 0.2999 * k),
+            format!("train_targets.region.r_max={}", 0.9001 * k),
+            format!("test_targets.region.r_min={}", 0.2999 * k),
+            format!("test_targets.region.r_max={}", 0.9001 * k),
+            "schedule.epochs=100".into(),
+            "scale=1.0".into(),
+        ]
+    };
+    let (_, small) = mean_curve(&prepared("planar10", &ov(0.3)), 3, 4);
+    assert!(
+        mean_std(&small).0 / 0.3 > 1.2 * one,
+        "absolute lengths should not serve a 0.3× arm as well"
+    );
+}
+
+/// `init` on the 6-DoF URDF arm of tests/urdf, 2.5 mm observation noise, the config as written:
+/// 20 repetitions on seed 1 measured a median test RMSE of 3.5 mm after 20 000 samples and
+/// 5.2 mm after 5 000 (docs/results.md, "Benchmark").
+#[test]
+fn an_init_config_learns_a_urdf_arm_to_the_issue_targets() {
+    let dir = tempfile::tempdir().unwrap();
+    let urdf = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/urdf/arm6.urdf");
+    std::fs::copy(urdf, dir.path().join("arm6.urdf")).unwrap();
+    let opts = goalbabble_lab::init::InitOptions {
+        robot: format!("urdf:{}#arm6/tool0", dir.path().join("arm6.urdf").display()),
+        noise: Some(0.0025),
+        ..Default::default()
+    };
+    let init = goalbabble_lab::init::init(&opts, dir.path()).unwrap();
+    let path = dir.path().join("arm6.toml");
+    std::fs::write(&path, &init.toml).unwrap();
+    let reps: Vec<u64> = (0..6).collect();
+    for (epochs, bar) in [(50, 0.010), (200, 0.005)] {
+        let cfg = config::load(Some(&path), None, &[format!("schedule.epochs={epochs}")]).unwrap();
+        let p = Prepared::new(cfg).unwrap();
+        let out = run_reps(&p, 5, &reps, &|_, _| {}).unwrap();
+        let tests: Vec<f64> = out.iter().map(|o| o.result.test_rmse()).collect();
+        let med = median(&tests);
+        eprintln!(
+            "arm6 after {} samples: median test RMSE {:.2} mm",
+            epochs * 100,
+            med * 1e3
+        );
+        assert!(med < bar, "after {epochs} epochs: median {med} m, {tests:?}");
+        assert!(
+            tests.iter().all(|t| *t < 2.0 * med),
+            "a repetition worse than twice the median: {tests:?}"
+        );
+    }
+}
+
+/// A run destabilised on purpose: for 300 samples the camera reports the hand mirrored (x → −x, a
+/// frame set up wrong), and the learner takes it in. The guard sees the goals' errors jump, goes
+/// back to the estimate of the last healthy epoch and goes on; without recovery the same fault
+/// leaves the estimate folded for thousands of samples.
+#[test]
+fn a_destabilised_run_is_detected_and_recovers() {
+    use goalbabble::eval::evaluate;
+    use goalbabble::Outcome;
+    let run_with = |recover: bool| {
+        let p = prepared("planar10", &[format!("guard.recover={recover}")]);
+        let model = p.config.body.model.clone();
+        let mut b = p.babbler(1, 0, model.limits()).unwrap();
+        let mut x = vec![0.0; 2];
+        let mut after_fault = 0.0;
+        while b.samples() < 8_000 {
+            let q = b.next_command().to_vec();
+            model.fk(&q, &mut x).unwrap();
+            if (3_000..3_300).contains(&b.samples()) {
+                x[0] = -x[0];
+            }
+            b.observe(Outcome::Observed(&x)).unwrap();
+            if b.samples() == 4_000 {
+                after_fault = evaluate(b.llm(), model.as_ref(), &p.train, None).rmse();
+            }
+        }
+        let end = evaluate(b.llm(), model.as_ref(), &p.train, None).rmse();
+        assert!(b.to_model().llm.offsets.iter().flatten().all(|v| v.is_finite()));
+        (after_fault, end, b.collapses(), b.recoveries())
+    };
+    let (after, end, collapses, recoveries) = run_with(true);
+    let (after_plain, end_plain, seen, none) = run_with(false);
+    eprintln!(
+        "sensor fault: {:.1} / {:.1} mm after 4 000 / 8 000 samples with recovery ({collapses} collapses, {recoveries} recoveries), {:.1} / {:.1} mm without ({seen} detected)",
+        after * 1e3,
+        end * 1e3,
+        after_plain * 1e3,
+        end_plain * 1e3
+    );
+    assert!(collapses >= 1 && recoveries >= 1, "the fault went unseen");
+    assert!(seen >= 1, "detected without recovery too");
+    assert_eq!(none, 0);
+    assert!(
+        after < 0.5 * after_plain,
+        "{after} m against {after_plain} m after the fault"
+    );
+    // Measured 14 mm against 28 mm at 8 000 samples (undisturbed: ~4 mm): the recovery halves the
+    // damage, it does not undo all of it (docs/results.md, "Collapse guard").
+    assert!(
+        end < 0.7 * end_plain && end.is_finite(),
+        "{end} m against {end_plain} m at the end"
+    );
+}
