@@ -1,5 +1,5 @@
-//! Benchmarks of goal babbling: one `GoalBabbler::step` on the 10R arm with ~100 and ~1000
-//! prototypes, one LLM query, an OARBF feedback query and a step with the OARBF learning alongside,
+//! Benchmarks of goal babbling: one `GoalBabbler::step` on the 10R arm with the paper's scheme and
+//! with goalbabble's defaults (~100 and ~1000 prototypes), on Baxter likewise, one LLM query, an OARBF feedback query and a step with the OARBF learning alongside,
 //! Baxter's chain FK and a Baxter step, and a whole 500 × 100-sample run (validation every epoch
 //! included).
 //!
@@ -43,16 +43,38 @@ impl Rig {
 }
 
 fn benches(c: &mut Criterion) {
-    for (label, overrides) in [("~100", vec![]), ("~1000", vec!["llm.radius=0.03", "llm.width=0.03"])] {
+    // The paper's scheme (the configuration recorded before issue 13), then goalbabble's defaults.
+    let mut rig = Rig::new("planar10-paper", &[], 50_000);
+    let k = rig.babbler.llm().prototypes();
+    c.bench_function(&format!("babble step, 10R, paper's scheme, {k} prototypes"), |b| {
+        b.iter(|| rig.step())
+    });
+    let mut rig = Rig::new("baxter", &["selector.kind=\"random\"", "replay.enabled=false"], 5000);
+    let k = rig.babbler.llm().prototypes();
+    c.bench_function(
+        &format!("babble step, baxter-left, random goals, {k} prototypes"),
+        |b| b.iter(|| rig.step()),
+    );
+    let mut rig = Rig::new("baxter-default", &[], 5000);
+    let k = rig.babbler.llm().prototypes();
+    c.bench_function(&format!("babble step, baxter-default, {k} prototypes"), |b| {
+        b.iter(|| rig.step())
+    });
+    for (label, overrides) in [
+        ("~100", vec![]),
+        ("~100, one replay pass", vec!["replay.passes=1"]),
+        ("~100, no replay", vec!["replay.enabled=false"]),
+        ("~1000", vec!["llm.radius=0.03", "llm.width=0.03"]),
+    ] {
         let mut rig = Rig::new("planar10", &overrides, 50_000);
         let k = rig.babbler.llm().prototypes();
-        c.bench_function(&format!("babble step, 10R, {label} prototypes ({k})"), |b| {
+        c.bench_function(&format!("babble step, 10R, {label} ({k} prototypes)"), |b| {
             b.iter(|| rig.step())
         });
         let llm = rig.babbler.llm().clone();
         let mut scratch = LlmScratch::default();
         let mut q = vec![0.0; llm.m()];
-        c.bench_function(&format!("llm predict, 10R, {label} prototypes ({k})"), |b| {
+        c.bench_function(&format!("llm predict, 10R, {label} ({k} prototypes)"), |b| {
             b.iter(|| llm.predict_unchecked(black_box(&[0.1, 0.5]), &mut q, &mut scratch))
         });
     }
@@ -84,14 +106,7 @@ fn benches(c: &mut Criterion) {
     c.bench_function("baxter-left chain fk", |b| {
         b.iter(|| goalbabble::body::Kinematics::fk_unchecked(&baxter, black_box(&q7), &mut x3))
     });
-    // Random goals without replay (the configuration recorded before the GoalBabbler), then the
-    // preset as it is (interest-driven goals, home as a goal, replay at every epoch's end).
-    let mut brig = Rig::new("baxter", &["selector.kind=\"random\"", "replay.enabled=false"], 5000);
-    let k = brig.babbler.llm().prototypes();
-    c.bench_function(
-        &format!("babble step, baxter-left, random goals, {k} prototypes"),
-        |b| b.iter(|| brig.step()),
-    );
+    // The preset as it is (interest-driven goals, home as a goal, replay at every epoch's end).
     let mut brig = Rig::new("baxter", &[], 5000);
     let k = brig.babbler.llm().prototypes();
     c.bench_function(&format!("babble step, baxter preset, {k} prototypes"), |b| {

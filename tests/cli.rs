@@ -357,6 +357,19 @@ fn tune_searches_and_writes_its_trace() {
         ],
     );
     assert!(stdout.contains("best: --set llm.eta="), "{stdout}");
+    // The objective and the report on seeds it was not tuned on.
+    assert!(
+        stdout.contains("mean+std of the validation RMSEs over the tuning seeds 1,2"),
+        "{stdout}"
+    );
+    assert!(
+        stdout.contains("on the reporting seeds 2001,2002,2003,2004,2005,2006,2007,2008 (not tuned on):"),
+        "{stdout}"
+    );
+    assert!(
+        stdout.contains("  start: mean+std ") && stdout.contains("  best:  mean+std "),
+        "{stdout}"
+    );
     let trace = read(tmp.path().join("t/tune.csv"));
     assert_eq!(
         trace.lines().next().unwrap(),
@@ -365,6 +378,27 @@ fn tune_searches_and_writes_its_trace() {
     assert_eq!(trace.lines().count(), 6);
     // The first evaluation is the preset's own point.
     assert!(trace.lines().nth(1).unwrap().starts_with("1,0.9,0.1,"));
+    let e = fails(
+        tmp.path(),
+        &[
+            "tune",
+            "--param",
+            "llm.eta=0.5..1",
+            "--seeds",
+            "1,2",
+            "--report-seeds",
+            "2,3",
+        ],
+    );
+    assert!(
+        e.contains("--report-seeds should be at least one seed apart from the tuning seeds, but 2 is a tuning seed"),
+        "{e}"
+    );
+    let e = fails(
+        tmp.path(),
+        &["tune", "--param", "llm.eta=0.5..1", "--objective", "median"],
+    );
+    assert!(e.contains("--objective should be mean, mean+std"), "{e}");
     let e = fails(tmp.path(), &["tune", "--param", "llm.eta=1..0.5"]);
     assert!(e.contains("--param should be KEY=LO..HI with LO < HI"), "{e}");
     let e = fails(tmp.path(), &["tune", "--param", "llm.nothing=0..1"]);
@@ -545,4 +579,58 @@ fn bad_robot_flags_say_what_is_expected() {
     assert!(e.contains("--refuse-rate should be in [0, 1], but is 2"), "{e}");
     let e = fails(p, &["resume", "nowhere"]);
     assert!(e.contains("nowhere/checkpoint.json"), "{e}");
+}
+
+#[test]
+fn bench_prints_the_learning_table_for_presets_and_files() {
+    let tmp = tempfile::tempdir().unwrap();
+    std::fs::write(
+        tmp.path().join("mine.toml"),
+        "preset = \"planar10-paper\"\nname = \"mine\"\n",
+    )
+    .unwrap();
+    let out = ok(
+        tmp.path(),
+        &[
+            "bench",
+            "planar10",
+            "mine.toml",
+            "--reps",
+            "2",
+            "--set",
+            "schedule.epochs=40",
+            "--out",
+            "b.md",
+        ],
+    );
+    assert!(
+        out.contains("| case | reps | 1k | 3.5k | 10k | 20k | 50k | to 10 mm |"),
+        "{out}"
+    );
+    let row = |name: &str| {
+        out.lines()
+            .find(|l| l.starts_with(&format!("| {name} |")))
+            .unwrap_or_else(|| panic!("no row {name}: {out}"))
+            .to_string()
+    };
+    // 4 000 samples: the 1k and 3.5k columns are filled, 10k and beyond are not.
+    let cells: Vec<String> = row("planar10").split('|').map(|c| c.trim().to_string()).collect();
+    assert_eq!(cells[2], "2");
+    assert!(
+        cells[3].parse::<f64>().is_ok() && cells[4].parse::<f64>().is_ok(),
+        "{cells:?}"
+    );
+    assert_eq!(cells[5], "–");
+    // goalbabble's defaults beat the paper's scheme after 3 500 samples.
+    let paper: Vec<String> = row("mine").split('|').map(|c| c.trim().to_string()).collect();
+    assert!(
+        cells[4].parse::<f64>().unwrap() < paper[4].parse::<f64>().unwrap(),
+        "{out}"
+    );
+    assert_eq!(read(tmp.path().join("b.md")), out);
+    let e = fails(tmp.path(), &["bench", "nothing-like-this"]);
+    assert!(
+        e.contains("\"nothing-like-this\" is neither a preset nor a config file"),
+        "{e}"
+    );
 }

@@ -165,13 +165,12 @@ fn a_destabilised_run_is_detected_and_recovers() {
     assert!(seen >= 1, "detected without recovery too");
     assert_eq!(none, 0);
     assert!(
-        after < 0.5 * after_plain,
+        after < 0.1 * after_plain,
         "{after} m against {after_plain} m after the fault"
     );
-    // Measured 14 mm against 28 mm at 8 000 samples (undisturbed: ~4 mm): the recovery halves the
-    // damage, it does not undo all of it (docs/results.md, "Collapse guard").
+    // Measured 6.0 mm against 24 mm at 8 000 samples (undisturbed: ~4 mm).
     assert!(
-        end < 0.7 * end_plain && end.is_finite(),
+        end < 0.009 && end < 0.5 * end_plain,
         "{end} m against {end_plain} m at the end"
     );
 }

@@ -41,6 +41,11 @@ pub struct TableArgs {
     /// Replace the results the output folder holds (another table's, or a run's).
     #[arg(long)]
     pub force: bool,
+    /// The learner of every goal-selection row: `paper` (the rows' presets, the paper's scheme) or
+    /// `goalbabble` (goalbabble's defaults, those of the preset planar10, under each row's goal
+    /// selection; AGB rows keep the paper's scheme).
+    #[arg(long, default_value = "paper", value_parser = ["paper", "goalbabble"])]
+    pub learner: String,
     #[command(flatten)]
     pub show: ShowArgs,
 }
@@ -96,11 +101,20 @@ pub fn table1(args: TableArgs) -> Result<()> {
     let shard = args.shard.as_deref().map(parse_shard).transpose()?;
     let out = args.out.clone().unwrap_or_else(|| PathBuf::from("results/table1"));
     let rows = methods(&args.methods)?;
+    let learner = if args.learner == "goalbabble" {
+        table1::Learner::Goalbabble
+    } else {
+        table1::Learner::Paper
+    };
+    let mut mark_set = args.set.clone();
+    if learner == table1::Learner::Goalbabble {
+        mark_set.insert(0, "--learner goalbabble".into());
+    }
     let mark = TableMark {
         format: TableMark::FORMAT.into(),
         methods: rows.iter().map(|m| m.key.to_string()).collect(),
         reps: args.reps,
-        set: args.set.clone(),
+        set: mark_set,
         epochs: args.epochs.map(|e| e as usize),
     };
     let _lock = folders::lock(&out, &mut |note| {
@@ -115,7 +129,8 @@ pub fn table1(args: TableArgs) -> Result<()> {
     write_atomic(&out.join(folders::TABLE_MARK), mark.to_json().as_bytes())?;
     let mut prepared: Vec<(&Method, Prepared)> = Vec::new();
     for m in &rows {
-        let mut overrides = args.set.clone();
+        let mut overrides = table1::learner_overrides(m, learner)?;
+        overrides.extend(args.set.iter().cloned());
         if let Some(epochs) = args.epochs {
             overrides.extend(epoch_overrides(m.preset, &args.set, epochs as usize)?);
         }

@@ -128,6 +128,43 @@ pub fn method(key: &str) -> Option<&'static Method> {
     METHODS.iter().find(|m| m.key == key)
 }
 
+/// The learner a row runs with (`table1 --learner`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Learner {
+    /// The row's preset as it is: the paper's scheme.
+    Paper,
+    /// goalbabble's defaults (the `[llm]`, `[explore]`, `[replay]`, `[guard]` tables and `scale`
+    /// of the preset planar10) under the row's goal selection; interest rows draw goals in
+    /// proportion to interest (with one-step trials the `max` rule spends whole epochs on one goal
+    /// and the estimate drifts elsewhere: docs/results.md, "Faster learning"). AGB rows keep the
+    /// paper's scheme.
+    Goalbabble,
+}
+
+/// The `--set` overrides that make `method`'s preset run with `learner`.
+pub fn learner_overrides(method: &Method, learner: Learner) -> Result<Vec<String>, crate::ConfigError> {
+    if learner == Learner::Paper || method.key.starts_with("agb") {
+        return Ok(Vec::new());
+    }
+    let defaults = crate::config::parse(None, Some("planar10"), &[])?;
+    let table = toml::Table::try_from(&defaults).map_err(|e| crate::ConfigError::Parse(e.to_string()))?;
+    let mut out = Vec::new();
+    for key in ["llm", "explore", "replay", "guard"] {
+        if let Some(toml::Value::Table(t)) = table.get(key) {
+            for (k, v) in t {
+                out.push(format!("{key}.{k}={v}"));
+            }
+        }
+    }
+    if let Some(v) = table.get("scale") {
+        out.push(format!("scale={v}"));
+    }
+    if method.key.starts_with("re-") {
+        out.push("selector.rule=\"proportional\"".into());
+    }
+    Ok(out)
+}
+
 /// Computes a row of `table1.csv` from its repetitions (at least one).
 pub fn row(method: &Method, reps: &[Rep]) -> Table1Row {
     let col = |f: &dyn Fn(&RunSummary) -> f64| reps.iter().map(|r| f(&r.summary)).collect::<Vec<f64>>();
@@ -287,6 +324,30 @@ mod tests {
             },
             epochs,
         }
+    }
+
+    #[test]
+    fn the_goalbabble_learner_overlays_planar10s_tables_on_the_rows() {
+        let re = method("re-prog").unwrap();
+        assert!(learner_overrides(re, Learner::Paper).unwrap().is_empty());
+        let ov = learner_overrides(re, Learner::Goalbabble).unwrap();
+        for want in [
+            "llm.map_rate=30.0",
+            "explore.path_steps=1",
+            "guard.recover=true",
+            "scale=\"auto\"",
+            "selector.rule=\"proportional\"",
+        ] {
+            assert!(ov.iter().any(|o| o == want), "{want} in {ov:?}");
+        }
+        let cfg = crate::config::load(None, Some(re.preset), &ov).unwrap();
+        assert_eq!(cfg.llm.map_rate, 30.0 / (cfg.scale * cfg.scale));
+        // The random row keeps its rule-free selector; AGB rows keep the paper's scheme.
+        let random = learner_overrides(method("random").unwrap(), Learner::Goalbabble).unwrap();
+        assert!(!random.iter().any(|o| o.starts_with("selector.")));
+        assert!(learner_overrides(method("agb-random").unwrap(), Learner::Goalbabble)
+            .unwrap()
+            .is_empty());
     }
 
     #[test]

@@ -60,8 +60,9 @@ impl GuardParams {
     }
 }
 
-/// Fewest trials an epoch needs to be judged.
-const MIN_TRIALS: u64 = 3;
+/// Fewest trials a judgement of the mean needs: an epoch with fewer (long paths, few trials) is
+/// judged together with the next ones.
+const MIN_TRIALS: u64 = 30;
 /// Collapses in a row after which the guard takes the new level as the best (it did not go away
 /// by reverting, so it is what the arm can do from here).
 const MAX_IN_A_ROW: u32 = 3;
@@ -79,8 +80,15 @@ pub(crate) enum Verdict {
     Fair,
     /// Collapsed.
     Collapse,
-    /// Collapsed for the third epoch in a row: taken as the new level (the goals' bests too).
-    Accept,
+    /// Collapsed for the third time in a row: whatever goes wrong lasts. If the epochs' mean
+    /// errors jumped far (`factor²` × the best; `revert`: the robot or its sensor changed), the
+    /// babbler reverts once more and
+    /// the bests are forgotten, so it relearns the changed arm from the last healthy estimate; if
+    /// only single goals folded, their new errors become their bests and learning goes on.
+    Accept {
+        /// Whether the mean error jumped during the streak.
+        revert: bool,
+    },
 }
 
 /// The guard's running state (part of a checkpoint).
@@ -92,6 +100,9 @@ pub(crate) struct Guard {
     /// The phase's best epoch mean (m); negative: none yet.
     best: f64,
     in_a_row: u32,
+    /// Whether the mean error jumped far (`factor²` × the best) during the streak of collapses.
+    #[serde(default)]
+    mean_failed: bool,
     /// Whether a goal folded during the epoch.
     #[serde(default)]
     folded: bool,
@@ -109,6 +120,7 @@ impl Default for Guard {
             trials: 0,
             best: -1.0,
             in_a_row: 0,
+            mean_failed: false,
             folded: false,
             collapses: 0,
             recoveries: 0,
@@ -141,12 +153,12 @@ impl Guard {
     /// Judges the epoch that ended (errors in m; `floor` in m) and starts the next.
     pub fn end_epoch(&mut self, params: &GuardParams, floor: f64) -> Verdict {
         let (sum, trials, folded) = (self.sum, self.trials, self.folded);
-        self.sum = 0.0;
-        self.trials = 0;
-        self.folded = false;
         if trials < MIN_TRIALS && !folded {
             return Verdict::Quiet;
         }
+        self.sum = 0.0;
+        self.trials = 0;
+        self.folded = false;
         let mean = if trials > 0 {
             sum / trials as f64
         } else {
@@ -156,19 +168,25 @@ impl Guard {
             self.best = mean;
             return Verdict::Healthy;
         }
-        if folded || mean > params.factor * self.best.max(floor) {
+        let jumped = mean > params.factor * self.best.max(floor);
+        if folded || jumped {
             if self.in_a_row == 0 {
                 self.collapses += 1;
+                self.mean_failed = false;
             }
+            self.mean_failed |= mean > params.factor * params.factor * self.best.max(floor);
             self.in_a_row += 1;
             if self.in_a_row >= MAX_IN_A_ROW {
-                self.best = mean;
+                let revert = self.mean_failed;
+                self.best = if revert { -1.0 } else { mean };
                 self.in_a_row = 0;
-                return Verdict::Accept;
+                self.mean_failed = false;
+                return Verdict::Accept { revert };
             }
             return Verdict::Collapse;
         }
         self.in_a_row = 0;
+        self.mean_failed = false;
         self.best = self.best.min(mean);
         if mean <= 1.5 * self.best.max(floor) {
             Verdict::Healthy
@@ -187,6 +205,7 @@ impl Guard {
     pub fn new_phase(&mut self) {
         self.best = -1.0;
         self.in_a_row = 0;
+        self.mean_failed = false;
         self.folded = false;
         self.sum = 0.0;
         self.trials = 0;
@@ -206,7 +225,7 @@ mod tests {
     use super::*;
 
     fn epoch(g: &mut Guard, p: &GuardParams, e: f64) -> Verdict {
-        for _ in 0..5 {
+        for _ in 0..MIN_TRIALS {
             g.record(e);
         }
         g.end_epoch(p, 0.01)
@@ -222,9 +241,18 @@ mod tests {
         assert_eq!(epoch(&mut g, &p, 0.2), Verdict::Collapse);
         assert_eq!(g.collapses, 1);
         assert_eq!(epoch(&mut g, &p, 0.2), Verdict::Collapse);
-        assert_eq!(epoch(&mut g, &p, 0.2), Verdict::Accept);
+        assert_eq!(epoch(&mut g, &p, 0.2), Verdict::Accept { revert: false });
         assert_eq!(g.collapses, 1, "one onset");
+        // The new level is the best now.
         assert_eq!(epoch(&mut g, &p, 0.2), Verdict::Healthy);
+        // A jump beyond factor² × the best, lasting, asks for a revert and a fresh best.
+        let mut h = Guard::default();
+        epoch(&mut h, &p, 0.05);
+        for _ in 0..2 {
+            assert_eq!(epoch(&mut h, &p, 0.5), Verdict::Collapse);
+        }
+        assert_eq!(epoch(&mut h, &p, 0.5), Verdict::Accept { revert: true });
+        assert_eq!(epoch(&mut h, &p, 0.5), Verdict::Healthy);
         // A goal far worse than its best is a fold, even when the mean is fine.
         assert_eq!(g.probe(&p, 0.01, 0.002, 0.001), 0.001);
         assert_eq!(epoch(&mut g, &p, 0.2), Verdict::Healthy);
@@ -235,9 +263,13 @@ mod tests {
         let mut g = Guard::default();
         epoch(&mut g, &p, 0.001);
         assert_eq!(epoch(&mut g, &p, 0.02), Verdict::Fair);
-        // Too few trials: no judgement.
+        // Too few trials: no judgement yet; they count with the next epoch's.
         g.record(1.0);
         assert_eq!(g.end_epoch(&p, 0.01), Verdict::Quiet);
+        for _ in 1..MIN_TRIALS {
+            g.record(1.0);
+        }
+        assert_eq!(g.end_epoch(&p, 0.01), Verdict::Collapse);
     }
 
     #[test]

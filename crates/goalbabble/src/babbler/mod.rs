@@ -793,11 +793,21 @@ impl GoalBabbler {
                 self.recover(0.5);
                 replayed = Ok(());
             } else {
-                if verdict == Verdict::Accept {
-                    self.best.copy_from_slice(&self.competence);
-                }
                 match verdict {
-                    Verdict::Healthy | Verdict::Accept => {
+                    Verdict::Accept { revert: true } => {
+                        if self.healthy.is_some() {
+                            self.recover(1.0);
+                        }
+                        self.best.iter_mut().for_each(|e| *e = -1.0);
+                    }
+                    Verdict::Accept { revert: false } => {
+                        self.best.copy_from_slice(&self.competence);
+                        self.healthy = Some(Box::new(Healthy {
+                            llm: self.llm.clone(),
+                            oarbf: self.oarbf.clone(),
+                        }))
+                    }
+                    Verdict::Healthy => {
                         self.healthy = Some(Box::new(Healthy {
                             llm: self.llm.clone(),
                             oarbf: self.oarbf.clone(),
