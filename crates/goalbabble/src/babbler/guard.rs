@@ -91,6 +91,56 @@ pub(crate) enum Verdict {
     },
 }
 
+/// The observation noise, measured where the arm returns to the same posture again and again:
+/// the hand positions observed at the end of home returns (Welford's running mean and sum of
+/// squared distances from it). Part of a checkpoint.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+pub(crate) struct HomeNoise {
+    count: u64,
+    m2: f64,
+    mean: Vec<f64>,
+}
+
+impl HomeNoise {
+    /// Counts an observation at the end of a home return.
+    pub fn seen(&mut self, x: &[f64]) {
+        if self.mean.len() != x.len() {
+            *self = Self {
+                mean: vec![0.0; x.len()],
+                ..Self::default()
+            };
+        }
+        self.count += 1;
+        let k = self.count as f64;
+        let mut d2 = 0.0;
+        for (m, &v) in self.mean.iter_mut().zip(x) {
+            let d = v - *m;
+            *m += d / k;
+            d2 += d * (v - *m);
+        }
+        self.m2 += d2;
+    }
+
+    /// The RMS distance of a reading from the mean reading (m; 0 before five home returns).
+    pub fn noise(&self) -> f64 {
+        if self.count < 5 {
+            0.0
+        } else {
+            (self.m2.max(0.0) / (self.count - 1) as f64).sqrt()
+        }
+    }
+
+    /// Forgets everything (a new home).
+    pub fn clear(&mut self) {
+        *self = Self::default();
+    }
+
+    /// Whether it holds finite values for `n` coordinates (or none yet).
+    pub fn is_valid(&self, n: usize) -> bool {
+        self.m2.is_finite() && (self.mean.is_empty() || self.mean.len() == n) && self.mean.iter().all(|v| v.is_finite())
+    }
+}
+
 /// The guard's running state (part of a checkpoint).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub(crate) struct Guard {
@@ -130,6 +180,12 @@ impl Default for Guard {
 }
 
 impl Guard {
+    /// The floor of the comparisons: `floor · S`, and at least twice the observation noise
+    /// `noise`, so that noise alone is never a collapse.
+    pub fn floor(params: &GuardParams, scale: f64, noise: f64) -> f64 {
+        (params.floor * scale).max(2.0 * noise)
+    }
+
     /// Counts a finished trial's error.
     pub fn record(&mut self, error: f64) {
         if error.is_finite() {
@@ -270,6 +326,24 @@ mod tests {
             g.record(1.0);
         }
         assert_eq!(g.end_epoch(&p, 0.01), Verdict::Collapse);
+    }
+
+    #[test]
+    fn the_noise_at_home_raises_the_floor() {
+        let p = GuardParams::default();
+        let mut h = HomeNoise::default();
+        assert_eq!(Guard::floor(&p, 0.5, h.noise()), 0.005);
+        // Readings ±3 mm around one point, then one at it: sum of squares 4 · (3 mm)², over 4.
+        for k in 0..4 {
+            h.seen(&[1.0 + if k % 2 == 0 { 0.003 } else { -0.003 }, 2.0]);
+        }
+        assert_eq!(h.noise(), 0.0, "fewer than five");
+        h.seen(&[1.0, 2.0]);
+        let want = (4.0 * 0.003f64.powi(2) / 4.0).sqrt();
+        assert!((h.noise() - want).abs() < 1e-12, "{}", h.noise());
+        assert!((Guard::floor(&p, 0.5, h.noise()) - 2.0 * want).abs() < 1e-12);
+        assert_eq!(Guard::floor(&p, 2.0, h.noise()), 0.02);
+        assert!(h.is_valid(2) && !h.is_valid(3));
     }
 
     #[test]

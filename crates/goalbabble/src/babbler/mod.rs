@@ -23,7 +23,7 @@ pub use build::{BuildError, GoalBabblerBuilder, GoalBabblerParams, Home, OarbfSe
 pub use guard::{GuardParams, MIN_DAMPING};
 pub use state::GoalBabblerState;
 
-use guard::{Guard, Verdict};
+use guard::{Guard, HomeNoise, Verdict};
 
 use crate::body::{Body, BodyError};
 use crate::explore::path::interpolate;
@@ -276,6 +276,8 @@ pub struct GoalBabbler {
     best: Vec<f64>,
     /// The last healthy epoch's learners (kept when the guard recovers).
     healthy: Option<Box<Healthy>>,
+    /// The observation noise seen at the home posture (the guard's floor).
+    home_noise: HomeNoise,
 }
 
 fn dist(a: &[f64], b: &[f64]) -> f64 {
@@ -339,6 +341,7 @@ impl GoalBabbler {
             competence: vec![-1.0; params.goals.len()],
             best: vec![-1.0; params.goals.len()],
             healthy,
+            home_noise: HomeNoise::default(),
             params,
         })
     }
@@ -528,6 +531,7 @@ impl GoalBabbler {
             i: 0,
         };
         self.progress.guard.new_phase();
+        self.home_noise.clear();
         self.healthy = None;
         let ph = &self.params.phases[k];
         if ph.restart_llm {
@@ -705,6 +709,9 @@ impl GoalBabbler {
             }
         }
         self.progress.samples += 1;
+        if p.kind == StepKind::Home && p.last {
+            self.home_noise.seen(&self.x_obs);
+        }
         let trial = self.finish_trial(p);
         self.progress.in_epoch += 1;
         let epoch_ended = self.progress.in_epoch >= self.params.samples_per_epoch;
@@ -761,10 +768,12 @@ impl GoalBabbler {
                 if p.clean {
                     self.competence[goal] = error;
                     let g = &self.params.guard;
-                    self.best[goal] = self
-                        .progress
-                        .guard
-                        .probe(g, g.floor * self.params.scale, self.best[goal], error);
+                    self.best[goal] = self.progress.guard.probe(
+                        g,
+                        Guard::floor(g, self.params.scale, self.home_noise.noise()),
+                        self.best[goal],
+                        error,
+                    );
                 }
                 self.progress.trials += 1;
                 Some(Trial { goal, error })
@@ -786,7 +795,8 @@ impl GoalBabbler {
             Ok(())
         };
         let g = self.params.guard;
-        let verdict = self.progress.guard.end_epoch(&g, g.floor * self.params.scale);
+        let floor = Guard::floor(&g, self.params.scale, self.home_noise.noise());
+        let verdict = self.progress.guard.end_epoch(&g, floor);
         if g.recover {
             if replayed.is_err() && self.healthy.is_some() {
                 self.progress.guard.collapses += 1;

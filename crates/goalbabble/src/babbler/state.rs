@@ -6,6 +6,7 @@
 
 use serde::{Deserialize, Serialize};
 
+use super::guard::HomeNoise;
 use super::{BuildError, GoalBabbler, GoalBabblerParams, Healthy, Motion, Movement, Pending, Progress, StepKind};
 use crate::explore::ExploratoryNoise;
 use crate::goal::{GoalSelector, Selector};
@@ -41,6 +42,9 @@ pub struct GoalBabblerState {
     healthy_llm: Option<LlmModel>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
     healthy_oarbf: Option<OarbfModel>,
+    /// The observation noise seen at home.
+    #[serde(default)]
+    home_noise: HomeNoise,
 }
 
 impl GoalBabblerState {
@@ -88,6 +92,7 @@ impl GoalBabbler {
                 .healthy
                 .as_ref()
                 .and_then(|h| h.oarbf.as_ref().map(Oarbf::to_model)),
+            home_noise: self.home_noise.clone(),
         }
     }
 
@@ -139,6 +144,9 @@ impl GoalBabbler {
         };
         let competence = per_goal("competences", &state.competence)?;
         let best = per_goal("best competences", &state.best)?;
+        if !state.home_noise.is_valid(n) {
+            return Err(bad("home noise", format!("it is not {n} finite coordinates")));
+        }
         if !state.progress.guard.is_valid() {
             return Err(bad("collapse guard", "its values are out of range"));
         }
@@ -240,6 +248,7 @@ impl GoalBabbler {
             competence,
             best,
             healthy,
+            home_noise: state.home_noise,
             params: state.params,
         })
     }
