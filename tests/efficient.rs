@@ -174,3 +174,21 @@ fn a_destabilised_run_is_detected_and_recovers() {
         "{end} m against {end_plain} m at the end"
     );
 }
+
+/// A Rust robot loop gets the same defaults from the builder as the preset planar10 (and
+/// `goalbabble init`) from the config: `GoalBabblerBuilder::recommended(size)`.
+#[test]
+fn the_builders_recommended_parameters_are_the_presets() {
+    use goalbabble::GoalBabbler;
+    let p = prepared("planar10", &[]);
+    let cfg = &p.config;
+    let limits = cfg.body.model.limits().clone();
+    let from_config = p.babbler(1, 0, &limits).unwrap();
+    let from_builder = GoalBabbler::builder(limits, p.homes[0].clone(), p.train.clone())
+        .recommended(cfg.workspace.size())
+        .plausible_distance(cfg.plausible_distance)
+        .build()
+        .unwrap();
+    assert_eq!(cfg.scale, cfg.workspace.size());
+    assert_eq!(from_builder.params(), from_config.params());
+}

@@ -388,6 +388,19 @@ impl GoalBabblerBuilder {
         self
     }
 
+    /// goalbabble's defaults for an arm of size `size` (m; e.g. half the largest side of its
+    /// workspace, [`crate::body::Workspace::size`]): [`LlmParams::recommended`],
+    /// [`ExploreParams::recommended`] and [`GuardParams::recommended`] converted to metres, three
+    /// replay passes, `scale = size` — what the preset `planar10` and `goalbabble init` use
+    /// (docs/design.md §11–§13). The builder's own defaults are the paper's scheme.
+    pub fn recommended(self, size: f64) -> Self {
+        self.scale(size)
+            .llm(LlmParams::recommended().scaled(size))
+            .explore(ExploreParams::recommended().scaled(size))
+            .guard(GuardParams::recommended())
+            .replay(3)
+    }
+
     /// The collapse guard: how a collapse is detected and whether it is recovered from.
     pub fn guard(mut self, params: GuardParams) -> Self {
         self.params.guard = params;

@@ -42,6 +42,14 @@ impl Default for GuardParams {
 }
 
 impl GuardParams {
+    /// goalbabble's defaults (those of the preset `planar10`): the default detection, recovering.
+    pub fn recommended() -> Self {
+        Self {
+            recover: true,
+            ..Self::default()
+        }
+    }
+
     /// Checks every parameter: `factor > 1`, `floor > 0`.
     pub fn check(&self) -> Result<(), ParamError> {
         require(

@@ -85,6 +85,21 @@ impl Default for ExploreParams {
 }
 
 impl ExploreParams {
+    /// goalbabble's defaults (those of the preset `planar10`, docs/design.md §12): `σ = 0.1` (rad
+    /// per unit of size), `σ_Δ = 0.2`, one-step trials, home returns after 10 % of the trials (5
+    /// steps), no `w_eff` cap, probes 0.1, competence-adaptive noise with `reference_error = 0.02`
+    /// (in units of size) and floor 0.2.
+    pub fn recommended() -> Self {
+        Self {
+            sigma_delta: 0.2,
+            path: PathLength::Fixed(1),
+            home_steps: 5,
+            probe: 0.1,
+            reference_error: 0.02,
+            ..Self::default()
+        }
+    }
+
     /// These parameters with the path's step length given in units of `size` metres converted to
     /// metres (the other values are already relative to [`crate::GoalBabblerParams::scale`]).
     pub fn scaled(mut self, size: f64) -> Self {

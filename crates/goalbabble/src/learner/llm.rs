@@ -135,6 +135,17 @@ impl Default for LlmParams {
 }
 
 impl LlmParams {
+    /// goalbabble's defaults (those of the preset `planar10`, docs/design.md §11–§12), with `r` and
+    /// `s` in units of the arm's size: `η = 0.9`, `r = s = 0.1`, cutoff 3, `map_rate = 30`, the
+    /// gradient step. Convert with [`LlmParams::scaled`].
+    pub fn recommended() -> Self {
+        Self {
+            cutoff: 3.0,
+            map_rate: 30.0,
+            ..Self::default()
+        }
+    }
+
     /// These parameters with `r` and `s` given in units of `size` metres converted to metres, and
     /// `map_rate` to the same rate per unit of size (`map_rate / size²`: the maps' step grows with
     /// `|x − c_k|²`, docs/design.md §11).
