@@ -192,3 +192,29 @@ fn the_builders_recommended_parameters_are_the_presets() {
     assert_eq!(cfg.scale, cfg.workspace.size());
     assert_eq!(from_builder.params(), from_config.params());
 }
+
+/// A learning rate 33 times too large (η = 30): the paper's unnormalised step leaves the estimate
+/// hundreds of millimetres off (its guard counts collapses, the model stays finite); the
+/// normalised step (`llm.max_gain = 0.5`: a sample moves the estimate at its position at most
+/// half way to it) learns anyway. Measured (4 repetitions, seed 11, 20 000 samples): 543 mm
+/// against 6.2 mm (worst 8.1).
+#[test]
+fn a_far_too_large_learning_rate_learns_with_the_normalised_step() {
+    let reps: Vec<u64> = (0..4).collect();
+    let finals = |extra: &[&str]| -> Vec<f64> {
+        let mut ov = vec!["llm.eta=30".to_string(), "schedule.epochs=200".to_string()];
+        ov.extend(extra.iter().map(|s| s.to_string()));
+        let p = prepared("planar10", &ov);
+        let out = run_reps(&p, 11, &reps, &|_, _| {}).unwrap();
+        for o in &out {
+            assert!(o.result.model().llm.offsets.iter().flatten().all(|v| v.is_finite()));
+        }
+        out.iter().map(|o| o.result.validation_rmse()).collect()
+    };
+    let plain = finals(&[]);
+    let normalised = finals(&["llm.max_gain=0.5"]);
+    eprintln!("η = 30: {plain:?} m plain, {normalised:?} m normalised");
+    assert!(median(&plain) > 0.1, "{plain:?}");
+    assert!(median(&normalised) < 0.012, "{normalised:?}");
+    assert!(normalised.iter().all(|v| *v < 0.02), "{normalised:?}");
+}

@@ -105,6 +105,11 @@ pub struct LlmParams {
     /// prototype's reach, so they learn `|d|²` times slower than the offsets at `map_rate = 1`.
     #[serde(default = "one", skip_serializing_if = "is_one")]
     pub map_rate: f64,
+    /// Normalised step: the most a sample moves the estimate at its own position towards it, as a
+    /// fraction of the error (`≤ 1`: never past it, so no learning rate diverges; `None`: the
+    /// paper's unnormalised step). docs/design.md §12.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub max_gain: Option<f64>,
     /// The update rule (default the paper's gradient step).
     #[serde(default, skip_serializing_if = "LlmUpdate::is_gradient")]
     pub update: LlmUpdate,
@@ -127,6 +132,7 @@ impl Default for LlmParams {
             width: 0.1,
             cutoff: 4.0,
             map_rate: 1.0,
+            max_gain: None,
             update: LlmUpdate::Gradient,
             forgetting: 1.0,
             prior: 1.0,
@@ -170,6 +176,15 @@ impl LlmParams {
                 return Err(LlmError::Param {
                     name,
                     value,
+                    expected: "finite and > 0",
+                });
+            }
+        }
+        if let Some(g) = self.max_gain {
+            if !(g.is_finite() && g > 0.0) {
+                return Err(LlmError::Param {
+                    name: "max_gain",
+                    value: g,
                     expected: "finite and > 0",
                 });
             }
@@ -596,7 +611,20 @@ impl Llm {
                 *e = qi - gi;
             }
             let mn = m * n;
-            let rate = self.params.eta * w;
+            let mut rate = self.params.eta * w;
+            if let Some(cap) = self.params.max_gain {
+                // The step's gain at x: how far the estimate there moves towards the sample.
+                let gain: f64 = (0..s.ids.len())
+                    .map(|j| {
+                        let d2: f64 = s.diff[j * n..(j + 1) * n].iter().map(|v| v * v).sum();
+                        s.psi[j] * s.psi[j] * (1.0 + self.params.map_rate * d2)
+                    })
+                    .sum::<f64>()
+                    * rate;
+                if gain > cap {
+                    rate *= cap / gain;
+                }
+            }
             let e = DVectorView::from_slice(&s.err, m);
             for (j, &id) in s.ids.iter().enumerate() {
                 let k = id as usize;
@@ -923,6 +951,41 @@ mod tests {
             .unwrap_err()
             .to_string()
             .contains("model map should have 6 values, but has 5"));
+    }
+
+    #[test]
+    fn the_normalised_step_never_moves_the_estimate_past_the_sample() {
+        let big = LlmParams {
+            eta: 100.0,
+            ..params(0.3, 0.2)
+        };
+        let x = [0.05, 0.0];
+        let q = [1.0, 1.0, 1.0];
+        let step = |p: LlmParams| {
+            let mut llm = Llm::new(p, &[0.0, 0.0], &[0.0; 3]).unwrap();
+            llm.learn(&x, &q, 1.0, false).unwrap();
+            llm.query(&x).unwrap()[0]
+        };
+        // Unnormalised: far past the sample (1.0); normalised with gain 1: at most to it.
+        assert!(step(big) > 2.0, "{}", step(big));
+        let capped = step(LlmParams {
+            max_gain: Some(1.0),
+            ..big
+        });
+        assert!(capped > 0.5 && capped <= 1.0 + 1e-9, "{capped}");
+        let half = step(LlmParams {
+            max_gain: Some(0.5),
+            ..big
+        });
+        assert!((half - 0.5).abs() < 1e-9, "{half}");
+        assert!(LlmParams {
+            max_gain: Some(-1.0),
+            ..big
+        }
+        .check()
+        .unwrap_err()
+        .to_string()
+        .contains("llm.max_gain should be finite and > 0, but is -1"));
     }
 
     #[test]
