@@ -264,6 +264,19 @@ pub fn parse_file(
         table.remove("paper");
     }
     let mut notes = Vec::new();
+    // Lengths written without a `scale` are read in the base's unit: say so when that is the
+    // arm's size, not metres (a config written before `scale` existed).
+    let sets_length = [("llm", "radius"), ("llm", "width"), ("explore", "step_length")]
+        .iter()
+        .any(|(t, k)| user.get(*t).and_then(|v| v.get(*k)).is_some());
+    let overridden = overrides.iter().any(|o| o.trim_start().starts_with("scale"));
+    if sets_length && !user.contains_key("scale") && !overridden {
+        if let Some(toml::Value::String(s)) = table.get("scale") {
+            notes.push(format!(
+                "scale = {s:?} comes from the preset {base_name}: the lengths in [llm] and [explore] are in units of the arm's size; write scale = 1.0 if they are in metres"
+            ));
+        }
+    }
     merge(&mut table, user, "", &mut notes);
     apply_overrides_noting(&mut table, overrides, &mut notes)?;
     table.insert("preset".into(), toml::Value::String(base_name.clone()));

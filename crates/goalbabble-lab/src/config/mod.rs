@@ -970,6 +970,18 @@ mod tests {
             .to_string();
         assert!(e.contains("use --preset NAME"), "{e}");
         assert!(parse(Some("preset = \"nonexistent\"\n"), None, &[]).is_err());
+        // Lengths without a scale over planar10 (whose scale is "auto"): a note says in what unit.
+        let notes = |text: &str, ov: &[String]| parse_file(Some((text, "old.toml")), None, ov).unwrap().notes;
+        let n = notes("[llm]\nradius = 0.05\n", &[]);
+        assert!(
+            n.iter()
+                .any(|m| m.starts_with("scale = \"auto\" comes from the preset planar10")),
+            "{n:?}"
+        );
+        assert!(notes("scale = 1.0\n[llm]\nradius = 0.05\n", &[]).is_empty());
+        assert!(notes("[llm]\nradius = 0.05\n", &["scale=1.0".into()]).is_empty());
+        assert!(notes("preset = \"planar10-paper\"\n[llm]\nradius = 0.05\n", &[]).is_empty());
+        assert!(notes("[llm]\neta = 0.5\n", &[]).is_empty());
     }
 
     #[test]
