@@ -45,8 +45,9 @@ fn the_defaults_learn_the_10r_arm_in_tens_of_epochs() {
 /// defaults: the RMSE relative to the arm's size is the same within 20 %.
 #[test]
 fn an_arm_scaled_by_03_and_by_3_learns_to_the_same_relative_error() {
-    let relative = |k: f64| {
-        let ov: Vec<String> = vec![
+    // The arm, its grid and its target regions scaled by `k`, 10 000 samples, and `extra`.
+    let scaled = |k: f64, extra: &[&str]| -> Vec<String> {
+        let mut ov = vec![
             format!("body.link_length={}", 0.1 * k),
             format!("train_targets.spacing={}", 0.1 * k),
             format!("train_targets.region.r_min={}", 0.2999 * k),
@@ -55,7 +56,11 @@ fn an_arm_scaled_by_03_and_by_3_learns_to_the_same_relative_error() {
             format!("test_targets.region.r_max={}", 0.9001 * k),
             "schedule.epochs=100".into(),
         ];
-        let p = prepared("planar10", &ov);
+        ov.extend(extra.iter().map(|e| e.to_string()));
+        ov
+    };
+    let relative = |k: f64| {
+        let p = prepared("planar10", &scaled(k, &[]));
         let (_, finals) = mean_curve(&p, 3, 8);
         (mean_std(&finals).0 / k, p.train.len())
     };
@@ -68,19 +73,7 @@ fn an_arm_scaled_by_03_and_by_3_learns_to_the_same_relative_error() {
     }
     // The paper's absolute parameters do not carry over: at 0.3× its r = s = 0.1 m is a third of
     // the arm.
-    let ov = |k: f64| -> Vec<String> {
-        vec![
-            format!("body.link_length={}", 0.1 * k),
-            format!("train_targets.spacing={}", 0.1 * k),
-            format!("train_targets.region.r_min={}", 0.2999 * k),
-            format!("train_targets.region.r_max={}", 0.9001 * k),
-            format!("test_targets.region.r_min={}", 0.2999 * k),
-            format!("test_targets.region.r_max={}", 0.9001 * k),
-            "schedule.epochs=100".into(),
-            "scale=1.0".into(),
-        ]
-    };
-    let (_, small) = mean_curve(&prepared("planar10", &ov(0.3)), 3, 4);
+    let (_, small) = mean_curve(&prepared("planar10", &scaled(0.3, &["scale=1.0"])), 3, 4);
     assert!(
         mean_std(&small).0 / 0.3 > 1.2 * one,
         "absolute lengths should not serve a 0.3× arm as well"

@@ -812,17 +812,9 @@ impl GoalBabbler {
                     }
                     Verdict::Accept { revert: false } => {
                         self.best.copy_from_slice(&self.competence);
-                        self.healthy = Some(Box::new(Healthy {
-                            llm: self.llm.clone(),
-                            oarbf: self.oarbf.clone(),
-                        }))
+                        self.healthy = Some(self.snapshot());
                     }
-                    Verdict::Healthy => {
-                        self.healthy = Some(Box::new(Healthy {
-                            llm: self.llm.clone(),
-                            oarbf: self.oarbf.clone(),
-                        }))
-                    }
+                    Verdict::Healthy => self.healthy = Some(self.snapshot()),
                     Verdict::Collapse if self.healthy.is_some() => self.recover(g.damping),
                     _ => {}
                 }
@@ -832,6 +824,14 @@ impl GoalBabbler {
         self.progress.in_epoch = 0;
         self.progress.started = false;
         replayed
+    }
+
+    /// The learners as they are, for the guard to come back to.
+    fn snapshot(&self) -> Box<Healthy> {
+        Box::new(Healthy {
+            llm: self.llm.clone(),
+            oarbf: self.oarbf.clone(),
+        })
     }
 
     /// Recovers from a collapse: the learners as at the last healthy epoch's end, the learning

@@ -54,6 +54,15 @@ impl GoalBabblerState {
     }
 }
 
+/// Per-goal values as saved: none when no goal has one yet (−1 everywhere).
+fn known(v: &[f64]) -> Vec<f64> {
+    if v.iter().all(|&e| e < 0.0) {
+        Vec::new()
+    } else {
+        v.to_vec()
+    }
+}
+
 fn bad(what: &'static str, detail: impl Into<String>) -> BuildError {
     BuildError::State {
         what,
@@ -77,16 +86,8 @@ impl GoalBabbler {
             motion: self.motion.clone(),
             progress: self.progress,
             pending: self.pending,
-            competence: if self.competence.iter().all(|&e| e < 0.0) {
-                Vec::new()
-            } else {
-                self.competence.clone()
-            },
-            best: if self.best.iter().all(|&e| e < 0.0) {
-                Vec::new()
-            } else {
-                self.best.clone()
-            },
+            competence: known(&self.competence),
+            best: known(&self.best),
             healthy_llm: self.healthy.as_ref().map(|h| h.llm.to_model()),
             healthy_oarbf: self
                 .healthy
