@@ -49,6 +49,9 @@ enum Command {
     Tune(TuneArgs),
     /// The learning benchmark: RMSE after 1k–50k samples, samples to 10 / 5 mm, collapses.
     Bench(cmd::bench::BenchArgs),
+    /// AGB and explauto's arm against the paper's and explauto's figures (the paper's scheme beside
+    /// goalbabble's).
+    Compare(cmd::compare::CompareArgs),
     /// Write a commented config for a new arm (from its URDF) that runs as it is.
     Init(cmd::init::InitArgs),
     /// Print a preset's whole commented TOML config, to copy and edit; with a config file or
@@ -104,6 +107,7 @@ fn main() {
         Some(Command::Merge(args)) => cmd::table::merge(args),
         Some(Command::Tune(args)) => cmd::tune::tune(args),
         Some(Command::Bench(args)) => cmd::bench::bench(args),
+        Some(Command::Compare(args)) => cmd::compare::compare(args),
         Some(Command::Init(args)) => cmd::init::init(args),
         Some(Command::Config {
             file: None,

@@ -101,3 +101,80 @@ fn baxter_agb_tuned_beats_the_paper_parameters() {
     assert!(tuned_rmse < 0.7 * paper_rmse, "measured 9.7 vs 22.7 mm");
     assert!(tuned_cons > paper_cons + 0.1, "{tuned_cons} vs {paper_cons}");
 }
+
+/// Issue 14: goalbabble's associative network (preset planar10-agb-default: local linear outputs,
+/// its own growth, Newton queries) on the 10R arm, 4 repetitions on seed 1 (measured 11.1 mm mean
+/// validation RMSE, 90–97 neurons, ≥ 99 % consistent; the paper's network on the same runs: 18 mm
+/// with about 500 neurons). Also: such a run is judged by its OARBF every epoch.
+#[test]
+fn goalbabbles_network_is_accurate_with_a_hundred_neurons_and_judged_every_epoch() {
+    let p = Prepared::new(config::load(None, Some("planar10-agb-default"), &[]).unwrap()).unwrap();
+    let out = run_reps(&p, 1, &[0, 1, 2, 3], &|_, _| {}).unwrap();
+    let vals: Vec<f64> = out.iter().map(|o| o.result.validation_rmse()).collect();
+    let mean = vals.iter().sum::<f64>() / vals.len() as f64;
+    eprintln!("planar10-agb-default: validation {vals:?}");
+    assert!(mean < 0.015, "mean validation RMSE {mean} m");
+    assert!(vals.iter().all(|v| *v < 0.025), "{vals:?}");
+    for o in &out {
+        let net = o.result.oarbf.as_ref().unwrap();
+        assert!(net.neurons <= 100, "{} neurons", net.neurons);
+        assert!(net.consistency() >= 0.98, "{} consistent", net.consistency());
+        // Every epoch's validation is the OARBF's from both homes; the LLM's is kept beside it. At
+        // the second phase's start the LLM restarts at the second home (hundreds of mm); the
+        // OARBF keeps the first home's solutions (its queries from the second home have little to
+        // go on yet), and is back under 5 cm 50 epochs later.
+        let e = &o.result.epochs;
+        assert!(e.iter().all(|r| r.llm_val_rmse_m.is_some()));
+        let switch = &e[252];
+        assert!(e[250].val_rmse_m < 0.05, "{:?}", e[250]);
+        assert!(switch.llm_val_rmse_m.unwrap() > 0.1, "{switch:?}");
+        assert!(switch.val_rmse_m < 0.75 * switch.llm_val_rmse_m.unwrap(), "{switch:?}");
+        assert!(e[300].val_rmse_m < 0.05, "{:?}", e[300]);
+        // The last epoch's figure is the final network's queries of the epoch targets from both
+        // homes, exactly.
+        let mut b = o.result.babbler.clone();
+        let o_cfg = p.config.oarbf.as_ref().unwrap();
+        let targets = p.epoch_targets.as_ref().unwrap();
+        assert_eq!(targets.len(), 16);
+        let errors: Vec<f64> = p
+            .homes
+            .iter()
+            .enumerate()
+            .flat_map(|(k, h)| {
+                goalbabble::eval::evaluate_feedback(
+                    b.oarbf_mut().unwrap(),
+                    p.config.body.model.as_ref(),
+                    targets,
+                    (k, &h.q),
+                    &goalbabble::eval::Branch::Curvature,
+                    o_cfg.tolerance,
+                    o_cfg.max_iterations,
+                )
+                .errors
+            })
+            .collect();
+        assert_eq!(e.last().unwrap().val_rmse_m, goalbabble::eval::rmse(&errors));
+    }
+}
+
+/// Issue 14: Baxter AGB from the paper's two homes with its budget (5 epochs of 1 000 samples per
+/// phase, replay), goalbabble's network (baxter-agb-default), 8 repetitions on seed 11: measured
+/// 6.0 mm mean test RMSE over both homes, every query in its home's branch (the paper's network:
+/// about 20 mm, 50 %).
+#[test]
+fn baxter_agb_default_reaches_the_papers_accuracy_from_both_homes() {
+    let p = Prepared::new(config::load(None, Some("baxter-agb-default"), &[]).unwrap()).unwrap();
+    let out = run_reps(&p, 11, &(0..8).collect::<Vec<_>>(), &|_, _| {}).unwrap();
+    let tests: Vec<f64> = out.iter().map(|o| o.result.test_rmse()).collect();
+    let mean = tests.iter().sum::<f64>() / tests.len() as f64;
+    let lowest = out
+        .iter()
+        .map(|o| o.result.oarbf.as_ref().unwrap().consistency())
+        .fold(1.0, f64::min);
+    eprintln!("baxter-agb-default: test {tests:?}, lowest consistency {lowest}");
+    assert!(
+        mean < 0.0086,
+        "mean test RMSE {mean} m (the paper's worst targets: 8.6 mm)"
+    );
+    assert!(lowest >= 0.98, "lowest consistency {lowest}");
+}

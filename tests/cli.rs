@@ -46,10 +46,7 @@ fn run_writes_every_result_file_and_the_same_seed_gives_the_same_files() {
     ok(tmp.path(), &args("c", "5"));
     let epochs = read(tmp.path().join("a/epochs.csv"));
     let mut lines = epochs.lines();
-    assert_eq!(
-        lines.next().unwrap(),
-        "epoch,samples,refused,trials,prototypes,val_rmse_m,val_max_m,val_observed_rmse_m,mean_weight,neurons,val_rmse_std_m,prototypes_std,reps"
-    );
+    assert_eq!(lines.next().unwrap(), goalbabble_lab::files::epochs::HEADER);
     assert_eq!(lines.count(), 26);
     for f in ["epochs.csv", "model.json", "train_targets.csv", "test_targets.csv"] {
         assert_eq!(
@@ -632,5 +629,34 @@ fn bench_prints_the_learning_table_for_presets_and_files() {
     assert!(
         e.contains("\"nothing-like-this\" is neither a preset nor a config file"),
         "{e}"
+    );
+}
+
+#[test]
+fn compare_prints_each_preset_beside_the_reference_figures() {
+    let tmp = tempfile::tempdir().unwrap();
+    let out = ok(
+        tmp.path(),
+        &[
+            "compare",
+            "--rows",
+            "explauto50,baxter-agb",
+            "--reps",
+            "2",
+            "--out",
+            "c.md",
+        ],
+    );
+    assert!(out.contains(goalbabble_lab::compare::HEADER), "{out}");
+    for preset in ["| explauto50 | 2 |", "| baxter-agb | 2 |", "| baxter-agb-default | 2 |"] {
+        assert!(out.contains(preset), "{preset} in {out}");
+    }
+    assert!(out.contains("explauto 1.4 (nearest neighbour"), "{out}");
+    assert!(!out.contains("NaN") && !out.contains("inf"), "{out}");
+    assert_eq!(read(tmp.path().join("c.md")), out);
+    let err = fails(tmp.path(), &["compare", "--rows", "agb-random,nope"]);
+    assert!(
+        err.contains("unknown experiment \"nope\"") && err.contains("agb-random, agb-interest"),
+        "{err}"
     );
 }

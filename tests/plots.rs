@@ -177,7 +177,7 @@ fn a_table_draws_one_line_per_method_and_no_plots_draws_none() {
         "the paper's 7.4 mm beside ours: {html}"
     );
     assert!(!html.contains("val_rmse_mm"), "no raw CSV names: {html}");
-    assert!(html.contains("(mean ± std over 2 repetitions)"), "{html}");
+    assert!(html.contains("(median and quartiles over 2 repetitions)"), "{html}");
     let svg = std::fs::read_to_string(t.join("rmse.svg")).unwrap();
     assert!(
         svg.contains("Original GB") && svg.contains("Competence progress"),

@@ -1,6 +1,7 @@
 //! The subcommands of the `goalbabble` binary, one module each.
 
 pub mod bench;
+pub mod compare;
 pub mod init;
 pub mod plot;
 pub mod progress;

@@ -37,6 +37,9 @@ pub struct Prepared {
     pub test: Targets,
     /// Every phase's home: its posture and `x_home = f(q_home)` on the config's model.
     pub homes: Vec<Home>,
+    /// With an OARBF, the training targets of every epoch's feedback validation: at most
+    /// `oarbf.epoch_targets` of them, evenly spaced (all when there are no more).
+    pub epoch_targets: Option<Targets>,
 }
 
 impl Prepared {
@@ -60,11 +63,20 @@ impl Prepared {
                 Home { q: p.q_home.clone(), x }
             })
             .collect();
+        let epoch_targets = match &config.oarbf {
+            Some(o) => {
+                let k = o.epoch_targets.min(train.len()).max(1);
+                let picked: Vec<Vec<f64>> = (0..k).map(|i| train.get(i * train.len() / k).to_vec()).collect();
+                Some(Targets::new(n, &picked).map_err(targets("train_targets"))?)
+            }
+            None => None,
+        };
         Ok(Self {
             config,
             train,
             test,
             homes,
+            epoch_targets,
         })
     }
 

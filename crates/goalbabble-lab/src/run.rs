@@ -230,6 +230,11 @@ impl<'p> Run<'p> {
             }
         }
         let ev = self.evaluate(&self.prepared.train);
+        // With an OARBF the run is judged by it: its feedback queries from every home.
+        let (val_rmse_m, val_max_m, val_observed_rmse_m, llm_val_rmse_m) = match self.epoch_feedback() {
+            Some((rmse, max, observed)) => (rmse, max, observed, Some(ev.rmse())),
+            None => (ev.rmse(), ev.max(), ev.observed_rmse(), None),
+        };
         let b = &self.babbler;
         let rec = EpochRow {
             epoch,
@@ -237,19 +242,55 @@ impl<'p> Run<'p> {
             refused: b.refused(),
             trials: b.trials(),
             prototypes: b.llm().prototypes(),
-            val_rmse_m: ev.rmse(),
-            val_max_m: ev.max(),
-            val_observed_rmse_m: ev.observed_rmse(),
+            val_rmse_m,
+            val_max_m,
+            val_observed_rmse_m,
             mean_weight: self.weight_sum / done.max(1) as f64,
             neurons: b.oarbf().map_or(0, |o| o.neurons()),
             val_rmse_std_m: 0.0,
             prototypes_std: 0.0,
             reps: 1,
+            llm_val_rmse_m,
+            val_rmse_median_m: Some(val_rmse_m),
+            val_rmse_q1_m: Some(val_rmse_m),
+            val_rmse_q3_m: Some(val_rmse_m),
         };
         self.epochs.push(rec.clone());
         self.interest.extend(self.babbler.interest());
         self.weight_sum = 0.0;
         Advance::Epoch(rec)
+    }
+
+    /// The OARBF's feedback queries from every home on the epoch's validation targets
+    /// ([`Prepared::epoch_targets`]): their RMSE, largest error and, for noisy bodies, the RMSE as
+    /// observed (m). `None` without an OARBF.
+    fn epoch_feedback(&mut self) -> Option<(f64, f64, Option<f64>)> {
+        let prepared = self.prepared;
+        let cfg = &prepared.config;
+        let (targets, o) = (prepared.epoch_targets.as_ref()?, cfg.oarbf.as_ref()?);
+        let net = self.babbler.oarbf_mut()?;
+        let model: &dyn Kinematics = cfg.body.model.as_ref();
+        let sigma = cfg.body.noise_sigma;
+        let (mut errors, mut observed) = (Vec::new(), Vec::new());
+        for (k, home) in prepared.homes.iter().enumerate() {
+            let mut ev = evaluate_feedback(
+                net,
+                model,
+                targets,
+                (k, &home.q),
+                &Branch::Curvature,
+                o.tolerance,
+                o.max_iterations,
+            );
+            if sigma > 0.0 {
+                ev.observe(model, targets, sigma, &mut self.eval_rng);
+                observed.extend(ev.observed_errors.take().unwrap_or_default());
+            }
+            errors.extend(ev.errors);
+        }
+        let max = errors.iter().copied().fold(0.0, f64::max);
+        let observed = (sigma > 0.0).then(|| goalbabble::eval::rmse(&observed));
+        Some((goalbabble::eval::rmse(&errors), max, observed))
     }
 
     /// The LLM on `targets` with the config's noise-free model, and as observed for noisy bodies.

@@ -34,6 +34,20 @@ pub fn median(values: &[f64]) -> f64 {
     }
 }
 
+/// The `p`-quantile (`p` in [0, 1]) by linear interpolation between order statistics (the
+/// "type 7" of R and numpy's default); NaN for no values.
+pub fn quantile(values: &[f64], p: f64) -> f64 {
+    let mut v = values.to_vec();
+    v.sort_by(f64::total_cmp);
+    if v.is_empty() {
+        return f64::NAN;
+    }
+    let h = p.clamp(0.0, 1.0) * (v.len() - 1) as f64;
+    let (lo, frac) = (h.floor() as usize, h - h.floor());
+    let hi = (lo + 1).min(v.len() - 1);
+    v[lo] + frac * (v[hi] - v[lo])
+}
+
 /// Per-epoch means and spreads over repetitions (each a run's rows); an epoch counts the
 /// repetitions that reached it.
 pub fn epoch_stats(reps: &[&[EpochRow]]) -> Vec<EpochRow> {
@@ -44,7 +58,9 @@ pub fn epoch_stats(reps: &[&[EpochRow]]) -> Vec<EpochRow> {
             let col = |f: &dyn Fn(&EpochRow) -> f64| rows.iter().map(|r| f(r)).collect::<Vec<f64>>();
             let m = |f: &dyn Fn(&EpochRow) -> f64| mean(&col(f));
             let obs: Vec<f64> = rows.iter().filter_map(|r| r.val_observed_rmse_m).collect();
-            let (val, val_sd) = mean_std(&col(&|r| r.val_rmse_m));
+            let vals = col(&|r| r.val_rmse_m);
+            let (val, val_sd) = mean_std(&vals);
+            let llm: Vec<f64> = rows.iter().filter_map(|r| r.llm_val_rmse_m).collect();
             let (protos, protos_sd) = mean_std(&col(&|r| r.prototypes as f64));
             EpochRow {
                 epoch: rows[0].epoch,
@@ -60,6 +76,10 @@ pub fn epoch_stats(reps: &[&[EpochRow]]) -> Vec<EpochRow> {
                 val_rmse_std_m: val_sd,
                 prototypes_std: protos_sd,
                 reps: rows.len(),
+                llm_val_rmse_m: if llm.is_empty() { None } else { Some(mean(&llm)) },
+                val_rmse_median_m: Some(median(&vals)),
+                val_rmse_q1_m: Some(quantile(&vals, 0.25)),
+                val_rmse_q3_m: Some(quantile(&vals, 0.75)),
             }
         })
         .collect()
@@ -105,7 +125,26 @@ mod tests {
             val_rmse_std_m: 0.0,
             prototypes_std: 0.0,
             reps: 1,
+            llm_val_rmse_m: None,
+            val_rmse_median_m: Some(val),
+            val_rmse_q1_m: Some(val),
+            val_rmse_q3_m: Some(val),
         }
+    }
+
+    #[test]
+    fn quantiles_interpolate_between_order_statistics() {
+        let v = [4.0, 1.0, 3.0, 2.0];
+        assert_eq!(quantile(&v, 0.0), 1.0);
+        assert_eq!(quantile(&v, 1.0), 4.0);
+        assert!((quantile(&v, 0.25) - 1.75).abs() < 1e-12);
+        assert!((quantile(&v, 0.5) - median(&v)).abs() < 1e-12);
+        assert!(quantile(&[], 0.5).is_nan());
+        let st = epoch_stats(&[&[rec(0, 1.0, 1)], &[rec(0, 2.0, 1)], &[rec(0, 6.0, 1)]]);
+        assert_eq!(
+            (st[0].val_rmse_q1_m, st[0].val_rmse_median_m, st[0].val_rmse_q3_m),
+            (Some(1.5), Some(2.0), Some(4.0))
+        );
     }
 
     fn rep(vals: &[f64]) -> Vec<EpochRow> {

@@ -136,15 +136,25 @@ pub enum Learner {
     /// goalbabble's defaults (the `[llm]`, `[explore]`, `[replay]`, `[guard]` tables and `scale`
     /// of the preset planar10) under the row's goal selection; interest rows draw goals in
     /// proportion to interest (with one-step trials the `max` rule spends whole epochs on one goal
-    /// and the estimate drifts elsewhere: docs/results.md, "Faster learning"). AGB rows keep the
-    /// paper's scheme.
+    /// and the estimate drifts elsewhere: docs/results.md, "Faster learning"). AGB rows keep their
+    /// LLM and phases and learn goalbabble's associative network (the `[oarbf]` table of the preset
+    /// planar10-agb-default, docs/design.md §14).
     Goalbabble,
 }
 
 /// The `--set` overrides that make `method`'s preset run with `learner`.
 pub fn learner_overrides(method: &Method, learner: Learner) -> Result<Vec<String>, crate::ConfigError> {
-    if learner == Learner::Paper || method.key.starts_with("agb") {
+    if learner == Learner::Paper {
         return Ok(Vec::new());
+    }
+    if method.key.starts_with("agb") {
+        // The rows' own LLM and phases, goalbabble's associative network (docs/design.md §14).
+        let agb = crate::config::parse(None, Some("planar10-agb-default"), &[])?;
+        let table = toml::Table::try_from(&agb).map_err(|e| crate::ConfigError::Parse(e.to_string()))?;
+        let Some(toml::Value::Table(t)) = table.get("oarbf") else {
+            return Ok(Vec::new());
+        };
+        return Ok(t.iter().map(|(k, v)| format!("oarbf.{k}={v}")).collect());
     }
     let defaults = crate::config::parse(None, Some("planar10"), &[])?;
     let table = toml::Table::try_from(&defaults).map_err(|e| crate::ConfigError::Parse(e.to_string()))?;
@@ -292,6 +302,10 @@ mod tests {
                 val_rmse_std_m: 0.0,
                 prototypes_std: 0.0,
                 reps: 1,
+                llm_val_rmse_m: None,
+                val_rmse_median_m: None,
+                val_rmse_q1_m: None,
+                val_rmse_q3_m: None,
             })
             .collect();
         let set = |rmse_m: f64, missed_1cm: usize| SetFigures {
@@ -342,12 +356,20 @@ mod tests {
         }
         let cfg = crate::config::load(None, Some(re.preset), &ov).unwrap();
         assert_eq!(cfg.llm.map_rate, 30.0 / (cfg.scale * cfg.scale));
-        // The random row keeps its rule-free selector; AGB rows keep the paper's scheme.
+        // The random row keeps its rule-free selector; AGB rows keep their LLM and phases and get
+        // planar10-agb-default's network.
         let random = learner_overrides(method("random").unwrap(), Learner::Goalbabble).unwrap();
         assert!(!random.iter().any(|o| o.starts_with("selector.")));
-        assert!(learner_overrides(method("agb-random").unwrap(), Learner::Goalbabble)
-            .unwrap()
-            .is_empty());
+        for key in ["agb-random", "agb-interest"] {
+            let m = method(key).unwrap();
+            let ov = learner_overrides(m, Learner::Goalbabble).unwrap();
+            assert!(ov.iter().all(|o| o.starts_with("oarbf.")), "{ov:?}");
+            let cfg = crate::config::load(None, Some(m.preset), &ov).unwrap();
+            let o = cfg.oarbf.unwrap();
+            assert_eq!(o.params.update, goalbabble::learner::OarbfUpdate::LocalLinear);
+            assert_eq!(o.params.min_activation, Some(0.005));
+            assert_eq!(cfg.phases.len(), 2);
+        }
     }
 
     #[test]

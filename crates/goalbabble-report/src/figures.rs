@@ -102,7 +102,8 @@ fn e<E: std::fmt::Display>(x: E) -> DrawError {
 /// Every figure kind, with its file stem's form.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Kind {
-    /// Validation RMSE over samples, mean and std band per series (Fig. 5).
+    /// Validation RMSE over samples, the median between the quartiles per series (mean ± std for
+    /// files without quartiles), goal babbling and AGB rows in separate panels (Fig. 5).
     Rmse {
         /// Logarithmic RMSE axis.
         log: bool,
@@ -131,6 +132,7 @@ pub fn size_of(kind: Kind, report: &Report) -> (u32, u32) {
         .unwrap_or(2);
     let with_runs = report.series.iter().filter(|s| s.run.is_some()).count().max(1) as u32;
     match kind {
+        Kind::Rmse { .. } if report.series.iter().any(is_agb) && !report.series.iter().all(is_agb) => (2000, 750),
         Kind::Rmse { .. } | Kind::Growth | Kind::InterestMap | Kind::Postures => (1200, 750),
         Kind::Targets if n == 3 => (1500, 480 * with_runs),
         Kind::Targets => {
@@ -210,8 +212,10 @@ pub fn draw_all(report: &Report, dir: &Path) -> Result<Vec<(String, String, Stri
     reps.dedup();
     let rmse_title = match reps[..] {
         [1] | [] => "Validation RMSE over executed samples".to_string(),
-        [n] => format!("Validation RMSE over executed samples (mean ± std over {n} repetitions)"),
-        _ => "Validation RMSE over executed samples (mean ± std over the repetitions of each row)".to_string(),
+        [n] => format!("Validation RMSE over executed samples (median and quartiles over {n} repetitions)"),
+        _ => {
+            "Validation RMSE over executed samples (median and quartiles over the repetitions of each row)".to_string()
+        }
     };
     let mut figs = vec![
         whole("rmse", &rmse_title, Kind::Rmse { log: false }),
@@ -280,27 +284,62 @@ fn finite_range(values: impl Iterator<Item = f64>) -> (f64, f64) {
     (lo, hi)
 }
 
+/// A series' points of the RMSE figure (samples, line, band low, band high; mm): with repetitions
+/// that recorded quartiles, the median between the quartiles, else the mean ± one std.
+fn rmse_points(s: &Series) -> Vec<(f64, f64, f64, f64)> {
+    s.epochs
+        .iter()
+        .map(|p| {
+            let mm = |v: f64| v * 1e3;
+            match (p.val_rmse_q1_m, p.val_rmse_median_m, p.val_rmse_q3_m) {
+                (Some(lo), Some(mid), Some(hi)) if s.reps > 1 => (p.samples as f64, mm(mid), mm(lo), mm(hi)),
+                _ => (
+                    p.samples as f64,
+                    mm(p.val_rmse_m),
+                    mm(p.val_rmse_m - p.val_rmse_std_m),
+                    mm(p.val_rmse_m + p.val_rmse_std_m),
+                ),
+            }
+        })
+        .filter(|p| p.1.is_finite())
+        .collect()
+}
+
+/// A series with its index (its colour).
+type Numbered<'a> = (usize, &'a Series);
+
+/// Whether a series learned an OARBF (associative goal babbling): it is drawn in its own panel.
+fn is_agb(s: &Series) -> bool {
+    s.epochs.iter().any(|e| e.neurons > 0)
+}
+
+/// The RMSE figure (Fig. 5): goal babbling and associative goal babbling rows in separate panels
+/// when a report has both (the latter judged by the OARBF's feedback queries).
 fn rmse<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, report: &Report, log: bool) -> Res {
     root.fill(&WHITE).map_err(e)?;
-    let pts = |s: &Series| -> Vec<(f64, f64, f64)> {
-        s.epochs
-            .iter()
-            .map(|p| (p.samples as f64, p.val_rmse_m * 1e3, p.val_rmse_std_m * 1e3))
-            .filter(|p| p.1.is_finite())
-            .collect()
-    };
-    let all: Vec<(f64, f64, f64)> = report.series.iter().flat_map(pts).collect();
+    let all: Vec<Numbered> = report.series.iter().enumerate().collect();
+    let (agb, gb): (Vec<Numbered>, Vec<Numbered>) = all.iter().partition(|(_, s)| is_agb(s));
+    if agb.is_empty() || gb.is_empty() {
+        let caption = format!("{}: validation RMSE", report.title);
+        return rmse_panel(root, &all, log, &caption);
+    }
+    let (left, right) = root.split_horizontally(root.dim_in_pixel().0 / 2);
+    rmse_panel(&left, &gb, log, &format!("{}: goal babbling (LLM)", report.title))?;
+    rmse_panel(&right, &agb, log, &format!("{}: AGB (OARBF, both homes)", report.title))
+}
+
+fn rmse_panel<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, series: &[Numbered], log: bool, caption: &str) -> Res {
+    let all: Vec<(f64, f64, f64, f64)> = series.iter().flat_map(|(_, s)| rmse_points(s)).collect();
     let (_, xmax) = finite_range(all.iter().map(|p| p.0));
-    let (ymin, ymax) = finite_range(all.iter().map(|p| p.1 + p.2));
+    let (ymin, ymax) = finite_range(all.iter().map(|p| p.3));
     let floor = all
         .iter()
-        .map(|p| p.1)
+        .flat_map(|p| [p.1, p.2])
         .filter(|v| *v > 0.0)
         .fold(f64::INFINITY, f64::min);
     let floor = if floor.is_finite() { floor * 0.7 } else { 0.1 };
-    let caption = format!("{}: validation RMSE", report.title);
     let mut b = ChartBuilder::on(root);
-    b.caption(&caption, (FONT, CAPTION))
+    b.caption(caption, (FONT, CAPTION))
         .margin(18)
         .x_label_area_size(60)
         .y_label_area_size(90);
@@ -322,12 +361,12 @@ fn rmse<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, report: &Report, log:
                 .y_label_formatter(&|v| tick(*v))
                 .draw()
                 .map_err(e)?;
-            for (i, s) in report.series.iter().enumerate() {
-                let c = colour(i);
-                let p = pts(s);
+            for (i, s) in series {
+                let c = colour(*i);
+                let p = rmse_points(s);
                 if s.reps > 1 {
-                    let mut band: Vec<(f64, f64)> = p.iter().map(|q| (q.0, q.1 + q.2)).collect();
-                    band.extend(p.iter().rev().map(|q| (q.0, ($low)(q.1 - q.2))));
+                    let mut band: Vec<(f64, f64)> = p.iter().map(|q| (q.0, q.3)).collect();
+                    band.extend(p.iter().rev().map(|q| (q.0, ($low)(q.2))));
                     chart
                         .draw_series(std::iter::once(Polygon::new(band, c.mix(0.18).filled())))
                         .map_err(e)?;

@@ -21,7 +21,7 @@ use thiserror::Error;
 use goalbabble::body::{JointLimits, Workspace};
 use goalbabble::explore::{ExploreParams, PathLength};
 use goalbabble::goal::{ChoiceRule, CompetenceParams, InterestParams, SelectorParams};
-use goalbabble::learner::{LlmParams, NeuronInit, OarbfParams};
+use goalbabble::learner::{LlmParams, NeuronInit, OarbfParams, OarbfQuery, OarbfUpdate};
 use goalbabble::rng::{stream, Stream};
 use goalbabble::{GuardParams, ParamError};
 
@@ -382,6 +382,40 @@ pub struct RawOarbf {
     /// the box around every phase's home posture widened by this much (rad), within the limits.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub joint_margin: Option<f64>,
+    /// The network's own learning rate `η`; absent, the LLM's (the paper's sharing).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub eta: Option<f64>,
+    /// Own growth: a neuron where no neuron's activation reaches this (in (0, 1)); absent, a
+    /// neuron with every LLM prototype (the paper's parameter sharing; docs/design.md §14).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub min_activation: Option<f64>,
+    /// `"gradient"` (eq. 8) or `"rls"` (second order, docs/design.md §14).
+    #[serde(skip_serializing_if = "is_gradient")]
+    pub update: OarbfUpdate,
+    /// RLS: a new neuron's prior variance.
+    #[serde(skip_serializing_if = "is_one")]
+    pub prior: f64,
+    /// RLS: the forgetting factor per unit of sample weight, in (0, 1].
+    #[serde(skip_serializing_if = "is_one")]
+    pub forgetting: f64,
+    /// Feedback queries: `"fixed_point"` (the paper's iteration) or `"newton"` (docs/design.md §14).
+    #[serde(skip_serializing_if = "is_fixed_point")]
+    pub query: OarbfQuery,
+    /// The validation of every epoch queries the OARBF from every home on at most this many
+    /// training targets, evenly spaced (the final evaluation queries them all).
+    pub epoch_targets: usize,
+}
+
+fn is_fixed_point(q: &OarbfQuery) -> bool {
+    *q == OarbfQuery::FixedPoint
+}
+
+fn is_gradient(u: &OarbfUpdate) -> bool {
+    *u == OarbfUpdate::Gradient
+}
+
+fn is_one(v: &f64) -> bool {
+    *v == 1.0
 }
 
 impl Default for RawOarbf {
@@ -395,6 +429,13 @@ impl Default for RawOarbf {
             max_iterations: 200,
             margin: 0.1,
             joint_margin: None,
+            eta: None,
+            min_activation: None,
+            update: OarbfUpdate::Gradient,
+            prior: 1.0,
+            forgetting: 1.0,
+            query: OarbfQuery::FixedPoint,
+            epoch_targets: 16,
         }
     }
 }
@@ -437,6 +478,8 @@ pub struct OarbfConfig {
     pub margin: f64,
     /// Margin of the joint bounds around the home postures (rad); `None`: the joint limits.
     pub joint_margin: Option<f64>,
+    /// Most training targets of each epoch's feedback validation.
+    pub epoch_targets: usize,
 }
 
 /// How the consistency of associative goal babbling's solutions is judged (docs/design.md §6).
@@ -688,6 +731,9 @@ impl RawConfig {
                 check_pos("oarbf.beta_q", b)?;
             }
             check_pos("oarbf.tolerance", o.tolerance)?;
+            if o.epoch_targets == 0 {
+                return invalid("oarbf.epoch_targets should be at least 1, but is 0");
+            }
             check_nonneg("oarbf.margin", o.margin)?;
             if let Some(jm) = o.joint_margin {
                 check_pos("oarbf.joint_margin", jm)?;
@@ -698,17 +744,25 @@ impl RawConfig {
                     o.max_iterations
                 ));
             }
+            let params = OarbfParams {
+                eta: o.eta.unwrap_or(self.llm.eta),
+                beta_x: o.beta_x,
+                beta_q: o.beta_q,
+                init: o.init,
+                min_activation: o.min_activation,
+                update: o.update,
+                prior: o.prior,
+                forgetting: o.forgetting,
+                query: o.query,
+            };
+            params.check().map_err(|e| ConfigError::Invalid(e.to_string()))?;
             Some(OarbfConfig {
-                params: OarbfParams {
-                    eta: self.llm.eta,
-                    beta_x: o.beta_x,
-                    beta_q: o.beta_q,
-                    init: o.init,
-                },
+                params,
                 tolerance: o.tolerance,
                 max_iterations: o.max_iterations,
                 margin: o.margin,
                 joint_margin: o.joint_margin,
+                epoch_targets: o.epoch_targets,
             })
         } else {
             None
@@ -1079,6 +1133,14 @@ mod tests {
         assert!(err("[oarbf]\nenabled = true\njoint_margin = 0.0\n")
             .contains("oarbf.joint_margin should be finite and > 0, but is 0"));
         assert!(err("[oarbf]\nenabled = true\nbeta_q = nan\n").contains("oarbf.beta_q should be finite and > 0"));
+        assert!(err("[oarbf]\nenabled = true\nmin_activation = 2.0\n")
+            .contains("oarbf.min_activation should be in (0, 1), but is 2"));
+        assert!(err("[oarbf]\nenabled = true\nforgetting = 1.5\n")
+            .contains("oarbf.forgetting should be in (0, 1], but is 1.5"));
+        assert!(err("[oarbf]\nenabled = true\nepoch_targets = 0\n")
+            .contains("oarbf.epoch_targets should be at least 1, but is 0"));
+        assert!(err("[oarbf]\nenabled = true\nupdate = \"lbfgs\"\n").contains("unknown variant `lbfgs`"));
+        assert!(err("[oarbf]\nenabled = true\nquery = \"bfs\"\n").contains("unknown variant `bfs`"));
         assert!(err("[replay]\nenabled = true\npasses = 0\n")
             .contains("replay.passes should be between 1 and 1000, but is 0"));
         assert!(err("[[phase]]\nq_home = 0.0\nepochs = 500\n").contains("phase[0].q_home should equal home.q"));

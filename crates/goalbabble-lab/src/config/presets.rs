@@ -62,6 +62,16 @@ pub const PRESETS: &[Preset] = &[
         toml: include_str!("../../presets/planar10-agb-interest.toml"),
     },
     Preset {
+        name: "planar10-agb-default",
+        description: "10R arm, AGB with random goals and goalbabble's OARBF (local linear, own growth, Newton queries)",
+        toml: include_str!("../../presets/planar10-agb-default.toml"),
+    },
+    Preset {
+        name: "planar10-agb-interest-default",
+        description: "10R arm, AGB with interest-driven goals and goalbabble's OARBF",
+        toml: include_str!("../../presets/planar10-agb-interest-default.toml"),
+    },
+    Preset {
         name: "baxter",
         description: "Baxter's left arm (simulated, ±5 mm), interest-driven GB with replay: the paper's Sec. IV-B.1",
         toml: include_str!("../../presets/baxter.toml"),
@@ -81,6 +91,11 @@ pub const PRESETS: &[Preset] = &[
         description:
             "Baxter AGB (simulated): random selection, r = 0.04, β_x = 20, joint normalisation around the homes",
         toml: include_str!("../../presets/baxter-agb-tuned.toml"),
+    },
+    Preset {
+        name: "baxter-agb-default",
+        description: "Baxter AGB (simulated) from the paper's homes with goalbabble's OARBF, random goals",
+        toml: include_str!("../../presets/baxter-agb-default.toml"),
     },
     Preset {
         name: "explauto50",

@@ -21,7 +21,9 @@ pub struct EpochRow {
     pub trials: u64,
     /// LLM prototypes.
     pub prototypes: usize,
-    /// Validation RMSE on the training targets, noise-free (m).
+    /// Validation RMSE on the training targets, noise-free (m): the run's model's, i.e. with an
+    /// OARBF its feedback queries from every home (on at most `oarbf.epoch_targets` of the
+    /// targets), else the LLM's.
     pub val_rmse_m: f64,
     /// Largest validation error (m).
     pub val_max_m: f64,
@@ -38,10 +40,27 @@ pub struct EpochRow {
     pub prototypes_std: f64,
     /// Repetitions that reached this epoch (1 for one run).
     pub reps: usize,
+    /// With an OARBF, the LLM's own validation RMSE (m; for repetitions their mean); absent
+    /// otherwise.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub llm_val_rmse_m: Option<f64>,
+    /// Median of `val_rmse_m` across repetitions (m; a run's own value). Absent in files written
+    /// before it was recorded.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub val_rmse_median_m: Option<f64>,
+    /// First quartile of `val_rmse_m` across repetitions (m).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub val_rmse_q1_m: Option<f64>,
+    /// Third quartile of `val_rmse_m` across repetitions (m).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub val_rmse_q3_m: Option<f64>,
 }
 
 /// The file's header (the field names, in order).
-pub const HEADER: &str = "epoch,samples,refused,trials,prototypes,val_rmse_m,val_max_m,val_observed_rmse_m,mean_weight,neurons,val_rmse_std_m,prototypes_std,reps";
+pub const HEADER: &str = "epoch,samples,refused,trials,prototypes,val_rmse_m,val_max_m,val_observed_rmse_m,mean_weight,neurons,val_rmse_std_m,prototypes_std,reps,llm_val_rmse_m,val_rmse_median_m,val_rmse_q1_m,val_rmse_q3_m";
+
+/// The header of files written before the last four columns (still read; those read as absent).
+pub const HEADER_0_2: &str = "epoch,samples,refused,trials,prototypes,val_rmse_m,val_max_m,val_observed_rmse_m,mean_weight,neurons,val_rmse_std_m,prototypes_std,reps";
 
 impl CsvRow for EpochRow {
     const HEADER: &'static str = HEADER;
@@ -60,6 +79,10 @@ impl CsvRow for EpochRow {
             self.val_rmse_std_m.to_string(),
             self.prototypes_std.to_string(),
             self.reps.to_string(),
+            opt(self.llm_val_rmse_m),
+            opt(self.val_rmse_median_m),
+            opt(self.val_rmse_q1_m),
+            opt(self.val_rmse_q3_m),
         ]
     }
 }
@@ -72,7 +95,7 @@ pub fn write(rows: &[EpochRow]) -> String {
 /// Parses `epochs.csv` text; `source` names it in errors.
 pub fn parse(text: &str, source: &str) -> Result<Vec<EpochRow>, FileError> {
     match text.lines().next() {
-        Some(h) if h == HEADER => rows_of(text, source, "epochs.csv"),
+        Some(h) if h == HEADER || h == HEADER_0_2 => rows_of(text, source, "epochs.csv"),
         other => Err(FileError::Malformed {
             path: source.into(),
             what: "epochs.csv",
@@ -108,12 +131,20 @@ mod tests {
                 val_rmse_std_m: 0.0,
                 prototypes_std: 0.0,
                 reps: 1,
+                llm_val_rmse_m: None,
+                val_rmse_median_m: None,
+                val_rmse_q1_m: None,
+                val_rmse_q3_m: None,
             },
             EpochRow {
                 epoch: 1,
                 samples: 100,
                 val_observed_rmse_m: Some(1e-7),
                 mean_weight: 0.25,
+                llm_val_rmse_m: Some(0.5),
+                val_rmse_median_m: Some(0.3),
+                val_rmse_q1_m: Some(0.25),
+                val_rmse_q3_m: Some(0.375),
                 ..EpochRow {
                     epoch: 0,
                     samples: 0,
@@ -128,6 +159,10 @@ mod tests {
                     val_rmse_std_m: 0.125,
                     prototypes_std: 1.5,
                     reps: 2,
+                    llm_val_rmse_m: None,
+                    val_rmse_median_m: None,
+                    val_rmse_q1_m: None,
+                    val_rmse_q3_m: None,
                 }
             },
         ];
@@ -143,7 +178,7 @@ mod tests {
         );
         assert_eq!(
             text.lines().nth(1),
-            Some("0,0,0,0,1,0.5809670794165296,1,,0,0,0,0,1"),
+            Some("0,0,0,0,1,0.5809670794165296,1,,0,0,0,0,1,,,,"),
             "numbers as Display writes them"
         );
         assert!(text.contains(",0.0000001,"), "{text}");
@@ -154,5 +189,13 @@ mod tests {
             .contains("the header is"));
         let cut = text.replace(",0.25,", ",x,");
         assert!(parse(&cut, "e.csv").unwrap_err().to_string().contains("line 3"));
+    }
+
+    #[test]
+    fn files_from_before_the_quartiles_are_read() {
+        let old = format!("{HEADER_0_2}\n0,0,0,0,1,0.5,1,,0,0,0,0,1\n");
+        let rows = parse(&old, "e.csv").unwrap();
+        assert_eq!(rows[0].val_rmse_m, 0.5);
+        assert_eq!((rows[0].val_rmse_median_m, rows[0].llm_val_rmse_m), (None, None));
     }
 }

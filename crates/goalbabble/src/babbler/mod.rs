@@ -700,10 +700,8 @@ impl GoalBabbler {
         }
         let mut failure = None;
         if let Some(net) = self.oarbf.as_mut() {
-            // Parameter sharing: a neuron exactly when the LLM adds a prototype.
-            if grew {
-                net.add_neuron(x, &m.q);
-            }
+            // Parameter sharing (a neuron exactly when the LLM adds a prototype) or its own growth.
+            net.grow(x, &m.q, grew);
             if let Err(e) = net.learn(x, &m.q, w_learn) {
                 failure = Some(BabblerError::diverged(sample, "OARBF", e.to_string()));
             }

@@ -307,12 +307,7 @@ fn a_saved_and_restored_babbler_continues_identically() {
             .samples_per_epoch(37)
             .phase(3, home(&arm, &[-0.3, -0.8]), true)
             .oarbf(OarbfSetup {
-                params: crate::learner::OarbfParams {
-                    eta: 0.5,
-                    beta_x: 5.0,
-                    beta_q: None,
-                    init: crate::learner::NeuronInit::Sample,
-                },
+                params: crate::learner::OarbfParams::paper(0.5, 5.0, crate::learner::NeuronInit::Sample),
                 normaliser: crate::learner::Normaliser::new(vec![-1.0, -1.0, -2.0, -2.0], vec![1.0, 1.0, 2.0, 2.0])
                     .unwrap(),
                 tolerance: 1e-6,

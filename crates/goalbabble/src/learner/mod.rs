@@ -5,4 +5,6 @@ pub mod llm;
 pub mod oarbf;
 
 pub use llm::{Llm, LlmError, LlmModel, LlmParams, LlmScratch};
-pub use oarbf::{Feedback, NeuronInit, Normaliser, Oarbf, OarbfError, OarbfModel, OarbfParams};
+pub use oarbf::{
+    Feedback, NeuronInit, Normaliser, Oarbf, OarbfError, OarbfModel, OarbfParams, OarbfQuery, OarbfUpdate,
+};

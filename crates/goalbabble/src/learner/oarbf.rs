@@ -150,6 +150,40 @@ pub enum NeuronInit {
     Sample,
 }
 
+/// How the OARBF's output weights learn (docs/design.md §14).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum OarbfUpdate {
+    /// The paper's weighted gradient step (eq. 8), rate `η`.
+    #[default]
+    Gradient,
+    /// Weighted recursive least squares on `E = Σ w ‖z − W_out h‖²` (second order; `η` unused):
+    /// one covariance `P` (`H × H`) shared by every output, a new neuron entering with variance
+    /// `prior`, forgetting `λ^w` per sample of weight `w`.
+    Rls,
+    /// Local linear outputs: neuron `i` answers `b_i + A_i (z − c_i)` instead of a constant, the
+    /// blend `ẑ = Σ h_i (b_i + A_i (z − c_i))`; each neuron's `[b_i, A_i]` is its own weighted RLS
+    /// fit of `z` (weight `w h_i`, prior variance `prior`, starting at `A_i = 0`), which tends to the
+    /// projection onto the data's local tangent plane, so a feedback query makes damped
+    /// least-squares steps towards a solution on its start's branch (docs/design.md §14).
+    LocalLinear,
+}
+
+/// Activations below this are skipped by the local linear outputs and their update.
+const TINY: f64 = 1e-9;
+
+fn is_default<T: Default + PartialEq>(v: &T) -> bool {
+    *v == T::default()
+}
+
+fn one() -> f64 {
+    1.0
+}
+
+fn is_one(v: &f64) -> bool {
+    *v == 1.0
+}
+
 /// The OARBF's hyperparameters.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -163,15 +197,80 @@ pub struct OarbfParams {
     pub beta_q: Option<f64>,
     /// Initial output weights of new neurons.
     pub init: NeuronInit,
+    /// Growth. `None`: a neuron exactly when the LLM adds a prototype (the paper's parameter
+    /// sharing). `Some(a)`: the network's own growth, a neuron at a sample where no neuron's
+    /// activation `exp(−β_x ‖x − c_x‖² − β_q ‖q − c_q‖²)` reaches `a` (in (0, 1); docs/design.md §14).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub min_activation: Option<f64>,
+    /// How the output weights learn.
+    #[serde(default, skip_serializing_if = "is_default")]
+    pub update: OarbfUpdate,
+    /// RLS: the variance a new neuron's output weights enter with (the inverse of a ridge penalty
+    /// towards their initial values).
+    #[serde(default = "one", skip_serializing_if = "is_one")]
+    pub prior: f64,
+    /// RLS: the forgetting factor `λ` in (0, 1] per unit of sample weight (1: none).
+    #[serde(default = "one", skip_serializing_if = "is_one")]
+    pub forgetting: f64,
+    /// How feedback queries step.
+    #[serde(default, skip_serializing_if = "is_default")]
+    pub query: OarbfQuery,
+}
+
+/// How a feedback query steps from its start (docs/design.md §14).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum OarbfQuery {
+    /// The paper's iteration `q ← [ẑ(x*, q)]_q` (Fig. 2b).
+    #[default]
+    FixedPoint,
+    /// Damped Newton steps on the same fixed-point equation `F(q) = [ẑ(x*, q)]_q − q = 0`:
+    /// `δ = −(MᵀM + εI)⁻¹ Mᵀ F` with `M = Σ h_i A_i,qq − I` (the activations' own derivatives
+    /// left out), each step at most 0.1 normalised units. With local linear outputs this solves in
+    /// a few steps what the iteration needs hundreds for, and moves least along the self-motion,
+    /// so the query stays on its start's branch; with constant outputs it is the iteration.
+    Newton,
 }
 
 impl OarbfParams {
-    /// Checks `η`, `β_x` and `β_q` (when given): finite and > 0.
+    /// The paper's parameters (eq. 8–10) with rate `eta`, `β_x` and initialisation `init`: shared
+    /// growth, the gradient step.
+    pub fn paper(eta: f64, beta_x: f64, init: NeuronInit) -> Self {
+        Self {
+            eta,
+            beta_x,
+            beta_q: None,
+            init,
+            min_activation: None,
+            update: OarbfUpdate::Gradient,
+            prior: 1.0,
+            forgetting: 1.0,
+            query: OarbfQuery::FixedPoint,
+        }
+    }
+
+    /// Checks `η`, `β_x`, `β_q` (when given) and the RLS prior: finite and > 0; the growth
+    /// threshold in (0, 1), the forgetting factor in (0, 1].
     pub fn check(&self) -> Result<(), OarbfError> {
+        if let Some(a) = self.min_activation.filter(|a| !(*a > 0.0 && *a < 1.0)) {
+            return Err(OarbfError::Param {
+                name: "min_activation",
+                value: a,
+                expected: "in (0, 1)",
+            });
+        }
+        if !(self.forgetting > 0.0 && self.forgetting <= 1.0) {
+            return Err(OarbfError::Param {
+                name: "forgetting",
+                value: self.forgetting,
+                expected: "in (0, 1]",
+            });
+        }
         for (name, value) in [
             ("eta", Some(self.eta)),
             ("beta_x", Some(self.beta_x)),
             ("beta_q", self.beta_q),
+            ("prior", Some(self.prior)),
         ] {
             if let Some(value) = value.filter(|v| !(v.is_finite() && *v > 0.0)) {
                 return Err(OarbfError::Param {
@@ -208,9 +307,22 @@ pub struct Oarbf {
     centers: Vec<f64>,
     /// Output weights, `n + m` per neuron (column `i` of `W_out`).
     weights: Vec<f64>,
+    /// RLS: the covariance `P` of the output weights, `H × H` row-major (empty for the gradient
+    /// step).
+    cov: Vec<f64>,
     z: Vec<f64>,
     out: Vec<f64>,
     h: Vec<f64>,
+    /// Local linear outputs: `A_i`, `d × d` row-major per neuron (empty otherwise).
+    slopes: Vec<f64>,
+    /// Local linear outputs: each neuron's RLS covariance, `(d+1) × (d+1)` row-major.
+    local_cov: Vec<f64>,
+    /// RLS scratch: `P h`, or for a local model `[1; z − c]` then `P u`.
+    ph: Vec<f64>,
+    /// Local RLS scratch: the local input `[1; z − c]`.
+    u: Vec<f64>,
+    /// `min_i β‖z − c_i‖²` of the last activation.
+    lowest: f64,
 }
 
 impl Oarbf {
@@ -236,14 +348,19 @@ impl Oarbf {
             norm,
             centers: Vec::new(),
             weights: Vec::new(),
+            cov: Vec::new(),
+            slopes: Vec::new(),
+            local_cov: Vec::new(),
             z: vec![0.0; n + m],
             out: vec![0.0; n + m],
             h: Vec::new(),
+            ph: Vec::new(),
+            u: vec![0.0; n + m + 1],
+            lowest: 0.0,
         };
         net.load(x_home, q_home);
         let c = net.z.clone();
-        net.centers.extend_from_slice(&c);
-        net.weights.extend_from_slice(&c);
+        net.push_neuron(&c, &c);
         Ok(net)
     }
 
@@ -292,6 +409,7 @@ impl Oarbf {
             lowest = lowest.min(e);
             self.h.push(e);
         }
+        self.lowest = lowest;
         let mut total = 0.0;
         for v in self.h.iter_mut() {
             *v = (-(*v - lowest)).exp();
@@ -304,9 +422,77 @@ impl Oarbf {
     fn output(&mut self) {
         let d = self.n + self.m;
         self.out.iter_mut().for_each(|v| *v = 0.0);
+        if self.params.update == OarbfUpdate::LocalLinear {
+            for (i, h) in self.h.iter().enumerate() {
+                if *h < TINY {
+                    continue;
+                }
+                let c = &self.centers[i * d..(i + 1) * d];
+                let b = &self.weights[i * d..(i + 1) * d];
+                let a = &self.slopes[i * d * d..(i + 1) * d * d];
+                for (k, o) in self.out.iter_mut().enumerate() {
+                    let row = &a[k * d..(k + 1) * d];
+                    let lin: f64 = row.iter().zip(&self.z).zip(c).map(|((r, z), c)| r * (z - c)).sum();
+                    *o += h * (b[k] + lin);
+                }
+            }
+            return;
+        }
         for (w, h) in self.weights.chunks_exact(d).zip(&self.h) {
             for (o, wk) in self.out.iter_mut().zip(w) {
                 *o += h * wk;
+            }
+        }
+    }
+
+    /// One weighted RLS step of every active neuron's local linear model after `activate`: input
+    /// `u = [1; z − c_i]`, target `z`, weight `a = w h_i`, forgetting `λ^a`; each model's error is
+    /// its own prediction's.
+    /// Allocation-free.
+    fn local_step(&mut self, w: f64) {
+        let d = self.n + self.m;
+        let du = d + 1;
+        for i in 0..self.h.len() {
+            let a = w * self.h[i];
+            if a < TINY {
+                continue;
+            }
+            self.u[0] = 1.0;
+            for k in 0..d {
+                self.u[k + 1] = self.z[k] - self.centers[i * d + k];
+            }
+            let p = &mut self.local_cov[i * du * du..(i + 1) * du * du];
+            self.ph.clear();
+            for r in 0..du {
+                self.ph
+                    .push(p[r * du..(r + 1) * du].iter().zip(&self.u).map(|(p, u)| p * u).sum());
+            }
+            let s: f64 = self.ph.iter().zip(&self.u).map(|(v, u)| v * u).sum();
+            let g = a / (1.0 + a * s);
+            let b = &mut self.weights[i * d..(i + 1) * d];
+            let sl = &mut self.slopes[i * d * d..(i + 1) * d * d];
+            for k in 0..d {
+                let row = &mut sl[k * d..(k + 1) * d];
+                let pred = b[k] + row.iter().zip(&self.u[1..]).map(|(r, u)| r * u).sum::<f64>();
+                let e = self.z[k] - pred;
+                b[k] += g * self.ph[0] * e;
+                for (r, v) in row.iter_mut().zip(&self.ph[1..]) {
+                    *r += g * v * e;
+                }
+            }
+            let lambda = self.params.forgetting.powf(a.min(1.0));
+            let mut top: f64 = 0.0;
+            for r in 0..du {
+                let ur = g * self.ph[r];
+                let row = &mut p[r * du..(r + 1) * du];
+                for (pv, uc) in row.iter_mut().zip(&self.ph) {
+                    *pv = (*pv - ur * uc) / lambda;
+                }
+                top = top.max(row[r]);
+            }
+            if top > self.params.prior {
+                let f = self.params.prior / top;
+                p.iter_mut().for_each(|v| *v *= f);
             }
         }
     }
@@ -331,7 +517,7 @@ impl Oarbf {
 
     /// One weighted gradient step on sample `(x, q, w)` (eq. 8): `W_out += η w (z − ẑ) hᵀ`. A
     /// network whose output has diverged (an error of more than [`crate::learner::llm::DIVERGED`]
-    /// in normalised units, or not finite) learns nothing and gives [`OarbfError::Diverged`].
+    /// in normalised units, or not finite) learns nothing and gives [`OarbfError::Diverged`]. With [`OarbfUpdate::Rls`] the step is RLS's instead.
     pub fn learn(&mut self, x: &[f64], q: &[f64], w: f64) -> Result<(), OarbfError> {
         self.load(x, q);
         self.activate();
@@ -349,6 +535,19 @@ impl Oarbf {
             return Err(OarbfError::Diverged { error: worst });
         }
         let d = self.n + self.m;
+        match self.params.update {
+            OarbfUpdate::Rls => {
+                self.rls_step(w);
+                return Ok(());
+            }
+            OarbfUpdate::LocalLinear => {
+                if w > 0.0 {
+                    self.local_step(w);
+                }
+                return Ok(());
+            }
+            OarbfUpdate::Gradient => {}
+        }
         let rate = self.params.eta * w;
         for (wi, h) in self.weights.chunks_exact_mut(d).zip(&self.h) {
             let a = rate * h;
@@ -359,12 +558,94 @@ impl Oarbf {
         Ok(())
     }
 
+    /// One weighted RLS step after `activate` and `output`: `u = P h`, `g = w u / (1 + w hᵀu)`,
+    /// `W_out += (z − ẑ) gᵀ`, `P = (P − g uᵀ) / λ^w`, the diagonal capped at the prior (no wind-up
+    /// in directions the samples do not excite). Allocation-free.
+    fn rls_step(&mut self, w: f64) {
+        if w <= 0.0 {
+            return;
+        }
+        let hn = self.h.len();
+        let d = self.n + self.m;
+        self.ph.clear();
+        for r in 0..hn {
+            let row = &self.cov[r * hn..(r + 1) * hn];
+            self.ph.push(row.iter().zip(&self.h).map(|(p, h)| p * h).sum());
+        }
+        let s: f64 = self.ph.iter().zip(&self.h).map(|(u, h)| u * h).sum();
+        let k = w / (1.0 + w * s);
+        for (i, wi) in self.weights.chunks_exact_mut(d).enumerate() {
+            let g = k * self.ph[i];
+            for ((wk, z), o) in wi.iter_mut().zip(&self.z).zip(&self.out) {
+                *wk += g * (z - o);
+            }
+        }
+        let lambda = self.params.forgetting.powf(w.min(1.0));
+        let mut top: f64 = 0.0;
+        for r in 0..hn {
+            let ur = k * self.ph[r];
+            let row = &mut self.cov[r * hn..(r + 1) * hn];
+            for (p, uc) in row.iter_mut().zip(&self.ph) {
+                *p = (*p - ur * uc) / lambda;
+            }
+            top = top.max(row[r]);
+        }
+        if top > self.params.prior {
+            let f = self.params.prior / top;
+            self.cov.iter_mut().for_each(|p| *p *= f);
+        }
+    }
+
+    /// Appends a neuron with normalised centre `c` and output weights `w`; for RLS the covariance
+    /// gains a row and column, variance `prior`, uncorrelated.
+    fn push_neuron(&mut self, c: &[f64], w: &[f64]) {
+        let h = self.neurons();
+        self.centers.extend_from_slice(c);
+        self.weights.extend_from_slice(w);
+        if self.params.update == OarbfUpdate::LocalLinear {
+            let d = self.n + self.m;
+            self.slopes.extend(std::iter::repeat_n(0.0, d * d));
+            let du = d + 1;
+            self.local_cov
+                .extend((0..du * du).map(|i| if i % (du + 1) == 0 { self.params.prior } else { 0.0 }));
+        }
+        if self.params.update == OarbfUpdate::Rls {
+            let mut cov = vec![0.0; (h + 1) * (h + 1)];
+            for r in 0..h {
+                cov[r * (h + 1)..r * (h + 1) + h].copy_from_slice(&self.cov[r * h..(r + 1) * h]);
+            }
+            cov[h * (h + 1) + h] = self.params.prior;
+            self.cov = cov;
+        }
+    }
+
+    /// The growth step of a sample `(x, q)`: adds a neuron there when the network grows with the
+    /// LLM and `llm_grew`, or, with its own growth ([`OarbfParams::min_activation`]), when no
+    /// neuron is activated that much. Returns whether it grew.
+    pub fn grow(&mut self, x: &[f64], q: &[f64], llm_grew: bool) -> bool {
+        let add = match self.params.min_activation {
+            None => llm_grew,
+            Some(a) => {
+                self.load(x, q);
+                self.activate();
+                (-self.lowest).exp() < a
+            }
+        };
+        if add {
+            self.add_neuron(x, q);
+        }
+        add
+    }
+
     /// Adds a neuron centred on the sample `(x, q)`, its output weights copied from the closest
     /// neuron (or set to the sample, per [`NeuronInit`]).
     pub fn add_neuron(&mut self, x: &[f64], q: &[f64]) {
         self.load(x, q);
         let d = self.n + self.m;
         let init: Vec<f64> = match self.params.init {
+            // A local linear neuron starts as the sample (a point of the data's manifold) with
+            // `A = 0`: copying a neighbour's local model measured far worse (docs/results.md).
+            _ if self.params.update == OarbfUpdate::LocalLinear => self.z.clone(),
             NeuronInit::Sample => self.z.clone(),
             NeuronInit::CopyNearest => {
                 let nearest = self
@@ -378,8 +659,7 @@ impl Oarbf {
             }
         };
         let z = self.z.clone();
-        self.centers.extend_from_slice(&z);
-        self.weights.extend_from_slice(&init);
+        self.push_neuron(&z, &init);
     }
 
     /// Inverse query by output feedback: clamps `x*`, starts at `q_start` and iterates
@@ -398,6 +678,9 @@ impl Oarbf {
         let n = self.n;
         self.load(x, q);
         let free = if inverse { n..n + self.m } else { 0..n };
+        if self.params.query == OarbfQuery::Newton {
+            return self.newton(free, tol, max_iter);
+        }
         let mut iterations = 0;
         let mut converged = false;
         while iterations < max_iter {
@@ -425,6 +708,79 @@ impl Oarbf {
     }
 }
 
+impl Oarbf {
+    /// [`OarbfQuery::Newton`] from the loaded `z`, the coordinates `free` unclamped.
+    fn newton(&mut self, free: std::ops::Range<usize>, tol: f64, max_iter: usize) -> Feedback {
+        use nalgebra::{DMatrix, DVector};
+        // Chosen on seed 2001 of planar10-agb: 1e-2 lost accuracy (13.6 against 10.0 mm), 1e-1
+        // most of it; a step cap of 0.02 slowed the queries for no gain (docs/results.md).
+        const EPS: f64 = 1e-3;
+        const MAX_STEP: f64 = 0.1;
+        let d = self.n + self.m;
+        let k = free.len();
+        let mut g = DMatrix::<f64>::zeros(k, k);
+        let mut f = DVector::<f64>::zeros(k);
+        let (mut iterations, mut converged) = (0, false);
+        // The iterate with the smallest residual `max |F|` so far: a query that does not settle
+        // answers with it.
+        let (mut best, mut best_z) = (f64::INFINITY, self.z.clone());
+        while iterations < max_iter {
+            self.activate();
+            self.output();
+            iterations += 1;
+            let residual = free
+                .clone()
+                .map(|r| (self.out[r] - self.z[r]).abs())
+                .fold(0.0, f64::max);
+            if residual < best {
+                best = residual;
+                best_z.copy_from_slice(&self.z);
+            }
+            g.fill(0.0);
+            if self.params.update == OarbfUpdate::LocalLinear {
+                for (i, h) in self.h.iter().enumerate() {
+                    if *h < TINY {
+                        continue;
+                    }
+                    let a = &self.slopes[i * d * d..(i + 1) * d * d];
+                    for (r, row) in free.clone().enumerate() {
+                        for (c, col) in free.clone().enumerate() {
+                            g[(r, c)] += h * a[row * d + col];
+                        }
+                    }
+                }
+            }
+            for (r, row) in free.clone().enumerate() {
+                f[r] = self.out[row] - self.z[row];
+                g[(r, r)] -= 1.0;
+            }
+            let mtm = g.transpose() * &g + DMatrix::identity(k, k) * EPS;
+            let Some(delta) = mtm.cholesky().map(|c| c.solve(&(-(g.transpose() * &f)))) else {
+                break;
+            };
+            let big = delta.amax();
+            let scale = if big > MAX_STEP { MAX_STEP / big } else { 1.0 };
+            for (r, row) in free.clone().enumerate() {
+                self.z[row] += scale * delta[r];
+            }
+            if big * scale < tol || !big.is_finite() {
+                converged = big.is_finite();
+                break;
+            }
+        }
+        if !converged {
+            self.z.copy_from_slice(&best_z);
+        }
+        let mut raw = vec![0.0; d];
+        self.norm.backward(&self.z, &mut raw);
+        Feedback {
+            value: raw[free].to_vec(),
+            iterations,
+            converged,
+        }
+    }
+}
+
 /// An [`Oarbf`] as saved in `model.json`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -441,6 +797,16 @@ pub struct OarbfModel {
     pub centers: Vec<Vec<f64>>,
     /// Output weights (normalised), one column per neuron.
     pub weights: Vec<Vec<f64>>,
+    /// RLS: the covariance of the output weights, one row per neuron (absent for the gradient
+    /// step).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub covariance: Vec<Vec<f64>>,
+    /// Local linear outputs: each neuron's `A_i` (`(n+m)²`, row-major).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub slopes: Vec<Vec<f64>>,
+    /// Local linear outputs: each neuron's RLS covariance (`(n+m+1)²`, row-major).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub local_covariances: Vec<Vec<f64>>,
 }
 
 impl Oarbf {
@@ -454,6 +820,17 @@ impl Oarbf {
             norm: self.norm.clone(),
             centers: self.centers.chunks_exact(d).map(<[f64]>::to_vec).collect(),
             weights: self.weights.chunks_exact(d).map(<[f64]>::to_vec).collect(),
+            covariance: if self.cov.is_empty() {
+                Vec::new()
+            } else {
+                self.cov.chunks_exact(self.neurons()).map(<[f64]>::to_vec).collect()
+            },
+            slopes: self.slopes.chunks_exact(d * d).map(<[f64]>::to_vec).collect(),
+            local_covariances: self
+                .local_cov
+                .chunks_exact((d + 1) * (d + 1))
+                .map(<[f64]>::to_vec)
+                .collect(),
         }
     }
 
@@ -481,14 +858,43 @@ impl Oarbf {
         let mut net = Self::new(model.params, norm, &x0, &q0)?;
         net.centers.clear();
         net.weights.clear();
+        net.cov.clear();
         for (i, (c, w)) in model.centers.iter().zip(&model.weights).enumerate() {
             if c.len() != d || w.len() != d || c.iter().chain(w).any(|v| !v.is_finite()) {
                 return Err(OarbfError::Shape(format!(
                     "neuron {i} should have {d} finite centre and weight values"
                 )));
             }
-            net.centers.extend_from_slice(c);
-            net.weights.extend_from_slice(w);
+            net.push_neuron(c, w);
+        }
+        if model.params.update == OarbfUpdate::Rls && !model.covariance.is_empty() {
+            let h = model.centers.len();
+            if model.covariance.len() != h
+                || model
+                    .covariance
+                    .iter()
+                    .any(|r| r.len() != h || r.iter().any(|v| !v.is_finite()))
+            {
+                return Err(OarbfError::Shape(format!(
+                    "the covariance should have {h} rows of {h} finite values"
+                )));
+            }
+            net.cov = model.covariance.concat();
+        }
+        if model.params.update == OarbfUpdate::LocalLinear {
+            let h = model.centers.len();
+            for (what, rows, len) in [
+                ("slopes", &model.slopes, d * d),
+                ("local_covariances", &model.local_covariances, (d + 1) * (d + 1)),
+            ] {
+                if rows.len() != h || rows.iter().any(|r| r.len() != len || r.iter().any(|v| !v.is_finite())) {
+                    return Err(OarbfError::Shape(format!(
+                        "{what} should have {h} rows of {len} finite values"
+                    )));
+                }
+            }
+            net.slopes = model.slopes.concat();
+            net.local_cov = model.local_covariances.concat();
         }
         Ok(net)
     }
@@ -506,12 +912,7 @@ mod tests {
     }
 
     fn params(beta_x: f64) -> OarbfParams {
-        OarbfParams {
-            eta: 0.5,
-            beta_x,
-            beta_q: None,
-            init: NeuronInit::CopyNearest,
-        }
+        OarbfParams::paper(0.5, beta_x, NeuronInit::CopyNearest)
     }
 
     #[test]
@@ -617,18 +1018,7 @@ mod tests {
             data.push((x, solve(q2), solve(-q2)));
         }
         let (x0, up0, _) = data[12];
-        let mut net = Oarbf::new(
-            OarbfParams {
-                eta: 0.5,
-                beta_x: 20.0,
-                beta_q: None,
-                init: NeuronInit::Sample,
-            },
-            norm2r(),
-            &x0,
-            &up0,
-        )
-        .unwrap();
+        let mut net = Oarbf::new(OarbfParams::paper(0.5, 20.0, NeuronInit::Sample), norm2r(), &x0, &up0).unwrap();
         for (x, up, down) in &data {
             net.add_neuron(x, up);
             net.add_neuron(x, down);
@@ -682,5 +1072,224 @@ mod tests {
             "{:?} vs {target:?}",
             fb.value
         );
+    }
+
+    /// A sample `(x, q)` of the 2R arm.
+    type Pair = ([f64; 2], [f64; 2]);
+
+    /// A 2R arm (links 0.5 m) and samples of both elbow branches over a 2-D patch of postures.
+    fn patch_2r(count: usize) -> (PlanarArm, Vec<Pair>) {
+        let arm = PlanarArm::new(
+            vec![0.5, 0.5],
+            0.0,
+            JointLimits::new(vec![-3.2; 2], vec![3.2; 2]).unwrap(),
+        )
+        .unwrap();
+        let mut rng = crate::rng::stream(3, 0, crate::rng::Stream::Targets);
+        let mut x = [0.0; 2];
+        let data = (0..count)
+            .map(|i| {
+                let sign = if i % 2 == 0 { 1.0 } else { -1.0 };
+                let q = [rng.random_range(0.0..1.5), sign * rng.random_range(0.6..2.4)];
+                arm.fk_unchecked(&q, &mut x);
+                (x, q)
+            })
+            .collect();
+        (arm, data)
+    }
+
+    fn grown(params: OarbfParams, data: &[Pair], passes: usize) -> Oarbf {
+        let (x0, q0) = data[0];
+        let mut net = Oarbf::new(params, norm2r(), &x0, &q0).unwrap();
+        for _ in 0..passes {
+            for (x, q) in data {
+                net.grow(x, q, false);
+                net.learn(x, q, 1.0).unwrap();
+            }
+        }
+        net
+    }
+
+    fn local(min_activation: f64) -> OarbfParams {
+        OarbfParams {
+            update: OarbfUpdate::LocalLinear,
+            prior: 100.0,
+            min_activation: Some(min_activation),
+            query: OarbfQuery::Newton,
+            ..OarbfParams::paper(0.5, 20.0, NeuronInit::Sample)
+        }
+    }
+
+    /// Mean task error and the share of queries that kept the start's elbow sign, for targets of
+    /// the patch queried from their own solution moved 0.3 rad.
+    fn queries(arm: &PlanarArm, net: &mut Oarbf, data: &[Pair], max_iter: usize) -> (f64, f64) {
+        let (mut err, mut kept, mut k) = (0.0, 0.0, 0.0);
+        let mut x = [0.0; 2];
+        for (target, q) in data.iter().step_by(37).take(40) {
+            let start = [q[0] + 0.3, q[1] - 0.3 * q[1].signum()];
+            let fb = net.inverse(target, &start, 1e-6, max_iter);
+            arm.fk_unchecked(&fb.value, &mut x);
+            err += crate::distance(&x, target);
+            kept += f64::from(u8::from(fb.value[1].signum() == q[1].signum()));
+            k += 1.0;
+        }
+        (err / k, kept / k)
+    }
+
+    #[test]
+    fn local_linear_outputs_with_newton_queries_beat_constant_outputs_of_the_same_size() {
+        let (arm, data) = patch_2r(3000);
+        let mut ll = grown(local(0.05), &data, 2);
+        let h = ll.neurons();
+        assert!((10..200).contains(&h), "{h} neurons");
+        // The paper's constant outputs with the same centres, fitted by the gradient step.
+        let mut constant = Oarbf::new(
+            OarbfParams::paper(0.5, 20.0, NeuronInit::Sample),
+            norm2r(),
+            &data[0].0,
+            &data[0].1,
+        )
+        .unwrap();
+        for c in ll.to_model().centers.iter().skip(1) {
+            let mut raw = [0.0; 4];
+            ll.norm.backward(c, &mut raw);
+            constant.add_neuron(&raw[..2], &raw[2..]);
+        }
+        for _ in 0..20 {
+            for (x, q) in &data {
+                constant.learn(x, q, 1.0).unwrap();
+            }
+        }
+        assert_eq!(constant.neurons(), h);
+        let (e_ll, kept_ll) = queries(&arm, &mut ll, &data, 50);
+        let (e_c, _) = queries(&arm, &mut constant, &data, 200);
+        // Measured: 10.5 mm with 14 neurons against 91 mm.
+        assert!(e_ll < 0.015, "local linear: {e_ll} m");
+        assert!(e_ll < 0.3 * e_c, "local linear {e_ll} m against constant {e_c} m");
+        assert!(kept_ll >= 0.95, "branch kept in {kept_ll}");
+    }
+
+    #[test]
+    fn newton_queries_converge_in_fewer_steps_than_the_fixed_point_iteration() {
+        let (arm, data) = patch_2r(3000);
+        let mut newton = grown(local(0.05), &data, 2);
+        let mut fixed = newton.clone();
+        fixed.params.query = OarbfQuery::FixedPoint;
+        let (e_newton, _) = queries(&arm, &mut newton, &data, 20);
+        let (e_fixed, _) = queries(&arm, &mut fixed, &data, 20);
+        assert!(
+            e_newton < 0.5 * e_fixed,
+            "20 steps: Newton {e_newton} m, fixed point {e_fixed} m"
+        );
+    }
+
+    #[test]
+    fn own_growth_adds_a_neuron_only_where_none_is_active_enough() {
+        let (_, data) = patch_2r(200);
+        let (x0, q0) = data[0];
+        let mut net = Oarbf::new(local(0.5), norm2r(), &x0, &q0).unwrap();
+        assert!(
+            !net.grow(&x0, &q0, true),
+            "the home sample is the first neuron's centre"
+        );
+        let far = data.iter().find(|(_, q)| (q[1] - q0[1]).abs() > 2.0).unwrap();
+        assert!(net.grow(&far.0, &far.1, false));
+        assert_eq!(net.neurons(), 2);
+        // Shared growth follows the LLM's flag alone.
+        let mut shared = Oarbf::new(OarbfParams::paper(0.5, 20.0, NeuronInit::Sample), norm2r(), &x0, &q0).unwrap();
+        assert!(!shared.grow(&far.0, &far.1, false) && shared.grow(&x0, &q0, true));
+    }
+
+    #[test]
+    fn rls_fits_the_output_weights_faster_than_the_gradient_step() {
+        let (_, data) = patch_2r(600);
+        let gradient = OarbfParams::paper(0.5, 20.0, NeuronInit::Sample);
+        let rls = OarbfParams {
+            update: OarbfUpdate::Rls,
+            prior: 100.0,
+            ..gradient
+        };
+        let fit = |p: OarbfParams, passes: usize| {
+            let (x0, q0) = data[0];
+            let mut net = Oarbf::new(p, norm2r(), &x0, &q0).unwrap();
+            for (x, q) in data.iter().step_by(20) {
+                net.add_neuron(x, q);
+            }
+            for _ in 0..passes {
+                for (x, q) in &data {
+                    net.learn(x, q, 1.0).unwrap();
+                }
+            }
+            data.iter()
+                .map(|(x, q)| {
+                    let (xh, qh) = net.recall(x, q);
+                    crate::distance(&xh, x) + crate::distance(&qh, q)
+                })
+                .sum::<f64>()
+                / data.len() as f64
+        };
+        // Measured: one RLS pass 0.409, one gradient pass 0.459, twenty 0.436.
+        let (r1, g1, g20) = (fit(rls, 1), fit(gradient, 1), fit(gradient, 20));
+        assert!(
+            r1 < g1 && r1 < g20,
+            "RLS once {r1}, the gradient step once {g1}, twenty times {g20}"
+        );
+    }
+
+    #[test]
+    fn local_linear_and_rls_networks_round_trip_through_their_model() {
+        let (_, data) = patch_2r(400);
+        for p in [
+            local(0.2),
+            OarbfParams {
+                update: OarbfUpdate::Rls,
+                prior: 10.0,
+                forgetting: 0.999,
+                ..OarbfParams::paper(0.5, 20.0, NeuronInit::CopyNearest)
+            },
+        ] {
+            let mut net = grown(p, &data, 1);
+            let json = serde_json::to_string(&net.to_model()).unwrap();
+            let mut back = Oarbf::from_model(&serde_json::from_str(&json).unwrap()).unwrap();
+            let (x, q) = data[7];
+            assert_eq!(net.recall(&x, &q), back.recall(&x, &q));
+            net.learn(&x, &q, 1.0).unwrap();
+            back.learn(&x, &q, 1.0).unwrap();
+            assert_eq!(net.to_model(), back.to_model(), "{:?}", p.update);
+            let mut bad = net.to_model();
+            match p.update {
+                OarbfUpdate::LocalLinear => bad.slopes[1].pop(),
+                _ => bad.covariance[0].pop(),
+            };
+            assert!(Oarbf::from_model(&bad).is_err());
+        }
+    }
+
+    #[test]
+    fn new_parameters_are_checked() {
+        let base = OarbfParams::paper(0.5, 20.0, NeuronInit::Sample);
+        for (p, name) in [
+            (
+                OarbfParams {
+                    min_activation: Some(1.0),
+                    ..base
+                },
+                "oarbf.min_activation should be in (0, 1), but is 1",
+            ),
+            (
+                OarbfParams {
+                    forgetting: 0.0,
+                    ..base
+                },
+                "oarbf.forgetting should be in (0, 1], but is 0",
+            ),
+            (
+                OarbfParams { prior: -1.0, ..base },
+                "oarbf.prior should be finite and > 0, but is -1",
+            ),
+        ] {
+            assert_eq!(p.check().unwrap_err().to_string(), name);
+        }
+        assert!(base.check().is_ok());
     }
 }
