@@ -224,11 +224,14 @@ pub enum OarbfQuery {
     /// The paper's iteration `q ← [ẑ(x*, q)]_q` (Fig. 2b).
     #[default]
     FixedPoint,
-    /// Damped Newton steps on the same fixed-point equation `F(q) = [ẑ(x*, q)]_q − q = 0`:
-    /// `δ = −(MᵀM + εI)⁻¹ Mᵀ F` with `M = Σ h_i A_i,qq − I` (the activations' own derivatives
-    /// left out), each step at most 0.1 normalised units. With local linear outputs this solves in
-    /// a few steps what the iteration needs hundreds for, and moves least along the self-motion,
-    /// so the query stays on its start's branch; with constant outputs it is the iteration.
+    /// Damped Gauss–Newton steps on the whole association's residual `r(q) = ẑ(x*, q) − (x*, q)`:
+    /// its joint part is the fixed-point equation of the iteration, its task part the network's
+    /// own check that `q` reaches `x*` (a posture where neurons with little data agree with
+    /// themselves but not with `x*` is no answer). `δ = −(MᵀM + εI)⁻¹ Mᵀ r` with
+    /// `M = ∂r/∂q = Σ h_i A_i,·q − [0; I]` (the activations' own derivatives left out), each step
+    /// at most 0.1 normalised units. With local linear outputs this solves in a few steps what the
+    /// iteration needs hundreds for, and moves least along the self-motion, so the query stays on
+    /// its start's branch; with constant outputs it is the iteration.
     Newton,
 }
 
@@ -718,8 +721,10 @@ impl Oarbf {
         const MAX_STEP: f64 = 0.1;
         let d = self.n + self.m;
         let k = free.len();
-        let mut g = DMatrix::<f64>::zeros(k, k);
-        let mut f = DVector::<f64>::zeros(k);
+        // The residual of the whole association, clamped coordinates included: `ẑ(z) − z`.
+        let rows: Vec<usize> = (0..d).collect();
+        let mut g = DMatrix::<f64>::zeros(rows.len(), k);
+        let mut f = DVector::<f64>::zeros(rows.len());
         let (mut iterations, mut converged) = (0, false);
         // The iterate with the smallest residual `max |F|` so far: a query that does not settle
         // answers with it.
@@ -728,14 +733,6 @@ impl Oarbf {
             self.activate();
             self.output();
             iterations += 1;
-            let residual = free
-                .clone()
-                .map(|r| (self.out[r] - self.z[r]).abs())
-                .fold(0.0, f64::max);
-            if residual < best {
-                best = residual;
-                best_z.copy_from_slice(&self.z);
-            }
             g.fill(0.0);
             if self.params.update == OarbfUpdate::LocalLinear {
                 for (i, h) in self.h.iter().enumerate() {
@@ -743,16 +740,23 @@ impl Oarbf {
                         continue;
                     }
                     let a = &self.slopes[i * d * d..(i + 1) * d * d];
-                    for (r, row) in free.clone().enumerate() {
+                    for (r, row) in rows.iter().enumerate() {
                         for (c, col) in free.clone().enumerate() {
                             g[(r, c)] += h * a[row * d + col];
                         }
                     }
                 }
             }
-            for (r, row) in free.clone().enumerate() {
-                f[r] = self.out[row] - self.z[row];
-                g[(r, r)] -= 1.0;
+            for (r, row) in rows.iter().enumerate() {
+                f[r] = self.out[*row] - self.z[*row];
+                if free.contains(row) {
+                    g[(r, row - free.start)] -= 1.0;
+                }
+            }
+            let residual = f.amax();
+            if residual < best {
+                best = residual;
+                best_z.copy_from_slice(&self.z);
             }
             let mtm = g.transpose() * &g + DMatrix::identity(k, k) * EPS;
             let Some(delta) = mtm.cholesky().map(|c| c.solve(&(-(g.transpose() * &f)))) else {
