@@ -11,6 +11,12 @@
 //! Queries close the loop through the output (Fig. 2b): [`Oarbf::inverse`] clamps `x*` and iterates
 //! `q ← [ẑ(x*, q)]_q` from a start posture, so the attractor reached — one of several redundant
 //! solutions — depends on where it starts.
+//!
+//! goalbabble's variant (docs/design.md §14), each switch an [`OarbfParams`] field: local linear
+//! outputs `b_i + A_i (z − c_i)` fitted by each neuron's own RLS ([`OarbfUpdate::LocalLinear`]),
+//! growth of its own ([`OarbfParams::min_activation`], [`Oarbf::grow`]) and Gauss–Newton feedback
+//! queries ([`OarbfQuery::Newton`]): on the 10R arm about 11 mm with about 90 neurons, where the
+//! paper's network reaches 18 mm with 500 (docs/results.md).
 
 use serde::{Deserialize, Serialize};
 use thiserror::Error;
