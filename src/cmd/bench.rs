@@ -2,7 +2,7 @@
 //! the default presets, or the presets and config files given — for `--reps` repetitions on
 //! `--seed` (keep it apart from tuning seeds) and prints one Markdown row per case.
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 use anyhow::{bail, Context, Result};
 use clap::Args;
@@ -19,19 +19,9 @@ pub const DEFAULT_CASES: &[&str] = &["planar10", "planar10-paper", "baxter-defau
 pub struct BenchArgs {
     /// Presets or config files (default: planar10, planar10-paper, baxter-default, baxter).
     pub cases: Vec<String>,
-    /// Repetitions per case.
-    #[arg(long, default_value_t = 20, value_parser = clap::value_parser!(u64).range(1..=10_000))]
-    pub reps: u64,
-    /// The learning seed (repetition r uses the streams of (seed, r)); keep it apart from the
-    /// seeds parameters were tuned on.
-    #[arg(long, default_value_t = 1)]
-    pub seed: u64,
-    /// Override any config field of every case (repeatable), e.g. --set schedule.epochs=100.
-    #[arg(long = "set", value_name = "KEY=VALUE")]
-    pub set: Vec<String>,
-    /// Write the table to this file too.
-    #[arg(long)]
-    pub out: Option<PathBuf>,
+    /// Repetitions, seed, overrides of every case, output file.
+    #[command(flatten)]
+    pub runs: super::RepsArgs,
 }
 
 /// `goalbabble bench`.
@@ -41,22 +31,26 @@ pub fn bench(args: BenchArgs) -> Result<()> {
     } else {
         args.cases.clone()
     };
-    let reps: Vec<u64> = (0..args.reps).collect();
+    let reps = args.runs.indices();
     let mut rows = Vec::new();
     for case in &cases {
         let is_preset = PRESETS.iter().any(|p| p.name == case);
         let cfg = if is_preset {
-            config::load(None, Some(case), &args.set)?
+            config::load(None, Some(case), &args.runs.set)?
         } else {
             let path = Path::new(case);
             if !path.is_file() {
                 bail!("{case:?} is neither a preset nor a config file");
             }
-            config::load(Some(path), None, &args.set)?
+            config::load(Some(path), None, &args.runs.set)?
         };
         let prepared = Prepared::new(cfg).with_context(|| format!("case {case}"))?;
-        eprintln!("bench: {case}, {} repetitions on seed {}", args.reps, args.seed);
-        let outcomes = run_reps(&prepared, args.seed, &reps, &|_, _| {}).with_context(|| format!("case {case}"))?;
+        eprintln!(
+            "bench: {case}, {} repetitions on seed {}",
+            args.runs.reps, args.runs.seed
+        );
+        let outcomes =
+            run_reps(&prepared, args.runs.seed, &reps, &|_, _| {}).with_context(|| format!("case {case}"))?;
         let name = if is_preset {
             case.clone()
         } else {
@@ -67,15 +61,10 @@ pub fn bench(args: BenchArgs) -> Result<()> {
         rows.push(row(&name, &outcomes));
     }
     let text = format!(
-        "Mean validation RMSE (mm) after 1k / 3.5k / 10k / 20k / 50k samples, samples until the mean is below 10 / 5 mm, final validation, test RMSE median and worst repetition, collapses; {} repetitions, seed {}{}.\n\n{}",
-        args.reps,
-        args.seed,
-        if args.set.is_empty() { String::new() } else { format!(", --set {}", args.set.join(" --set ")) },
+        "Mean validation RMSE (mm) after 1k / 3.5k / 10k / 20k / 50k samples, samples until the mean is below 10 / 5 mm, final validation, test RMSE median and worst repetition, collapses; {}.\n\n{}",
+        args.runs.caption(),
         table(&rows)
     );
-    print!("{text}");
-    if let Some(out) = &args.out {
-        goalbabble_lab::files::write_atomic(out, text.as_bytes())?;
-    }
+    args.runs.emit(&text)?;
     Ok(())
 }

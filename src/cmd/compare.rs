@@ -2,8 +2,6 @@
 //! each run for `--reps` repetitions on `--seed`, the paper's scheme beside goalbabble's, printed
 //! as one Markdown table beside the paper's and explauto's figures.
 
-use std::path::PathBuf;
-
 use anyhow::{bail, Context, Result};
 use clap::Args;
 
@@ -17,18 +15,9 @@ pub struct CompareArgs {
     /// explauto50).
     #[arg(long, value_delimiter = ',')]
     pub rows: Vec<String>,
-    /// Repetitions per preset.
-    #[arg(long, default_value_t = 20, value_parser = clap::value_parser!(u64).range(1..=10_000))]
-    pub reps: u64,
-    /// The learning seed; keep it apart from the seeds parameters were tuned on.
-    #[arg(long, default_value_t = 1)]
-    pub seed: u64,
-    /// Override any config field of every preset (repeatable), e.g. --set schedule.epochs=100.
-    #[arg(long = "set", value_name = "KEY=VALUE")]
-    pub set: Vec<String>,
-    /// Write the table to this file too.
-    #[arg(long)]
-    pub out: Option<PathBuf>,
+    /// Repetitions per preset, seed, overrides of every preset, output file.
+    #[command(flatten)]
+    pub runs: super::RepsArgs,
 }
 
 /// `goalbabble compare`.
@@ -46,28 +35,26 @@ pub fn compare(args: CompareArgs) -> Result<()> {
     if chosen.is_empty() {
         chosen = EXPERIMENTS.iter().collect();
     }
-    let reps: Vec<u64> = (0..args.reps).collect();
+    let reps = args.runs.indices();
     let mut rows = Vec::new();
     for e in chosen {
         for preset in e.presets {
-            let cfg = config::load(None, Some(preset), &args.set)?;
+            let cfg = config::load(None, Some(preset), &args.runs.set)?;
             let prepared = Prepared::new(cfg).with_context(|| format!("preset {preset}"))?;
-            eprintln!("compare: {preset}, {} repetitions on seed {}", args.reps, args.seed);
+            eprintln!(
+                "compare: {preset}, {} repetitions on seed {}",
+                args.runs.reps, args.runs.seed
+            );
             let outcomes =
-                run_reps(&prepared, args.seed, &reps, &|_, _| {}).with_context(|| format!("preset {preset}"))?;
+                run_reps(&prepared, args.runs.seed, &reps, &|_, _| {}).with_context(|| format!("preset {preset}"))?;
             rows.push(row(e, preset, &outcomes));
         }
     }
     let text = format!(
-        "Final figures of each preset ({} repetitions, seed {}{}): validation and test RMSE of the run's model (with an OARBF its feedback queries from every home), the mean Euclidean test error (explauto's measure), OARBF neurons, the share of queries in their start's branch.\n\n{}",
-        args.reps,
-        args.seed,
-        if args.set.is_empty() { String::new() } else { format!(", --set {}", args.set.join(" --set ")) },
+        "Final figures of each preset ({}): validation and test RMSE of the run's model (with an OARBF its feedback queries from every home), the mean Euclidean test error (explauto's measure), OARBF neurons, the share of queries in their start's branch.\n\n{}",
+        args.runs.caption(),
         table(&rows)
     );
-    print!("{text}");
-    if let Some(out) = &args.out {
-        goalbabble_lab::files::write_atomic(out, text.as_bytes())?;
-    }
+    args.runs.emit(&text)?;
     Ok(())
 }

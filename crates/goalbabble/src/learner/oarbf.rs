@@ -178,6 +178,25 @@ pub enum OarbfUpdate {
 /// Activations below this are skipped by the local linear outputs and their update.
 const TINY: f64 = 1e-9;
 
+/// The RLS covariance update shared by both RLS variants: `P = (P − k (Pu)(Pu)ᵀ) / λ` for the
+/// square row-major `p` and `pu = P u`, then `P` scaled down so that no diagonal entry exceeds
+/// `prior` (no wind-up in directions the samples do not excite). Allocation-free.
+fn downdate(p: &mut [f64], pu: &[f64], k: f64, lambda: f64, prior: f64) {
+    let dim = pu.len();
+    let mut top: f64 = 0.0;
+    for (r, row) in p.chunks_exact_mut(dim).enumerate() {
+        let ur = k * pu[r];
+        for (pv, uc) in row.iter_mut().zip(pu) {
+            *pv = (*pv - ur * uc) / lambda;
+        }
+        top = top.max(row[r]);
+    }
+    if top > prior {
+        let f = prior / top;
+        p.iter_mut().for_each(|v| *v *= f);
+    }
+}
+
 fn is_default<T: Default + PartialEq>(v: &T) -> bool {
     *v == T::default()
 }
@@ -490,19 +509,7 @@ impl Oarbf {
                 }
             }
             let lambda = self.params.forgetting.powf(a.min(1.0));
-            let mut top: f64 = 0.0;
-            for r in 0..du {
-                let ur = g * self.ph[r];
-                let row = &mut p[r * du..(r + 1) * du];
-                for (pv, uc) in row.iter_mut().zip(&self.ph) {
-                    *pv = (*pv - ur * uc) / lambda;
-                }
-                top = top.max(row[r]);
-            }
-            if top > self.params.prior {
-                let f = self.params.prior / top;
-                p.iter_mut().for_each(|v| *v *= f);
-            }
+            downdate(p, &self.ph, g, lambda, self.params.prior);
         }
     }
 
@@ -524,9 +531,10 @@ impl Oarbf {
         (raw, q_hat)
     }
 
-    /// One weighted gradient step on sample `(x, q, w)` (eq. 8): `W_out += η w (z − ẑ) hᵀ`. A
-    /// network whose output has diverged (an error of more than [`crate::learner::llm::DIVERGED`]
-    /// in normalised units, or not finite) learns nothing and gives [`OarbfError::Diverged`]. With [`OarbfUpdate::Rls`] the step is RLS's instead.
+    /// One weighted gradient step on sample `(x, q, w)` (eq. 8): `W_out += η w (z − ẑ) hᵀ`, or the
+    /// RLS step of [`OarbfUpdate::Rls`] / [`OarbfUpdate::LocalLinear`]. A network whose output has
+    /// diverged (an error of more than [`crate::learner::llm::DIVERGED`] in normalised units, or
+    /// not finite) learns nothing and gives [`OarbfError::Diverged`].
     pub fn learn(&mut self, x: &[f64], q: &[f64], w: f64) -> Result<(), OarbfError> {
         self.load(x, q);
         self.activate();
@@ -550,9 +558,7 @@ impl Oarbf {
                 return Ok(());
             }
             OarbfUpdate::LocalLinear => {
-                if w > 0.0 {
-                    self.local_step(w);
-                }
+                self.local_step(w);
                 return Ok(());
             }
             OarbfUpdate::Gradient => {}
@@ -568,8 +574,7 @@ impl Oarbf {
     }
 
     /// One weighted RLS step after `activate` and `output`: `u = P h`, `g = w u / (1 + w hᵀu)`,
-    /// `W_out += (z − ẑ) gᵀ`, `P = (P − g uᵀ) / λ^w`, the diagonal capped at the prior (no wind-up
-    /// in directions the samples do not excite). Allocation-free.
+    /// `W_out += (z − ẑ) gᵀ`, then [`downdate`] with `λ^w`. Allocation-free.
     fn rls_step(&mut self, w: f64) {
         if w <= 0.0 {
             return;
@@ -590,19 +595,7 @@ impl Oarbf {
             }
         }
         let lambda = self.params.forgetting.powf(w.min(1.0));
-        let mut top: f64 = 0.0;
-        for r in 0..hn {
-            let ur = k * self.ph[r];
-            let row = &mut self.cov[r * hn..(r + 1) * hn];
-            for (p, uc) in row.iter_mut().zip(&self.ph) {
-                *p = (*p - ur * uc) / lambda;
-            }
-            top = top.max(row[r]);
-        }
-        if top > self.params.prior {
-            let f = self.params.prior / top;
-            self.cov.iter_mut().for_each(|p| *p *= f);
-        }
+        downdate(&mut self.cov, &self.ph, k, lambda, self.params.prior);
     }
 
     /// Appends a neuron with normalised centre `c` and output weights `w`; for RLS the covariance
