@@ -119,7 +119,12 @@ impl Prepared {
         let mut start = 0;
         for (k, (ph, home)) in cfg.phases.iter().zip(&self.homes).enumerate() {
             if k > 0 {
-                b = b.phase(start, home.clone(), ph.restart_llm);
+                b = b.phase_with(goalbabble::Phase {
+                    start_epoch: start,
+                    home: home.clone(),
+                    restart_llm: ph.restart_llm,
+                    restart_selector: ph.restart_selector,
+                });
             }
             start += ph.epochs;
         }

@@ -452,6 +452,9 @@ pub struct RawPhase {
     /// OARBF's neurons, cover the new solution branch); ignored for the first phase.
     #[serde(default = "default_true")]
     pub restart_llm: bool,
+    /// With `restart_llm`, start a fresh goal selector too (docs/design.md §14); default false.
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub restart_selector: bool,
 }
 
 /// A checked phase.
@@ -463,6 +466,8 @@ pub struct Phase {
     pub epochs: usize,
     /// Fresh LLM at the phase's start.
     pub restart_llm: bool,
+    /// Fresh goal selector with the fresh LLM.
+    pub restart_selector: bool,
 }
 
 /// The checked `[oarbf]` table.
@@ -772,6 +777,7 @@ impl RawConfig {
                 q_home: q_home.clone(),
                 epochs: self.schedule.epochs,
                 restart_llm: false,
+                restart_selector: false,
             }]
         } else {
             let mut phases = Vec::new();
@@ -791,6 +797,7 @@ impl RawConfig {
                     q_home: q,
                     epochs: ph.epochs,
                     restart_llm: k > 0 && ph.restart_llm,
+                    restart_selector: k > 0 && ph.restart_llm && ph.restart_selector,
                 });
             }
             let total: usize = phases.iter().map(|p| p.epochs).fold(0, usize::saturating_add);

@@ -31,6 +31,10 @@ pub struct Phase {
     /// Start a fresh LLM at the phase's home (`c_1 = x_home`, `o_1 = q_home`), so that its new
     /// prototypes, and with them the OARBF's neurons, cover the phase's solution branch.
     pub restart_llm: bool,
+    /// With `restart_llm`, start a fresh goal selector too (its statistics were the old LLM's;
+    /// docs/design.md §14).
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub restart_selector: bool,
 }
 
 /// The OARBF learning alongside the LLM (eqs. 8–10), and how its output-feedback queries stop.
@@ -297,6 +301,7 @@ impl GoalBabbler {
                     start_epoch: 0,
                     home,
                     restart_llm: false,
+                    restart_selector: false,
                 }],
                 llm: LlmParams::default(),
                 explore: ExploreParams::default(),
@@ -366,7 +371,14 @@ impl GoalBabblerBuilder {
             start_epoch,
             home,
             restart_llm,
+            restart_selector: false,
         });
+        self
+    }
+
+    /// A later phase given whole ([`GoalBabblerBuilder::phase`] with its own `restart_selector`).
+    pub fn phase_with(mut self, phase: Phase) -> Self {
+        self.params.phases.push(phase);
         self
     }
 

@@ -514,7 +514,7 @@ impl GoalBabbler {
 
     /// Starts the epoch in progress: at a phase's first epoch, moves to its home (docs/design.md §6,
     /// associative goal babbling) and, if the phase says so, starts a fresh LLM there, whose first
-    /// prototype the OARBF shares as a neuron.
+    /// prototype the OARBF shares as a neuron (and, if it says so, a fresh goal selector).
     fn begin_epoch(&mut self) {
         self.progress.started = true;
         let epoch = self.progress.epochs;
@@ -535,6 +535,9 @@ impl GoalBabbler {
         self.healthy = None;
         let ph = &self.params.phases[k];
         if ph.restart_llm {
+            if ph.restart_selector {
+                self.selector = Selector::new(&self.params.selector, self.params.goals.len());
+            }
             self.competence.iter_mut().for_each(|e| *e = -1.0);
             self.best.iter_mut().for_each(|e| *e = -1.0);
             // Cannot fail: `build` started an LLM at every phase's home with these parameters.

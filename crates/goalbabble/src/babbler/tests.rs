@@ -383,6 +383,41 @@ fn phases_move_home_and_restart_the_llm() {
     assert_eq!(b.current().0, second.q.as_slice(), "home after home_steps = 3");
 }
 
+/// `restart_selector`: at the second home the interest selector starts afresh (every goal at
+/// interest 1, untried) only when the phase says so.
+#[test]
+fn a_phase_can_restart_the_goal_selector_with_the_llm() {
+    let arm = arm();
+    let second = home(&arm, &[-0.3, -0.8]);
+    let interest = |restart_selector: bool| {
+        let mut b = builder()
+            .selector(SelectorParams::Interest(InterestParams {
+                window: 4,
+                lambda: 0.5,
+                gamma: 0.5,
+                min_trials: 1,
+                rule: crate::goal::ChoiceRule::Max,
+            }))
+            .samples_per_epoch(50)
+            .phase_with(Phase {
+                start_epoch: 2,
+                home: second.clone(),
+                restart_llm: true,
+                restart_selector,
+            })
+            .build()
+            .unwrap();
+        let mut body = body(0);
+        for _ in 0..101 {
+            b.step(&mut body).unwrap();
+        }
+        assert_eq!(b.phase(), 1);
+        b.interest().unwrap()
+    };
+    assert!(interest(true).iter().all(|v| *v == 1.0), "{:?}", interest(true));
+    assert!(interest(false).iter().any(|v| *v != 1.0), "{:?}", interest(false));
+}
+
 #[test]
 fn the_builder_checks_every_parameter() {
     let e = |b: GoalBabblerBuilder| b.build().unwrap_err().to_string();
