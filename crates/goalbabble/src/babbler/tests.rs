@@ -83,6 +83,17 @@ fn builder() -> GoalBabblerBuilder {
         })
 }
 
+/// The interest selector of the phase tests: window 4, λ = γ = 0.5, the `max` rule.
+fn interest4() -> SelectorParams {
+    SelectorParams::Interest(InterestParams {
+        window: 4,
+        lambda: 0.5,
+        gamma: 0.5,
+        min_trials: 1,
+        rule: crate::goal::ChoiceRule::Max,
+    })
+}
+
 fn body(every: u64) -> Refuser {
     Refuser {
         inner: SimBody::new(Arc::new(arm()), 0.0, crate::rng::stream(0, 0, Stream::Body)).unwrap(),
@@ -295,13 +306,7 @@ fn a_saved_and_restored_babbler_continues_identically() {
     let arm = arm();
     let make = || {
         builder()
-            .selector(SelectorParams::Interest(InterestParams {
-                window: 4,
-                lambda: 0.5,
-                gamma: 0.5,
-                min_trials: 1,
-                rule: crate::goal::ChoiceRule::Max,
-            }))
+            .selector(interest4())
             .home_as_goal(true)
             .replay(2)
             .samples_per_epoch(37)
@@ -391,13 +396,7 @@ fn a_phase_can_restart_the_goal_selector_with_the_llm() {
     let second = home(&arm, &[-0.3, -0.8]);
     let interest = |restart_selector: bool| {
         let mut b = builder()
-            .selector(SelectorParams::Interest(InterestParams {
-                window: 4,
-                lambda: 0.5,
-                gamma: 0.5,
-                min_trials: 1,
-                rule: crate::goal::ChoiceRule::Max,
-            }))
+            .selector(interest4())
             .samples_per_epoch(50)
             .phase_with(Phase {
                 start_epoch: 2,
