@@ -1,7 +1,8 @@
 //! Benchmarks of goal babbling: one `GoalBabbler::step` on the 10R arm with the paper's scheme and
 //! with goalbabble's defaults (~100 and ~1000 prototypes), on Baxter likewise, one LLM query, an OARBF feedback query and a step with the OARBF learning alongside,
-//! Baxter's chain FK and a Baxter step, and a whole 500 × 100-sample run (validation every epoch
-//! included).
+//! Baxter's chain FK and a Baxter step, a whole 500 × 100-sample run (validation every epoch
+//! included), and learning explauto's 50-joint arm from 10 000 samples with the LLM and with the
+//! sample memory (learning only, as explauto is timed), plus one memory query.
 //!
 //! `cargo bench --bench babble`; figures are recorded in docs/results.md ("Speed").
 
@@ -118,7 +119,31 @@ fn benches(c: &mut Criterion) {
     group.bench_function("planar10, 500 epochs x 100 samples", |b| {
         b.iter(|| run(&p, 1, 0, &mut |_| {}).expect("run"))
     });
+    // explauto's arm: 10 000 samples learned, no evaluation (explauto's own loop takes 1.9 s).
+    for preset in ["explauto50", "explauto50-memory"] {
+        let p = prepared(preset, &[]);
+        group.bench_function(format!("{preset}, 10 000 samples learned"), |b| {
+            b.iter(|| {
+                let mut rig = Rig {
+                    body: sim_body(&p, 1, 0).expect("body"),
+                    babbler: p.babbler(1, 0, &p.config.body.model.limits().clone()).expect("babbler"),
+                };
+                for _ in 0..10_000 {
+                    rig.step();
+                }
+                rig.babbler.samples()
+            })
+        });
+    }
     group.finish();
+    let mut rig = Rig::new("explauto50-memory", &[], 10_000);
+    let memory = rig.babbler.memory().expect("a memory").clone();
+    let mut scratch = goalbabble::learner::MemoryScratch::default();
+    let mut q = vec![0.0; memory.m()];
+    c.bench_function(&format!("memory query, explauto50, {} samples", memory.len()), |b| {
+        b.iter(|| memory.predict_unchecked(black_box(&[0.3, 0.4]), &mut q, &mut scratch))
+    });
+    rig.step();
 }
 
 criterion_group!(babble, benches);

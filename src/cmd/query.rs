@@ -52,8 +52,9 @@ pub fn fk(robot: &str, q_file: &Path) -> Result<()> {
     Ok(())
 }
 
-/// `goalbabble reach`: the LLM's answer per target, or with `start` the OARBF's fixed point from
-/// each start posture (with its convergence and iterations).
+/// `goalbabble reach`: the LLM's (or the sample memory's, when the model has one) answer per
+/// target, or with `start` the OARBF's fixed point from each start posture (with its convergence
+/// and iterations).
 pub fn reach(model_file: &Path, targets_file: &Path, robot: Option<&str>, start: Option<&Path>) -> Result<()> {
     let loaded = ModelFile::read(model_file).with_context(|| format!("--model {}", model_file.display()))?;
     let llm = loaded.llm;
@@ -133,7 +134,10 @@ pub fn reach(model_file: &Path, targets_file: &Path, robot: Option<&str>, start:
                 tail.push(fb.converged.to_string());
                 tail.push(fb.iterations.to_string());
             }
-            None => llm.predict(t, &mut q, &mut scratch)?,
+            None => match &loaded.memory {
+                Some(mem) => q.copy_from_slice(&mem.query(t)?),
+                None => llm.predict(t, &mut q, &mut scratch)?,
+            },
         }
         let mut error = 0.0;
         if let Some(model) = &body {

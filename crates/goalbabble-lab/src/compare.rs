@@ -43,7 +43,7 @@ pub const EXPERIMENTS: &[Experiment] = &[
     Experiment {
         key: "explauto50",
         label: "explauto's 50-joint arm, 10 000 samples, goals in the unit disc",
-        presets: &["explauto50"],
+        presets: &["explauto50", "explauto50-memory"],
         reference:
             "explauto 1.4 (nearest neighbour, random goals): mean error 84 / 44 / 42 mm after 1k / 5k / 10k samples",
     },

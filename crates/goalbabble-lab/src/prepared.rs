@@ -35,6 +35,8 @@ pub struct Prepared {
     pub train: Targets,
     /// Held-out test targets.
     pub test: Targets,
+    /// The goals babbling aims at: `goal_targets` when given, else the training targets.
+    pub goals: Targets,
     /// Every phase's home: its posture and `x_home = f(q_home)` on the config's model.
     pub homes: Vec<Home>,
     /// With an OARBF, the training targets of every epoch's feedback validation: at most
@@ -54,6 +56,13 @@ impl Prepared {
             .map_err(targets("train_targets"))?;
         let test = Targets::generate(&config.test.spec, n, reach(config.test.reachable_only), &mut rng)
             .map_err(targets("test_targets"))?;
+        // Drawn after the others, so that they stay the same with or without it.
+        let goals = match &config.goals {
+            Some(g) => {
+                Targets::generate(&g.spec, n, reach(g.reachable_only), &mut rng).map_err(targets("goal_targets"))?
+            }
+            None => train.clone(),
+        };
         let homes = config
             .phases
             .iter()
@@ -75,6 +84,7 @@ impl Prepared {
             config,
             train,
             test,
+            goals,
             homes,
             epoch_targets,
         })
@@ -104,7 +114,7 @@ impl Prepared {
     /// `limits` (the config's model's, or a remote robot's).
     pub fn babbler(&self, seed: u64, rep: u64, limits: &JointLimits) -> Result<GoalBabbler, BuildError> {
         let cfg = &self.config;
-        let mut b = GoalBabbler::builder(limits.clone(), self.homes[0].clone(), self.train.clone())
+        let mut b = GoalBabbler::builder(limits.clone(), self.homes[0].clone(), self.goals.clone())
             .llm(cfg.llm)
             .explore(cfg.explore)
             .selector(cfg.selector)
@@ -127,6 +137,9 @@ impl Prepared {
                 });
             }
             start += ph.epochs;
+        }
+        if let Some(mem) = cfg.memory {
+            b = b.memory(mem);
         }
         if let Some(o) = &cfg.oarbf {
             b = b.oarbf(OarbfSetup {

@@ -298,7 +298,7 @@ impl<'p> Run<'p> {
         let cfg = &self.prepared.config;
         let sigma = cfg.body.noise_sigma;
         evaluate(
-            self.babbler.llm(),
+            self.babbler.estimate(),
             cfg.body.model.as_ref(),
             targets,
             (sigma > 0.0).then_some((sigma, &mut self.eval_rng)),

@@ -7,7 +7,7 @@ use rand_distr::{Distribution, Normal};
 use crate::body::Kinematics;
 use crate::distance;
 use crate::goal::Targets;
-use crate::learner::{Llm, LlmScratch, Oarbf};
+use crate::learner::{InverseEstimate, Oarbf};
 use crate::rng::Rng;
 
 /// Per-target results of one evaluation.
@@ -53,16 +53,16 @@ impl Evaluation {
     }
 }
 
-/// Evaluates `llm` on every target with the noise-free model `kin`; with `observation =
-/// Some((σ, rng))` also as observed through `N(0, σ²)` noise per coordinate.
+/// Evaluates an inverse estimate (the LLM, the memory) on every target with the noise-free model
+/// `kin`; with `observation = Some((σ, rng))` also as observed through `N(0, σ²)` noise per
+/// coordinate.
 pub fn evaluate(
-    llm: &Llm,
+    estimate: &dyn InverseEstimate,
     kin: &dyn Kinematics,
     targets: &Targets,
     observation: Option<(f64, &mut Rng)>,
 ) -> Evaluation {
-    let mut scratch = LlmScratch::default();
-    let (m, n) = (llm.m(), llm.n());
+    let (m, n) = (estimate.m(), estimate.n());
     let mut q = vec![0.0; m];
     let mut x = vec![0.0; n];
     let mut errors = Vec::with_capacity(targets.len());
@@ -76,7 +76,7 @@ pub fn evaluate(
         )
     });
     for t in targets.iter() {
-        llm.predict_unchecked(t, &mut q, &mut scratch);
+        estimate.predict_into(t, &mut q);
         kin.limits().clip(&mut q);
         kin.fk_unchecked(&q, &mut x);
         let e = distance(&x, t);
@@ -263,7 +263,7 @@ pub fn evaluate_feedback(
 mod tests {
     use super::*;
     use crate::body::{JointLimits, PlanarArm};
-    use crate::learner::LlmParams;
+    use crate::learner::{Llm, LlmParams};
 
     #[test]
     fn errors_of_a_constant_model() {

@@ -63,6 +63,23 @@ pub fn distance(a: &[f64], b: &[f64]) -> f64 {
     a.iter().zip(b).map(|(u, v)| (u - v) * (u - v)).sum::<f64>().sqrt()
 }
 
+/// Squared Euclidean distance `‖a − b‖²` of two equally long vectors, summed in four partial sums
+/// so that long vectors (50-joint postures) vectorise; it may differ from `distance²` in the last
+/// bits for four or more coordinates.
+pub fn distance_squared(a: &[f64], b: &[f64]) -> f64 {
+    let mut acc = [0.0; 4];
+    let (ca, cb) = (a.chunks_exact(4), b.chunks_exact(4));
+    let (ra, rb) = (ca.remainder(), cb.remainder());
+    for (u, v) in ca.zip(cb) {
+        for i in 0..4 {
+            let d = u[i] - v[i];
+            acc[i] += d * d;
+        }
+    }
+    let tail: f64 = ra.iter().zip(rb).map(|(u, v)| (u - v) * (u - v)).sum();
+    (acc[0] + acc[1]) + (acc[2] + acc[3]) + tail
+}
+
 /// The README's examples, compiled and run as doctests.
 #[cfg(doctest)]
 #[doc = include_str!("../../../README.md")]

@@ -21,7 +21,7 @@ use thiserror::Error;
 use goalbabble::body::{JointLimits, Workspace};
 use goalbabble::explore::{ExploreParams, PathLength};
 use goalbabble::goal::{ChoiceRule, CompetenceParams, InterestParams, SelectorParams};
-use goalbabble::learner::{LlmParams, NeuronInit, OarbfParams, OarbfQuery, OarbfUpdate};
+use goalbabble::learner::{LlmParams, MemoryParams, NeuronInit, OarbfParams, OarbfQuery, OarbfUpdate};
 use goalbabble::rng::{stream, Stream};
 use goalbabble::{GuardParams, ParamError};
 
@@ -290,6 +290,13 @@ pub struct RawConfig {
     pub train_targets: RawTargets,
     /// Held-out test targets.
     pub test_targets: RawTargets,
+    /// The goals babbling aims at, when they are not the training targets (e.g. thousands of
+    /// points all over a region, as explauto draws them).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub goal_targets: Option<RawTargets>,
+    /// The sample memory that replaces the LLM (off by default; docs/design.md §15).
+    #[serde(default, skip_serializing_if = "RawMemory::is_default")]
+    pub memory: RawMemory,
     /// The associative memory learning alongside the LLM (off by default).
     #[serde(default)]
     pub oarbf: RawOarbf,
@@ -349,6 +356,45 @@ impl Default for RawReplay {
             enabled: false,
             passes: 1,
         }
+    }
+}
+
+/// The `[memory]` table: the sample memory that replaces the LLM as the inverse estimate
+/// (docs/design.md §15). Missing fields take their defaults.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct RawMemory {
+    /// Learn a sample memory instead of the LLM.
+    pub enabled: bool,
+    /// Neighbours `k` of a query (1: explauto's nearest neighbour).
+    pub neighbours: usize,
+    /// Width `ρ` of the joint-space weights around the nearest sample's posture (rad).
+    pub joint_width: f64,
+    /// Ridge `λ` of the local fit (m; about the observation noise).
+    pub ridge: f64,
+    /// Gaussian exploration noise on every joint of a goal command (rad).
+    pub sigma: f64,
+    /// Edge of the neighbour search's grid cells (m; speed only).
+    pub cell: f64,
+}
+
+impl Default for RawMemory {
+    fn default() -> Self {
+        let p = MemoryParams::default();
+        Self {
+            enabled: false,
+            neighbours: p.neighbours,
+            joint_width: p.joint_width,
+            ridge: p.ridge,
+            sigma: p.sigma,
+            cell: p.cell,
+        }
+    }
+}
+
+impl RawMemory {
+    fn is_default(&self) -> bool {
+        *self == Self::default()
     }
 }
 
@@ -528,6 +574,10 @@ pub struct Config {
     pub train: TargetSource,
     /// Test targets.
     pub test: TargetSource,
+    /// The goals, when they are not the training targets.
+    pub goals: Option<TargetSource>,
+    /// The sample memory, when it replaces the LLM.
+    pub memory: Option<MemoryParams>,
     /// The OARBF, when enabled.
     pub oarbf: Option<OarbfConfig>,
     /// How the OARBF's solutions are judged consistent.
@@ -729,6 +779,30 @@ impl RawConfig {
         let test = self
             .test_targets
             .check("test_targets", body.model.as_ref(), &workspace, base_dir)?;
+        let goals = match &self.goal_targets {
+            Some(g) => Some(g.check("goal_targets", body.model.as_ref(), &workspace, base_dir)?),
+            None => None,
+        };
+        let mm = &self.memory;
+        let memory = if mm.enabled {
+            let params = MemoryParams {
+                neighbours: mm.neighbours,
+                joint_width: mm.joint_width,
+                ridge: mm.ridge,
+                sigma: mm.sigma,
+                cell: mm.cell,
+            };
+            params.check().map_err(|e| ConfigError::Invalid(e.to_string()))?;
+            if self.oarbf.enabled || self.replay.enabled || self.guard.recover {
+                return invalid(
+                    "memory.enabled: the memory replaces the LLM and keeps every sample; \
+                     oarbf.enabled, replay.enabled and guard.recover should be false with it",
+                );
+            }
+            Some(params)
+        } else {
+            None
+        };
         let o = &self.oarbf;
         let oarbf = if o.enabled {
             check_pos("oarbf.beta_x", o.beta_x)?;
@@ -847,6 +921,8 @@ impl RawConfig {
             home_goal,
             train,
             test,
+            goals,
+            memory,
             raw: self,
         })
     }

@@ -102,6 +102,11 @@ pub const PRESETS: &[Preset] = &[
         description: "explauto's 50-joint planar arm (0.02 m links, limits ±π/12, noise 0.02), goals in the unit disc",
         toml: include_str!("../../presets/explauto50.toml"),
     },
+    Preset {
+        name: "explauto50-memory",
+        description: "explauto's 50-joint arm learned by goalbabble's sample memory (local fits on the nearest branch)",
+        toml: include_str!("../../presets/explauto50-memory.toml"),
+    },
 ];
 
 /// The preset called `name`.

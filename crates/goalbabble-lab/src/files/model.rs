@@ -3,7 +3,7 @@
 
 use std::path::Path;
 
-use goalbabble::learner::{Llm, LlmModel, Oarbf, OarbfModel};
+use goalbabble::learner::{Llm, LlmModel, Memory, MemoryModel, Oarbf, OarbfModel};
 use goalbabble::Model;
 use serde::{Deserialize, Serialize};
 
@@ -27,6 +27,9 @@ pub struct ModelFile {
     /// The OARBF, when it learned alongside.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub oarbf: Option<OarbfModel>,
+    /// The sample memory, when it replaced the LLM (every sample learned).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub memory: Option<MemoryModel>,
 }
 
 /// A model file read back, its learners rebuilt and checked.
@@ -38,6 +41,8 @@ pub struct LoadedModel {
     pub llm: Llm,
     /// Its OARBF.
     pub oarbf: Option<Oarbf>,
+    /// Its sample memory.
+    pub memory: Option<Memory>,
 }
 
 impl ModelFile {
@@ -55,6 +60,7 @@ impl ModelFile {
             q_home: model.q_home,
             llm: model.llm,
             oarbf: model.oarbf,
+            memory: model.memory,
         }
     }
 
@@ -76,6 +82,21 @@ impl ModelFile {
             Some(o) => Some(Oarbf::from_model(o).map_err(|e| bad(e.to_string()))?),
             None => None,
         };
+        let memory = match &file.memory {
+            Some(mm) => Some(Memory::from_model(mm).map_err(|e| bad(e.to_string()))?),
+            None => None,
+        };
+        if let Some(mem) = &memory {
+            if mem.n() != llm.n() || mem.m() != llm.m() {
+                return Err(bad(format!(
+                    "the memory maps {} to {} dimensions, the LLM {} to {}",
+                    mem.n(),
+                    mem.m(),
+                    llm.n(),
+                    llm.m()
+                )));
+            }
+        }
         if file.q_home.len() != llm.m() {
             return Err(bad(format!(
                 "q_home has {} values, the LLM {} joints",
@@ -83,7 +104,12 @@ impl ModelFile {
                 llm.m()
             )));
         }
-        Ok(LoadedModel { file, llm, oarbf })
+        Ok(LoadedModel {
+            file,
+            llm,
+            oarbf,
+            memory,
+        })
     }
 
     /// Reads and checks a model file.

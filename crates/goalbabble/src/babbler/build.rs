@@ -8,7 +8,9 @@ use super::{GoalBabbler, GuardParams};
 use crate::body::JointLimits;
 use crate::explore::ExploreParams;
 use crate::goal::{SelectorParams, Targets};
-use crate::learner::{Llm, LlmError, LlmParams, Normaliser, OarbfError, OarbfParams};
+use crate::learner::{
+    Llm, LlmError, LlmParams, Memory, MemoryError, MemoryParams, Normaliser, OarbfError, OarbfParams,
+};
 use crate::params::ParamError;
 
 /// A home posture `q` and the hand position `x` observed (or computed) there.
@@ -68,6 +70,10 @@ pub struct GoalBabblerParams {
     /// The OARBF, when it learns alongside.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub oarbf: Option<OarbfSetup>,
+    /// The sample memory, when it replaces the LLM as the inverse estimate that proposes every
+    /// goal command (docs/design.md §15).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub memory: Option<MemoryParams>,
     /// OEMR passes over each epoch's samples at its end (0: no replay).
     pub replay_passes: usize,
     /// Executed samples per epoch `M`.
@@ -116,6 +122,12 @@ pub enum BuildError {
     /// The OARBF's parameters or normalisation.
     #[error(transparent)]
     Oarbf(#[from] OarbfError),
+    /// The memory's parameters or start.
+    #[error(transparent)]
+    Memory(#[from] MemoryError),
+    /// Two parts that do not go together.
+    #[error("{0}")]
+    Incompatible(&'static str),
     /// A vector of the wrong length.
     #[error("{what} should have {expected} values, but has {got}")]
     Dimension {
@@ -255,6 +267,21 @@ impl GoalBabblerParams {
                 });
             }
         }
+        if let Some(mem) = &self.memory {
+            mem.check()?;
+            let conflict = if self.oarbf.is_some() {
+                Some("the memory replaces the LLM, whose growth an OARBF shares: enable one of memory and oarbf")
+            } else if self.replay_passes > 0 {
+                Some("the memory keeps every sample already: replay (OEMR) has nothing to add; disable replay")
+            } else if self.guard.recover {
+                Some("the collapse guard recovers an LLM, which the memory replaces: set guard.recover = false")
+            } else {
+                None
+            };
+            if let Some(why) = conflict {
+                return Err(BuildError::Incompatible(why));
+            }
+        }
         if let Some(o) = &self.oarbf {
             o.params.check()?;
             if o.normaliser.len() != n + m {
@@ -307,6 +334,7 @@ impl GoalBabbler {
                 explore: ExploreParams::default(),
                 selector: SelectorParams::Random,
                 oarbf: None,
+                memory: None,
                 replay_passes: 0,
                 samples_per_epoch: 100,
                 plausible_distance: f64::INFINITY,
@@ -349,6 +377,14 @@ impl GoalBabblerBuilder {
     /// Learns an OARBF alongside the LLM, sharing its clustering.
     pub fn oarbf(mut self, setup: OarbfSetup) -> Self {
         self.params.oarbf = Some(setup);
+        self
+    }
+
+    /// Learns a sample memory instead of the LLM: it proposes every goal command and answers
+    /// [`GoalBabbler::inverse`] (docs/design.md §15; explauto's nearest-neighbour goal babbling
+    /// with `neighbours = 1`).
+    pub fn memory(mut self, params: MemoryParams) -> Self {
+        self.params.memory = Some(params);
         self
     }
 
@@ -462,6 +498,9 @@ impl GoalBabblerBuilder {
         // Every phase's fresh LLM must start; checked here so that a phase change cannot fail.
         for ph in &params.phases {
             Llm::new(params.llm, &ph.home.x, &ph.home.q)?;
+            if let Some(mem) = params.memory {
+                Memory::new(mem, &ph.home.x, &ph.home.q)?;
+            }
         }
         GoalBabbler::start(params, self.seed, self.repetition)
     }

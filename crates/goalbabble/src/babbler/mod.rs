@@ -29,7 +29,9 @@ use crate::body::{Body, BodyError};
 use crate::explore::path::interpolate;
 use crate::explore::{weight, ExploratoryNoise};
 use crate::goal::{GoalSelector, Selector};
-use crate::learner::{Feedback, Llm, LlmModel, LlmScratch, Oarbf, OarbfModel};
+use crate::learner::{
+    Feedback, InverseEstimate, Llm, LlmModel, LlmScratch, Memory, MemoryModel, MemoryScratch, Oarbf, OarbfModel,
+};
 use crate::replay::Replay;
 use crate::rng::{stream, Rng, Stream};
 
@@ -257,6 +259,9 @@ pub struct GoalBabbler {
     params: GoalBabblerParams,
     llm: Llm,
     oarbf: Option<Oarbf>,
+    /// The sample memory, when it replaces the LLM (docs/design.md §15).
+    memory: Option<Memory>,
+    memory_scratch: MemoryScratch,
     /// The LLMs of finished phases (kept when an OARBF learns: they define its consistency).
     phase_llms: Vec<Llm>,
     selector: Selector,
@@ -294,6 +299,10 @@ impl GoalBabbler {
             Some(o) => Some(Oarbf::new(o.params, o.normaliser.clone(), &home.x, &home.q)?),
             None => None,
         };
+        let memory = match params.memory {
+            Some(p) => Some(Memory::new(p, &home.x, &home.q)?),
+            None => None,
+        };
         // With recovery on, the start is the first healthy estimate: a learning rate too large
         // from the first sample on is damped from there.
         let healthy = params.guard.recover.then(|| {
@@ -309,6 +318,8 @@ impl GoalBabbler {
             selector: Selector::new(&params.selector, params.goals.len()),
             llm,
             oarbf,
+            memory,
+            memory_scratch: MemoryScratch::default(),
             phase_llms: Vec::with_capacity(params.phases.len()),
             noise,
             replay: Replay::new(n, m),
@@ -374,6 +385,19 @@ impl GoalBabbler {
     /// The OARBF, mutably (its feedback queries use internal buffers).
     pub fn oarbf_mut(&mut self) -> Option<&mut Oarbf> {
         self.oarbf.as_mut()
+    }
+
+    /// The sample memory, when it replaces the LLM.
+    pub fn memory(&self) -> Option<&Memory> {
+        self.memory.as_ref()
+    }
+
+    /// The inverse estimate the babbler answers with: the memory if it has one, else the LLM.
+    pub fn estimate(&self) -> &dyn InverseEstimate {
+        match &self.memory {
+            Some(mem) => mem,
+            None => &self.llm,
+        }
     }
 
     /// The LLMs of the finished phases, in order (kept when an OARBF learns).
@@ -480,13 +504,28 @@ impl GoalBabbler {
             Movement::ToGoal { goal, steps, i, probe } => {
                 *i += 1;
                 interpolate(&m.start_x, self.params.goals.get(*goal), *i, *steps, &mut m.target);
-                self.llm.predict_unchecked(&m.target, &mut m.q, &mut self.scratch);
                 let at_goal = *i == *steps;
                 let e = &self.params.explore;
                 let noisy = !*probe && (!at_goal || e.noise_at_goal);
-                if noisy {
-                    let f = noise_factor(e, scale, self.competence[*goal]);
-                    self.noise.apply_scaled(&m.target, 1.0 / scale, f, &mut m.q);
+                match &self.memory {
+                    Some(mem) => {
+                        mem.predict_unchecked(&m.target, &mut m.q, &mut self.memory_scratch);
+                        let sigma = mem.params().sigma;
+                        if noisy && sigma > 0.0 {
+                            use rand_distr::{Distribution, StandardNormal};
+                            for v in m.q.iter_mut() {
+                                let z: f64 = StandardNormal.sample(&mut self.noise_rng);
+                                *v += sigma * z;
+                            }
+                        }
+                    }
+                    None => {
+                        self.llm.predict_unchecked(&m.target, &mut m.q, &mut self.scratch);
+                        if noisy {
+                            let f = noise_factor(e, scale, self.competence[*goal]);
+                            self.noise.apply_scaled(&m.target, 1.0 / scale, f, &mut m.q);
+                        }
+                    }
                 }
                 (StepKind::Goal { goal: *goal }, at_goal, !noisy)
             }
@@ -501,7 +540,9 @@ impl GoalBabbler {
             Movement::Idle { .. } => (StepKind::Home, true, true),
         };
         self.params.limits.clip(&mut m.q);
-        self.noise.advance(&mut self.noise_rng);
+        if self.memory.is_none() {
+            self.noise.advance(&mut self.noise_rng);
+        }
         if last {
             m.movement = Movement::Idle {
                 after_goal: matches!(kind, StepKind::Goal { .. }),
@@ -676,19 +717,25 @@ impl GoalBabbler {
             StepKind::Home => w_eff,
         };
         let sample = self.progress.samples + 1;
-        let grew = match self.llm.learn_unchecked(x, &m.q, w * self.progress.guard.damping, true) {
-            Ok(grew) => grew,
-            Err(e) if self.params.guard.recover && self.healthy.is_some() => {
-                // A diverging update is a collapse: revert, damp, and learn the sample again.
-                self.progress.guard.collapses += 1;
-                self.recover(0.5);
-                let m = &mut self.motion;
-                let x = &self.x_obs;
-                self.llm
-                    .learn_unchecked(x, &m.q, w * self.progress.guard.damping, true)
-                    .map_err(|_| BabblerError::diverged(sample, "LLM", e.to_string()))?
+        let grew = if let Some(mem) = self.memory.as_mut() {
+            // The memory replaces the LLM: it keeps the sample, the LLM stays at its start.
+            mem.learn_unchecked(x, &m.q);
+            false
+        } else {
+            match self.llm.learn_unchecked(x, &m.q, w * self.progress.guard.damping, true) {
+                Ok(grew) => grew,
+                Err(e) if self.params.guard.recover && self.healthy.is_some() => {
+                    // A diverging update is a collapse: revert, damp, and learn the sample again.
+                    self.progress.guard.collapses += 1;
+                    self.recover(0.5);
+                    let m = &mut self.motion;
+                    let x = &self.x_obs;
+                    self.llm
+                        .learn_unchecked(x, &m.q, w * self.progress.guard.damping, true)
+                        .map_err(|_| BabblerError::diverged(sample, "LLM", e.to_string()))?
+                }
+                Err(e) => return Err(BabblerError::diverged(sample, "LLM", e.to_string())),
             }
-            Err(e) => return Err(BabblerError::diverged(sample, "LLM", e.to_string())),
         };
         let m = &mut self.motion;
         let x = &self.x_obs;
@@ -854,13 +901,18 @@ impl GoalBabbler {
         }
     }
 
-    /// `clip(g(x))`: the LLM's joint vector for target `x`, clipped to the joint limits.
+    /// `clip(g(x))`: the inverse estimate's joint vector for target `x` (the memory's if it has
+    /// one, else the LLM's), clipped to the joint limits.
     pub fn inverse(&self, x: &[f64]) -> Result<Vec<f64>, BabblerError> {
-        let mut q = self.llm.query(x).map_err(|_| BabblerError::Query {
+        let bad = || BabblerError::Query {
             what: "the target",
             expected: self.n(),
             got: x.to_vec(),
-        })?;
+        };
+        let mut q = match &self.memory {
+            Some(mem) => mem.query(x).map_err(|_| bad())?,
+            None => self.llm.query(x).map_err(|_| bad())?,
+        };
         self.params.limits.clip(&mut q);
         Ok(q)
     }
@@ -897,12 +949,13 @@ impl GoalBabbler {
             q_home: self.params.phases[0].home.q.clone(),
             llm: self.llm.to_model(),
             oarbf: self.oarbf.as_ref().map(Oarbf::to_model),
+            memory: self.memory.as_ref().map(Memory::to_model),
         }
     }
 }
 
-/// The learned inverse estimate as data: the first home posture, the LLM and the OARBF (what
-/// `model.json` holds besides the body).
+/// The learned inverse estimate as data: the first home posture, the LLM, the OARBF and the
+/// memory (what `model.json` holds besides the body).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Model {
     /// The (first) home posture.
@@ -912,6 +965,9 @@ pub struct Model {
     /// The OARBF, when it learned alongside.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub oarbf: Option<OarbfModel>,
+    /// The sample memory, when it replaced the LLM.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub memory: Option<MemoryModel>,
 }
 
 #[cfg(test)]

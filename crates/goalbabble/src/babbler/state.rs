@@ -10,7 +10,7 @@ use super::guard::HomeNoise;
 use super::{BuildError, GoalBabbler, GoalBabblerParams, Healthy, Motion, Movement, Pending, Progress, StepKind};
 use crate::explore::ExploratoryNoise;
 use crate::goal::{GoalSelector, Selector};
-use crate::learner::{Llm, LlmModel, LlmScratch, Oarbf, OarbfModel};
+use crate::learner::{Llm, LlmModel, LlmScratch, Memory, MemoryModel, MemoryScratch, Oarbf, OarbfModel};
 use crate::replay::Replay;
 use crate::rng::Rng;
 
@@ -21,6 +21,8 @@ pub struct GoalBabblerState {
     llm: LlmModel,
     #[serde(default, skip_serializing_if = "Option::is_none")]
     oarbf: Option<OarbfModel>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    memory: Option<MemoryModel>,
     phase_llms: Vec<LlmModel>,
     selector: Selector,
     noise: ExploratoryNoise,
@@ -77,6 +79,7 @@ impl GoalBabbler {
             params: self.params.clone(),
             llm: self.llm.to_model(),
             oarbf: self.oarbf.as_ref().map(Oarbf::to_model),
+            memory: self.memory.as_ref().map(Memory::to_model),
             phase_llms: self.phase_llms.iter().map(Llm::to_model).collect(),
             selector: self.selector.clone(),
             noise: self.noise.clone(),
@@ -164,6 +167,18 @@ impl GoalBabbler {
             (Some(_), None) => return Err(bad("OARBF", "there is one, but the parameters have none")),
             (None, Some(_)) => return Err(bad("OARBF", "the parameters have one, but there is none")),
         };
+        let memory = match (&state.memory, &p.memory) {
+            (Some(model), Some(params)) => {
+                let mem = Memory::from_model(model)?;
+                if mem.n() != n || mem.m() != m || mem.params() != params {
+                    return Err(bad("memory", "its dimensions or parameters differ"));
+                }
+                Some(mem)
+            }
+            (None, None) => None,
+            (Some(_), None) => return Err(bad("memory", "there is one, but the parameters have none")),
+            (None, Some(_)) => return Err(bad("memory", "the parameters have one, but there is none")),
+        };
         let sel = &state.selector;
         if sel.params() != p.selector || sel.goals() != p.goals.len() || !sel.is_consistent() {
             return Err(bad(
@@ -235,6 +250,8 @@ impl GoalBabbler {
         Ok(Self {
             llm,
             oarbf,
+            memory,
+            memory_scratch: MemoryScratch::default(),
             phase_llms,
             selector: state.selector,
             noise: state.noise,

@@ -502,3 +502,54 @@ fn a_damaged_state_is_refused() {
     assert!(refused(&|w| w["noise"]["m"] = serde_json::json!(5)));
     assert!(!refused(&|_| {}));
 }
+
+#[test]
+fn a_memory_replaces_the_llm_and_refuses_what_acts_on_the_llm() {
+    use crate::learner::MemoryParams;
+    let params = MemoryParams {
+        ridge: 0.005,
+        ..MemoryParams::default()
+    };
+    let mut b = builder().memory(params).build().unwrap();
+    let mut body = body(0);
+    let mut learned = 0;
+    for _ in 0..600 {
+        if b.step(&mut body).unwrap().learned {
+            learned += 1;
+        }
+    }
+    let mem = b.memory().expect("a memory");
+    assert_eq!(mem.len(), learned + 1, "every learned sample, and the home");
+    assert_eq!(b.llm().prototypes(), 1, "the LLM stays at its start");
+    // Every answer is the memory's, clipped; the goals are reached.
+    let arm = arm();
+    let mut x = [0.0; 2];
+    for g in b.params().goals.clone().iter() {
+        let q = b.inverse(g).unwrap();
+        let mut want = mem.query(g).unwrap();
+        arm.limits().clip(&mut want);
+        assert_eq!(q, want);
+        arm.fk_unchecked(&q, &mut x);
+        let e = crate::distance(&x, g);
+        assert!(e < 0.02, "goal {g:?} missed by {e} m");
+    }
+    let mut q = [0.0; 2];
+    b.estimate().predict_into(b.params().goals.get(0), &mut q);
+    assert_eq!(q.to_vec(), mem.query(b.params().goals.get(0)).unwrap());
+    // What acts on the LLM is refused with the memory, naming what to change.
+    for (b, what) in [
+        (builder().memory(params).replay(1), "replay"),
+        (
+            builder().memory(params).guard(GuardParams {
+                recover: true,
+                ..GuardParams::default()
+            }),
+            "guard.recover",
+        ),
+    ] {
+        match b.build() {
+            Err(BuildError::Incompatible(why)) => assert!(why.contains(what), "{why}"),
+            other => panic!("{what}: {other:?}"),
+        }
+    }
+}

@@ -1,10 +1,48 @@
-//! Learners of the inverse estimate `g(x) ≈ q`: the Local Linear Map (docs/design.md §3).
+//! Learners of the inverse estimate `g(x) ≈ q`: the Local Linear Map (docs/design.md §3), the
+//! OARBF (§5, §14) and the sample memory (§15); [`InverseEstimate`] is what evaluation queries.
 
 pub mod grid;
 pub mod llm;
+pub mod memory;
 pub mod oarbf;
+
+pub use memory::{Memory, MemoryError, MemoryModel, MemoryParams, MemoryScratch};
 
 pub use llm::{Llm, LlmError, LlmModel, LlmParams, LlmScratch};
 pub use oarbf::{
     Feedback, NeuronInit, Normaliser, Oarbf, OarbfError, OarbfModel, OarbfParams, OarbfQuery, OarbfUpdate,
 };
+
+/// An inverse estimate `g(x) ≈ q` that evaluation queries: the [`Llm`] or the [`Memory`].
+pub trait InverseEstimate {
+    /// Task dimensions `n`.
+    fn n(&self) -> usize;
+    /// Joints `m`.
+    fn m(&self) -> usize;
+    /// `g(x)` into `q` (unclipped): `x` of `n` finite values, `q` of `m`.
+    fn predict_into(&self, x: &[f64], q: &mut [f64]);
+}
+
+impl InverseEstimate for Llm {
+    fn n(&self) -> usize {
+        Llm::n(self)
+    }
+    fn m(&self) -> usize {
+        Llm::m(self)
+    }
+    fn predict_into(&self, x: &[f64], q: &mut [f64]) {
+        self.predict_unchecked(x, q, &mut LlmScratch::default());
+    }
+}
+
+impl InverseEstimate for Memory {
+    fn n(&self) -> usize {
+        Memory::n(self)
+    }
+    fn m(&self) -> usize {
+        Memory::m(self)
+    }
+    fn predict_into(&self, x: &[f64], q: &mut [f64]) {
+        self.predict_unchecked(x, q, &mut MemoryScratch::default());
+    }
+}

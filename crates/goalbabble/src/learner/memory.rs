@@ -1,0 +1,650 @@
+//! The sample memory: every executed `(x, q)` kept, and the inverse estimate read from the stored
+//! samples around a target by a locally weighted linear fit (docs/design.md §15). A learner for
+//! arms where one continuous inverse from a home posture cannot cover the workspace (explauto's
+//! 50-joint arm, which must fold behind its base): the memory holds as many solution branches as
+//! exploration found, and each query answers from the branch of its nearest sample.
+//!
+//! A query `x*` (eqs. M1–M4 of docs/equations.md): the `k` stored samples nearest to `x*` in task
+//! space; weights `w_j = exp(−‖q_j − q_1‖² / 2ρ²)` around the nearest one's posture `q_1` (its
+//! branch); the weighted means `x̄, q̄`; the ridge fit `q ≈ q̄ + B (x − x̄)` with
+//! `B = Σ ŵ_j (q_j − q̄)(x_j − x̄)ᵀ (Σ ŵ_j (x_j − x̄)(x_j − x̄)ᵀ + λ² I)⁻¹` evaluated at `x*`. With `k = 1`
+//! it is explauto's nearest neighbour.
+
+use serde::{Deserialize, Serialize};
+use thiserror::Error;
+
+use super::grid::{Grid, GridCursor};
+
+/// Errors of the memory: bad parameters, inputs of the wrong size, bad model files.
+#[derive(Debug, Clone, PartialEq, Error)]
+pub enum MemoryError {
+    /// A parameter is out of its range.
+    #[error("memory.{name} should be {expected}, but is {value}")]
+    Param {
+        /// The parameter's name.
+        name: &'static str,
+        /// Its value.
+        value: f64,
+        /// What it should be.
+        expected: &'static str,
+    },
+    /// An input or model array has the wrong length.
+    #[error("{what} should have {expected} values, but has {got}")]
+    Dimension {
+        /// Which input.
+        what: &'static str,
+        /// Expected length.
+        expected: usize,
+        /// Actual length.
+        got: usize,
+    },
+    /// An input holds NaN or an infinite value.
+    #[error("{what} should be finite, but holds {value}")]
+    NonFinite {
+        /// Which input.
+        what: &'static str,
+        /// The offending value.
+        value: f64,
+    },
+    /// A model file is not a memory model of a version this build reads.
+    #[error("not a goalbabble memory model: {0}")]
+    Format(String),
+}
+
+/// The memory's hyperparameters (plain data; [`MemoryParams::check`] validates them).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MemoryParams {
+    /// Neighbours `k` of a query (1: the nearest sample's posture, explauto's nearest neighbour).
+    pub neighbours: usize,
+    /// Width `ρ` (rad) of the joint-space weights around the nearest sample's posture: samples of
+    /// other solution branches, farther than a few `ρ` in joint space, do not count.
+    pub joint_width: f64,
+    /// Ridge `λ` (m; of the order of the observation noise): task offsets smaller than this are
+    /// not trusted to carry a direction, so the fit falls back to the weighted mean posture.
+    pub ridge: f64,
+    /// Standard deviation (rad) of the Gaussian exploration noise added to every joint of a goal
+    /// command (explauto's motor noise; 0: none).
+    pub sigma: f64,
+    /// Edge (m) of the neighbour search's grid cells: changes the speed, never the answer.
+    pub cell: f64,
+}
+
+impl Default for MemoryParams {
+    /// docs/design.md §15's choice (tuned on explauto's arm, seeds 2–4): `k = 50`, `ρ = 0.3` rad,
+    /// `λ = 0.02` m, `σ = 0.05` rad (explauto's 10 % of a ±π/12 range), 0.05 m cells.
+    fn default() -> Self {
+        Self {
+            neighbours: 50,
+            joint_width: 0.3,
+            ridge: 0.02,
+            sigma: 0.05,
+            cell: 0.05,
+        }
+    }
+}
+
+impl MemoryParams {
+    /// Checks every parameter: `k ≥ 1`, `ρ`, `λ`, cell finite and > 0, `σ` finite and ≥ 0.
+    pub fn check(&self) -> Result<(), MemoryError> {
+        if self.neighbours == 0 {
+            return Err(MemoryError::Param {
+                name: "neighbours",
+                value: 0.0,
+                expected: "at least 1",
+            });
+        }
+        for (name, value) in [
+            ("joint_width", self.joint_width),
+            ("ridge", self.ridge),
+            ("cell", self.cell),
+        ] {
+            if !(value.is_finite() && value > 0.0) {
+                return Err(MemoryError::Param {
+                    name,
+                    value,
+                    expected: "finite and > 0",
+                });
+            }
+        }
+        if !(self.sigma.is_finite() && self.sigma >= 0.0) {
+            return Err(MemoryError::Param {
+                name: "sigma",
+                value: self.sigma,
+                expected: "finite and ≥ 0",
+            });
+        }
+        Ok(())
+    }
+}
+
+/// Reusable buffers for queries of a [`Memory`]; one per thread that queries it.
+#[derive(Debug, Clone, Default)]
+pub struct MemoryScratch {
+    cursor: GridCursor,
+    /// The neighbours so far, `(d², id)` ascending.
+    best: Vec<(f64, u32)>,
+    w: Vec<f64>,
+    xbar: Vec<f64>,
+    a: Vec<f64>,
+    y: Vec<f64>,
+    c: Vec<f64>,
+}
+
+/// Every sample `(x_j, q_j)` learned, with a grid over the `x_j` for the neighbour search.
+#[derive(Debug, Clone)]
+pub struct Memory {
+    n: usize,
+    m: usize,
+    params: MemoryParams,
+    xs: Vec<f64>,
+    qs: Vec<f64>,
+    grid: Grid,
+}
+
+fn check_vec(what: &'static str, v: &[f64], len: usize) -> Result<(), MemoryError> {
+    if v.len() != len {
+        return Err(MemoryError::Dimension {
+            what,
+            expected: len,
+            got: v.len(),
+        });
+    }
+    if let Some(&value) = v.iter().find(|v| !v.is_finite()) {
+        return Err(MemoryError::NonFinite { what, value });
+    }
+    Ok(())
+}
+
+impl Memory {
+    /// The start: one sample, the home `(x_home, q_home)`, so that `g ≡ q_home`.
+    pub fn new(params: MemoryParams, x_home: &[f64], q_home: &[f64]) -> Result<Self, MemoryError> {
+        params.check()?;
+        let (n, m) = (x_home.len(), q_home.len());
+        if n == 0 || m == 0 {
+            return Err(MemoryError::Dimension {
+                what: "x_home and q_home",
+                expected: 1,
+                got: 0,
+            });
+        }
+        let mut memory = Self {
+            n,
+            m,
+            params,
+            xs: Vec::new(),
+            qs: Vec::new(),
+            grid: Grid::new(n, params.cell),
+        };
+        memory.learn(x_home, q_home)?;
+        Ok(memory)
+    }
+
+    /// Task dimensions `n`.
+    pub fn n(&self) -> usize {
+        self.n
+    }
+
+    /// Joints `m`.
+    pub fn m(&self) -> usize {
+        self.m
+    }
+
+    /// The hyperparameters.
+    pub fn params(&self) -> &MemoryParams {
+        &self.params
+    }
+
+    /// Number of stored samples.
+    pub fn len(&self) -> usize {
+        self.xs.len() / self.n
+    }
+
+    /// Always false: a memory starts with its home sample.
+    pub fn is_empty(&self) -> bool {
+        self.xs.is_empty()
+    }
+
+    fn x(&self, j: usize) -> &[f64] {
+        &self.xs[j * self.n..(j + 1) * self.n]
+    }
+
+    fn q(&self, j: usize) -> &[f64] {
+        &self.qs[j * self.m..(j + 1) * self.m]
+    }
+
+    /// Stores the sample `(x, q)`: `x` of `n`, `q` of `m` finite values.
+    pub fn learn(&mut self, x: &[f64], q: &[f64]) -> Result<(), MemoryError> {
+        check_vec("the sample's position", x, self.n)?;
+        check_vec("the sample's posture", q, self.m)?;
+        self.learn_unchecked(x, q);
+        Ok(())
+    }
+
+    /// [`Memory::learn`] without the checks: `x`, `q` finite of lengths `n`, `m`.
+    pub fn learn_unchecked(&mut self, x: &[f64], q: &[f64]) {
+        let id = self.len() as u32;
+        self.grid.insert(id, x);
+        self.xs.extend_from_slice(x);
+        self.qs.extend_from_slice(q);
+    }
+
+    /// Keeps the `k` smallest `(d², id)` of `best` (ties by storage order), sorted ascending.
+    fn keep_nearest(best: &mut Vec<(f64, u32)>, k: usize) {
+        let order = |a: &(f64, u32), b: &(f64, u32)| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1));
+        if best.len() > k {
+            best.select_nth_unstable_by(k - 1, order);
+            best.truncate(k);
+        }
+        best.sort_unstable_by(order);
+    }
+
+    /// The `k` stored samples nearest to `x` (ties by storage order) into `s.best`, exactly: the
+    /// grid's rings until no farther ring can hold a nearer one, or every sample when the rings
+    /// would visit more cells than are occupied.
+    fn nearest(&self, x: &[f64], s: &mut MemoryScratch) {
+        let k = self.params.neighbours.min(self.len());
+        s.best.clear();
+        for r in 0i64.. {
+            let cells = (2 * r + 1).checked_pow(self.n as u32).unwrap_or(i64::MAX);
+            if k == self.len() || cells as u128 > 2 * self.grid.occupied() as u128 {
+                s.best.clear();
+                s.best
+                    .extend((0..self.len()).map(|j| (crate::distance_squared(x, self.x(j)), j as u32)));
+                Self::keep_nearest(&mut s.best, k);
+                return;
+            }
+            let best = &mut s.best;
+            self.grid.for_each_in_ring(x, r, &mut s.cursor, |id| {
+                best.push((crate::distance_squared(x, self.x(id as usize)), id));
+            });
+            if s.best.len() >= k {
+                Self::keep_nearest(&mut s.best, k);
+                let clear = self.grid.ring_clearance(x, r);
+                if s.best[k - 1].0 < clear * clear {
+                    return;
+                }
+            }
+        }
+    }
+
+    /// `g(x)` into `q` (eqs. M1–M4; unclipped): `x` of `n` finite values, `q` of `m`.
+    /// Allocation-free once `s` has served a query.
+    pub fn predict_unchecked(&self, x: &[f64], q: &mut [f64], s: &mut MemoryScratch) {
+        let n = self.n;
+        self.nearest(x, s);
+        let first = self.q(s.best[0].1 as usize);
+        let two_rho2 = 2.0 * self.params.joint_width * self.params.joint_width;
+        // M1: weights around the nearest sample's posture.
+        s.w.clear();
+        for &(_, id) in &s.best {
+            let d2 = crate::distance_squared(self.q(id as usize), first);
+            s.w.push((-d2 / two_rho2).exp());
+        }
+        let total: f64 = s.w.iter().sum();
+        s.w.iter_mut().for_each(|w| *w /= total);
+        // M2: the weighted mean position (the mean posture q̄ enters through M4's coefficients).
+        s.xbar.clear();
+        s.xbar.resize(n, 0.0);
+        for (&(_, id), &w) in s.best.iter().zip(&s.w) {
+            s.xbar
+                .iter_mut()
+                .zip(self.x(id as usize))
+                .for_each(|(a, b)| *a += w * b);
+        }
+        s.c.clear();
+        if s.best.len() < 2 {
+            s.c.push(1.0);
+        } else {
+            // M3: the task covariance plus λ² I (lower triangle), and y = (·)⁻¹ (x* − x̄).
+            s.a.clear();
+            s.a.resize(n * n, 0.0);
+            for (&(_, id), &w) in s.best.iter().zip(&s.w) {
+                let xj = self.x(id as usize);
+                for r in 0..n {
+                    let dr = w * (xj[r] - s.xbar[r]);
+                    let row = &mut s.a[r * n..r * n + r + 1];
+                    for ((a, xc), mc) in row.iter_mut().zip(xj).zip(&s.xbar) {
+                        *a += dr * (xc - mc);
+                    }
+                }
+            }
+            let lambda2 = self.params.ridge * self.params.ridge;
+            for r in 0..n {
+                s.a[r * n + r] += lambda2;
+            }
+            s.y.clear();
+            s.y.extend(x.iter().zip(&s.xbar).map(|(a, b)| a - b));
+            cholesky_solve(&mut s.a, &mut s.y, n);
+            // M4: q = q̄ + Σ ŵ_j ((x_j − x̄)·y) (q_j − q̄) = Σ_j (ŵ_j (1 − Σ_i c_i) + c_j) q_j with
+            // c_j = ŵ_j (x_j − x̄)·y.
+            for (&(_, id), &w) in s.best.iter().zip(&s.w) {
+                let xj = self.x(id as usize);
+                s.c.push(
+                    w * xj
+                        .iter()
+                        .zip(&s.xbar)
+                        .zip(&s.y)
+                        .map(|((a, b), y)| (a - b) * y)
+                        .sum::<f64>(),
+                );
+            }
+            let keep = 1.0 - s.c.iter().sum::<f64>();
+            s.c.iter_mut().zip(&s.w).for_each(|(c, w)| *c += w * keep);
+        }
+        q.iter_mut().for_each(|v| *v = 0.0);
+        for (&(_, id), &c) in s.best.iter().zip(&s.c) {
+            q.iter_mut().zip(self.q(id as usize)).for_each(|(a, b)| *a += c * b);
+        }
+        if q.iter().any(|v| !v.is_finite()) {
+            // Cannot happen with λ > 0 and finite samples; the nearest posture is the safe answer.
+            q.copy_from_slice(first);
+        }
+    }
+
+    /// `g(x)` (eqs. M1–M4; unclipped), checked: `x` of `n` finite values.
+    pub fn query(&self, x: &[f64]) -> Result<Vec<f64>, MemoryError> {
+        check_vec("the target", x, self.n)?;
+        let mut q = vec![0.0; self.m];
+        self.predict_unchecked(x, &mut q, &mut MemoryScratch::default());
+        Ok(q)
+    }
+
+    /// The memory as plain data, for saving.
+    pub fn to_model(&self) -> MemoryModel {
+        MemoryModel {
+            format: MemoryModel::FORMAT.into(),
+            version: MemoryModel::VERSION,
+            n: self.n,
+            m: self.m,
+            params: self.params,
+            positions: (0..self.len()).map(|j| self.x(j).to_vec()).collect(),
+            postures: (0..self.len()).map(|j| self.q(j).to_vec()).collect(),
+        }
+    }
+
+    /// Rebuilds a memory from its data, checking every value.
+    pub fn from_model(model: &MemoryModel) -> Result<Self, MemoryError> {
+        if model.format != MemoryModel::FORMAT {
+            return Err(MemoryError::Format(format!(
+                "format is {:?}, expected {:?}",
+                model.format,
+                MemoryModel::FORMAT
+            )));
+        }
+        if model.version != MemoryModel::VERSION {
+            return Err(MemoryError::Format(format!(
+                "version {} is not supported (this build reads version {})",
+                model.version,
+                MemoryModel::VERSION
+            )));
+        }
+        if model.positions.is_empty() || model.positions.len() != model.postures.len() {
+            return Err(MemoryError::Format(format!(
+                "{} positions and {} postures: expected the same number, at least one",
+                model.positions.len(),
+                model.postures.len()
+            )));
+        }
+        let mut memory = Self::new(model.params, &model.positions[0], &model.postures[0])?;
+        if memory.n != model.n || memory.m != model.m {
+            return Err(MemoryError::Format(format!(
+                "declared n = {}, m = {}, but the first sample has n = {}, m = {}",
+                model.n, model.m, memory.n, memory.m
+            )));
+        }
+        for (x, q) in model.positions.iter().zip(&model.postures).skip(1) {
+            memory.learn(x, q)?;
+        }
+        Ok(memory)
+    }
+}
+
+/// Solves `A y = b` in place for a symmetric positive definite `n × n` `A` (lower triangle, row
+/// major; overwritten by its Cholesky factor) and `b` (overwritten by `y`).
+fn cholesky_solve(a: &mut [f64], b: &mut [f64], n: usize) {
+    for j in 0..n {
+        let mut d = a[j * n + j];
+        for k in 0..j {
+            d -= a[j * n + k] * a[j * n + k];
+        }
+        let d = d.max(f64::MIN_POSITIVE).sqrt();
+        a[j * n + j] = d;
+        for i in j + 1..n {
+            let mut v = a[i * n + j];
+            for k in 0..j {
+                v -= a[i * n + k] * a[j * n + k];
+            }
+            a[i * n + j] = v / d;
+        }
+    }
+    for i in 0..n {
+        let mut v = b[i];
+        for k in 0..i {
+            v -= a[i * n + k] * b[k];
+        }
+        b[i] = v / a[i * n + i];
+    }
+    for i in (0..n).rev() {
+        let mut v = b[i];
+        for k in i + 1..n {
+            v -= a[k * n + i] * b[k];
+        }
+        b[i] = v / a[i * n + i];
+    }
+}
+
+/// A [`Memory`] as data: its parameters and every stored sample (`model.json`'s `memory`).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MemoryModel {
+    /// Always [`MemoryModel::FORMAT`].
+    pub format: String,
+    /// [`MemoryModel::VERSION`].
+    pub version: u32,
+    /// Task dimensions.
+    pub n: usize,
+    /// Joints.
+    pub m: usize,
+    /// The hyperparameters.
+    pub params: MemoryParams,
+    /// The observed positions `x_j`, in learning order (the first is the home's).
+    pub positions: Vec<Vec<f64>>,
+    /// The executed postures `q_j`.
+    pub postures: Vec<Vec<f64>>,
+}
+
+impl MemoryModel {
+    /// The `format` tag.
+    pub const FORMAT: &'static str = "goalbabble-memory";
+    /// The version this build writes and reads.
+    pub const VERSION: u32 = 1;
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A planar 3R arm of 0.3 m links: the hand's position.
+    fn fk(q: &[f64]) -> [f64; 2] {
+        let (mut a, mut x, mut y) = (0.0, 0.0, 0.0);
+        for v in q {
+            a += v;
+            x += 0.3 * f64::cos(a);
+            y += 0.3 * f64::sin(a);
+        }
+        [x, y]
+    }
+
+    fn lattice(step: f64, lo: f64, hi: f64) -> Vec<[f64; 3]> {
+        let k = ((hi - lo) / step).round() as i64;
+        let v: Vec<f64> = (0..=k).map(|i| lo + i as f64 * step).collect();
+        let mut out = vec![];
+        for &a in &v {
+            for &b in &v {
+                for &c in &v {
+                    out.push([a, b, c]);
+                }
+            }
+        }
+        out
+    }
+
+    fn filled(params: MemoryParams, postures: &[[f64; 3]]) -> Memory {
+        let mut mem = Memory::new(params, &fk(&postures[0]), &postures[0]).unwrap();
+        for q in &postures[1..] {
+            mem.learn(&fk(q), q).unwrap();
+        }
+        mem
+    }
+
+    #[test]
+    fn the_grid_search_finds_the_exact_nearest_samples() {
+        let params = MemoryParams {
+            neighbours: 7,
+            cell: 0.03,
+            ..MemoryParams::default()
+        };
+        let mem = filled(params, &lattice(0.25, -1.0, 1.0));
+        let mut s = MemoryScratch::default();
+        for x in [[0.5, 0.2], [-0.3, 0.6], [0.0, 0.0], [0.89, 0.0], [3.0, -2.0]] {
+            mem.nearest(&x, &mut s);
+            let mut all: Vec<(f64, u32)> = (0..mem.len() as u32)
+                .map(|j| (crate::distance_squared(&x, mem.x(j as usize)), j))
+                .collect();
+            all.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+            assert_eq!(s.best, all[..7].to_vec(), "at {x:?}");
+        }
+    }
+
+    #[test]
+    fn one_neighbour_is_the_nearest_samples_posture() {
+        let params = MemoryParams {
+            neighbours: 1,
+            ..MemoryParams::default()
+        };
+        let postures = lattice(0.25, -1.0, 1.0);
+        let mem = filled(params, &postures);
+        let x = [0.41, 0.37];
+        let q = mem.query(&x).unwrap();
+        let best = postures
+            .iter()
+            .min_by(|a, b| crate::distance(&fk(*a), &x).total_cmp(&crate::distance(&fk(*b), &x)))
+            .unwrap();
+        assert_eq!(q, best.to_vec());
+    }
+
+    #[test]
+    fn the_local_fit_reaches_between_the_samples() {
+        // Samples every 0.1 rad on one branch (elbow up); targets between them.
+        let postures: Vec<[f64; 3]> = lattice(0.1, 0.2, 1.0);
+        let params = MemoryParams {
+            ridge: 1e-3,
+            ..MemoryParams::default()
+        };
+        let fit = filled(params, &postures);
+        let nearest = filled(
+            MemoryParams {
+                neighbours: 1,
+                ..params
+            },
+            &postures,
+        );
+        let (mut e_fit, mut e_nn) = (0.0, 0.0);
+        let targets = [[0.35, 0.55], [0.2, 0.7], [0.5, 0.45], [0.1, 0.6]];
+        for x in targets {
+            e_fit += crate::distance(&fk(&fit.query(&x).unwrap()), &x);
+            e_nn += crate::distance(&fk(&nearest.query(&x).unwrap()), &x);
+        }
+        let (e_fit, e_nn) = (e_fit / 4.0, e_nn / 4.0);
+        assert!(e_fit < 0.01, "local fit misses by {e_fit} m on average");
+        assert!(e_fit < 0.3 * e_nn, "local fit {e_fit} m, nearest sample {e_nn} m");
+    }
+
+    #[test]
+    fn the_joint_weights_keep_the_nearest_samples_branch() {
+        // Two branches reach the same points: elbow up and elbow down (q2 → −q2 mirrored).
+        let mut postures = vec![];
+        for q in lattice(0.1, 0.3, 0.9) {
+            postures.push(q);
+            // The mirror posture about the line through base and hand reaches the same point.
+            let [x, y] = fk(&q);
+            let phi = y.atan2(x);
+            postures.push([2.0 * phi - q[0], -q[1], -q[2]]);
+        }
+        let error = |joint_width: f64| {
+            let params = MemoryParams {
+                ridge: 1e-3,
+                joint_width,
+                ..MemoryParams::default()
+            };
+            let mem = filled(params, &postures);
+            // Between the lattice's postures, inside it.
+            let targets = [
+                fk(&[0.55, 0.65, 0.45]),
+                fk(&[0.75, 0.35, 0.55]),
+                fk(&[0.45, 0.75, 0.65]),
+            ];
+            targets
+                .iter()
+                .map(|x| crate::distance(&fk(&mem.query(x).unwrap()), x))
+                .sum::<f64>()
+                / 3.0
+        };
+        let (kept, mixed) = (error(0.3), error(100.0));
+        assert!(kept < 0.015, "one branch: {kept} m");
+        assert!(mixed > 3.0 * kept, "both branches averaged: {mixed} m, one: {kept} m");
+    }
+
+    #[test]
+    fn bad_input_is_refused_and_changes_nothing() {
+        let mut mem = Memory::new(MemoryParams::default(), &[0.5, 0.0], &[0.0, 0.0]).unwrap();
+        assert!(matches!(
+            mem.learn(&[f64::NAN, 0.0], &[0.0, 0.0]),
+            Err(MemoryError::NonFinite { .. })
+        ));
+        assert!(matches!(
+            mem.learn(&[0.1, 0.0, 0.0], &[0.0, 0.0]),
+            Err(MemoryError::Dimension { .. })
+        ));
+        assert_eq!(mem.len(), 1);
+        assert!(mem.query(&[0.1]).is_err());
+        for bad in [
+            MemoryParams {
+                neighbours: 0,
+                ..MemoryParams::default()
+            },
+            MemoryParams {
+                ridge: 0.0,
+                ..MemoryParams::default()
+            },
+            MemoryParams {
+                sigma: -1.0,
+                ..MemoryParams::default()
+            },
+            MemoryParams {
+                cell: f64::NAN,
+                ..MemoryParams::default()
+            },
+        ] {
+            let e = Memory::new(bad, &[0.5, 0.0], &[0.0, 0.0]).unwrap_err();
+            assert!(e.to_string().starts_with("memory."), "{e}");
+        }
+    }
+
+    #[test]
+    fn a_model_round_trips_and_answers_the_same() {
+        let mem = filled(MemoryParams::default(), &lattice(0.3, -0.9, 0.9));
+        let json = serde_json::to_string(&mem.to_model()).unwrap();
+        let back = Memory::from_model(&serde_json::from_str(&json).unwrap()).unwrap();
+        assert_eq!(back.to_model(), mem.to_model());
+        let x = [0.2, 0.3];
+        assert_eq!(back.query(&x).unwrap(), mem.query(&x).unwrap());
+        let mut broken = mem.to_model();
+        broken.postures.pop();
+        assert!(Memory::from_model(&broken).is_err());
+        let mut broken = mem.to_model();
+        broken.positions[3][1] = f64::INFINITY;
+        assert!(Memory::from_model(&broken).is_err());
+    }
+}
