@@ -1,7 +1,8 @@
 //! Every command the README shows in a `sh` block runs, in order, in a fresh folder holding what
 //! the repository holds for it (`tests/urdf/`): `goalbabble ARGS` and `cargo run --release [-- ARGS]`
-//! run the real binary with ARGS; `cargo test` and `cargo bench` lines are what this test is run
-//! by, or measure speed, and are not run again.
+//! run the real binary with ARGS; `cargo test`, `cargo bench` and `tools/test` lines are what this
+//! test is run by, or measure speed, and are not run again (`tools/test` runs the Python package's
+//! tests, among them the README's Python example).
 
 use std::path::Path;
 
@@ -41,6 +42,7 @@ fn args_of(cmd: &str) -> Option<Vec<String>> {
             })
         }
         Some("cargo") if matches!(words.get(1).map(String::as_str), Some("test" | "bench" | "install")) => None,
+        Some("tools/test") => None,
         _ => panic!("the README shows a command this test does not know how to run: {cmd}"),
     }
 }
@@ -68,4 +70,19 @@ fn every_command_the_readme_shows_runs() {
         ran += 1;
     }
     assert!(ran >= 4, "{ran} commands run");
+}
+
+#[test]
+fn the_readme_python_example_is_the_shipped_one() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let readme = std::fs::read_to_string(root.join("README.md")).unwrap();
+    let start = readme.find("```python\n").expect("a Python block") + "```python\n".len();
+    let block = &readme[start..start + readme[start..].find("```").unwrap()];
+    let example = std::fs::read_to_string(root.join("python/examples/planar.py")).unwrap();
+    // The file is the block after its docstring line; tools/test runs the file.
+    assert_eq!(example.split_once('\n').unwrap().1, block);
+    assert!(
+        example.lines().count() < 20,
+        "the plain numpy example stays under 20 lines"
+    );
 }

@@ -1,0 +1,403 @@
+"""goalbabble: a robot arm learns its own inverse kinematics online by goal babbling.
+
+The learning core is Rust (the same ``GoalBabbler`` the ``goalbabble`` command runs); this package
+drives it from Python. Build a :class:`GoalBabbler` from a preset, a TOML config or overrides, let it
+propose joint commands and tell it where the hand went (:meth:`GoalBabbler.step` with any callable
+``q -> x``), then ask it for postures (:meth:`GoalBabbler.inverse`). :func:`run` and :func:`table1`
+run whole experiments on the built-in simulated bodies. Reference: docs/python.md.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+from typing import Any, Callable, Dict, List, Mapping, Optional, Sequence, Union
+
+import numpy as np
+
+from . import _native
+from ._errors import ConfigError, Error, FileError, InputError, RobotError
+
+__all__ = [
+    "GoalBabbler",
+    "Model",
+    "load",
+    "run",
+    "table1",
+    "fk",
+    "init_config",
+    "presets",
+    "preset_toml",
+    "Error",
+    "ConfigError",
+    "InputError",
+    "FileError",
+    "RobotError",
+]
+
+__version__ = "0.2.0"
+
+PathLike = Union[str, "os.PathLike[str]"]
+
+
+def _toml_value(key: str, value: Any) -> str:
+    """A Python value as a TOML literal for ``--set key=value``."""
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    if isinstance(value, (int, np.integer)):
+        return str(int(value))
+    if isinstance(value, (float, np.floating)):
+        v = float(value)
+        if math.isnan(v):
+            return "nan"
+        if math.isinf(v):
+            return "inf" if v > 0 else "-inf"
+        return repr(v)
+    if isinstance(value, str):
+        return json.dumps(value)
+    if isinstance(value, (list, tuple, np.ndarray)):
+        return "[" + ", ".join(_toml_value(key, v) for v in value) + "]"
+    raise ConfigError(f"{key}: a config value should be a bool, number, string or list, but is {type(value).__name__}")
+
+
+def _flatten(prefix: str, values: Mapping[str, Any], out: List[str]) -> None:
+    for k, v in values.items():
+        if not isinstance(k, str):
+            raise ConfigError(f"config keys should be strings, but {k!r} is {type(k).__name__}")
+        key = f"{prefix}{k}"
+        if isinstance(v, Mapping):
+            _flatten(key + ".", v, out)
+        else:
+            out.append(f"{key}={_toml_value(key, v)}")
+
+
+def _overrides(overrides: Optional[Mapping[str, Any]], kwargs: Mapping[str, Any]) -> List[str]:
+    """``{"llm.eta": 0.5}``, ``{"llm": {"eta": 0.5}}`` and ``llm__eta=0.5`` as ``--set`` strings."""
+    out: List[str] = []
+    if overrides is not None:
+        if not isinstance(overrides, Mapping):
+            raise ConfigError(f"overrides should be a dict of config fields, but is {type(overrides).__name__}")
+        _flatten("", overrides, out)
+    _flatten("", {k.replace("__", "."): v for k, v in kwargs.items()}, out)
+    return out
+
+
+def _path(p: Optional[PathLike]) -> Optional[str]:
+    return None if p is None else os.fspath(p)
+
+
+def _floats(x: Any, what: str, ndim: Sequence[int]) -> np.ndarray:
+    """``x`` as a C-contiguous float64 array of one of the dimensions ``ndim``."""
+    try:
+        a = np.asarray(x)
+    except Exception as e:  # a ragged list, an object numpy cannot take
+        raise InputError(f"{what} should be an array of numbers, but numpy cannot read it: {e}") from None
+    if a.dtype.kind not in "biuf":
+        raise InputError(f"{what} should hold real numbers (float64), but its dtype is {a.dtype}")
+    if a.ndim not in ndim:
+        shapes = " or ".join(f"{d}-D" for d in ndim)
+        raise InputError(f"{what} should be {shapes}, but has shape {a.shape}")
+    return np.ascontiguousarray(a, dtype=np.float64)
+
+
+def _finite(a: np.ndarray, what: str) -> np.ndarray:
+    bad = ~np.isfinite(a)
+    if bad.any():
+        i = tuple(int(v) for v in np.argwhere(bad)[0])
+        raise InputError(f"{what} should be finite, but holds {a[i]} at index {i if len(i) > 1 else i[0]}")
+    return a
+
+
+class Model:
+    """A saved ``model.json`` read back: the learned inverse estimate (the sample memory's when the
+    model has one, else the LLM's), without the babbler that learned it."""
+
+    def __init__(self, native: Any) -> None:
+        self._m = native
+
+    @property
+    def n(self) -> int:
+        """Task dimensions (the size of a target)."""
+        return self._m.n
+
+    @property
+    def m(self) -> int:
+        """Joints (the size of a posture)."""
+        return self._m.m
+
+    def inverse(self, x: Any) -> np.ndarray:
+        """The posture for target ``x`` (shape ``(n,)``), or one row per target of an ``(N, n)``
+        array; unclipped, as ``goalbabble reach`` without ``--robot`` prints them."""
+        return _inverse(self._m, x, self.n)
+
+    def to_json(self) -> str:
+        """The file's text, as ``goalbabble`` writes it."""
+        return self._m.json()
+
+
+def _inverse(native: Any, x: Any, n: int) -> np.ndarray:
+    a = _finite(_floats(x, "x", (1, 2)), "x")
+    if a.shape[-1] != n:
+        raise InputError(f"x should have {n} values per target, but has {a.shape[-1]}")
+    if a.ndim == 1:
+        return native.inverse(a[None, :])[0]
+    return native.inverse(a)
+
+
+def load(path: PathLike) -> Model:
+    """Reads a ``model.json`` written by ``goalbabble run`` or :meth:`GoalBabbler.save`."""
+    p = os.fspath(path)
+    try:
+        with open(p, encoding="utf-8") as f:
+            text = f.read()
+    except OSError as e:
+        raise FileError(f"cannot read {p}: {e.strerror or e}") from None
+    return Model(_native.Model.parse(text, p))
+
+
+def _restore(state: str) -> "GoalBabbler":
+    b = GoalBabbler.__new__(GoalBabbler)
+    b._b = _native.Babbler.restore(state)
+    return b
+
+
+class GoalBabbler:
+    """The goal-babbling learner of a config (docs/design.md §1): it proposes joint commands and
+    learns from where the hand went.
+
+    Build it from a preset name (``"planar10"``, ``"baxter-default"``, … see :func:`presets`), a
+    TOML config file, and overrides of any config field as a dict (``{"llm.eta": 0.5}`` or nested
+    ``{"llm": {"eta": 0.5}}``) or keywords with ``__`` for the dot (``schedule__epochs=10``); the
+    same fields and checks as ``goalbabble run`` (a bad value raises :class:`ConfigError` with the
+    CLI's message). ``seed`` defaults to the config's, ``repetition`` to 0 (the CLI's first run).
+
+    The loop: ``q = gb.next_command()``, execute ``q``, ``gb.observe(x)`` with the observed hand
+    position (or ``gb.refused()`` / ``gb.failed()``); :meth:`step` does both with a callable
+    ``robot(q) -> x``. Every 100 (``schedule.samples_per_epoch``) samples an epoch ends (replay,
+    phases). Nothing that raises changes what was learned.
+    """
+
+    def __init__(
+        self,
+        preset: Optional[str] = None,
+        config: Optional[PathLike] = None,
+        overrides: Optional[Mapping[str, Any]] = None,
+        *,
+        seed: Optional[int] = None,
+        repetition: int = 0,
+        **fields: Any,
+    ) -> None:
+        self._b = _native.Babbler(preset, _path(config), _overrides(overrides, fields), seed, int(repetition))
+
+    # The loop.
+    def next_command(self) -> np.ndarray:
+        """The joint command to execute next (a fresh array of ``m`` values, within the joint
+        limits); asking again before :meth:`observe` gives the same command."""
+        return self._b.next_command()
+
+    def observe(self, x: Any) -> Dict[str, Any]:
+        """Learns where the hand went after the last command: ``x`` of ``n`` finite values (m).
+        Returns what the sample did: ``step`` ("goal" or "home"), ``goal``, ``learned``,
+        ``weight``, ``grew``, ``trial_goal`` / ``trial_error`` (when a goal trial ended) and
+        ``epoch_ended``. A position of the wrong size or with NaN raises :class:`InputError` and
+        leaves the command pending."""
+        return self._b.observe(_floats(x, "x", (1,)))
+
+    def refused(self, reason: str = "refused") -> Dict[str, Any]:
+        """The robot declined the last command (not learned; the movement goes on). Too many in a
+        row raise :class:`RobotError`."""
+        return self._b.skip(False, str(reason))
+
+    def failed(self, reason: str = "failed") -> Dict[str, Any]:
+        """The last command failed (an error reply, a timeout); treated like a refusal."""
+        return self._b.skip(True, str(reason))
+
+    def step(self, robot: Callable[[np.ndarray], Any]) -> Dict[str, Any]:
+        """One sample on ``robot``, any callable ``q -> x`` (a simulator, a lab's client):
+        :meth:`next_command`, ``robot(q)``, :meth:`observe`. An exception from ``robot`` propagates
+        and nothing is learned (the command stays pending)."""
+        q = self._b.next_command()
+        return self.observe(robot(q))
+
+    def babble(self, robot: Callable[[np.ndarray], Any], samples: int) -> int:
+        """``samples`` learned samples on ``robot`` (refusals are not counted); returns the
+        samples learned so far in all."""
+        target = self.samples + int(samples)
+        while self.samples < target:
+            self.step(robot)
+        return self.samples
+
+    def end_epoch(self) -> None:
+        """Ends the epoch in progress now (replay, the guard's check); epochs end by themselves."""
+        self._b.end_epoch()
+
+    # Queries.
+    def inverse(self, x: Any) -> np.ndarray:
+        """``clip(g(x))``: the learned posture for target ``x`` (shape ``(n,)`` → ``(m,)``), or one
+        row per target of an ``(N, n)`` array (→ ``(N, m)``)."""
+        return _inverse(self._b, x, self.n)
+
+    def inverse_from(self, x: Any, q0: Any) -> Dict[str, Any]:
+        """The OARBF's solution for target ``x`` by output feedback from posture ``q0`` (associative
+        goal babbling; which solution depends on the start): ``{"q", "converged", "iterations"}``.
+        Raises :class:`InputError` without an OARBF (``oarbf.enabled``)."""
+        a = _finite(_floats(x, "x", (1,)), "x")
+        b = _finite(_floats(q0, "q0", (1,)), "q0")
+        q, converged, iterations = self._b.inverse_from(a, b)
+        return {"q": q, "converged": converged, "iterations": iterations}
+
+    # Files.
+    def save(self, path: PathLike) -> None:
+        """Writes ``model.json``, the same file ``goalbabble run`` writes (``goalbabble reach`` and
+        :func:`load` read it)."""
+        p = os.fspath(path)
+        text = self._b.model_json()
+        try:
+            tmp = p + ".tmp"
+            with open(tmp, "w", encoding="utf-8") as f:
+                f.write(text)
+            os.replace(tmp, p)
+        except OSError as e:
+            raise FileError(f"cannot write {p}: {e.strerror or e}") from None
+
+    load = staticmethod(load)
+
+    def __reduce__(self) -> Any:
+        # The whole state (config, seed, every learner, random streams): a copy continues exactly.
+        return (_restore, (self._b.state(),))
+
+    # What it is.
+    @property
+    def n(self) -> int:
+        """Task dimensions (the size of a position)."""
+        return self._b.n
+
+    @property
+    def m(self) -> int:
+        """Joints (the size of a command)."""
+        return self._b.m
+
+    @property
+    def samples(self) -> int:
+        """Samples learned so far."""
+        return self._b.samples
+
+    @property
+    def refusals(self) -> int:
+        """Commands refused or failed so far."""
+        return self._b.refusals
+
+    @property
+    def trials(self) -> int:
+        """Goal trials ended so far."""
+        return self._b.trials
+
+    @property
+    def epochs(self) -> int:
+        """Epochs ended so far."""
+        return self._b.epochs
+
+    @property
+    def phase(self) -> int:
+        """The phase in progress (associative goal babbling; 0 otherwise)."""
+        return self._b.phase
+
+    @property
+    def prototypes(self) -> int:
+        """The LLM's prototypes."""
+        return self._b.prototypes
+
+    @property
+    def name(self) -> str:
+        """The config's name."""
+        return self._b.name
+
+    @property
+    def config(self) -> Dict[str, Any]:
+        """The whole merged config, as ``goalbabble config`` prints it (a dict)."""
+        return json.loads(self._b.config_json())
+
+    def targets(self, which: str = "train") -> np.ndarray:
+        """The config's ``"train"`` (validation), ``"test"`` or ``"goals"`` targets, ``(N, n)``."""
+        return self._b.targets(which)
+
+    def __repr__(self) -> str:
+        return f"GoalBabbler({self.name!r}, n={self.n}, m={self.m}, samples={self.samples}, epochs={self.epochs})"
+
+
+def run(
+    preset: Optional[str] = None,
+    config: Optional[PathLike] = None,
+    overrides: Optional[Mapping[str, Any]] = None,
+    *,
+    reps: int = 1,
+    seed: Optional[int] = None,
+    out: Optional[PathLike] = None,
+    **fields: Any,
+) -> Union[Dict[str, Any], List[Dict[str, Any]]]:
+    """Runs a config on its simulated body, as ``goalbabble run`` does (the GIL released): one
+    repetition gives ``{"summary": dict, "epochs": list of dicts}`` (``summary.json`` and
+    ``epochs.csv`` as Python objects; ``pandas.DataFrame(result["epochs"])`` takes them as they
+    are), ``reps > 1`` a list of those. With ``out`` every result file is written there
+    (repetitions in ``rep-NNN`` folders). Ctrl-C raises ``KeyboardInterrupt`` within a moment,
+    after writing what was learned."""
+    if int(reps) < 1:
+        raise ConfigError(f"reps should be at least 1, but is {reps}")
+    outcomes = _native.run(preset, _path(config), _overrides(overrides, fields), int(reps), seed, _path(out))
+    results = [{"summary": json.loads(s), "epochs": json.loads(e)} for s, e in outcomes]
+    return results[0] if int(reps) == 1 else results
+
+
+def table1(
+    methods: Optional[Sequence[str]] = None,
+    *,
+    reps: int = 20,
+    seed: int = 1,
+    learner: str = "paper",
+    overrides: Optional[Mapping[str, Any]] = None,
+    **fields: Any,
+) -> List[Dict[str, Any]]:
+    """The paper's Table I (``goalbabble table1``): one dict per row (``table1.csv``'s columns),
+    ``reps`` repetitions of ``seed`` each; ``methods`` picks rows (``"random"``,
+    ``"interest"``, …, default all), ``learner="goalbabble"`` gives every row goalbabble's
+    learner. Repetitions run one after the other here (the CLI runs them in parallel)."""
+    if int(reps) < 1:
+        raise ConfigError(f"reps should be at least 1, but is {reps}")
+    keys = None if methods is None else [str(m) for m in methods]
+    return json.loads(_native.table1(keys, int(reps), int(seed), str(learner), _overrides(overrides, fields)))
+
+
+def fk(robot: str, q: Any) -> np.ndarray:
+    """Hand positions of a robot (a preset's name, ``"baxter-left"``, ``"urdf:PATH#END_LINK"``)
+    at posture ``q`` (``(m,)`` → ``(n,)``) or at every row of an ``(N, m)`` array (→ ``(N, n)``)."""
+    a = _finite(_floats(q, "q", (1, 2)), "q")
+    if a.ndim == 1:
+        return _native.fk(str(robot), a[None, :])[0]
+    return _native.fk(str(robot), a)
+
+
+def init_config(
+    robot: str,
+    *,
+    home_q: Optional[Sequence[float]] = None,
+    noise: Optional[float] = None,
+    name: Optional[str] = None,
+    directory: PathLike = ".",
+) -> str:
+    """``goalbabble init``: the text of a commented config for ``robot`` (``"urdf:ARM.urdf#LINK"``,
+    ``"baxter-left"``, a preset's name) that runs as it is — its workspace, goals, test targets and
+    goalbabble's defaults scaled to the arm. ``directory`` is where the file will be written
+    (relative URDF paths are resolved from there). Write it to a file and pass it as ``config``."""
+    q = None if home_q is None else [float(v) for v in home_q]
+    return _native.init_config(str(robot), q, None if noise is None else float(noise), name, os.fspath(directory))
+
+
+def presets() -> List[str]:
+    """The names of the embedded presets."""
+    return _native.preset_toml(None).split("\n")
+
+
+def preset_toml(name: str) -> str:
+    """A preset's whole TOML, with comments (``goalbabble config --preset NAME``)."""
+    return _native.preset_toml(str(name))

@@ -1,0 +1,564 @@
+//! `goalbabble._native`: the Python extension under `import goalbabble` (docs/python.md). A thin
+//! layer: configs are checked by `goalbabble_lab::config` exactly as the CLI checks them, the
+//! babbler is `goalbabble::GoalBabbler`, runs are `goalbabble_lab::run`, files are the lab's
+//! typed schemas. The Python package (`python/goalbabble/__init__.py`) converts arrays and
+//! documents the API; errors are raised as its exception classes with the CLI's messages.
+
+use std::cell::Cell;
+use std::path::PathBuf;
+use std::time::Instant;
+
+use numpy::{PyArray1, PyArray2, PyArrayMethods, PyReadonlyArray1, PyReadonlyArray2, PyUntypedArrayMethods};
+use pyo3::prelude::*;
+use pyo3::types::PyDict;
+
+use goalbabble::body::Body as _;
+use goalbabble::{GoalBabbler, GoalBabblerState, Observation, Outcome, StepKind};
+use goalbabble_lab::files::model::ModelFile;
+use goalbabble_lab::files::summary::SummaryFile;
+use goalbabble_lab::run::{drive, sim_body, Ended, Observer, Run};
+use goalbabble_lab::{config, results, Prepared, RunError, RunResult};
+
+/// The Python exception class `goalbabble.<name>` raised with `message`.
+fn error(py: Python<'_>, name: &str, message: impl Into<String>) -> PyErr {
+    let message = message.into();
+    let class = py
+        .import("goalbabble._errors")
+        .and_then(|m| m.getattr(name))
+        .and_then(|c| c.call1((message.clone(),)));
+    match class {
+        Ok(value) => PyErr::from_value(value),
+        Err(e) => e,
+    }
+}
+
+fn config_error(py: Python<'_>, e: impl std::fmt::Display) -> PyErr {
+    error(py, "ConfigError", e.to_string())
+}
+
+fn input_error(py: Python<'_>, e: impl std::fmt::Display) -> PyErr {
+    error(py, "InputError", e.to_string())
+}
+
+fn file_error(py: Python<'_>, e: impl std::fmt::Display) -> PyErr {
+    error(py, "FileError", e.to_string())
+}
+
+fn run_error(py: Python<'_>, e: RunError) -> PyErr {
+    error(py, "RobotError", e.to_string())
+}
+
+/// A checked config from a preset, a TOML file and `--set` style overrides.
+fn load_config(
+    py: Python<'_>,
+    preset: Option<&str>,
+    config: Option<PathBuf>,
+    overrides: &[String],
+) -> PyResult<Prepared> {
+    let cfg = config::load(config.as_deref(), preset, overrides).map_err(|e| config_error(py, e))?;
+    Prepared::new(cfg).map_err(|e| config_error(py, e))
+}
+
+fn observation<'py>(py: Python<'py>, o: &Observation) -> PyResult<Bound<'py, PyDict>> {
+    let d = PyDict::new(py);
+    match o.step {
+        StepKind::Goal { goal } => {
+            d.set_item("step", "goal")?;
+            d.set_item("goal", goal)?;
+        }
+        StepKind::Home => {
+            d.set_item("step", "home")?;
+            d.set_item("goal", py.None())?;
+        }
+    }
+    d.set_item("learned", o.learned)?;
+    d.set_item("weight", o.weight)?;
+    d.set_item("grew", o.grew)?;
+    match o.trial {
+        Some(t) => {
+            d.set_item("trial_goal", t.goal)?;
+            d.set_item("trial_error", t.error)?;
+        }
+        None => {
+            d.set_item("trial_goal", py.None())?;
+            d.set_item("trial_error", py.None())?;
+        }
+    }
+    d.set_item("epoch_ended", o.epoch_ended)?;
+    Ok(d)
+}
+
+/// The native babbler: a checked config, its target sets and a `GoalBabbler`.
+#[pyclass(module = "goalbabble._native", unsendable)]
+struct Babbler {
+    prepared: Prepared,
+    babbler: GoalBabbler,
+    seed: u64,
+    repetition: u64,
+    /// The folder relative file names of the config are resolved from (kept for pickling).
+    dir: PathBuf,
+}
+
+#[pymethods]
+impl Babbler {
+    #[new]
+    #[pyo3(signature = (preset, config, overrides, seed, repetition))]
+    fn new(
+        py: Python<'_>,
+        preset: Option<String>,
+        config: Option<PathBuf>,
+        overrides: Vec<String>,
+        seed: Option<u64>,
+        repetition: u64,
+    ) -> PyResult<Self> {
+        let dir = config
+            .as_deref()
+            .and_then(|p| p.parent())
+            .map(|p| std::path::absolute(p).unwrap_or_else(|_| p.to_path_buf()))
+            .unwrap_or_else(|| std::env::current_dir().unwrap_or_else(|_| PathBuf::from(".")));
+        let prepared = load_config(py, preset.as_deref(), config, &overrides)?;
+        let seed = seed.unwrap_or(prepared.config.seed);
+        let limits = prepared.config.body.model.limits().clone();
+        let babbler = prepared
+            .babbler(seed, repetition, &limits)
+            .map_err(|e| config_error(py, e))?;
+        Ok(Self {
+            prepared,
+            babbler,
+            seed,
+            repetition,
+            dir,
+        })
+    }
+
+    /// A babbler restored from `state()`'s text.
+    #[staticmethod]
+    fn restore(py: Python<'_>, text: &str) -> PyResult<Self> {
+        let v: serde_json::Value = serde_json::from_str(text).map_err(|e| input_error(py, e))?;
+        let field = |k: &str| {
+            v.get(k)
+                .ok_or_else(|| input_error(py, format!("a pickled babbler lacks {k}")))
+        };
+        let toml = field("config")?.as_str().unwrap_or_default().to_string();
+        let dir = PathBuf::from(field("dir")?.as_str().unwrap_or("."));
+        let seed = field("seed")?.as_u64().unwrap_or(1);
+        let repetition = field("repetition")?.as_u64().unwrap_or(0);
+        let cfg = config::check_source(Some((&toml, "the pickled config")), &dir, None, &[])
+            .map_err(|e| config_error(py, e))?;
+        let prepared = Prepared::new(cfg).map_err(|e| config_error(py, e))?;
+        let state: GoalBabblerState =
+            serde_json::from_value(field("state")?.clone()).map_err(|e| input_error(py, e))?;
+        let babbler = GoalBabbler::from_state(state).map_err(|e| input_error(py, e))?;
+        Ok(Self {
+            prepared,
+            babbler,
+            seed,
+            repetition,
+            dir,
+        })
+    }
+
+    /// The whole state as text (config, seed, the babbler's state), for pickling.
+    fn state(&self, py: Python<'_>) -> PyResult<String> {
+        let toml = toml::to_string(&self.prepared.config.raw).map_err(|e| input_error(py, e))?;
+        let state = serde_json::to_value(self.babbler.state()).map_err(|e| input_error(py, e))?;
+        let v = serde_json::json!({
+            "config": toml,
+            "dir": self.dir.display().to_string(),
+            "seed": self.seed,
+            "repetition": self.repetition,
+            "state": state,
+        });
+        Ok(v.to_string())
+    }
+
+    fn next_command<'py>(&mut self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        PyArray1::from_slice(py, self.babbler.next_command())
+    }
+
+    fn observe<'py>(&mut self, py: Python<'py>, x: PyReadonlyArray1<'py, f64>) -> PyResult<Bound<'py, PyDict>> {
+        let x = x.as_slice().map_err(|e| input_error(py, e))?;
+        let o = self
+            .babbler
+            .observe(Outcome::Observed(x))
+            .map_err(|e| input_error(py, e))?;
+        observation(py, &o)
+    }
+
+    fn skip<'py>(&mut self, py: Python<'py>, failed: bool, reason: &str) -> PyResult<Bound<'py, PyDict>> {
+        let outcome = if failed {
+            Outcome::Failed(reason)
+        } else {
+            Outcome::Refused(reason)
+        };
+        let o = self
+            .babbler
+            .observe(outcome)
+            .map_err(|e| error(py, "RobotError", e.to_string()))?;
+        observation(py, &o)
+    }
+
+    fn end_epoch(&mut self, py: Python<'_>) -> PyResult<()> {
+        self.babbler
+            .end_epoch()
+            .map_err(|e| error(py, "RobotError", e.to_string()))
+    }
+
+    fn inverse<'py>(&self, py: Python<'py>, x: PyReadonlyArray2<'py, f64>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        let shape = x.shape();
+        let (rows, n) = (shape[0], shape[1]);
+        let x = x.as_slice().map_err(|e| input_error(py, e))?;
+        let m = self.babbler.m();
+        let mut out = Vec::with_capacity(rows * m);
+        for r in 0..rows {
+            let q = self
+                .babbler
+                .inverse(&x[r * n..(r + 1) * n])
+                .map_err(|e| input_error(py, format!("target {r}: {e}")))?;
+            out.extend_from_slice(&q);
+        }
+        let flat = PyArray1::from_vec(py, out);
+        flat.reshape([rows, m])
+    }
+
+    fn inverse_from<'py>(
+        &mut self,
+        py: Python<'py>,
+        x: PyReadonlyArray1<'py, f64>,
+        q0: PyReadonlyArray1<'py, f64>,
+    ) -> PyResult<(Bound<'py, PyArray1<f64>>, bool, usize)> {
+        let x = x.as_slice().map_err(|e| input_error(py, e))?;
+        let q0 = q0.as_slice().map_err(|e| input_error(py, e))?;
+        let fb = self.babbler.inverse_from(x, q0).map_err(|e| input_error(py, e))?;
+        Ok((PyArray1::from_vec(py, fb.value), fb.converged, fb.iterations))
+    }
+
+    fn model_json(&self) -> String {
+        ModelFile::new(self.prepared.config.raw.body.clone(), self.babbler.to_model()).to_json()
+    }
+
+    fn config_json(&self, py: Python<'_>) -> PyResult<String> {
+        serde_json::to_string(&self.prepared.config.raw).map_err(|e| input_error(py, e))
+    }
+
+    fn targets<'py>(&self, py: Python<'py>, which: &str) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        let t = match which {
+            "train" => &self.prepared.train,
+            "test" => &self.prepared.test,
+            "goals" => &self.prepared.goals,
+            _ => {
+                return Err(input_error(
+                    py,
+                    format!("which should be train, test or goals, but is {which:?}"),
+                ))
+            }
+        };
+        let flat: Vec<f64> = t.iter().flatten().copied().collect();
+        PyArray1::from_vec(py, flat).reshape([t.len(), t.n()])
+    }
+
+    #[getter]
+    fn n(&self) -> usize {
+        self.babbler.n()
+    }
+    #[getter]
+    fn m(&self) -> usize {
+        self.babbler.m()
+    }
+    #[getter]
+    fn samples(&self) -> u64 {
+        self.babbler.samples()
+    }
+    #[getter]
+    fn refusals(&self) -> u64 {
+        self.babbler.refused()
+    }
+    #[getter]
+    fn trials(&self) -> u64 {
+        self.babbler.trials()
+    }
+    #[getter]
+    fn epochs(&self) -> usize {
+        self.babbler.epochs()
+    }
+    #[getter]
+    fn samples_in_epoch(&self) -> usize {
+        self.babbler.samples_in_epoch()
+    }
+    #[getter]
+    fn phase(&self) -> usize {
+        self.babbler.phase()
+    }
+    #[getter]
+    fn prototypes(&self) -> usize {
+        self.babbler.llm().prototypes()
+    }
+    #[getter]
+    fn name(&self) -> String {
+        self.prepared.config.name.clone()
+    }
+}
+
+/// A saved `model.json`, read back: its inverse estimate (the memory's if it has one, else the
+/// LLM's).
+#[pyclass(module = "goalbabble._native", unsendable)]
+struct Model {
+    loaded: goalbabble_lab::files::model::LoadedModel,
+}
+
+#[pymethods]
+impl Model {
+    #[staticmethod]
+    fn parse(py: Python<'_>, text: &str, source: &str) -> PyResult<Self> {
+        let loaded = ModelFile::parse(text, source).map_err(|e| file_error(py, e))?;
+        Ok(Self { loaded })
+    }
+
+    #[getter]
+    fn n(&self) -> usize {
+        self.loaded.llm.n()
+    }
+    #[getter]
+    fn m(&self) -> usize {
+        self.loaded.llm.m()
+    }
+
+    fn inverse<'py>(&self, py: Python<'py>, x: PyReadonlyArray2<'py, f64>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        let shape = x.shape();
+        let (rows, n) = (shape[0], shape[1]);
+        let x = x.as_slice().map_err(|e| input_error(py, e))?;
+        let m = self.m();
+        let mut out = Vec::with_capacity(rows * m);
+        for r in 0..rows {
+            let t = &x[r * n..(r + 1) * n];
+            let q = match &self.loaded.memory {
+                Some(mem) => mem.query(t).map_err(|e| input_error(py, e))?,
+                None => self.loaded.llm.query(t).map_err(|e| input_error(py, e))?,
+            };
+            out.extend_from_slice(&q);
+        }
+        PyArray1::from_vec(py, out).reshape([rows, m])
+    }
+
+    fn json(&self) -> String {
+        self.loaded.file.to_json()
+    }
+}
+
+/// Checks Ctrl-C every `every` samples with the GIL taken for a moment; remembers that it came.
+struct Interrupt {
+    every: u64,
+    count: Cell<u64>,
+    interrupted: Cell<bool>,
+}
+
+impl Observer for Interrupt {
+    fn stop(&self) -> bool {
+        if self.interrupted.get() {
+            return true;
+        }
+        let c = self.count.get() + 1;
+        self.count.set(c);
+        if !c.is_multiple_of(self.every) {
+            return false;
+        }
+        // The KeyboardInterrupt is raised again by the caller, once the run is saved.
+        let hit = Python::attach(|py| py.check_signals().is_err());
+        self.interrupted.set(hit);
+        hit
+    }
+}
+
+/// One repetition on the config's simulated body (call it with the GIL released): its result,
+/// wall time and whether Ctrl-C stopped it (what was learned until then is in the result).
+fn one_run(prepared: &Prepared, seed: u64, rep: u64) -> Result<(RunResult, f64, bool), RunError> {
+    let start = Instant::now();
+    let mut observer = Interrupt {
+        every: 2000,
+        count: Cell::new(0),
+        interrupted: Cell::new(false),
+    };
+    let mut body = sim_body(prepared, seed, rep)?;
+    let mut run = Run::new(prepared, seed, rep, body.limits())?;
+    let ended = drive(&mut run, &mut body, &mut observer)?;
+    Ok((run.finish(), start.elapsed().as_secs_f64(), ended == Ended::Interrupted))
+}
+
+/// `run`: repetitions of a config on its simulated body, the GIL released; with `out`, every
+/// result file written (repetitions in `rep-NNN` folders). Returns `[(summary_json,
+/// epochs_json)]`; Ctrl-C raises `KeyboardInterrupt` after saving what was learned.
+#[pyfunction]
+#[pyo3(signature = (preset, config, overrides, reps, seed, out))]
+fn run(
+    py: Python<'_>,
+    preset: Option<String>,
+    config: Option<PathBuf>,
+    overrides: Vec<String>,
+    reps: u64,
+    seed: Option<u64>,
+    out: Option<PathBuf>,
+) -> PyResult<Vec<(String, String)>> {
+    let prepared = load_config(py, preset.as_deref(), config, &overrides)?;
+    let seed = seed.unwrap_or(prepared.config.seed);
+    let mut outcomes = Vec::new();
+    for rep in 0..reps {
+        let (res, wall, interrupted) = py
+            .detach(|| one_run(&prepared, seed, rep))
+            .map_err(|e| run_error(py, e))?;
+        let dir = out
+            .as_ref()
+            .map(|d| if reps > 1 { results::rep_dir(d, rep) } else { d.clone() });
+        let summary = match &dir {
+            Some(d) => {
+                std::fs::create_dir_all(d)
+                    .map_err(|e| file_error(py, format!("cannot create {}: {e}", d.display())))?;
+                results::write_run(d, &prepared, seed, rep, &res, wall).map_err(|e| file_error(py, e))?
+            }
+            None => results::summary(&prepared, seed, rep, &res, wall),
+        };
+        let epochs = serde_json::to_string(&res.epochs).map_err(|e| input_error(py, e))?;
+        outcomes.push((SummaryFile::Run(summary).to_json(), epochs));
+        if interrupted {
+            let kept = dir.map(|d| format!(" in {}", d.display())).unwrap_or_default();
+            return Err(pyo3::exceptions::PyKeyboardInterrupt::new_err(format!(
+                "interrupted in repetition {rep} after {} samples; what was learned is kept{kept}",
+                res.samples
+            )));
+        }
+    }
+    Ok(outcomes)
+}
+
+/// `table1`: Table I's rows (`methods`, default all) over `reps` repetitions of `seed` on each
+/// row's preset, the paper's learner or goalbabble's (`learner = "goalbabble"`), the GIL
+/// released; returns the rows as JSON (`table1.csv`'s columns). Ctrl-C raises
+/// `KeyboardInterrupt`.
+#[pyfunction]
+#[pyo3(signature = (methods, reps, seed, learner, overrides))]
+fn table1(
+    py: Python<'_>,
+    methods: Option<Vec<String>>,
+    reps: u64,
+    seed: u64,
+    learner: &str,
+    overrides: Vec<String>,
+) -> PyResult<String> {
+    use goalbabble_lab::table1::{self as t1, Learner, METHODS};
+    let learner = match learner {
+        "paper" => Learner::Paper,
+        "goalbabble" => Learner::Goalbabble,
+        other => {
+            return Err(config_error(
+                py,
+                format!("learner should be \"paper\" or \"goalbabble\", but is {other:?}"),
+            ))
+        }
+    };
+    let chosen: Vec<&t1::Method> = match &methods {
+        None => METHODS.iter().collect(),
+        Some(keys) => keys
+            .iter()
+            .map(|k| {
+                t1::method(k).ok_or_else(|| {
+                    let all: Vec<&str> = METHODS.iter().map(|m| m.key).collect();
+                    config_error(
+                        py,
+                        format!("methods: {k:?} is not a Table I row; the rows are {}", all.join(", ")),
+                    )
+                })
+            })
+            .collect::<PyResult<_>>()?,
+    };
+    let mut rows = Vec::new();
+    for m in chosen {
+        let mut ov = t1::learner_overrides(m, learner).map_err(|e| config_error(py, e))?;
+        ov.extend(overrides.iter().cloned());
+        let prepared = load_config(py, Some(m.preset), None, &ov)?;
+        let mut records = Vec::new();
+        for rep in 0..reps {
+            let (res, wall, interrupted) = py
+                .detach(|| one_run(&prepared, seed, rep))
+                .map_err(|e| run_error(py, e))?;
+            if interrupted {
+                return Err(pyo3::exceptions::PyKeyboardInterrupt::new_err(format!(
+                    "interrupted in row {} repetition {rep}",
+                    m.key
+                )));
+            }
+            records.push(results::Rep::of(&prepared, seed, rep, &res, wall));
+        }
+        rows.push(t1::row(m, &records));
+    }
+    serde_json::to_string(&rows).map_err(|e| input_error(py, e))
+}
+
+/// `fk`: hand positions of postures `q` (rows) of a robot spec (a preset's name, `baxter-left`,
+/// `urdf:PATH#END_LINK`).
+#[pyfunction]
+fn fk<'py>(py: Python<'py>, robot: &str, q: PyReadonlyArray2<'py, f64>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+    let body = config::body_spec(robot).map_err(|e| config_error(py, e))?;
+    let model = body.model;
+    let shape = q.shape();
+    let (rows, m) = (shape[0], shape[1]);
+    if m != model.m() {
+        return Err(input_error(
+            py,
+            format!("q should have {} columns (the robot's joints), but has {m}", model.m()),
+        ));
+    }
+    let q = q.as_slice().map_err(|e| input_error(py, e))?;
+    let n = model.n();
+    let mut out = vec![0.0; rows * n];
+    for r in 0..rows {
+        model
+            .fk(&q[r * m..(r + 1) * m], &mut out[r * n..(r + 1) * n])
+            .map_err(|e| input_error(py, format!("row {r}: {e}")))?;
+    }
+    PyArray1::from_vec(py, out).reshape([rows, n])
+}
+
+/// `goalbabble init`: a commented config for a robot spec that runs as it is (its TOML text),
+/// optionally with a home posture and observation noise.
+#[pyfunction]
+#[pyo3(signature = (robot, home_q, noise, name, dir))]
+fn init_config(
+    py: Python<'_>,
+    robot: String,
+    home_q: Option<Vec<f64>>,
+    noise: Option<f64>,
+    name: Option<String>,
+    dir: PathBuf,
+) -> PyResult<String> {
+    let opts = goalbabble_lab::init::InitOptions {
+        robot,
+        home_q,
+        noise,
+        name,
+        ..Default::default()
+    };
+    let made = goalbabble_lab::init::init(&opts, &dir).map_err(|e| config_error(py, e))?;
+    Ok(made.toml)
+}
+
+/// A preset's whole TOML, or the list of presets with `name = None`.
+#[pyfunction]
+#[pyo3(signature = (name=None))]
+fn preset_toml(py: Python<'_>, name: Option<&str>) -> PyResult<String> {
+    match name {
+        Some(n) => config::preset_toml(n).map_err(|e| config_error(py, e)),
+        None => Ok(config::PRESETS.iter().map(|p| p.name).collect::<Vec<_>>().join("\n")),
+    }
+}
+
+/// The extension module.
+#[pymodule]
+fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_class::<Babbler>()?;
+    m.add_class::<Model>()?;
+    m.add_function(wrap_pyfunction!(run, m)?)?;
+    m.add_function(wrap_pyfunction!(fk, m)?)?;
+    m.add_function(wrap_pyfunction!(table1, m)?)?;
+    m.add_function(wrap_pyfunction!(init_config, m)?)?;
+    m.add_function(wrap_pyfunction!(preset_toml, m)?)?;
+    Ok(())
+}
