@@ -334,17 +334,19 @@ def run(
     reps: int = 1,
     seed: Optional[int] = None,
     out: Optional[PathLike] = None,
+    force: bool = False,
     **fields: Any,
 ) -> Union[Dict[str, Any], List[Dict[str, Any]]]:
     """Runs a config on its simulated body, as ``goalbabble run`` does (the GIL released): one
     repetition gives ``{"summary": dict, "epochs": list of dicts}`` (``summary.json`` and
     ``epochs.csv`` as Python objects; ``pandas.DataFrame(result["epochs"])`` takes them as they
-    are), ``reps > 1`` a list of those. With ``out`` every result file is written there
-    (repetitions in ``rep-NNN`` folders). Ctrl-C raises ``KeyboardInterrupt`` within a moment,
-    after writing what was learned."""
+    are), ``reps > 1`` a list of those. With ``out`` every result file is written there, as the
+    CLI writes them (repetitions in ``rep-NNN`` folders, their means beside); a folder that holds
+    another run raises :class:`FileError` unless ``force``. Ctrl-C raises ``KeyboardInterrupt``
+    within a moment, after writing what was learned."""
     if int(reps) < 1:
         raise ConfigError(f"reps should be at least 1, but is {reps}")
-    outcomes = _native.run(preset, _path(config), _overrides(overrides, fields), int(reps), seed, _path(out))
+    outcomes = _native.run(preset, _path(config), _overrides(overrides, fields), int(reps), seed, _path(out), bool(force))
     results = [{"summary": json.loads(s), "epochs": json.loads(e)} for s, e in outcomes]
     return results[0] if int(reps) == 1 else results
 

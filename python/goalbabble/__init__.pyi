@@ -81,6 +81,7 @@ def run(
     reps: int = 1,
     seed: Optional[int] = None,
     out: Optional[PathLike] = None,
+    force: bool = False,
     **fields: Any,
 ) -> Union[Dict[str, Any], List[Dict[str, Any]]]: ...
 def table1(

@@ -385,10 +385,13 @@ fn one_run(prepared: &Prepared, seed: u64, rep: u64) -> Result<(RunResult, f64, 
 }
 
 /// `run`: repetitions of a config on its simulated body, the GIL released; with `out`, every
-/// result file written (repetitions in `rep-NNN` folders). Returns `[(summary_json,
-/// epochs_json)]`; Ctrl-C raises `KeyboardInterrupt` after saving what was learned.
+/// result file written as `goalbabble run` writes them (repetitions in `rep-NNN` folders and
+/// their aggregate files; a folder holding another run is refused unless `force`). Returns
+/// `[(summary_json, epochs_json)]`; Ctrl-C raises `KeyboardInterrupt` after saving what was
+/// learned.
 #[pyfunction]
-#[pyo3(signature = (preset, config, overrides, reps, seed, out))]
+#[pyo3(signature = (preset, config, overrides, reps, seed, out, force))]
+#[allow(clippy::too_many_arguments)]
 fn run(
     py: Python<'_>,
     preset: Option<String>,
@@ -397,10 +400,15 @@ fn run(
     reps: u64,
     seed: Option<u64>,
     out: Option<PathBuf>,
+    force: bool,
 ) -> PyResult<Vec<(String, String)>> {
     let prepared = load_config(py, preset.as_deref(), config, &overrides)?;
     let seed = seed.unwrap_or(prepared.config.seed);
+    if let Some(d) = &out {
+        goalbabble_lab::folders::claim(d, force).map_err(|e| file_error(py, e))?;
+    }
     let mut outcomes = Vec::new();
+    let mut records = Vec::new();
     for rep in 0..reps {
         let (res, wall, interrupted) = py
             .detach(|| one_run(&prepared, seed, rep))
@@ -417,6 +425,10 @@ fn run(
             None => results::summary(&prepared, seed, rep, &res, wall),
         };
         let epochs = serde_json::to_string(&res.epochs).map_err(|e| input_error(py, e))?;
+        records.push(results::Rep {
+            summary: summary.clone(),
+            epochs: res.epochs.clone(),
+        });
         outcomes.push((SummaryFile::Run(summary).to_json(), epochs));
         if interrupted {
             let kept = dir.map(|d| format!(" in {}", d.display())).unwrap_or_default();
@@ -425,6 +437,10 @@ fn run(
                 res.samples
             )));
         }
+    }
+    if let (Some(d), true) = (&out, reps > 1) {
+        let cfg = &prepared.config;
+        results::write_reps(d, &cfg.name, &cfg.raw, seed, &records).map_err(|e| file_error(py, e))?;
     }
     Ok(outcomes)
 }

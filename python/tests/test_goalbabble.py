@@ -185,8 +185,13 @@ def test_run_returns_the_results_as_python_objects(tmp_path):
     assert len(epochs) == 11 and epochs[-1]["samples"] == 1000
     assert set(epochs[0]) >= {"epoch", "samples", "val_rmse_m"}
     assert (tmp_path / "r" / "model.json").exists()
-    reps = gb.run("planar10", schedule__epochs=2, reps=2, seed=5)
+    with pytest.raises(gb.FileError, match="holds"):
+        gb.run("planar10", schedule__epochs=2, out=tmp_path / "r")
+    gb.run("planar10", schedule__epochs=2, out=tmp_path / "r", force=True)
+    reps = gb.run("planar10", schedule__epochs=2, reps=2, seed=5, out=tmp_path / "reps")
     assert [r["summary"]["repetition"] for r in reps] == [0, 1]
+    assert (tmp_path / "reps" / "rep-001" / "model.json").exists()
+    assert (tmp_path / "reps" / "reps.csv").exists()
     x = gb.fk("planar10", np.zeros((3, 10)))
     np.testing.assert_allclose(x, [[0.0, 1.0]] * 3, atol=1e-12)
     rows = gb.table1(["random"], reps=1, schedule__epochs=5)
