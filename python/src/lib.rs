@@ -59,6 +59,24 @@ fn load_config(
     Prepared::new(cfg).map_err(|e| config_error(py, e))
 }
 
+/// `f(row)` for every row of `x`, each answer `cols` values long, as an `(rows, cols)` array; an
+/// error names its row.
+fn map_rows<'py>(
+    py: Python<'py>,
+    x: &PyReadonlyArray2<'py, f64>,
+    cols: usize,
+    mut f: impl FnMut(&[f64], &mut [f64]) -> Result<(), String>,
+) -> PyResult<Bound<'py, PyArray2<f64>>> {
+    let (rows, n) = (x.shape()[0], x.shape()[1]);
+    let x = x.as_slice().map_err(|e| input_error(py, e))?;
+    let mut out = vec![0.0; rows * cols];
+    for r in 0..rows {
+        f(&x[r * n..(r + 1) * n], &mut out[r * cols..(r + 1) * cols])
+            .map_err(|e| input_error(py, format!("row {r}: {e}")))?;
+    }
+    PyArray1::from_vec(py, out).reshape([rows, cols])
+}
+
 fn observation<'py>(py: Python<'py>, o: &Observation) -> PyResult<Bound<'py, PyDict>> {
     let d = PyDict::new(py);
     match o.step {
@@ -205,20 +223,10 @@ impl Babbler {
     }
 
     fn inverse<'py>(&self, py: Python<'py>, x: PyReadonlyArray2<'py, f64>) -> PyResult<Bound<'py, PyArray2<f64>>> {
-        let shape = x.shape();
-        let (rows, n) = (shape[0], shape[1]);
-        let x = x.as_slice().map_err(|e| input_error(py, e))?;
-        let m = self.babbler.m();
-        let mut out = Vec::with_capacity(rows * m);
-        for r in 0..rows {
-            let q = self
-                .babbler
-                .inverse(&x[r * n..(r + 1) * n])
-                .map_err(|e| input_error(py, format!("target {r}: {e}")))?;
-            out.extend_from_slice(&q);
-        }
-        let flat = PyArray1::from_vec(py, out);
-        flat.reshape([rows, m])
+        map_rows(py, &x, self.babbler.m(), |t, q| {
+            q.copy_from_slice(&self.babbler.inverse(t).map_err(|e| e.to_string())?);
+            Ok(())
+        })
     }
 
     fn inverse_from<'py>(
@@ -324,20 +332,14 @@ impl Model {
     }
 
     fn inverse<'py>(&self, py: Python<'py>, x: PyReadonlyArray2<'py, f64>) -> PyResult<Bound<'py, PyArray2<f64>>> {
-        let shape = x.shape();
-        let (rows, n) = (shape[0], shape[1]);
-        let x = x.as_slice().map_err(|e| input_error(py, e))?;
-        let m = self.m();
-        let mut out = Vec::with_capacity(rows * m);
-        for r in 0..rows {
-            let t = &x[r * n..(r + 1) * n];
-            let q = match &self.loaded.memory {
-                Some(mem) => mem.query(t).map_err(|e| input_error(py, e))?,
-                None => self.loaded.llm.query(t).map_err(|e| input_error(py, e))?,
+        map_rows(py, &x, self.m(), |t, q| {
+            let answer = match &self.loaded.memory {
+                Some(mem) => mem.query(t).map_err(|e| e.to_string())?,
+                None => self.loaded.llm.query(t).map_err(|e| e.to_string())?,
             };
-            out.extend_from_slice(&q);
-        }
-        PyArray1::from_vec(py, out).reshape([rows, m])
+            q.copy_from_slice(&answer);
+            Ok(())
+        })
     }
 
     fn json(&self) -> String {
@@ -514,23 +516,14 @@ fn table1(
 fn fk<'py>(py: Python<'py>, robot: &str, q: PyReadonlyArray2<'py, f64>) -> PyResult<Bound<'py, PyArray2<f64>>> {
     let body = config::body_spec(robot).map_err(|e| config_error(py, e))?;
     let model = body.model;
-    let shape = q.shape();
-    let (rows, m) = (shape[0], shape[1]);
+    let m = q.shape()[1];
     if m != model.m() {
         return Err(input_error(
             py,
             format!("q should have {} columns (the robot's joints), but has {m}", model.m()),
         ));
     }
-    let q = q.as_slice().map_err(|e| input_error(py, e))?;
-    let n = model.n();
-    let mut out = vec![0.0; rows * n];
-    for r in 0..rows {
-        model
-            .fk(&q[r * m..(r + 1) * m], &mut out[r * n..(r + 1) * n])
-            .map_err(|e| input_error(py, format!("row {r}: {e}")))?;
-    }
-    PyArray1::from_vec(py, out).reshape([rows, n])
+    map_rows(py, &q, model.n(), |qr, x| model.fk(qr, x).map_err(|e| e.to_string()))
 }
 
 /// `goalbabble init`: a commented config for a robot spec that runs as it is (its TOML text),
