@@ -157,9 +157,10 @@ fn goalbabbles_network_is_accurate_with_a_hundred_neurons_and_judged_every_epoch
 }
 
 /// Issue 14: Baxter AGB from the paper's two homes with its budget (5 epochs of 1 000 samples per
-/// phase, replay), goalbabble's network (baxter-agb-default), 8 repetitions on seed 11: measured
-/// 3.3 mm mean test RMSE over both homes (every repetition 2.7–4.7 mm), at least 99.1 % of each
-/// repetition's queries in their home's branch (the paper's network: about 20–35 mm, 50 %).
+/// phase, replay), goalbabble's network (baxter-agb-default, anchored Newton queries), 8
+/// repetitions on seed 11: every query of every repetition in its home's branch (20 repetitions
+/// each of seeds 1, 11 and 2001: all of them; without the anchor 8 of 2 280 were not) and a mean
+/// test RMSE over both homes of about 4 mm (the paper's network: about 20–35 mm, 50 %).
 #[test]
 fn baxter_agb_default_reaches_the_papers_accuracy_from_both_homes() {
     let p = Prepared::new(config::load(None, Some("baxter-agb-default"), &[]).unwrap()).unwrap();
@@ -175,5 +176,5 @@ fn baxter_agb_default_reaches_the_papers_accuracy_from_both_homes() {
         mean < 0.0086,
         "mean test RMSE {mean} m (the paper's worst targets: 8.6 mm)"
     );
-    assert!(lowest >= 0.98, "lowest consistency {lowest}");
+    assert_eq!(lowest, 1.0, "lowest consistency {lowest}: an inconsistent query");
 }

@@ -450,6 +450,17 @@ pub struct RawOarbf {
     /// The validation of every epoch queries the OARBF from every home on at most this many
     /// training targets, evenly spaced (the final evaluation queries them all).
     pub epoch_targets: usize,
+    /// Newton queries: the weight of the pull towards the start posture (0: none;
+    /// docs/design.md §14).
+    #[serde(skip_serializing_if = "is_zero")]
+    pub anchor: f64,
+    /// The anchor's decay per iteration, in (0, 1].
+    #[serde(skip_serializing_if = "is_default_anchor_decay")]
+    pub anchor_decay: f64,
+}
+
+fn is_default_anchor_decay(v: &f64) -> bool {
+    *v == goalbabble::learner::oarbf::DEFAULT_ANCHOR_DECAY
 }
 
 fn is_fixed_point(q: &OarbfQuery) -> bool {
@@ -482,6 +493,8 @@ impl Default for RawOarbf {
             forgetting: 1.0,
             query: OarbfQuery::FixedPoint,
             epoch_targets: 16,
+            anchor: 0.0,
+            anchor_decay: goalbabble::learner::oarbf::DEFAULT_ANCHOR_DECAY,
         }
     }
 }
@@ -833,6 +846,8 @@ impl RawConfig {
                 prior: o.prior,
                 forgetting: o.forgetting,
                 query: o.query,
+                anchor: o.anchor,
+                anchor_decay: o.anchor_decay,
             };
             params.check().map_err(|e| ConfigError::Invalid(e.to_string()))?;
             Some(OarbfConfig {
@@ -1220,6 +1235,8 @@ mod tests {
             .contains("oarbf.min_activation should be in (0, 1), but is 2"));
         assert!(err("[oarbf]\nenabled = true\nforgetting = 1.5\n")
             .contains("oarbf.forgetting should be in (0, 1], but is 1.5"));
+        assert!(err("[oarbf]\nenabled = true\nanchor_decay = 0.0\n")
+            .contains("oarbf.anchor_decay should be in (0, 1], but is 0"));
         assert!(err("[oarbf]\nenabled = true\nepoch_targets = 0\n")
             .contains("oarbf.epoch_targets should be at least 1, but is 0"));
         assert!(err("[oarbf]\nenabled = true\nupdate = \"lbfgs\"\n").contains("unknown variant `lbfgs`"));

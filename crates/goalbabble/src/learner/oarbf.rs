@@ -240,6 +240,29 @@ pub struct OarbfParams {
     /// How feedback queries step.
     #[serde(default, skip_serializing_if = "is_default")]
     pub query: OarbfQuery,
+    /// Newton queries: the weight `μ₀` of a pull towards the start posture, `μ_t ‖q − q_start‖²`
+    /// added to the residual's squares with `μ_t = μ₀ · anchor_decay^t` (0: none). The first
+    /// steps keep to the start's branch, the last ones are unbiased (docs/design.md §14).
+    #[serde(default, skip_serializing_if = "is_zero")]
+    pub anchor: f64,
+    /// The anchor's decay per iteration, in (0, 1].
+    #[serde(default = "default_anchor_decay", skip_serializing_if = "is_default_anchor_decay")]
+    pub anchor_decay: f64,
+}
+
+fn is_zero(v: &f64) -> bool {
+    *v == 0.0
+}
+
+/// The anchor's default decay per iteration: 0.9 (μ₀ shrinks 200-fold over 50 iterations).
+pub const DEFAULT_ANCHOR_DECAY: f64 = 0.9;
+
+fn default_anchor_decay() -> f64 {
+    DEFAULT_ANCHOR_DECAY
+}
+
+fn is_default_anchor_decay(v: &f64) -> bool {
+    *v == DEFAULT_ANCHOR_DECAY
 }
 
 /// How a feedback query steps from its start (docs/design.md §14).
@@ -274,6 +297,8 @@ impl OarbfParams {
             prior: 1.0,
             forgetting: 1.0,
             query: OarbfQuery::FixedPoint,
+            anchor: 0.0,
+            anchor_decay: DEFAULT_ANCHOR_DECAY,
         }
     }
 
@@ -291,6 +316,20 @@ impl OarbfParams {
             return Err(OarbfError::Param {
                 name: "forgetting",
                 value: self.forgetting,
+                expected: "in (0, 1]",
+            });
+        }
+        if !(self.anchor.is_finite() && self.anchor >= 0.0) {
+            return Err(OarbfError::Param {
+                name: "anchor",
+                value: self.anchor,
+                expected: "finite and ≥ 0",
+            });
+        }
+        if !(self.anchor_decay > 0.0 && self.anchor_decay <= 1.0) {
+            return Err(OarbfError::Param {
+                name: "anchor_decay",
+                value: self.anchor_decay,
                 expected: "in (0, 1]",
             });
         }
@@ -728,7 +767,12 @@ impl Oarbf {
         // The iterate with the smallest residual `max |F|` so far: a query that does not settle
         // answers with it.
         let (mut best, mut best_z) = (f64::INFINITY, self.z.clone());
+        // The anchor `μ_t ‖q − q_start‖²` (off with `anchor = 0`): the start's branch first.
+        let start = self.z.clone();
+        let decay = self.params.anchor_decay;
+        let mut mu = self.params.anchor / decay;
         while iterations < max_iter {
+            mu *= decay;
             self.activate();
             self.output();
             iterations += 1;
@@ -757,8 +801,14 @@ impl Oarbf {
                 best = residual;
                 best_z.copy_from_slice(&self.z);
             }
-            let mtm = g.transpose() * &g + DMatrix::identity(k, k) * EPS;
-            let Some(delta) = mtm.cholesky().map(|c| c.solve(&(-(g.transpose() * &f)))) else {
+            let mtm = g.transpose() * &g + DMatrix::identity(k, k) * (EPS + mu);
+            let mut rhs = -(g.transpose() * &f);
+            if mu > 0.0 {
+                for (r, row) in free.clone().enumerate() {
+                    rhs[r] -= mu * (self.z[row] - start[row]);
+                }
+            }
+            let Some(delta) = mtm.cholesky().map(|c| c.solve(&rhs)) else {
                 break;
             };
             let big = delta.amax();
@@ -1289,6 +1339,17 @@ mod tests {
             (
                 OarbfParams { prior: -1.0, ..base },
                 "oarbf.prior should be finite and > 0, but is -1",
+            ),
+            (
+                OarbfParams { anchor: -0.1, ..base },
+                "oarbf.anchor should be finite and ≥ 0, but is -0.1",
+            ),
+            (
+                OarbfParams {
+                    anchor_decay: 1.5,
+                    ..base
+                },
+                "oarbf.anchor_decay should be in (0, 1], but is 1.5",
             ),
         ] {
             assert_eq!(p.check().unwrap_err().to_string(), name);
