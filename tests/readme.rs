@@ -42,7 +42,7 @@ fn args_of(cmd: &str) -> Option<Vec<String>> {
             })
         }
         Some("cargo") if matches!(words.get(1).map(String::as_str), Some("test" | "bench" | "install")) => None,
-        Some("tools/test") => None,
+        Some("./tools/test" | "tools/test") => None,
         _ => panic!("the README shows a command this test does not know how to run: {cmd}"),
     }
 }
