@@ -430,7 +430,7 @@ fn reach_queries_an_oarbf_from_start_postures() {
         assert!(summary["oarbf"].get(key).is_some(), "summary.json lacks oarbf.{key}");
     }
     assert!(read(tmp.path().join("agb/oarbf_queries.csv"))
-        .starts_with("set,target,start,error_m,consistent,converged,iterations,own_solution_rad,other_solution_rad,solutions_apart_rad,q1"));
+        .starts_with("set,target,start,error_m,consistent,converged,iterations,residual,own_solution_rad,other_solution_rad,solutions_apart_rad,q1"));
     std::fs::write(tmp.path().join("t.csv"), "0,0.6\n0.3,0.5\n-0.3,0.5\n").unwrap();
     std::fs::write(
         tmp.path().join("up.csv"),
@@ -459,7 +459,11 @@ fn reach_queries_an_oarbf_from_start_postures() {
         )
     };
     let (a, b) = (query("up.csv"), query("down.csv"));
-    assert!(a.lines().next().unwrap().ends_with("error_m,converged,iterations"));
+    assert!(a
+        .lines()
+        .next()
+        .unwrap()
+        .ends_with("error_m,converged,iterations,residual"));
     let curvature = |row: &str| {
         row.split(',')
             .skip(1)

@@ -240,12 +240,14 @@ class GoalBabbler:
 
     def inverse_from(self, x: Any, q0: Any) -> Dict[str, Any]:
         """The OARBF's solution for target ``x`` by output feedback from posture ``q0`` (associative
-        goal babbling; which solution depends on the start): ``{"q", "converged", "iterations"}``.
+        goal babbling; which solution depends on the start): ``{"q", "converged", "iterations",
+        "residual"}``, ``residual`` the network's own check of the answer (normalised units; large
+        where it has not learned the target, see docs/design.md §14).
         Raises :class:`InputError` without an OARBF (``oarbf.enabled``)."""
         a = _finite(_floats(x, "x", (1,)), "x")
         b = _finite(_floats(q0, "q0", (1,)), "q0")
-        q, converged, iterations = self._b.inverse_from(a, b)
-        return {"q": q, "converged": converged, "iterations": iterations}
+        q, converged, iterations, residual = self._b.inverse_from(a, b)
+        return {"q": q, "converged": converged, "iterations": iterations, "residual": residual}
 
     # Files.
     def save(self, path: PathLike) -> None:

@@ -234,11 +234,16 @@ impl Babbler {
         py: Python<'py>,
         x: PyReadonlyArray1<'py, f64>,
         q0: PyReadonlyArray1<'py, f64>,
-    ) -> PyResult<(Bound<'py, PyArray1<f64>>, bool, usize)> {
+    ) -> PyResult<(Bound<'py, PyArray1<f64>>, bool, usize, f64)> {
         let x = x.as_slice().map_err(|e| input_error(py, e))?;
         let q0 = q0.as_slice().map_err(|e| input_error(py, e))?;
         let fb = self.babbler.inverse_from(x, q0).map_err(|e| input_error(py, e))?;
-        Ok((PyArray1::from_vec(py, fb.value), fb.converged, fb.iterations))
+        Ok((
+            PyArray1::from_vec(py, fb.value),
+            fb.converged,
+            fb.iterations,
+            fb.residual,
+        ))
     }
 
     fn model_json(&self) -> String {

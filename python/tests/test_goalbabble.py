@@ -176,6 +176,7 @@ def test_inverse_from_needs_an_oarbf_and_answers_with_one():
     home = np.array(agb.config["home"]["q"] if isinstance(agb.config["home"]["q"], list) else [agb.config["home"]["q"]] * 10)
     out = agb.inverse_from([0.0, 0.6], home)
     assert out["q"].shape == (10,) and out["iterations"] >= 1
+    assert np.isfinite(out["residual"]) and out["residual"] >= 0.0
 
 
 def test_run_returns_the_results_as_python_objects(tmp_path):

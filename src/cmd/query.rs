@@ -118,6 +118,7 @@ pub fn reach(model_file: &Path, targets_file: &Path, robot: Option<&str>, start:
     if oarbf.is_some() {
         head.push("converged".into());
         head.push("iterations".into());
+        head.push("residual".into());
     }
     // Every row first: a target that gives a non-finite result fails before anything is printed.
     let mut lines = vec![head.join(",")];
@@ -133,6 +134,11 @@ pub fn reach(model_file: &Path, targets_file: &Path, robot: Option<&str>, start:
                 q.copy_from_slice(&fb.value);
                 tail.push(fb.converged.to_string());
                 tail.push(fb.iterations.to_string());
+                tail.push(if fb.residual.is_finite() {
+                    fb.residual.to_string()
+                } else {
+                    String::new()
+                });
             }
             None => match &loaded.memory {
                 Some(mem) => q.copy_from_slice(&mem.query(t)?),

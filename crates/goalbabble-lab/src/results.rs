@@ -111,6 +111,7 @@ fn query_rows(o: &OarbfOutcome) -> Vec<QueryRow> {
                     consistent: ev.consistent[i],
                     converged: ev.converged[i],
                     iterations: ev.iterations[i],
+                    residual: ev.residuals.get(i).copied(),
                     distances: ev.distances.get(i).copied().flatten(),
                     q: ev.postures[i].clone(),
                 });

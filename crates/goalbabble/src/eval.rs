@@ -182,6 +182,8 @@ pub struct FeedbackEval {
     pub converged: Vec<bool>,
     /// Iterations per query.
     pub iterations: Vec<usize>,
+    /// The network's residual at each answer ([`crate::learner::Feedback::residual`]).
+    pub residuals: Vec<f64>,
     /// The postures reached.
     pub postures: Vec<Vec<f64>>,
     /// The errors as observed through Gaussian observation noise, for noisy bodies
@@ -240,6 +242,7 @@ pub fn evaluate_feedback(
         consistent: vec![],
         converged: vec![],
         iterations: vec![],
+        residuals: vec![],
         postures: vec![],
         observed_errors: None,
         distances: vec![],
@@ -254,6 +257,7 @@ pub fn evaluate_feedback(
         ev.distances.push(criterion.distances(i, start, &q));
         ev.converged.push(fb.converged);
         ev.iterations.push(fb.iterations);
+        ev.residuals.push(fb.residual);
         ev.postures.push(q);
     }
     ev

@@ -22,6 +22,10 @@ pub struct QueryRow {
     pub converged: bool,
     /// Iterations made.
     pub iterations: usize,
+    /// The network's own residual at the answer, `max |ẑ(z) − z|` in normalised units
+    /// ([`goalbabble::learner::Feedback::residual`]); `None` in files written before it was
+    /// recorded (or if it was not finite).
+    pub residual: Option<f64>,
     /// Joint-space distances to the start phase's own LLM solution, to the other phase's, and
     /// between those two (rad), for arms judged by the phases' solutions.
     pub distances: Option<[f64; 3]>,
@@ -41,6 +45,7 @@ pub fn write(rows: &[QueryRow], joints: &[String]) -> String {
         "consistent",
         "converged",
         "iterations",
+        "residual",
         "own_solution_rad",
         "other_solution_rad",
         "solutions_apart_rad",
@@ -59,6 +64,9 @@ pub fn write(rows: &[QueryRow], joints: &[String]) -> String {
             r.consistent.to_string(),
             r.converged.to_string(),
             r.iterations.to_string(),
+            r.residual
+                .filter(|v| v.is_finite())
+                .map_or(String::new(), |v| v.to_string()),
         ];
         match r.distances {
             Some(d) => f.extend(d.iter().map(f64::to_string)),
@@ -88,8 +96,11 @@ pub fn parse(text: &str, source: &str) -> Result<Vec<QueryRow>, FileError> {
         c("other_solution_rad")?,
         c("solutions_apart_rad")?,
     ];
+    // Written since 2026-12-17; older files lack it.
+    let residual = t.cols(|name| name == "residual").first().copied();
     // The joints' columns follow the fixed ones.
-    let qc: Vec<usize> = ((dist[2] + 1)..t.width()).collect();
+    let last = dist[2].max(residual.unwrap_or(0));
+    let qc: Vec<usize> = ((last + 1)..t.width()).collect();
     (0..t.rows().len())
         .map(|i| {
             let r = &t.rows()[i];
@@ -106,6 +117,10 @@ pub fn parse(text: &str, source: &str) -> Result<Vec<QueryRow>, FileError> {
                 consistent: r[consistent] == "true",
                 converged: r[converged] == "true",
                 iterations: t.count(WHAT, i, iterations)?,
+                residual: match residual {
+                    Some(k) => t.opt(WHAT, i, k)?,
+                    None => None,
+                },
                 distances: match d {
                     [Some(a), Some(b), Some(c)] => Some([a, b, c]),
                     _ => None,
@@ -137,6 +152,7 @@ mod tests {
                 consistent: true,
                 converged: false,
                 iterations: 200,
+                residual: Some(1e-5),
                 distances: None,
                 q: vec![0.1, 0.2],
             },
@@ -148,12 +164,23 @@ mod tests {
                 consistent: false,
                 converged: true,
                 iterations: 9,
+                residual: None,
                 distances: Some([0.1, 1.5, 1.4]),
                 q: vec![-0.1, 0.3],
             },
         ];
         let text = write(&rows, &["q1".into(), "q2".into()]);
-        assert!(text.starts_with("set,target,start,error_m,consistent,converged,iterations,own_solution_rad,other_solution_rad,solutions_apart_rad,q1,q2\n"));
+        assert!(text.starts_with("set,target,start,error_m,consistent,converged,iterations,residual,own_solution_rad,other_solution_rad,solutions_apart_rad,q1,q2\n"));
         assert_eq!(parse(&text, "q.csv").unwrap(), rows);
+    }
+
+    #[test]
+    fn files_without_the_residual_still_read() {
+        let text = "set,target,start,error_m,consistent,converged,iterations,own_solution_rad,other_solution_rad,solutions_apart_rad,q1,q2\n\
+                    train,0,1,0.01,true,false,50,,,,0.5,-0.25\n";
+        let rows = parse(text, "old.csv").unwrap();
+        assert_eq!(rows[0].residual, None);
+        assert_eq!(rows[0].iterations, 50);
+        assert_eq!(rows[0].q, vec![0.5, -0.25]);
     }
 }

@@ -360,6 +360,11 @@ pub struct Feedback {
     pub iterations: usize,
     /// Whether the last step moved less than the tolerance (in normalised units).
     pub converged: bool,
+    /// The association's residual `max |ẑ(z) − z|` (normalised units) at the answer — for a
+    /// converged Newton query at the iterate before its last step — the network's own check of
+    /// it: about 10⁻⁴ where it has learned the target, 10⁻³–10⁻² where it has not (docs/design.md
+    /// §14). For the fixed-point iteration, its last step.
+    pub residual: f64,
 }
 
 /// The online associative RBF network.
@@ -724,6 +729,7 @@ impl Oarbf {
         }
         let mut iterations = 0;
         let mut converged = false;
+        let mut residual = f64::INFINITY;
         while iterations < max_iter {
             self.activate();
             self.output();
@@ -733,6 +739,7 @@ impl Oarbf {
                 step = step.max((self.out[k] - self.z[k]).abs());
                 self.z[k] = self.out[k];
             }
+            residual = step;
             if step < tol {
                 converged = true;
                 break;
@@ -745,6 +752,7 @@ impl Oarbf {
             value,
             iterations,
             converged,
+            residual,
         }
     }
 }
@@ -767,6 +775,7 @@ impl Oarbf {
         // The iterate with the smallest residual `max |F|` so far: a query that does not settle
         // answers with it.
         let (mut best, mut best_z) = (f64::INFINITY, self.z.clone());
+        let mut last = f64::INFINITY;
         // The anchor `μ_t ‖q − q_start‖²` (off with `anchor = 0`): the start's branch first.
         let start = self.z.clone();
         let decay = self.params.anchor_decay;
@@ -797,6 +806,7 @@ impl Oarbf {
                 }
             }
             let residual = f.amax();
+            last = residual;
             if residual < best {
                 best = residual;
                 best_z.copy_from_slice(&self.z);
@@ -823,6 +833,7 @@ impl Oarbf {
         }
         if !converged {
             self.z.copy_from_slice(&best_z);
+            last = best;
         }
         let mut raw = vec![0.0; d];
         self.norm.backward(&self.z, &mut raw);
@@ -830,6 +841,7 @@ impl Oarbf {
             value: raw[free].to_vec(),
             iterations,
             converged,
+            residual: last,
         }
     }
 }
@@ -1233,6 +1245,38 @@ mod tests {
         assert!(
             e_newton < 0.5 * e_fixed,
             "20 steps: Newton {e_newton} m, fixed point {e_fixed} m"
+        );
+    }
+
+    #[test]
+    fn the_residual_tells_learned_targets_from_unlearned_ones() {
+        let (arm, data) = patch_2r(3000);
+        let mut net = grown(local(0.05), &data, 2);
+        let mut learned: Vec<f64> = data
+            .iter()
+            .step_by(37)
+            .take(40)
+            .map(|(t, q)| {
+                net.inverse(t, &[q[0] + 0.3, q[1] - 0.3 * q[1].signum()], 1e-6, 50)
+                    .residual
+            })
+            .collect();
+        learned.sort_by(f64::total_cmp);
+        // Targets the patch (shoulder 0..1.5 rad) never reached: shoulder 2.6..3 rad.
+        let mut x = [0.0; 2];
+        let mut unlearned: Vec<f64> = (0..10)
+            .map(|i| {
+                let q = [2.6 + 0.04 * i as f64, 1.2];
+                arm.fk_unchecked(&q, &mut x);
+                net.inverse(&x, &data[0].1, 1e-6, 50).residual
+            })
+            .collect();
+        unlearned.sort_by(f64::total_cmp);
+        // Measured: learned median 1.0e-4, largest 5.8e-4; unlearned smallest 2.6e-3, median 3.0e-3.
+        assert!(learned[20] < 1e-3, "median residual of learned targets {}", learned[20]);
+        assert!(
+            unlearned[5] > 10.0 * learned[20] && unlearned[0] > 2.0 * learned[39],
+            "unlearned {unlearned:?} against learned {learned:?}"
         );
     }
 
