@@ -178,3 +178,23 @@ fn baxter_agb_default_reaches_the_papers_accuracy_from_both_homes() {
     );
     assert_eq!(lowest, 1.0, "lowest consistency {lowest}: an inconsistent query");
 }
+
+/// Issue 14: interest-driven AGB (planar10-agb-interest-default) mixes uniformly random goals into
+/// the interest's choice (`selector.p_random = 0.5`). Repetitions 0–6 of seed 11: without it the
+/// second home's LLM stalls in two of them (measured 102 and 62 mm validation RMSE); with it every
+/// one stays under 25 mm (measured 9.1–24.5, mean 12.1 mm).
+#[test]
+fn random_goals_keep_interest_driven_agb_from_stalling() {
+    let rmses = |set: &[String]| {
+        let p = Prepared::new(config::load(None, Some("planar10-agb-interest-default"), set).unwrap()).unwrap();
+        let out = run_reps(&p, 11, &(0..7).collect::<Vec<_>>(), &|_, _| {}).unwrap();
+        out.iter().map(|o| o.result.validation_rmse()).collect::<Vec<f64>>()
+    };
+    let mixed = rmses(&[]);
+    let pure = rmses(&["selector.p_random=0".to_string()]);
+    eprintln!("p_random 0.5: {mixed:?}; 0: {pure:?}");
+    let mean = mixed.iter().sum::<f64>() / mixed.len() as f64;
+    assert!(mixed.iter().all(|v| *v < 0.03), "with random goals: {mixed:?}");
+    assert!(mean < 0.015, "mean {mean} m");
+    assert!(pure.iter().any(|v| *v > 0.05), "without: {pure:?}");
+}

@@ -219,6 +219,10 @@ pub enum RawSelector {
         /// `"max"`: the most interesting goal; `"proportional"`: drawn in proportion to interest.
         #[serde(default = "default_rule")]
         rule: ChoiceRule,
+        /// Probability of a uniformly random goal instead of the interest's choice (0: the
+        /// paper's rule).
+        #[serde(default, skip_serializing_if = "is_zero")]
+        p_random: f64,
         /// Add `x_home` to the goals (the paper's scheme).
         #[serde(default = "default_true")]
         include_home: bool,
@@ -760,6 +764,7 @@ impl RawConfig {
                 gamma,
                 min_trials,
                 rule,
+                p_random,
                 include_home,
             } => (
                 SelectorParams::Interest(InterestParams {
@@ -768,6 +773,7 @@ impl RawConfig {
                     gamma,
                     min_trials,
                     rule,
+                    p_random,
                 }),
                 include_home,
             ),
@@ -1228,6 +1234,8 @@ mod tests {
         assert!(err("[llm]\nspeed = 1\n").contains("unknown field `speed`"));
         assert!(err("[oarbf]\nenabled = true\nbeta_x = -1.0\n")
             .contains("oarbf.beta_x should be finite and > 0, but is -1"));
+        assert!(err("[selector]\nkind = \"interest\"\np_random = 1.5\n")
+            .contains("selector.p_random should be in [0, 1], but is 1.5"));
         assert!(err("[oarbf]\nenabled = true\njoint_margin = 0.0\n")
             .contains("oarbf.joint_margin should be finite and > 0, but is 0"));
         assert!(err("[oarbf]\nenabled = true\nbeta_q = nan\n").contains("oarbf.beta_q should be finite and > 0"));

@@ -91,6 +91,7 @@ fn interest4() -> SelectorParams {
         gamma: 0.5,
         min_trials: 1,
         rule: crate::goal::ChoiceRule::Max,
+        p_random: 0.0,
     })
 }
 
@@ -453,6 +454,7 @@ fn the_builder_checks_every_parameter() {
         gamma: 0.5,
         min_trials: 1,
         rule: crate::goal::ChoiceRule::Max,
+        p_random: 0.0,
     };
     assert_eq!(
         e(builder().selector(SelectorParams::Interest(ip))),

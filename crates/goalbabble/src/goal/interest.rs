@@ -11,7 +11,8 @@
 //! Every normalisation with a zero range gives 0. A goal never tried has interest 1 (everything is
 //! interesting at first). Selection: while some goal has fewer than `min_trials` trials, a random
 //! one of those (not the previous goal); then the goal of highest interest other than the previous
-//! one (ties broken at random).
+//! one (ties broken at random) — or, with probability `p_random`, a uniformly random goal other
+//! than the previous one.
 
 use std::collections::VecDeque;
 
@@ -34,14 +35,23 @@ pub struct InterestParams {
     pub min_trials: usize,
     /// How the interest picks the next goal.
     pub rule: ChoiceRule,
+    /// Probability of a uniformly random goal instead of the interest's choice (0: the paper's
+    /// rule; docs/design.md §14).
+    #[serde(default, skip_serializing_if = "is_zero")]
+    pub p_random: f64,
+}
+
+fn is_zero(v: &f64) -> bool {
+    *v == 0.0
 }
 
 impl InterestParams {
-    /// Checks the window (even, 2 to 10 000) and `λ`, `γ` in [0, 1].
+    /// Checks the window (even, 2 to 10 000) and `λ`, `γ`, `p_random` in [0, 1].
     pub fn check(&self) -> Result<(), ParamError> {
         super::check_window(self.window)?;
         unit("selector.lambda", self.lambda)?;
-        unit("selector.gamma", self.gamma)
+        unit("selector.gamma", self.gamma)?;
+        unit("selector.p_random", self.p_random)
     }
 }
 
@@ -243,6 +253,10 @@ impl GoalSelector for InterestSelector {
             .collect();
         let choice = if !filling.is_empty() {
             pick(&filling, rng)
+        // No draw for the paper's rule (`p_random = 0`): its random stream stays as it was.
+        } else if self.params.p_random > 0.0 && rng.random::<f64>() < self.params.p_random {
+            let allowed: Vec<usize> = (0..count).filter(|&i| allowed(i)).collect();
+            pick(&allowed, rng)
         } else if self.params.rule == ChoiceRule::Proportional {
             let interests = self.interests();
             let allowed: Vec<usize> = (0..count).filter(|&i| allowed(i)).collect();
@@ -294,6 +308,7 @@ mod tests {
             gamma,
             min_trials: 0,
             rule: ChoiceRule::Max,
+            p_random: 0.0,
         }
     }
 
@@ -368,6 +383,7 @@ mod tests {
                 gamma: 0.5,
                 min_trials: 2,
                 rule: ChoiceRule::Max,
+                p_random: 0.0,
             },
         );
         let mut rng = stream(3, 0, Stream::Goals);
@@ -388,6 +404,61 @@ mod tests {
             assert_eq!(g, if prev == Some(2) { 1 } else { 2 });
             prev = Some(g);
         }
+    }
+
+    #[test]
+    fn p_random_mixes_uniform_goals_into_the_interest_choice() {
+        let run = |p_random: f64| {
+            let mut s = InterestSelector::new(
+                4,
+                InterestParams {
+                    window: 2,
+                    lambda: 1.0,
+                    gamma: 0.5,
+                    min_trials: 1,
+                    rule: ChoiceRule::Max,
+                    p_random,
+                },
+            );
+            let mut rng = stream(4, 0, Stream::Goals);
+            let mut counts = [0usize; 4];
+            let mut prev = None;
+            for _ in 0..4000 {
+                let g = s.select(&mut rng);
+                assert_ne!(Some(g), prev, "never the previous goal");
+                prev = Some(g);
+                counts[g] += 1;
+                s.record(g, [0.1, 0.5, 0.9, 0.3][g]);
+            }
+            counts
+        };
+        // λ = 1: the interest alternates goals 2 and 1 and never picks 0 or 3 after filling.
+        let pure = run(0.0);
+        assert!(pure[0] <= 1 && pure[3] <= 1, "{pure:?}");
+        // Half the choices uniform among the three allowed: goals 0 and 3 get about 1/6 each.
+        let mixed = run(0.5);
+        for g in [0, 3] {
+            let share = mixed[g] as f64 / 4000.0;
+            assert!((share - 1.0 / 6.0).abs() < 0.03, "goal {g}: {share} ({mixed:?})");
+        }
+        assert!(InterestParams {
+            p_random: 1.5,
+            ..*run_params()
+        }
+        .check()
+        .is_err());
+    }
+
+    fn run_params() -> &'static InterestParams {
+        static P: InterestParams = InterestParams {
+            window: 2,
+            lambda: 0.5,
+            gamma: 0.5,
+            min_trials: 1,
+            rule: ChoiceRule::Max,
+            p_random: 0.0,
+        };
+        &P
     }
 
     #[test]
