@@ -441,24 +441,15 @@ mod tests {
             let share = mixed[g] as f64 / 4000.0;
             assert!((share - 1.0 / 6.0).abs() < 0.03, "goal {g}: {share} ({mixed:?})");
         }
-        assert!(InterestParams {
-            p_random: 1.5,
-            ..*run_params()
-        }
-        .check()
-        .is_err());
-    }
-
-    fn run_params() -> &'static InterestParams {
-        static P: InterestParams = InterestParams {
+        let bad = InterestParams {
             window: 2,
             lambda: 0.5,
             gamma: 0.5,
             min_trials: 1,
             rule: ChoiceRule::Max,
-            p_random: 0.0,
+            p_random: 1.5,
         };
-        &P
+        assert!(bad.check().is_err());
     }
 
     #[test]
