@@ -496,7 +496,7 @@ fn table1(
     for m in chosen {
         let mut ov = t1::learner_overrides(m, learner).map_err(|e| config_error(py, e))?;
         ov.extend(overrides.iter().cloned());
-        let prepared = load_config(py, Some(m.preset), None, &ov)?;
+        let prepared = load_config(py, Some(m.preset_for(learner)), None, &ov)?;
         let mut records = Vec::new();
         for rep in 0..reps {
             let (res, wall, interrupted) = py

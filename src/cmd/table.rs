@@ -129,13 +129,14 @@ pub fn table1(args: TableArgs) -> Result<()> {
     write_atomic(&out.join(folders::TABLE_MARK), mark.to_json().as_bytes())?;
     let mut prepared: Vec<(&Method, Prepared)> = Vec::new();
     for m in &rows {
+        let preset = m.preset_for(learner);
         let mut overrides = table1::learner_overrides(m, learner)?;
         overrides.extend(args.set.iter().cloned());
         if let Some(epochs) = args.epochs {
-            overrides.extend(epoch_overrides(m.preset, &args.set, epochs as usize)?);
+            overrides.extend(epoch_overrides(preset, &args.set, epochs as usize)?);
         }
-        let cfg = config::load(None, Some(m.preset), &overrides)
-            .with_context(|| format!("row {} (preset {})", m.key, m.preset))?;
+        let cfg =
+            config::load(None, Some(preset), &overrides).with_context(|| format!("row {} (preset {preset})", m.key))?;
         prepared.push((
             m,
             Prepared::new(cfg).with_context(|| format!("row {}: building the target sets", m.key))?,

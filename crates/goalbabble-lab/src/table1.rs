@@ -44,8 +44,21 @@ pub struct Method {
     pub label: &'static str,
     /// The preset run for it.
     pub preset: &'static str,
+    /// The preset that runs it with goalbabble's learner as a whole ([`Learner::Goalbabble`]; the
+    /// AGB rows' `-default` presets); `None`: `preset` with [`learner_overrides`].
+    pub goalbabble_preset: Option<&'static str>,
     /// The paper's figures.
     pub paper: PaperRow,
+}
+
+impl Method {
+    /// The preset this row runs with `learner`.
+    pub fn preset_for(&self, learner: Learner) -> &'static str {
+        match (learner, self.goalbabble_preset) {
+            (Learner::Goalbabble, Some(p)) => p,
+            _ => self.preset,
+        }
+    }
 }
 
 /// Table I's rows: goal selection, then associative goal babbling (AGB, whose RMSEs are the
@@ -55,6 +68,7 @@ pub const METHODS: &[Method] = &[
         key: "random",
         label: "Original GB (random selection)",
         preset: "planar10-random",
+        goalbabble_preset: None,
         paper: PaperRow {
             val_mm: 7.4,
             test_mm: 3.6,
@@ -65,6 +79,7 @@ pub const METHODS: &[Method] = &[
         key: "re-prog",
         label: "Interest: RE + Prog",
         preset: "planar10-interest-prog",
+        goalbabble_preset: None,
         paper: PaperRow {
             val_mm: 2.7,
             test_mm: 1.9,
@@ -75,6 +90,7 @@ pub const METHODS: &[Method] = &[
         key: "re-reg",
         label: "Interest: RE + REg",
         preset: "planar10-interest-reg",
+        goalbabble_preset: None,
         paper: PaperRow {
             val_mm: 4.7,
             test_mm: 2.0,
@@ -85,6 +101,7 @@ pub const METHODS: &[Method] = &[
         key: "re-prog-reg",
         label: "Interest: RE + Prog + REg",
         preset: "planar10-interest",
+        goalbabble_preset: None,
         paper: PaperRow {
             val_mm: 4.3,
             test_mm: 2.3,
@@ -95,6 +112,7 @@ pub const METHODS: &[Method] = &[
         key: "competence",
         label: "Competence progress",
         preset: "planar10-competence",
+        goalbabble_preset: None,
         paper: PaperRow {
             val_mm: 5.5,
             test_mm: 2.3,
@@ -105,6 +123,7 @@ pub const METHODS: &[Method] = &[
         key: "agb-random",
         label: "AGB (random selection)",
         preset: "planar10-agb",
+        goalbabble_preset: Some("planar10-agb-default"),
         paper: PaperRow {
             val_mm: 10.0,
             test_mm: 9.0,
@@ -115,6 +134,7 @@ pub const METHODS: &[Method] = &[
         key: "agb-interest",
         label: "AGB (interest-based)",
         preset: "planar10-agb-interest",
+        goalbabble_preset: Some("planar10-agb-interest-default"),
         paper: PaperRow {
             val_mm: 9.7,
             test_mm: 8.0,
@@ -136,25 +156,17 @@ pub enum Learner {
     /// goalbabble's defaults (the `[llm]`, `[explore]`, `[replay]`, `[guard]` tables and `scale`
     /// of the preset planar10) under the row's goal selection; interest rows draw goals in
     /// proportion to interest (with one-step trials the `max` rule spends whole epochs on one goal
-    /// and the estimate drifts elsewhere: docs/results.md, "Faster learning"). AGB rows keep their
-    /// LLM and phases and learn goalbabble's associative network (the `[oarbf]` table of the preset
-    /// planar10-agb-default, docs/design.md §14).
+    /// and the estimate drifts elsewhere: docs/results.md, "Faster learning"). AGB rows run their
+    /// `-default` presets (planar10-agb-default, planar10-agb-interest-default: the rows' LLM and
+    /// homes with goalbabble's associative network, docs/design.md §14).
     Goalbabble,
 }
 
-/// The `--set` overrides that make `method`'s preset run with `learner`.
+/// The `--set` overrides that make `method`'s preset ([`Method::preset_for`]) run with `learner`.
 pub fn learner_overrides(method: &Method, learner: Learner) -> Result<Vec<String>, crate::ConfigError> {
-    if learner == Learner::Paper {
+    // The AGB rows run their `-default` presets as they are (Method::preset_for).
+    if learner == Learner::Paper || method.goalbabble_preset.is_some() {
         return Ok(Vec::new());
-    }
-    if method.key.starts_with("agb") {
-        // The rows' own LLM and phases, goalbabble's associative network (docs/design.md §14).
-        let agb = crate::config::parse(None, Some("planar10-agb-default"), &[])?;
-        let table = toml::Table::try_from(&agb).map_err(|e| crate::ConfigError::Parse(e.to_string()))?;
-        let Some(toml::Value::Table(t)) = table.get("oarbf") else {
-            return Ok(Vec::new());
-        };
-        return Ok(t.iter().map(|(k, v)| format!("oarbf.{k}={v}")).collect());
     }
     let defaults = crate::config::parse(None, Some("planar10"), &[])?;
     let table = toml::Table::try_from(&defaults).map_err(|e| crate::ConfigError::Parse(e.to_string()))?;
@@ -356,15 +368,20 @@ mod tests {
         }
         let cfg = crate::config::load(None, Some(re.preset), &ov).unwrap();
         assert_eq!(cfg.llm.map_rate, 30.0 / (cfg.scale * cfg.scale));
-        // The random row keeps its rule-free selector; AGB rows keep their LLM and phases and get
-        // planar10-agb-default's network.
+        // The random row keeps its rule-free selector; AGB rows run their -default presets as they
+        // are: the rows' LLM and phases with goalbabble's network.
         let random = learner_overrides(method("random").unwrap(), Learner::Goalbabble).unwrap();
         assert!(!random.iter().any(|o| o.starts_with("selector.")));
-        for key in ["agb-random", "agb-interest"] {
+        assert_eq!(re.preset_for(Learner::Goalbabble), re.preset);
+        for (key, preset) in [
+            ("agb-random", "planar10-agb-default"),
+            ("agb-interest", "planar10-agb-interest-default"),
+        ] {
             let m = method(key).unwrap();
-            let ov = learner_overrides(m, Learner::Goalbabble).unwrap();
-            assert!(ov.iter().all(|o| o.starts_with("oarbf.")), "{ov:?}");
-            let cfg = crate::config::load(None, Some(m.preset), &ov).unwrap();
+            assert_eq!(m.preset_for(Learner::Paper), m.preset);
+            assert_eq!(m.preset_for(Learner::Goalbabble), preset);
+            assert!(learner_overrides(m, Learner::Goalbabble).unwrap().is_empty());
+            let cfg = crate::config::load(None, Some(m.preset_for(Learner::Goalbabble)), &[]).unwrap();
             let o = cfg.oarbf.unwrap();
             assert_eq!(o.params.update, goalbabble::learner::OarbfUpdate::LocalLinear);
             assert_eq!(o.params.min_activation, Some(0.005));
