@@ -46,6 +46,7 @@ pub mod eval;
 pub mod explore;
 pub mod goal;
 pub mod learner;
+mod linalg;
 pub mod nonfinite;
 pub mod params;
 pub mod replay;

@@ -14,6 +14,7 @@ use serde::{Deserialize, Serialize};
 use thiserror::Error;
 
 use super::grid::{Grid, GridCursor};
+use crate::linalg::cholesky_solve;
 
 /// Errors of the memory: bad parameters, inputs of the wrong size, bad model files.
 #[derive(Debug, Clone, PartialEq, Error)]
@@ -229,14 +230,21 @@ impl Memory {
         self.qs.extend_from_slice(q);
     }
 
-    /// Keeps the `k` smallest `(d², id)` of `best` (ties by storage order), sorted ascending.
+    /// The order of candidates: by `d²`, ties by storage order.
+    fn order(a: &(f64, u32), b: &(f64, u32)) -> std::cmp::Ordering {
+        a.0.total_cmp(&b.0).then(a.1.cmp(&b.1))
+    }
+
+    /// Keeps the `k` smallest `(d², id)` of `best` (ties by storage order), unordered but with the
+    /// `k`-th smallest last.
     fn keep_nearest(best: &mut Vec<(f64, u32)>, k: usize) {
-        let order = |a: &(f64, u32), b: &(f64, u32)| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1));
         if best.len() > k {
-            best.select_nth_unstable_by(k - 1, order);
+            best.select_nth_unstable_by(k - 1, Self::order);
             best.truncate(k);
+        } else if let Some(i) = (0..best.len()).max_by(|&i, &j| Self::order(&best[i], &best[j])) {
+            let last = best.len() - 1;
+            best.swap(i, last);
         }
-        best.sort_unstable_by(order);
     }
 
     /// The `k` stored samples nearest to `x` (ties by storage order) into `s.best`, exactly: the
@@ -244,28 +252,36 @@ impl Memory {
     /// would visit more cells than are occupied.
     fn nearest(&self, x: &[f64], s: &mut MemoryScratch) {
         let k = self.params.neighbours.min(self.len());
+        let n = self.n;
+        // The task space has few coordinates: a plain sum, inlined, beats the 4-way one.
+        let d2 = |j: usize| -> f64 {
+            x.iter()
+                .zip(&self.xs[j * n..(j + 1) * n])
+                .map(|(a, b)| (a - b) * (a - b))
+                .sum()
+        };
         s.best.clear();
         for r in 0i64.. {
-            let cells = (2 * r + 1).checked_pow(self.n as u32).unwrap_or(i64::MAX);
+            let cells = (2 * r + 1).checked_pow(n as u32).unwrap_or(i64::MAX);
             if k == self.len() || cells as u128 > 2 * self.grid.occupied() as u128 {
                 s.best.clear();
-                s.best
-                    .extend((0..self.len()).map(|j| (crate::distance_squared(x, self.x(j)), j as u32)));
+                s.best.extend((0..self.len()).map(|j| (d2(j), j as u32)));
                 Self::keep_nearest(&mut s.best, k);
-                return;
+                break;
             }
             let best = &mut s.best;
             self.grid.for_each_in_ring(x, r, &mut s.cursor, |id| {
-                best.push((crate::distance_squared(x, self.x(id as usize)), id));
+                best.push((d2(id as usize), id));
             });
             if s.best.len() >= k {
                 Self::keep_nearest(&mut s.best, k);
                 let clear = self.grid.ring_clearance(x, r);
                 if s.best[k - 1].0 < clear * clear {
-                    return;
+                    break;
                 }
             }
         }
+        s.best.sort_unstable_by(Self::order);
     }
 
     /// `g(x)` into `q` (eqs. M1–M4; unclipped): `x` of `n` finite values, `q` of `m`.
@@ -397,40 +413,6 @@ impl Memory {
             memory.learn(x, q)?;
         }
         Ok(memory)
-    }
-}
-
-/// Solves `A y = b` in place for a symmetric positive definite `n × n` `A` (lower triangle, row
-/// major; overwritten by its Cholesky factor) and `b` (overwritten by `y`).
-fn cholesky_solve(a: &mut [f64], b: &mut [f64], n: usize) {
-    for j in 0..n {
-        let mut d = a[j * n + j];
-        for k in 0..j {
-            d -= a[j * n + k] * a[j * n + k];
-        }
-        let d = d.max(f64::MIN_POSITIVE).sqrt();
-        a[j * n + j] = d;
-        for i in j + 1..n {
-            let mut v = a[i * n + j];
-            for k in 0..j {
-                v -= a[i * n + k] * a[j * n + k];
-            }
-            a[i * n + j] = v / d;
-        }
-    }
-    for i in 0..n {
-        let mut v = b[i];
-        for k in 0..i {
-            v -= a[i * n + k] * b[k];
-        }
-        b[i] = v / a[i * n + i];
-    }
-    for i in (0..n).rev() {
-        let mut v = b[i];
-        for k in i + 1..n {
-            v -= a[k * n + i] * b[k];
-        }
-        b[i] = v / a[i * n + i];
     }
 }
 

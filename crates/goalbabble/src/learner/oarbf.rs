@@ -395,6 +395,8 @@ pub struct Oarbf {
     u: Vec<f64>,
     /// `min_i β‖z − c_i‖²` of the last activation.
     lowest: f64,
+    /// Newton queries' scratch.
+    newton: NewtonScratch,
 }
 
 impl Oarbf {
@@ -429,6 +431,7 @@ impl Oarbf {
             ph: Vec::new(),
             u: vec![0.0; n + m + 1],
             lowest: 0.0,
+            newton: NewtonScratch::default(),
         };
         net.load(x_home, q_home);
         let c = net.z.clone();
@@ -502,10 +505,13 @@ impl Oarbf {
                 let c = &self.centers[i * d..(i + 1) * d];
                 let b = &self.weights[i * d..(i + 1) * d];
                 let a = &self.slopes[i * d * d..(i + 1) * d * d];
-                for (k, o) in self.out.iter_mut().enumerate() {
-                    let row = &a[k * d..(k + 1) * d];
-                    let lin: f64 = row.iter().zip(&self.z).zip(c).map(|((r, z), c)| r * (z - c)).sum();
-                    *o += h * (b[k] + lin);
+                // `z − c_i` once per neuron (the local input, as `local_step`'s `u[1..]`).
+                for ((u, z), c) in self.u[1..].iter_mut().zip(&self.z).zip(c) {
+                    *u = z - c;
+                }
+                for ((o, row), bk) in self.out.iter_mut().zip(a.chunks_exact(d)).zip(b) {
+                    let lin: f64 = row.iter().zip(&self.u[1..]).map(|(r, u)| r * u).sum();
+                    *o += h * (bk + lin);
                 }
             }
             return;
@@ -513,6 +519,39 @@ impl Oarbf {
         for (w, h) in self.weights.chunks_exact(d).zip(&self.h) {
             for (o, wk) in self.out.iter_mut().zip(w) {
                 *o += h * wk;
+            }
+        }
+    }
+
+    /// For local linear outputs: [`Oarbf::output`] and, added into `g` (`d × free.len()`,
+    /// row-major), `Σ_i h_i A_i[:, free]`, the output's Jacobian in the free coordinates with the
+    /// activations held fixed (docs/design.md §14), in one pass over the neurons.
+    fn output_and_jacobian(&mut self, free: std::ops::Range<usize>, g: &mut [f64]) {
+        let d = self.n + self.m;
+        let k = free.len();
+        self.out.iter_mut().for_each(|v| *v = 0.0);
+        for (i, h) in self.h.iter().enumerate() {
+            if *h < TINY {
+                continue;
+            }
+            let c = &self.centers[i * d..(i + 1) * d];
+            let b = &self.weights[i * d..(i + 1) * d];
+            let a = &self.slopes[i * d * d..(i + 1) * d * d];
+            for ((u, z), c) in self.u[1..].iter_mut().zip(&self.z).zip(c) {
+                *u = z - c;
+            }
+            for (((o, row), bk), grow) in self
+                .out
+                .iter_mut()
+                .zip(a.chunks_exact(d))
+                .zip(b)
+                .zip(g.chunks_exact_mut(k))
+            {
+                let lin: f64 = row.iter().zip(&self.u[1..]).map(|(r, u)| r * u).sum();
+                *o += h * (bk + lin);
+                for (gv, av) in grow.iter_mut().zip(&row[free.clone()]) {
+                    *gv += h * av;
+                }
             }
         }
     }
@@ -759,82 +798,85 @@ impl Oarbf {
 
 impl Oarbf {
     /// [`OarbfQuery::Newton`] from the loaded `z`, the coordinates `free` unclamped.
+    /// Allocation-free but for the answer, once a query has sized the scratch.
     fn newton(&mut self, free: std::ops::Range<usize>, tol: f64, max_iter: usize) -> Feedback {
-        use nalgebra::{DMatrix, DVector};
         // Chosen on seed 2001 of planar10-agb: 1e-2 lost accuracy (13.6 against 10.0 mm), 1e-1
         // most of it; a step cap of 0.02 slowed the queries for no gain (docs/results.md).
         const EPS: f64 = 1e-3;
         const MAX_STEP: f64 = 0.1;
         let d = self.n + self.m;
         let k = free.len();
-        // The residual of the whole association, clamped coordinates included: `ẑ(z) − z`.
-        let rows: Vec<usize> = (0..d).collect();
-        let mut g = DMatrix::<f64>::zeros(rows.len(), k);
-        let mut f = DVector::<f64>::zeros(rows.len());
+        let mut s = std::mem::take(&mut self.newton);
+        // `g` (d × k, row-major): the residual's Jacobian `∂(ẑ(z) − z)/∂z_free` of the whole
+        // association, clamped coordinates included; `f` the residual `ẑ(z) − z`.
+        s.g.resize(d * k, 0.0);
+        s.f.resize(d, 0.0);
+        s.mtm.resize(k * k, 0.0);
+        s.rhs.resize(k, 0.0);
+        s.start.clear();
+        s.start.extend_from_slice(&self.z);
+        s.best.clear();
+        s.best.extend_from_slice(&self.z);
         let (mut iterations, mut converged) = (0, false);
         // The iterate with the smallest residual `max |F|` so far: a query that does not settle
         // answers with it.
-        let (mut best, mut best_z) = (f64::INFINITY, self.z.clone());
+        let mut best = f64::INFINITY;
         let mut last = f64::INFINITY;
         // The anchor `μ_t ‖q − q_start‖²` (off with `anchor = 0`): the start's branch first.
-        let start = self.z.clone();
         let decay = self.params.anchor_decay;
         let mut mu = self.params.anchor / decay;
         while iterations < max_iter {
             mu *= decay;
             self.activate();
-            self.output();
             iterations += 1;
-            g.fill(0.0);
+            s.g.iter_mut().for_each(|v| *v = 0.0);
             if self.params.update == OarbfUpdate::LocalLinear {
-                for (i, h) in self.h.iter().enumerate() {
-                    if *h < TINY {
-                        continue;
-                    }
-                    let a = &self.slopes[i * d * d..(i + 1) * d * d];
-                    for (r, row) in rows.iter().enumerate() {
-                        for (c, col) in free.clone().enumerate() {
-                            g[(r, c)] += h * a[row * d + col];
-                        }
-                    }
-                }
+                self.output_and_jacobian(free.clone(), &mut s.g);
+            } else {
+                self.output();
             }
-            for (r, row) in rows.iter().enumerate() {
-                f[r] = self.out[*row] - self.z[*row];
-                if free.contains(row) {
-                    g[(r, row - free.start)] -= 1.0;
-                }
+            for row in 0..d {
+                s.f[row] = self.out[row] - self.z[row];
             }
-            let residual = f.amax();
+            for c in 0..k {
+                s.g[(free.start + c) * k + c] -= 1.0;
+            }
+            let residual = s.f.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
             last = residual;
             if residual < best {
                 best = residual;
-                best_z.copy_from_slice(&self.z);
+                s.best.copy_from_slice(&self.z);
             }
-            let mtm = g.transpose() * &g + DMatrix::identity(k, k) * (EPS + mu);
-            let mut rhs = -(g.transpose() * &f);
-            if mu > 0.0 {
-                for (r, row) in free.clone().enumerate() {
-                    rhs[r] -= mu * (self.z[row] - start[row]);
+            // The normal equations (GᵀG + (ε + μ) I) δ = −Gᵀf − μ (q − q_start), lower triangle.
+            for r in 0..k {
+                for c in 0..=r {
+                    s.mtm[r * k + c] = s.g.chunks_exact(k).map(|row| row[r] * row[c]).sum();
+                }
+                s.mtm[r * k + r] += EPS + mu;
+                s.rhs[r] = -s.g.chunks_exact(k).zip(&s.f).map(|(row, f)| row[r] * f).sum::<f64>();
+                if mu > 0.0 {
+                    s.rhs[r] -= mu * (self.z[free.start + r] - s.start[free.start + r]);
                 }
             }
-            let Some(delta) = mtm.cholesky().map(|c| c.solve(&rhs)) else {
+            crate::linalg::cholesky_solve(&mut s.mtm, &mut s.rhs, k);
+            let big = s.rhs.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
+            if !big.is_finite() {
                 break;
-            };
-            let big = delta.amax();
+            }
             let scale = if big > MAX_STEP { MAX_STEP / big } else { 1.0 };
             for (r, row) in free.clone().enumerate() {
-                self.z[row] += scale * delta[r];
+                self.z[row] += scale * s.rhs[r];
             }
-            if big * scale < tol || !big.is_finite() {
-                converged = big.is_finite();
+            if big * scale < tol {
+                converged = true;
                 break;
             }
         }
         if !converged {
-            self.z.copy_from_slice(&best_z);
+            self.z.copy_from_slice(&s.best);
             last = best;
         }
+        self.newton = s;
         let mut raw = vec![0.0; d];
         self.norm.backward(&self.z, &mut raw);
         Feedback {
@@ -844,6 +886,17 @@ impl Oarbf {
             residual: last,
         }
     }
+}
+
+/// Reusable buffers of a Newton query (sized by the first one).
+#[derive(Debug, Clone, Default)]
+struct NewtonScratch {
+    g: Vec<f64>,
+    f: Vec<f64>,
+    mtm: Vec<f64>,
+    rhs: Vec<f64>,
+    start: Vec<f64>,
+    best: Vec<f64>,
 }
 
 /// An [`Oarbf`] as saved in `model.json`.
