@@ -157,7 +157,8 @@ fn goalbabbles_network_is_accurate_with_a_hundred_neurons_and_judged_every_epoch
 }
 
 /// Issue 14: Baxter AGB from the paper's two homes with its budget (5 epochs of 1 000 samples per
-/// phase, replay), goalbabble's network (baxter-agb-default, anchored Newton queries), 8
+/// phase, replay), goalbabble's network (baxter-agb-default, Newton queries anchored relative to
+/// the residual's curvature), 8
 /// repetitions on seed 11: every query of every repetition in its home's branch (20 repetitions
 /// each of seeds 1, 11 and 2001: all of them; without the anchor 8 of 2 280 were not) and a mean
 /// test RMSE over both homes of about 4 mm (the paper's network: about 20–35 mm, 50 %).

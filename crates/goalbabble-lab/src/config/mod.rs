@@ -454,8 +454,8 @@ pub struct RawOarbf {
     /// The validation of every epoch queries the OARBF from every home on at most this many
     /// training targets, evenly spaced (the final evaluation queries them all).
     pub epoch_targets: usize,
-    /// Newton queries: the weight of the pull towards the start posture (0: none;
-    /// docs/design.md §14).
+    /// Newton queries: the weight of the pull towards the start posture, relative to the
+    /// residual's curvature (0: none; docs/design.md §14).
     #[serde(skip_serializing_if = "is_zero")]
     pub anchor: f64,
     /// The anchor's decay per iteration, in (0, 1].

@@ -241,8 +241,10 @@ pub struct OarbfParams {
     #[serde(default, skip_serializing_if = "is_default")]
     pub query: OarbfQuery,
     /// Newton queries: the weight `μ₀` of a pull towards the start posture, `μ_t ‖q − q_start‖²`
-    /// added to the residual's squares with `μ_t = μ₀ · anchor_decay^t` (0: none). The first
-    /// steps keep to the start's branch, the last ones are unbiased (docs/design.md §14).
+    /// added to the residual's squares with `μ_t = μ₀ · anchor_decay^t · tr(MᵀM)/k`, relative to
+    /// the residual's curvature in the `k` free coordinates, so that one `μ₀` pulls alike on arms
+    /// of other sizes (0: none). The first steps keep to the start's branch, the last ones are
+    /// nearly unbiased (docs/design.md §14).
     #[serde(default, skip_serializing_if = "is_zero")]
     pub anchor: f64,
     /// The anchor's decay per iteration, in (0, 1].
@@ -813,6 +815,7 @@ impl Oarbf {
         s.f.resize(d, 0.0);
         s.mtm.resize(k * k, 0.0);
         s.rhs.resize(k, 0.0);
+        s.offset.resize(k, 0.0);
         s.start.clear();
         s.start.extend_from_slice(&self.z);
         s.best.clear();
@@ -847,18 +850,10 @@ impl Oarbf {
                 best = residual;
                 s.best.copy_from_slice(&self.z);
             }
-            // The normal equations (GᵀG + (ε + μ) I) δ = −Gᵀf − μ (q − q_start), lower triangle.
-            for r in 0..k {
-                for c in 0..=r {
-                    s.mtm[r * k + c] = s.g.chunks_exact(k).map(|row| row[r] * row[c]).sum();
-                }
-                s.mtm[r * k + r] += EPS + mu;
-                s.rhs[r] = -s.g.chunks_exact(k).zip(&s.f).map(|(row, f)| row[r] * f).sum::<f64>();
-                if mu > 0.0 {
-                    s.rhs[r] -= mu * (self.z[free.start + r] - s.start[free.start + r]);
-                }
+            for (o, row) in s.offset.iter_mut().zip(free.clone()) {
+                *o = self.z[row] - s.start[row];
             }
-            crate::linalg::cholesky_solve(&mut s.mtm, &mut s.rhs, k);
+            anchored_step(&s.g, &s.f, &s.offset, mu, EPS, &mut s.mtm, &mut s.rhs);
             let big = s.rhs.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
             if !big.is_finite() {
                 break;
@@ -888,6 +883,32 @@ impl Oarbf {
     }
 }
 
+/// One damped Gauss–Newton step on the anchored residual `‖f‖² + p ‖q − q_start‖²` (docs/design.md
+/// §14) into `delta` (`k` values): `(GᵀG + (ε + p) I) δ = −Gᵀf − p (q − q_start)` with the pull
+/// `p = μ tr(GᵀG)/k` relative to the curvature, so that scaling the residual and its Jacobian
+/// alike leaves the step as it is. `g` is `f.len() × k` row-major, `offset = q − q_start`, `mtm`
+/// a `k × k` buffer.
+fn anchored_step(g: &[f64], f: &[f64], offset: &[f64], mu: f64, eps: f64, mtm: &mut [f64], delta: &mut [f64]) {
+    let k = offset.len();
+    let pull = if mu > 0.0 {
+        mu * g.iter().map(|v| v * v).sum::<f64>() / k as f64
+    } else {
+        0.0
+    };
+    // The normal equations, lower triangle.
+    for r in 0..k {
+        for c in 0..=r {
+            mtm[r * k + c] = g.chunks_exact(k).map(|row| row[r] * row[c]).sum();
+        }
+        mtm[r * k + r] += eps + pull;
+        delta[r] = -g.chunks_exact(k).zip(f).map(|(row, f)| row[r] * f).sum::<f64>();
+        if pull > 0.0 {
+            delta[r] -= pull * offset[r];
+        }
+    }
+    crate::linalg::cholesky_solve(mtm, delta, k);
+}
+
 /// Reusable buffers of a Newton query (sized by the first one).
 #[derive(Debug, Clone, Default)]
 struct NewtonScratch {
@@ -895,6 +916,7 @@ struct NewtonScratch {
     f: Vec<f64>,
     mtm: Vec<f64>,
     rhs: Vec<f64>,
+    offset: Vec<f64>,
     start: Vec<f64>,
     best: Vec<f64>,
 }
@@ -1299,6 +1321,35 @@ mod tests {
             e_newton < 0.5 * e_fixed,
             "20 steps: Newton {e_newton} m, fixed point {e_fixed} m"
         );
+    }
+
+    #[test]
+    fn the_anchors_pull_is_relative_to_the_residuals_curvature() {
+        // A residual of 3 rows in 2 free joints, and the same one 10× larger (an arm of another
+        // size or normalisation): with the anchor the steps are the same, as without it up to ε.
+        let g = [0.5, -0.2, 0.1, 0.8, -0.3, 0.4];
+        let f = [0.02, -0.01, 0.03];
+        let offset = [0.4, -0.6];
+        let step = |scale: f64, mu: f64| {
+            let gs: Vec<f64> = g.iter().map(|v| v * scale).collect();
+            let fs: Vec<f64> = f.iter().map(|v| v * scale).collect();
+            let (mut mtm, mut delta) = ([0.0; 4], [0.0; 2]);
+            anchored_step(&gs, &fs, &offset, mu, 0.0, &mut mtm, &mut delta);
+            delta
+        };
+        let (small, large) = (step(1.0, 0.3), step(10.0, 0.3));
+        for (a, b) in small.iter().zip(&large) {
+            assert!((a - b).abs() < 1e-12, "{small:?} against {large:?}");
+        }
+        // The anchor does pull: its step moves back towards the start, against the offset.
+        let free = step(1.0, 0.0);
+        let pull: f64 = small
+            .iter()
+            .zip(&free)
+            .zip(&offset)
+            .map(|((a, b), o)| (a - b) * o)
+            .sum();
+        assert!(pull < -1e-3, "anchored {small:?}, unanchored {free:?}");
     }
 
     #[test]
