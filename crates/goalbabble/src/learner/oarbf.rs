@@ -500,22 +500,7 @@ impl Oarbf {
         let d = self.n + self.m;
         self.out.iter_mut().for_each(|v| *v = 0.0);
         if self.params.update == OarbfUpdate::LocalLinear {
-            for (i, h) in self.h.iter().enumerate() {
-                if *h < TINY {
-                    continue;
-                }
-                let c = &self.centers[i * d..(i + 1) * d];
-                let b = &self.weights[i * d..(i + 1) * d];
-                let a = &self.slopes[i * d * d..(i + 1) * d * d];
-                // `z − c_i` once per neuron (the local input, as `local_step`'s `u[1..]`).
-                for ((u, z), c) in self.u[1..].iter_mut().zip(&self.z).zip(c) {
-                    *u = z - c;
-                }
-                for ((o, row), bk) in self.out.iter_mut().zip(a.chunks_exact(d)).zip(b) {
-                    let lin: f64 = row.iter().zip(&self.u[1..]).map(|(r, u)| r * u).sum();
-                    *o += h * (bk + lin);
-                }
-            }
+            self.output_and_jacobian(0..0, &mut []);
             return;
         }
         for (w, h) in self.weights.chunks_exact(d).zip(&self.h) {
@@ -527,7 +512,8 @@ impl Oarbf {
 
     /// For local linear outputs: [`Oarbf::output`] and, added into `g` (`d × free.len()`,
     /// row-major), `Σ_i h_i A_i[:, free]`, the output's Jacobian in the free coordinates with the
-    /// activations held fixed (docs/design.md §14), in one pass over the neurons.
+    /// activations held fixed (docs/design.md §14), in one pass over the neurons (`free` empty:
+    /// the output only).
     fn output_and_jacobian(&mut self, free: std::ops::Range<usize>, g: &mut [f64]) {
         let d = self.n + self.m;
         let k = free.len();
@@ -539,20 +525,17 @@ impl Oarbf {
             let c = &self.centers[i * d..(i + 1) * d];
             let b = &self.weights[i * d..(i + 1) * d];
             let a = &self.slopes[i * d * d..(i + 1) * d * d];
+            // `z − c_i` once per neuron (the local input, as `local_step`'s `u[1..]`).
             for ((u, z), c) in self.u[1..].iter_mut().zip(&self.z).zip(c) {
                 *u = z - c;
             }
-            for (((o, row), bk), grow) in self
-                .out
-                .iter_mut()
-                .zip(a.chunks_exact(d))
-                .zip(b)
-                .zip(g.chunks_exact_mut(k))
-            {
-                let lin: f64 = row.iter().zip(&self.u[1..]).map(|(r, u)| r * u).sum();
+            for (r, ((o, row), bk)) in self.out.iter_mut().zip(a.chunks_exact(d)).zip(b).enumerate() {
+                let lin: f64 = row.iter().zip(&self.u[1..]).map(|(a, u)| a * u).sum();
                 *o += h * (bk + lin);
-                for (gv, av) in grow.iter_mut().zip(&row[free.clone()]) {
-                    *gv += h * av;
+                if k > 0 {
+                    for (gv, av) in g[r * k..(r + 1) * k].iter_mut().zip(&row[free.clone()]) {
+                        *gv += h * av;
+                    }
                 }
             }
         }
