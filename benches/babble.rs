@@ -80,34 +80,24 @@ fn benches(c: &mut Criterion) {
         });
     }
     // The OARBF: one output-feedback query from the home posture on a network grown by a whole AGB
-    // run, and babbling steps with the network learning alongside (parameter sharing).
-    let agb = prepared("planar10-agb", &[]);
-    let res = run(&agb, 1, 0, &mut |_| {}).expect("run");
-    let mut babbler = res.babbler;
-    let q_home = agb.config.q_home.clone();
-    let target = agb.train.get(0).to_vec();
-    let fb = babbler.inverse_from(&target, &q_home).expect("query");
-    let neurons = babbler.oarbf().map_or(0, |o| o.neurons());
-    eprintln!(
-        "feedback query: {neurons} neurons, {} iterations, converged: {}",
-        fb.iterations, fb.converged
-    );
-    c.bench_function(&format!("oarbf feedback query, 10R, {neurons} neurons"), |b| {
-        b.iter(|| babbler.inverse_from(black_box(&target), &q_home).expect("query"))
-    });
-    // goalbabble's network (planar10-agb-default: local linear outputs, Newton queries of 50
-    // iterations), grown by a whole run: one query from the home posture.
-    let agb = prepared("planar10-agb-default", &[]);
-    let mut babbler = run(&agb, 1, 0, &mut |_| {}).expect("run").babbler;
-    let fb = babbler.inverse_from(&target, &q_home).expect("query");
-    let neurons = babbler.oarbf().map_or(0, |o| o.neurons());
-    eprintln!(
-        "newton query: {neurons} neurons, {} iterations, converged: {}",
-        fb.iterations, fb.converged
-    );
-    c.bench_function(&format!("oarbf newton query, 10R, {neurons} neurons"), |b| {
-        b.iter(|| babbler.inverse_from(black_box(&target), &q_home).expect("query"))
-    });
+    // run — the paper's network (planar10-agb, fixed-point iteration) and goalbabble's
+    // (planar10-agb-default: local linear outputs, Newton queries of 50 iterations) — and babbling
+    // steps with the network learning alongside (parameter sharing).
+    for (preset, label) in [("planar10-agb", "feedback"), ("planar10-agb-default", "newton")] {
+        let agb = prepared(preset, &[]);
+        let mut babbler = run(&agb, 1, 0, &mut |_| {}).expect("run").babbler;
+        let q_home = agb.config.q_home.clone();
+        let target = agb.train.get(0).to_vec();
+        let fb = babbler.inverse_from(&target, &q_home).expect("query");
+        let neurons = babbler.oarbf().map_or(0, |o| o.neurons());
+        eprintln!(
+            "{label} query: {neurons} neurons, {} iterations, converged: {}",
+            fb.iterations, fb.converged
+        );
+        c.bench_function(&format!("oarbf {label} query, 10R, {neurons} neurons"), |b| {
+            b.iter(|| babbler.inverse_from(black_box(&target), &q_home).expect("query"))
+        });
+    }
     let mut rig = Rig::new("planar10-agb", &[], 50_000);
     let neurons = rig.babbler.oarbf().map_or(0, |o| o.neurons());
     c.bench_function(&format!("babble step with the oarbf, 10R, {neurons} neurons"), |b| {
