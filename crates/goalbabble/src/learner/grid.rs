@@ -5,20 +5,22 @@
 
 use rustc_hash::FxHashMap;
 
+/// The most coordinates a cell key holds. A task space with more is bucketed by its first
+/// `KEY_DIMS` coordinates: distances in them bound the full distances from below, so every search
+/// stays exact, only less selective.
+const KEY_DIMS: usize = 4;
+
+/// A cell's integer coordinates, unused ones 0: a fixed-size key hashes and compares without
+/// allocating or following a pointer.
+type Key = [i64; KEY_DIMS];
+
 /// Prototype ids bucketed by grid cell.
 #[derive(Debug, Clone)]
 pub struct Grid {
     cell: f64,
-    cells: FxHashMap<Box<[i64]>, Vec<u32>>,
-    key: Vec<i64>,
-}
-
-/// Reusable buffers for one query of a [`Grid`], so that queries need only `&Grid`.
-#[derive(Debug, Clone, Default)]
-pub struct GridCursor {
-    key: Vec<i64>,
-    base: Vec<i64>,
-    offset: Vec<i64>,
+    /// Coordinates in the key: `min(n, KEY_DIMS)`.
+    dims: usize,
+    cells: FxHashMap<Key, Vec<u32>>,
 }
 
 impl Grid {
@@ -26,8 +28,8 @@ impl Grid {
     pub fn new(n: usize, cell: f64) -> Self {
         Self {
             cell,
+            dims: n.min(KEY_DIMS),
             cells: FxHashMap::default(),
-            key: vec![0; n],
         }
     }
 
@@ -36,21 +38,24 @@ impl Grid {
         self.cell
     }
 
-    fn cell_of(cell: f64, x: &[f64], out: &mut [i64]) {
-        for (o, v) in out.iter_mut().zip(x) {
+    fn cell_of(&self, x: &[f64]) -> Key {
+        let mut key = [0; KEY_DIMS];
+        for (o, v) in key.iter_mut().zip(x).take(self.dims) {
             // Saturating float→int cast: far-away points share the outermost cells, still correct.
-            *o = (v / cell).floor() as i64;
+            *o = (v / self.cell).floor() as i64;
         }
+        key
     }
 
     /// Adds prototype `id` at position `c`.
     pub fn insert(&mut self, id: u32, c: &[f64]) {
-        Self::cell_of(self.cell, c, &mut self.key);
-        if let Some(bucket) = self.cells.get_mut(&self.key[..]) {
-            bucket.push(id);
-        } else {
-            self.cells.insert(self.key.clone().into_boxed_slice(), vec![id]);
-        }
+        let key = self.cell_of(c);
+        self.cells.entry(key).or_default().push(id);
+    }
+
+    /// The coordinates the cells are keyed by: the first `min(n, 4)`.
+    pub fn key_dims(&self) -> usize {
+        self.dims
     }
 
     /// Number of occupied cells.
@@ -58,42 +63,62 @@ impl Grid {
         self.cells.len()
     }
 
+    /// Calls `f` with the ids of the cell `base + offset` (first `dims` coordinates), if occupied.
+    fn visit(&self, base: &Key, offset: &Key, f: &mut impl FnMut(u32)) {
+        let mut key = [0; KEY_DIMS];
+        for i in 0..self.dims {
+            key[i] = base[i].saturating_add(offset[i]);
+        }
+        if let Some(bucket) = self.cells.get(&key) {
+            bucket.iter().for_each(|&id| f(id));
+        }
+    }
+
     /// Calls `f` with every id in the cells at Chebyshev distance exactly `r` (in cells) from `x`'s
-    /// cell: `(2r+1)^n − (2r−1)^n` cells. Every point in a ring beyond `r` lies farther than
-    /// `r · cell` from `x`. Allocation-free.
-    pub fn for_each_in_ring(&self, x: &[f64], r: i64, c: &mut GridCursor, mut f: impl FnMut(u32)) {
-        let n = self.key.len();
-        c.key.resize(n, 0);
-        c.base.resize(n, 0);
-        c.offset.resize(n, 0);
-        Self::cell_of(self.cell, x, &mut c.base);
-        c.offset.iter_mut().for_each(|o| *o = -r);
+    /// cell: `(2r+1)^n − (2r−1)^n` cells, in odometer order (first coordinate fastest). Every point
+    /// in a ring beyond `r` lies farther than `r · cell` from `x`. Allocation-free.
+    pub fn for_each_in_ring(&self, x: &[f64], r: i64, mut f: impl FnMut(u32)) {
+        let d = self.dims;
+        let base = self.cell_of(x);
+        if r == 0 || d == 0 {
+            self.visit(&base, &[0; KEY_DIMS], &mut f);
+            return;
+        }
+        let mut offset = [0; KEY_DIMS];
+        offset[..d].iter_mut().for_each(|o| *o = -r);
+        // How many of the coordinates 1.. lie on the ring (|offset| = r).
+        let mut on_ring = d - 1;
         loop {
-            if c.offset.iter().any(|o| o.abs() == r) {
-                for i in 0..n {
-                    c.key[i] = c.base[i].saturating_add(c.offset[i]);
+            if on_ring > 0 {
+                // Some other coordinate is on the ring: the whole row of the first coordinate.
+                for o0 in -r..=r {
+                    offset[0] = o0;
+                    self.visit(&base, &offset, &mut f);
                 }
-                if let Some(bucket) = self.cells.get(&c.key[..]) {
-                    bucket.iter().for_each(|&id| f(id));
-                }
+            } else {
+                // No other coordinate is: only the row's two ends are ring cells.
+                offset[0] = -r;
+                self.visit(&base, &offset, &mut f);
+                offset[0] = r;
+                self.visit(&base, &offset, &mut f);
             }
-            // Odometer over {-r, …, r}^n; the first coordinate skips the interior (−r → r) when
-            // no other coordinate is on the ring, so that only ring cells are visited.
-            let mut i = 0;
+            // Odometer over coordinates 1..d of {-r, …, r}.
+            let mut i = 1;
             loop {
-                if i == n {
+                if i >= d {
                     return;
                 }
-                if c.offset[i] < r {
-                    let others_inside = i == 0 && r > 0 && c.offset[1..].iter().all(|o| o.abs() < r);
-                    c.offset[i] = if others_inside && c.offset[0] == -r {
-                        r
-                    } else {
-                        c.offset[i] + 1
-                    };
+                if offset[i] < r {
+                    if offset[i] == -r {
+                        on_ring -= 1;
+                    }
+                    offset[i] += 1;
+                    if offset[i] == r {
+                        on_ring += 1;
+                    }
                     break;
                 }
-                c.offset[i] = -r;
+                offset[i] = -r;
                 i += 1;
             }
         }
@@ -103,6 +128,7 @@ impl Grid {
     /// point of a ring beyond `r` is at least this far from `x`.
     pub fn ring_clearance(&self, x: &[f64], r: i64) -> f64 {
         x.iter()
+            .take(self.dims)
             .map(|&v| {
                 let base = (v / self.cell).floor();
                 let lo = v - (base - r as f64) * self.cell;
@@ -113,32 +139,25 @@ impl Grid {
     }
 
     /// Calls `f` with every id in the `3^n` cells around `x` (a superset of those within one cell
-    /// edge of `x`). Allocation-free.
-    pub fn for_each_candidate(&self, x: &[f64], c: &mut GridCursor, mut f: impl FnMut(u32)) {
-        let n = self.key.len();
-        c.key.resize(n, 0);
-        c.base.resize(n, 0);
-        c.offset.resize(n, 0);
-        Self::cell_of(self.cell, x, &mut c.base);
-        c.offset.iter_mut().for_each(|o| *o = -1);
+    /// edge of `x`), in odometer order (first coordinate fastest). Allocation-free.
+    pub fn for_each_candidate(&self, x: &[f64], mut f: impl FnMut(u32)) {
+        let d = self.dims;
+        let base = self.cell_of(x);
+        let mut offset = [0; KEY_DIMS];
+        offset[..d].iter_mut().for_each(|o| *o = -1);
         loop {
-            for i in 0..n {
-                c.key[i] = c.base[i].saturating_add(c.offset[i]);
-            }
-            if let Some(bucket) = self.cells.get(&c.key[..]) {
-                bucket.iter().for_each(|&id| f(id));
-            }
-            // Odometer over {-1, 0, 1}^n.
+            self.visit(&base, &offset, &mut f);
+            // Odometer over {-1, 0, 1}^d.
             let mut i = 0;
             loop {
-                if i == n {
+                if i >= d {
                     return;
                 }
-                if c.offset[i] < 1 {
-                    c.offset[i] += 1;
+                if offset[i] < 1 {
+                    offset[i] += 1;
                     break;
                 }
-                c.offset[i] = -1;
+                offset[i] = -1;
                 i += 1;
             }
         }
@@ -160,10 +179,9 @@ mod tests {
         }
         let x = [0.43, 0.57];
         let mut seen = vec![0; pts.len()];
-        let mut c = GridCursor::default();
-        for r in 0..12 {
+                for r in 0..12 {
             let mut ring = vec![];
-            g.for_each_in_ring(&x, r, &mut c, |id| ring.push(id));
+            g.for_each_in_ring(&x, r, |id| ring.push(id));
             for &id in &ring {
                 seen[id as usize] += 1;
                 let p = pts[id as usize];
@@ -192,7 +210,7 @@ mod tests {
         }
         for q in [[0.0, 0.0], [0.29, -0.61], [-1.0, 1.0], [0.95, 0.05]] {
             let mut found = vec![];
-            g.for_each_candidate(&q, &mut GridCursor::default(), |id| found.push(id));
+            g.for_each_candidate(&q, |id| found.push(id));
             found.sort();
             let before = found.len();
             found.dedup();

@@ -12,7 +12,7 @@ use nalgebra::{DMatrixView, DMatrixViewMut, DVectorView, DVectorViewMut};
 use serde::{Deserialize, Serialize};
 use thiserror::Error;
 
-use super::grid::{Grid, GridCursor};
+use super::grid::Grid;
 
 /// Errors of the LLM: bad parameters, inputs of the wrong size, non-finite values, bad model files.
 #[derive(Debug, Clone, PartialEq, Error)]
@@ -208,7 +208,6 @@ impl LlmParams {
 /// Reusable buffers for queries of an [`Llm`]; one per thread that queries it.
 #[derive(Debug, Clone, Default)]
 pub struct LlmScratch {
-    cursor: GridCursor,
     ids: Vec<u32>,
     d2: Vec<f64>,
     psi: Vec<f64>,
@@ -415,7 +414,7 @@ impl Llm {
         s.d2.clear();
         let centers = &self.centers;
         let (ids, d2s) = (&mut s.ids, &mut s.d2);
-        self.grid.for_each_candidate(x, &mut s.cursor, |id| {
+        self.grid.for_each_candidate(x, |id| {
             let c = &centers[id as usize * n..(id as usize + 1) * n];
             let d2: f64 = c.iter().zip(x).map(|(a, b)| (a - b) * (a - b)).sum();
             if d2 <= r2 {

@@ -13,7 +13,7 @@
 use serde::{Deserialize, Serialize};
 use thiserror::Error;
 
-use super::grid::{Grid, GridCursor};
+use super::grid::Grid;
 use crate::linalg::cholesky_solve;
 
 /// Errors of the memory: bad parameters, inputs of the wrong size, bad model files.
@@ -122,9 +122,8 @@ impl MemoryParams {
 /// Reusable buffers for queries of a [`Memory`]; one per thread that queries it.
 #[derive(Debug, Clone, Default)]
 pub struct MemoryScratch {
-    cursor: GridCursor,
-    /// The neighbours so far, `(d², id)` ascending.
-    best: Vec<(f64, u32)>,
+    /// The neighbours so far as [`Memory::key`]s: `(d²` bits`, id)`, ascending once found.
+    best: Vec<(u64, u32)>,
     w: Vec<f64>,
     xbar: Vec<f64>,
     a: Vec<f64>,
@@ -230,26 +229,15 @@ impl Memory {
         self.qs.extend_from_slice(q);
     }
 
-    /// The order of candidates: by `d²`, ties by storage order.
-    fn order(a: &(f64, u32), b: &(f64, u32)) -> std::cmp::Ordering {
-        a.0.total_cmp(&b.0).then(a.1.cmp(&b.1))
+    /// A candidate's sort key: `d²`'s bits, which order like `d²` itself for the non-negative
+    /// finite values a squared distance takes, then the id, so that ties go by storage order.
+    fn key(d2: f64, id: u32) -> (u64, u32) {
+        (d2.to_bits(), id)
     }
 
-    /// Keeps the `k` smallest `(d², id)` of `best` (ties by storage order), unordered but with the
-    /// `k`-th smallest last.
-    fn keep_nearest(best: &mut Vec<(f64, u32)>, k: usize) {
-        if best.len() > k {
-            best.select_nth_unstable_by(k - 1, Self::order);
-            best.truncate(k);
-        } else if let Some(i) = (0..best.len()).max_by(|&i, &j| Self::order(&best[i], &best[j])) {
-            let last = best.len() - 1;
-            best.swap(i, last);
-        }
-    }
-
-    /// The `k` stored samples nearest to `x` (ties by storage order) into `s.best`, exactly: the
-    /// grid's rings until no farther ring can hold a nearer one, or every sample when the rings
-    /// would visit more cells than are occupied.
+    /// The `k` stored samples nearest to `x` (ties by storage order) into `s.best` as
+    /// [`Memory::key`]s, ascending, exactly: the grid's rings until no farther ring can hold a
+    /// nearer one, or every sample when the rings would visit more cells than are occupied.
     fn nearest(&self, x: &[f64], s: &mut MemoryScratch) {
         let k = self.params.neighbours.min(self.len());
         let n = self.n;
@@ -261,27 +249,36 @@ impl Memory {
                 .sum()
         };
         s.best.clear();
+        // The k-th smallest key so far: a candidate above it cannot be among the k nearest.
+        let mut worst = (u64::MAX, u32::MAX);
         for r in 0i64.. {
-            let cells = (2 * r + 1).checked_pow(n as u32).unwrap_or(i64::MAX);
+            let cells = (2 * r + 1).checked_pow(self.grid.key_dims() as u32).unwrap_or(i64::MAX);
             if k == self.len() || cells as u128 > 2 * self.grid.occupied() as u128 {
                 s.best.clear();
-                s.best.extend((0..self.len()).map(|j| (d2(j), j as u32)));
-                Self::keep_nearest(&mut s.best, k);
+                s.best.extend((0..self.len()).map(|j| Self::key(d2(j), j as u32)));
+                s.best.select_nth_unstable(k - 1);
+                s.best.truncate(k);
                 break;
             }
             let best = &mut s.best;
-            self.grid.for_each_in_ring(x, r, &mut s.cursor, |id| {
-                best.push((d2(id as usize), id));
+            self.grid.for_each_in_ring(x, r, |id| {
+                let key = Self::key(d2(id as usize), id);
+                if key < worst {
+                    best.push(key);
+                }
             });
             if s.best.len() >= k {
-                Self::keep_nearest(&mut s.best, k);
+                // The k smallest first, the k-th of them at k − 1.
+                s.best.select_nth_unstable(k - 1);
+                s.best.truncate(k);
+                worst = s.best[k - 1];
                 let clear = self.grid.ring_clearance(x, r);
-                if s.best[k - 1].0 < clear * clear {
+                if f64::from_bits(worst.0) < clear * clear {
                     break;
                 }
             }
         }
-        s.best.sort_unstable_by(Self::order);
+        s.best.sort_unstable();
     }
 
     /// `g(x)` into `q` (eqs. M1–M4; unclipped): `x` of `n` finite values, `q` of `m`.
@@ -495,7 +492,41 @@ mod tests {
                 .map(|j| (crate::distance_squared(&x, mem.x(j as usize)), j))
                 .collect();
             all.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
-            assert_eq!(s.best, all[..7].to_vec(), "at {x:?}");
+            let found: Vec<(f64, u32)> = s.best.iter().map(|&(b, id)| (f64::from_bits(b), id)).collect();
+            assert_eq!(found, all[..7].to_vec(), "at {x:?}");
+        }
+    }
+
+    proptest::proptest! {
+        #![proptest_config(proptest::prelude::ProptestConfig { cases: 300, ..Default::default() })]
+
+        /// Any cloud (duplicates and ties included, 1–5 task coordinates, so the grid's projection
+        /// onto its first four is exercised too), any `k`, any cell: the brute-force k nearest.
+        #[test]
+        fn the_grid_search_matches_brute_force(
+            n in 1usize..=5,
+            k in 1usize..=25,
+            cell in 0.01f64..1.0,
+            raw in proptest::collection::vec(-20i32..=20, 5..400),
+            at in proptest::collection::vec(-1.5f64..1.5, 5),
+        ) {
+            // Coordinates on a 0.05 lattice: many exact ties between distances.
+            let points: Vec<Vec<f64>> = raw.chunks_exact(n).map(|c| c.iter().map(|&v| v as f64 * 0.05).collect()).collect();
+            proptest::prop_assume!(!points.is_empty());
+            let params = MemoryParams { neighbours: k, cell, ..MemoryParams::default() };
+            let mut mem = Memory::new(params, &points[0], &[0.0]).unwrap();
+            for p in &points[1..] {
+                mem.learn(p, &[0.0]).unwrap();
+            }
+            let x = &at[..n];
+            let mut s = MemoryScratch::default();
+            mem.nearest(x, &mut s);
+            let mut all: Vec<(u64, u32)> = (0..mem.len() as u32)
+                .map(|j| (mem.x(j as usize).iter().zip(x).map(|(a, b)| (a - b) * (a - b)).sum::<f64>().to_bits(), j))
+                .collect();
+            all.sort();
+            all.truncate(k);
+            proptest::prop_assert_eq!(&s.best, &all);
         }
     }
 
