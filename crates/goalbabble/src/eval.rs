@@ -7,7 +7,7 @@ use rand_distr::{Distribution, Normal};
 use crate::body::Kinematics;
 use crate::distance;
 use crate::goal::Targets;
-use crate::learner::{InverseEstimate, Oarbf};
+use crate::learner::{EstimateScratch, InverseEstimate, Oarbf};
 use crate::rng::Rng;
 
 /// Per-target results of one evaluation.
@@ -65,6 +65,7 @@ pub fn evaluate(
     let (m, n) = (estimate.m(), estimate.n());
     let mut q = vec![0.0; m];
     let mut x = vec![0.0; n];
+    let mut scratch = EstimateScratch::default();
     let mut errors = Vec::with_capacity(targets.len());
     let mut postures = Vec::with_capacity(targets.len());
     let mut reached = Vec::with_capacity(targets.len());
@@ -76,7 +77,7 @@ pub fn evaluate(
         )
     });
     for t in targets.iter() {
-        estimate.predict_into(t, &mut q);
+        estimate.predict_into(t, &mut q, &mut scratch);
         kin.limits().clip(&mut q);
         kin.fk_unchecked(&q, &mut x);
         let e = distance(&x, t);

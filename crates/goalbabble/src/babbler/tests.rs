@@ -536,7 +536,11 @@ fn a_memory_replaces_the_llm_and_refuses_what_acts_on_the_llm() {
         assert!(e < 0.02, "goal {g:?} missed by {e} m");
     }
     let mut q = [0.0; 2];
-    b.estimate().predict_into(b.params().goals.get(0), &mut q);
+    b.estimate().predict_into(
+        b.params().goals.get(0),
+        &mut q,
+        &mut crate::learner::EstimateScratch::default(),
+    );
     assert_eq!(q.to_vec(), mem.query(b.params().goals.get(0)).unwrap());
     // What acts on the LLM is refused with the memory, naming what to change.
     for (b, what) in [

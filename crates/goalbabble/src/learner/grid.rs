@@ -179,7 +179,7 @@ mod tests {
         }
         let x = [0.43, 0.57];
         let mut seen = vec![0; pts.len()];
-                for r in 0..12 {
+        for r in 0..12 {
             let mut ring = vec![];
             g.for_each_in_ring(&x, r, |id| ring.push(id));
             for &id in &ring {

@@ -19,8 +19,17 @@ pub trait InverseEstimate {
     fn n(&self) -> usize;
     /// Joints `m`.
     fn m(&self) -> usize;
-    /// `g(x)` into `q` (unclipped): `x` of `n` finite values, `q` of `m`.
-    fn predict_into(&self, x: &[f64], q: &mut [f64]);
+    /// `g(x)` into `q` (unclipped): `x` of `n` finite values, `q` of `m`. Allocation-free once
+    /// `s` has served a query.
+    fn predict_into(&self, x: &[f64], q: &mut [f64], s: &mut EstimateScratch);
+}
+
+/// Reusable buffers for [`InverseEstimate::predict_into`], whichever learner answers; one per
+/// thread that queries.
+#[derive(Debug, Clone, Default)]
+pub struct EstimateScratch {
+    llm: LlmScratch,
+    memory: MemoryScratch,
 }
 
 impl InverseEstimate for Llm {
@@ -30,8 +39,8 @@ impl InverseEstimate for Llm {
     fn m(&self) -> usize {
         Llm::m(self)
     }
-    fn predict_into(&self, x: &[f64], q: &mut [f64]) {
-        self.predict_unchecked(x, q, &mut LlmScratch::default());
+    fn predict_into(&self, x: &[f64], q: &mut [f64], s: &mut EstimateScratch) {
+        self.predict_unchecked(x, q, &mut s.llm);
     }
 }
 
@@ -42,7 +51,7 @@ impl InverseEstimate for Memory {
     fn m(&self) -> usize {
         Memory::m(self)
     }
-    fn predict_into(&self, x: &[f64], q: &mut [f64]) {
-        self.predict_unchecked(x, q, &mut MemoryScratch::default());
+    fn predict_into(&self, x: &[f64], q: &mut [f64], s: &mut EstimateScratch) {
+        self.predict_unchecked(x, q, &mut s.memory);
     }
 }
