@@ -6,7 +6,7 @@
 //!
 //! A query `x*` (eqs. M1–M4 of docs/equations.md): the `k` stored samples nearest to `x*` in task
 //! space; weights `w_j = exp(−‖q_j − q_1‖² / 2ρ²)` around the nearest one's posture `q_1` (its
-//! branch); the weighted means `x̄, q̄`; the ridge fit `q ≈ q̄ + B (x − x̄)` with
+//! branch), then once more around their weighted mean posture; the weighted means `x̄, q̄`; the ridge fit `q ≈ q̄ + B (x − x̄)` with
 //! `B = Σ ŵ_j (q_j − q̄)(x_j − x̄)ᵀ (Σ ŵ_j (x_j − x̄)(x_j − x̄)ᵀ + λ² I)⁻¹` evaluated at `x*`. With `k = 1`
 //! it is explauto's nearest neighbour.
 
@@ -58,8 +58,9 @@ pub enum MemoryError {
 pub struct MemoryParams {
     /// Neighbours `k` of a query (1: the nearest sample's posture, explauto's nearest neighbour).
     pub neighbours: usize,
-    /// Width `ρ` (rad) of the joint-space weights around the nearest sample's posture: samples of
-    /// other solution branches, farther than a few `ρ` in joint space, do not count.
+    /// Width `ρ` (rad) of the joint-space weights around the nearest sample's posture, then around
+    /// their weighted mean posture: samples of other solution branches, farther than a few `ρ` in
+    /// joint space, do not count.
     pub joint_width: f64,
     /// Ridge `λ` (m; of the order of the observation noise): task offsets smaller than this are
     /// not trusted to carry a direction, so the fit falls back to the weighted mean posture.
@@ -72,12 +73,12 @@ pub struct MemoryParams {
 }
 
 impl Default for MemoryParams {
-    /// docs/design.md §15's choice (tuned on explauto's arm, seeds 2–4): `k = 50`, `ρ = 0.3` rad,
+    /// docs/design.md §15's choice (tuned on explauto's arm, seeds 2–5): `k = 30`, `ρ = 0.4` rad,
     /// `λ = 0.02` m, `σ = 0.05` rad (explauto's 10 % of a ±π/12 range), 0.05 m cells.
     fn default() -> Self {
         Self {
-            neighbours: 50,
-            joint_width: 0.3,
+            neighbours: 30,
+            joint_width: 0.4,
             ridge: 0.02,
             sigma: 0.05,
             cell: 0.05,
@@ -125,6 +126,7 @@ pub struct MemoryScratch {
     /// The neighbours so far as [`Memory::key`]s: `(d²` bits`, id)`, ascending once found.
     best: Vec<(u64, u32)>,
     w: Vec<f64>,
+    qbar: Vec<f64>,
     xbar: Vec<f64>,
     a: Vec<f64>,
     y: Vec<f64>,
@@ -281,6 +283,15 @@ impl Memory {
         s.best.sort_unstable();
     }
 
+    /// M1's normalised weights `ŵ_j ∝ exp(−d²_j / 2ρ²)` of the neighbours in `s.best` into `s.w`,
+    /// with `d²_j` from `d2(id)`.
+    fn joint_weights(s: &mut MemoryScratch, two_rho2: f64, d2: impl Fn(u32) -> f64) {
+        s.w.clear();
+        s.w.extend(s.best.iter().map(|&(_, id)| (-d2(id) / two_rho2).exp()));
+        let total: f64 = s.w.iter().sum();
+        s.w.iter_mut().for_each(|w| *w /= total);
+    }
+
     /// `g(x)` into `q` (eqs. M1–M4; unclipped): `x` of `n` finite values, `q` of `m`.
     /// Allocation-free once `s` has served a query.
     pub fn predict_unchecked(&self, x: &[f64], q: &mut [f64], s: &mut MemoryScratch) {
@@ -288,14 +299,22 @@ impl Memory {
         self.nearest(x, s);
         let first = self.q(s.best[0].1 as usize);
         let two_rho2 = 2.0 * self.params.joint_width * self.params.joint_width;
-        // M1: weights around the nearest sample's posture.
-        s.w.clear();
-        for &(_, id) in &s.best {
-            let d2 = crate::distance_squared(self.q(id as usize), first);
-            s.w.push((-d2 / two_rho2).exp());
+        // M1: weights around the nearest sample's posture, then once more around their weighted
+        // mean posture: the nearest sample is chosen by a noisy position and lies at the
+        // neighbourhood's edge as often as at its centre; the mean lies on the same branch, nearer
+        // the middle, so that more neighbours count.
+        Self::joint_weights(s, two_rho2, |id| crate::distance_squared(self.q(id as usize), first));
+        s.qbar.clear();
+        s.qbar.resize(self.m, 0.0);
+        for (&(_, id), &w) in s.best.iter().zip(&s.w) {
+            s.qbar
+                .iter_mut()
+                .zip(self.q(id as usize))
+                .for_each(|(a, b)| *a += w * b);
         }
-        let total: f64 = s.w.iter().sum();
-        s.w.iter_mut().for_each(|w| *w /= total);
+        let qbar = std::mem::take(&mut s.qbar);
+        Self::joint_weights(s, two_rho2, |id| crate::distance_squared(self.q(id as usize), &qbar));
+        s.qbar = qbar;
         // M2: the weighted mean position (the mean posture q̄ enters through M4's coefficients).
         s.xbar.clear();
         s.xbar.resize(n, 0.0);
@@ -528,6 +547,46 @@ mod tests {
             all.truncate(k);
             proptest::prop_assert_eq!(&s.best, &all);
         }
+    }
+
+    #[test]
+    fn the_weights_are_recentred_on_the_mean_posture() {
+        // One branch, positions observed with a deterministic ±1 cm jitter, so that the nearest
+        // sample by position is often not the central one in joint space.
+        let postures = lattice(0.1, 0.2, 1.0);
+        let params = MemoryParams {
+            joint_width: 0.15,
+            ..MemoryParams::default()
+        };
+        let jitter = |i: usize| {
+            [
+                0.01 * ((i * 7919 % 13) as f64 / 6.0 - 1.0),
+                0.01 * ((i * 104729 % 11) as f64 / 5.0 - 1.0),
+            ]
+        };
+        let mut mem = Memory::new(params, &fk(&postures[0]), &postures[0]).unwrap();
+        for (i, q) in postures.iter().enumerate().skip(1) {
+            let [x, y] = fk(q);
+            let [dx, dy] = jitter(i);
+            mem.learn(&[x + dx, y + dy], q).unwrap();
+        }
+        let (mut recentred, mut at_nearest) = (0.0, 0.0);
+        let mut s = MemoryScratch::default();
+        let mut q = [0.0; 3];
+        for x in [[0.35, 0.55], [0.2, 0.7], [0.5, 0.45], [0.1, 0.6], [0.3, 0.4]] {
+            mem.predict_unchecked(&x, &mut q, &mut s);
+            // Effective neighbour counts 1 / Σ ŵ² of the weights used and of those around q_1.
+            recentred += 1.0 / s.w.iter().map(|w| w * w).sum::<f64>();
+            let first = mem.q(s.best[0].1 as usize).to_vec();
+            Memory::joint_weights(&mut s, 2.0 * 0.15 * 0.15, |id| {
+                crate::distance_squared(mem.q(id as usize), &first)
+            });
+            at_nearest += 1.0 / s.w.iter().map(|w| w * w).sum::<f64>();
+        }
+        assert!(
+            recentred > 1.1 * at_nearest,
+            "{recentred} effective neighbours with the weights re-centred, {at_nearest} around the nearest"
+        );
     }
 
     #[test]
