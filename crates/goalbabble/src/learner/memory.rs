@@ -6,9 +6,10 @@
 //!
 //! A query `x*` (eqs. M1–M4 of docs/equations.md): the `k` stored samples nearest to `x*` in task
 //! space; weights `w_j = exp(−‖q_j − q_1‖² / 2ρ²)` around the nearest one's posture `q_1` (its
-//! branch), then once more around their weighted mean posture; the weighted means `x̄, q̄`; the ridge fit `q ≈ q̄ + B (x − x̄)` with
-//! `B = Σ ŵ_j (q_j − q̄)(x_j − x̄)ᵀ (Σ ŵ_j (x_j − x̄)(x_j − x̄)ᵀ + λ² I)⁻¹` evaluated at `x*`. With `k = 1`
-//! it is explauto's nearest neighbour.
+//! branch), then once more around their weighted mean posture; the weighted means `x̄, q̄`; the
+//! ridge fit `q ≈ q̄ + B (x − x̄)` with
+//! `B = Σ ŵ_j (q_j − q̄)(x_j − x̄)ᵀ (Σ ŵ_j (x_j − x̄)(x_j − x̄)ᵀ + λ² I)⁻¹` evaluated at `x*`. With
+//! `k = 1` it is explauto's nearest neighbour.
 
 use serde::{Deserialize, Serialize};
 use thiserror::Error;
@@ -126,7 +127,8 @@ pub struct MemoryScratch {
     /// The neighbours so far as [`Memory::key`]s: `(d²` bits`, id)`, ascending once found.
     best: Vec<(u64, u32)>,
     w: Vec<f64>,
-    qbar: Vec<f64>,
+    /// The first weights' mean posture, the second weights' centre.
+    centre: Vec<f64>,
     xbar: Vec<f64>,
     a: Vec<f64>,
     y: Vec<f64>,
@@ -283,13 +285,17 @@ impl Memory {
         s.best.sort_unstable();
     }
 
-    /// M1's normalised weights `ŵ_j ∝ exp(−d²_j / 2ρ²)` of the neighbours in `s.best` into `s.w`,
-    /// with `d²_j` from `d2(id)`.
-    fn joint_weights(s: &mut MemoryScratch, two_rho2: f64, d2: impl Fn(u32) -> f64) {
-        s.w.clear();
-        s.w.extend(s.best.iter().map(|&(_, id)| (-d2(id) / two_rho2).exp()));
-        let total: f64 = s.w.iter().sum();
-        s.w.iter_mut().for_each(|w| *w /= total);
+    /// M1's normalised weights `ŵ_j ∝ exp(−‖q_j − c‖² / 2ρ²)` of the neighbours `best` around the
+    /// posture `c` into `w`.
+    fn joint_weights(&self, best: &[(u64, u32)], c: &[f64], w: &mut Vec<f64>) {
+        let two_rho2 = 2.0 * self.params.joint_width * self.params.joint_width;
+        w.clear();
+        w.extend(
+            best.iter()
+                .map(|&(_, id)| (-crate::distance_squared(self.q(id as usize), c) / two_rho2).exp()),
+        );
+        let total: f64 = w.iter().sum();
+        w.iter_mut().for_each(|w| *w /= total);
     }
 
     /// `g(x)` into `q` (eqs. M1–M4; unclipped): `x` of `n` finite values, `q` of `m`.
@@ -298,23 +304,20 @@ impl Memory {
         let n = self.n;
         self.nearest(x, s);
         let first = self.q(s.best[0].1 as usize);
-        let two_rho2 = 2.0 * self.params.joint_width * self.params.joint_width;
         // M1: weights around the nearest sample's posture, then once more around their weighted
         // mean posture: the nearest sample is chosen by a noisy position and lies at the
         // neighbourhood's edge as often as at its centre; the mean lies on the same branch, nearer
         // the middle, so that more neighbours count.
-        Self::joint_weights(s, two_rho2, |id| crate::distance_squared(self.q(id as usize), first));
-        s.qbar.clear();
-        s.qbar.resize(self.m, 0.0);
+        self.joint_weights(&s.best, first, &mut s.w);
+        s.centre.clear();
+        s.centre.resize(self.m, 0.0);
         for (&(_, id), &w) in s.best.iter().zip(&s.w) {
-            s.qbar
+            s.centre
                 .iter_mut()
                 .zip(self.q(id as usize))
                 .for_each(|(a, b)| *a += w * b);
         }
-        let qbar = std::mem::take(&mut s.qbar);
-        Self::joint_weights(s, two_rho2, |id| crate::distance_squared(self.q(id as usize), &qbar));
-        s.qbar = qbar;
+        self.joint_weights(&s.best, &s.centre, &mut s.w);
         // M2: the weighted mean position (the mean posture q̄ enters through M4's coefficients).
         s.xbar.clear();
         s.xbar.resize(n, 0.0);
@@ -578,9 +581,7 @@ mod tests {
             // Effective neighbour counts 1 / Σ ŵ² of the weights used and of those around q_1.
             recentred += 1.0 / s.w.iter().map(|w| w * w).sum::<f64>();
             let first = mem.q(s.best[0].1 as usize).to_vec();
-            Memory::joint_weights(&mut s, 2.0 * 0.15 * 0.15, |id| {
-                crate::distance_squared(mem.q(id as usize), &first)
-            });
+            mem.joint_weights(&s.best, &first, &mut s.w);
             at_nearest += 1.0 / s.w.iter().map(|w| w * w).sum::<f64>();
         }
         assert!(
