@@ -75,8 +75,9 @@ impl Grid {
     }
 
     /// Calls `f` with every id in the cells at Chebyshev distance exactly `r` (in cells) from `x`'s
-    /// cell: `(2r+1)^n − (2r−1)^n` cells, in odometer order (first coordinate fastest). Every point
-    /// in a ring beyond `r` lies farther than `r · cell` from `x`. Allocation-free.
+    /// cell: `(2r+1)^d − (2r−1)^d` cells (`d` = [`Grid::key_dims`]), in odometer order (first
+    /// coordinate fastest). Every point in a ring beyond `r` lies farther than `r · cell` from `x`.
+    /// Allocation-free.
     pub fn for_each_in_ring(&self, x: &[f64], r: i64, mut f: impl FnMut(u32)) {
         let d = self.dims;
         let base = self.cell_of(x);
