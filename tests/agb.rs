@@ -103,18 +103,39 @@ fn baxter_agb_tuned_beats_the_paper_parameters() {
 }
 
 /// Issue 14: goalbabble's associative network (preset planar10-agb-default: local linear outputs,
-/// its own growth, Newton queries) on the 10R arm, 4 repetitions on seed 1 (measured 12.2 mm mean
-/// validation RMSE, 8.4–19.8 mm, 90–97 neurons, ≥ 98 % consistent; the paper's network on the same
-/// runs: 18 mm with about 500 neurons). Also: such a run is judged by its OARBF every epoch.
+/// its own growth, centres that follow the samples, Newton queries) on the 10R arm, 4 repetitions
+/// on seed 1 (measured 10.3 mm mean validation RMSE, 8.0–13.9 mm, 90–100 neurons, ≥ 98 %
+/// consistent; the paper's network on the same runs: 18 mm with about 500 neurons), and the same
+/// with fixed centres (`oarbf.center_rate = 0`), which needs more neurons for no better accuracy
+/// (measured 14.0 mm, 98–113 neurons).
+/// Also: such a run is judged by its OARBF every epoch.
 #[test]
 fn goalbabbles_network_is_accurate_with_a_hundred_neurons_and_judged_every_epoch() {
-    let p = Prepared::new(config::load(None, Some("planar10-agb-default"), &[]).unwrap()).unwrap();
-    let out = run_reps(&p, 1, &[0, 1, 2, 3], &|_, _| {}).unwrap();
-    let vals: Vec<f64> = out.iter().map(|o| o.result.validation_rmse()).collect();
-    let mean = vals.iter().sum::<f64>() / vals.len() as f64;
-    eprintln!("planar10-agb-default: validation {vals:?}");
-    assert!(mean < 0.015, "mean validation RMSE {mean} m");
+    let summary = |set: &[&str]| {
+        let set: Vec<String> = set.iter().map(|s| s.to_string()).collect();
+        let p = Prepared::new(config::load(None, Some("planar10-agb-default"), &set).unwrap()).unwrap();
+        let out = run_reps(&p, 1, &[0, 1, 2, 3], &|_, _| {}).unwrap();
+        let vals: Vec<f64> = out.iter().map(|o| o.result.validation_rmse()).collect();
+        let neurons: Vec<usize> = out.iter().map(|o| o.result.oarbf.as_ref().unwrap().neurons).collect();
+        (p, out, vals, neurons)
+    };
+    let mean = |v: &[f64]| v.iter().sum::<f64>() / v.len() as f64;
+    let (p, out, vals, neurons) = summary(&[]);
+    let (_, _, fixed_vals, fixed_neurons) = summary(&["oarbf.center_rate=0"]);
+    eprintln!(
+        "planar10-agb-default: validation {vals:?}, neurons {neurons:?}; fixed centres {fixed_vals:?}, {fixed_neurons:?}"
+    );
+    let total = |v: &[usize]| v.iter().sum::<usize>();
+    assert!(mean(&vals) < 0.0125, "mean validation RMSE {} m", mean(&vals));
     assert!(vals.iter().all(|v| *v < 0.025), "{vals:?}");
+    assert!(
+        total(&neurons) + 4 * 5 < total(&fixed_neurons),
+        "following centres {neurons:?} against fixed {fixed_neurons:?} neurons"
+    );
+    assert!(
+        mean(&vals) < mean(&fixed_vals) + 0.001,
+        "following centres {vals:?} against fixed {fixed_vals:?}"
+    );
     for o in &out {
         let net = o.result.oarbf.as_ref().unwrap();
         assert!(net.neurons <= 100, "{} neurons", net.neurons);
@@ -182,8 +203,8 @@ fn baxter_agb_default_reaches_the_papers_accuracy_from_both_homes() {
 
 /// Issue 14: interest-driven AGB (planar10-agb-interest-default) mixes uniformly random goals into
 /// the interest's choice (`selector.p_random = 0.5`). Repetitions 0–6 of seed 11: without it the
-/// second home's LLM stalls in two of them (measured 102 and 62 mm validation RMSE); with it every
-/// one stays under 25 mm (measured 9.1–24.5, mean 12.1 mm).
+/// second home's LLM stalls in some of them (measured 107 and 40 mm validation RMSE); with it every
+/// one stays under 25 mm (measured 8.6–22.7, mean 11.4 mm).
 #[test]
 fn random_goals_keep_interest_driven_agb_from_stalling() {
     let rmses = |set: &[String]| {

@@ -461,6 +461,10 @@ pub struct RawOarbf {
     /// The anchor's decay per iteration, in (0, 1].
     #[serde(skip_serializing_if = "is_default_anchor_decay")]
     pub anchor_decay: f64,
+    /// The rate in [0, 1] at which active neurons' centres follow the samples (0: fixed;
+    /// docs/design.md §14).
+    #[serde(skip_serializing_if = "is_zero")]
+    pub center_rate: f64,
 }
 
 fn is_default_anchor_decay(v: &f64) -> bool {
@@ -499,6 +503,7 @@ impl Default for RawOarbf {
             epoch_targets: 16,
             anchor: 0.0,
             anchor_decay: goalbabble::learner::oarbf::DEFAULT_ANCHOR_DECAY,
+            center_rate: 0.0,
         }
     }
 }
@@ -854,6 +859,7 @@ impl RawConfig {
                 query: o.query,
                 anchor: o.anchor,
                 anchor_decay: o.anchor_decay,
+                center_rate: o.center_rate,
             };
             params.check().map_err(|e| ConfigError::Invalid(e.to_string()))?;
             Some(OarbfConfig {
@@ -1239,6 +1245,8 @@ mod tests {
         assert!(err("[oarbf]\nenabled = true\njoint_margin = 0.0\n")
             .contains("oarbf.joint_margin should be finite and > 0, but is 0"));
         assert!(err("[oarbf]\nenabled = true\nbeta_q = nan\n").contains("oarbf.beta_q should be finite and > 0"));
+        assert!(err("[oarbf]\nenabled = true\ncenter_rate = 2.0\n")
+            .contains("oarbf.center_rate should be in [0, 1], but is 2"));
         assert!(err("[oarbf]\nenabled = true\nmin_activation = 2.0\n")
             .contains("oarbf.min_activation should be in (0, 1), but is 2"));
         assert!(err("[oarbf]\nenabled = true\nforgetting = 1.5\n")

@@ -250,6 +250,12 @@ pub struct OarbfParams {
     /// The anchor's decay per iteration, in (0, 1].
     #[serde(default = "default_anchor_decay", skip_serializing_if = "is_default_anchor_decay")]
     pub anchor_decay: f64,
+    /// The rate `ρ` in [0, 1] at which each active neuron's centre follows the samples,
+    /// `c_i += min(1, ρ w h_i) (z − c_i)` after the output update; a local linear neuron's model is
+    /// re-expanded around its new centre, so that its own answer stays the same (0: fixed centres,
+    /// the paper's; docs/design.md §14).
+    #[serde(default, skip_serializing_if = "is_zero")]
+    pub center_rate: f64,
 }
 
 fn is_zero(v: &f64) -> bool {
@@ -301,11 +307,12 @@ impl OarbfParams {
             query: OarbfQuery::FixedPoint,
             anchor: 0.0,
             anchor_decay: DEFAULT_ANCHOR_DECAY,
+            center_rate: 0.0,
         }
     }
 
     /// Checks `η`, `β_x`, `β_q` (when given) and the RLS prior: finite and > 0; the growth
-    /// threshold in (0, 1), the forgetting factor in (0, 1].
+    /// threshold in (0, 1), the forgetting factor in (0, 1], the centre rate in [0, 1].
     pub fn check(&self) -> Result<(), OarbfError> {
         if let Some(a) = self.min_activation.filter(|a| !(*a > 0.0 && *a < 1.0)) {
             return Err(OarbfError::Param {
@@ -326,6 +333,13 @@ impl OarbfParams {
                 name: "anchor",
                 value: self.anchor,
                 expected: "finite and ≥ 0",
+            });
+        }
+        if !(self.center_rate >= 0.0 && self.center_rate <= 1.0) {
+            return Err(OarbfError::Param {
+                name: "center_rate",
+                value: self.center_rate,
+                expected: "in [0, 1]",
             });
         }
         if !(self.anchor_decay > 0.0 && self.anchor_decay <= 1.0) {
@@ -621,24 +635,67 @@ impl Oarbf {
         }
         let d = self.n + self.m;
         match self.params.update {
-            OarbfUpdate::Rls => {
-                self.rls_step(w);
-                return Ok(());
+            OarbfUpdate::Rls => self.rls_step(w),
+            OarbfUpdate::LocalLinear => self.local_step(w),
+            OarbfUpdate::Gradient => {
+                let rate = self.params.eta * w;
+                for (wi, h) in self.weights.chunks_exact_mut(d).zip(&self.h) {
+                    let a = rate * h;
+                    for ((wk, z), o) in wi.iter_mut().zip(&self.z).zip(&self.out) {
+                        *wk += a * (z - o);
+                    }
+                }
             }
-            OarbfUpdate::LocalLinear => {
-                self.local_step(w);
-                return Ok(());
-            }
-            OarbfUpdate::Gradient => {}
         }
-        let rate = self.params.eta * w;
-        for (wi, h) in self.weights.chunks_exact_mut(d).zip(&self.h) {
-            let a = rate * h;
-            for ((wk, z), o) in wi.iter_mut().zip(&self.z).zip(&self.out) {
-                *wk += a * (z - o);
-            }
+        if self.params.center_rate > 0.0 && w > 0.0 {
+            self.follow(w);
         }
         Ok(())
+    }
+
+    /// Moves every active neuron's centre towards the loaded sample `z` by
+    /// `Δ = min(1, ρ w h_i) (z − c_i)` ([`OarbfParams::center_rate`]). A local linear neuron's model
+    /// `b + A (z − c)` is re-expanded around `c + Δ` (`b += A Δ`) and its RLS covariance moved to
+    /// the new coordinates `u' = [1; z − c − Δ]` (`P ← S P Sᵀ`, `S = [[1, Δᵀ], [0, I]]`), so the
+    /// neuron's own answer and its next fit are those it would have had (docs/design.md §14).
+    /// Allocation-free.
+    fn follow(&mut self, w: f64) {
+        let d = self.n + self.m;
+        let du = d + 1;
+        let local = self.params.update == OarbfUpdate::LocalLinear;
+        for i in 0..self.h.len() {
+            let f = (self.params.center_rate * w * self.h[i]).min(1.0);
+            if w * self.h[i] < TINY {
+                continue;
+            }
+            // `Δ` into `u[1..]` (free after the output update).
+            let c = &mut self.centers[i * d..(i + 1) * d];
+            for ((u, c), z) in self.u[1..].iter_mut().zip(c.iter_mut()).zip(&self.z) {
+                *u = f * (z - *c);
+                *c += *u;
+            }
+            if !local {
+                continue;
+            }
+            let delta = &self.u[1..];
+            let b = &mut self.weights[i * d..(i + 1) * d];
+            for (bk, row) in b
+                .iter_mut()
+                .zip(self.slopes[i * d * d..(i + 1) * d * d].chunks_exact(d))
+            {
+                *bk += row.iter().zip(delta).map(|(a, dl)| a * dl).sum::<f64>();
+            }
+            let p = &mut self.local_cov[i * du * du..(i + 1) * du * du];
+            // Row 0 of `S P`, then column 0 of `(S P) Sᵀ`.
+            for col in 0..du {
+                let add: f64 = delta.iter().enumerate().map(|(j, dl)| dl * p[(1 + j) * du + col]).sum();
+                p[col] += add;
+            }
+            for row in p.chunks_exact_mut(du) {
+                let add: f64 = delta.iter().zip(&row[1..]).map(|(dl, v)| dl * v).sum();
+                row[0] += add;
+            }
+        }
     }
 
     /// One weighted RLS step after `activate` and `output`: `u = P h`, `g = w u / (1 + w hᵀu)`,
@@ -1450,6 +1507,55 @@ mod tests {
     }
 
     #[test]
+    fn a_followed_centre_leaves_its_neurons_answer_and_fit_unchanged() {
+        let (_, data) = patch_2r(300);
+        // One neuron (no growth): its answer is its own local model everywhere.
+        let p = OarbfParams {
+            min_activation: None,
+            ..local(0.05)
+        };
+        let mut fixed = grown(p, &data, 1);
+        let mut moved = fixed.clone();
+        moved.params.center_rate = 0.5;
+        let (x, q) = data[3];
+        moved.load(&x, &q);
+        moved.activate();
+        moved.follow(1.0);
+        // Half the way to the sample (rate 0.5, weight 1, the lone neuron's activation 1).
+        let before = distance_sq(&fixed.centers, &moved.z);
+        let after = distance_sq(&moved.centers, &moved.z);
+        assert!(before > 1e-4, "the sample sits on the centre");
+        assert!(
+            (after - 0.25 * before).abs() < 1e-12 * before,
+            "{after} against {before}"
+        );
+        moved.params.center_rate = 0.0;
+        for (x, q) in data.iter().skip(5).step_by(29) {
+            let (a, b) = (fixed.recall(x, q), moved.recall(x, q));
+            assert!(
+                distance_sq(&a.0, &b.0) + distance_sq(&a.1, &b.1) < 1e-20,
+                "{a:?} against {b:?}"
+            );
+        }
+        // The covariance moved with the coordinates: the next fits agree too.
+        for (x, q) in data.iter().take(20) {
+            fixed.learn(x, q, 1.0).unwrap();
+            moved.learn(x, q, 1.0).unwrap();
+        }
+        for (x, q) in data.iter().skip(7).step_by(31) {
+            let (a, b) = (fixed.recall(x, q), moved.recall(x, q));
+            assert!(
+                distance_sq(&a.0, &b.0) + distance_sq(&a.1, &b.1) < 1e-16,
+                "{a:?} against {b:?}"
+            );
+        }
+    }
+
+    fn distance_sq(a: &[f64], b: &[f64]) -> f64 {
+        a.iter().zip(b).map(|(u, v)| (u - v) * (u - v)).sum()
+    }
+
+    #[test]
     fn new_parameters_are_checked() {
         let base = OarbfParams::paper(0.5, 20.0, NeuronInit::Sample);
         for (p, name) in [
@@ -1481,6 +1587,20 @@ mod tests {
                     ..base
                 },
                 "oarbf.anchor_decay should be in (0, 1], but is 1.5",
+            ),
+            (
+                OarbfParams {
+                    center_rate: -0.01,
+                    ..base
+                },
+                "oarbf.center_rate should be in [0, 1], but is -0.01",
+            ),
+            (
+                OarbfParams {
+                    center_rate: f64::NAN,
+                    ..base
+                },
+                "oarbf.center_rate should be in [0, 1], but is NaN",
             ),
         ] {
             assert_eq!(p.check().unwrap_err().to_string(), name);
