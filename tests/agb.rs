@@ -103,12 +103,12 @@ fn baxter_agb_tuned_beats_the_paper_parameters() {
 }
 
 /// Issue 14: goalbabble's associative network (preset planar10-agb-default: local linear outputs,
-/// its own growth, centres that follow the samples, Newton queries) on the 10R arm, 4 repetitions
-/// on seed 1 (measured 10.3 mm mean validation RMSE, 8.0–13.9 mm, 90–100 neurons, ≥ 98 %
-/// consistent; the paper's network on the same runs: 18 mm with about 500 neurons), and the same
-/// with fixed centres (`oarbf.center_rate = 0`), which needs more neurons for no better accuracy
-/// (measured 14.0 mm, 98–113 neurons).
-/// Also: such a run is judged by its OARBF every epoch.
+/// its own growth, centres that follow the samples, at most 100 neurons, Newton queries) on the
+/// 10R arm, 4 repetitions on seed 1 (measured 10.3 mm mean validation RMSE, 8.0–13.9 mm, 90–100
+/// neurons, ≥ 98 % consistent; the paper's network on the same runs: 18 mm with about 500
+/// neurons), and the same with fixed centres and no budget (`oarbf.center_rate = 0`), which needs
+/// more neurons for no better accuracy (measured 14.0 mm, 98–113 neurons). Also: such a run is
+/// judged by its OARBF every epoch.
 #[test]
 fn goalbabbles_network_is_accurate_with_a_hundred_neurons_and_judged_every_epoch() {
     let summary = |set: &[&str]| {
@@ -121,7 +121,8 @@ fn goalbabbles_network_is_accurate_with_a_hundred_neurons_and_judged_every_epoch
     };
     let mean = |v: &[f64]| v.iter().sum::<f64>() / v.len() as f64;
     let (p, out, vals, neurons) = summary(&[]);
-    let (_, _, fixed_vals, fixed_neurons) = summary(&["oarbf.center_rate=0"]);
+    // Fixed centres without the preset's budget of 100 neurons.
+    let (_, _, fixed_vals, fixed_neurons) = summary(&["oarbf.center_rate=0", "oarbf.max_neurons=1000"]);
     eprintln!(
         "planar10-agb-default: validation {vals:?}, neurons {neurons:?}; fixed centres {fixed_vals:?}, {fixed_neurons:?}"
     );
@@ -204,7 +205,7 @@ fn baxter_agb_default_reaches_the_papers_accuracy_from_both_homes() {
 /// Issue 14: interest-driven AGB (planar10-agb-interest-default) mixes uniformly random goals into
 /// the interest's choice (`selector.p_random = 0.5`). Repetitions 0–6 of seed 11: without it the
 /// second home's LLM stalls in some of them (measured 107 and 40 mm validation RMSE); with it every
-/// one stays under 25 mm (measured 8.6–22.7, mean 11.4 mm).
+/// one stays under 25 mm (measured 8.8–22.7, mean 11.4 mm).
 #[test]
 fn random_goals_keep_interest_driven_agb_from_stalling() {
     let rmses = |set: &[String]| {

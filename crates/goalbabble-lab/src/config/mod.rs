@@ -465,6 +465,9 @@ pub struct RawOarbf {
     /// docs/design.md §14).
     #[serde(skip_serializing_if = "is_zero")]
     pub center_rate: f64,
+    /// The network's size budget: no neuron grown beyond this many (absent: no limit).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub max_neurons: Option<usize>,
 }
 
 fn is_default_anchor_decay(v: &f64) -> bool {
@@ -504,6 +507,7 @@ impl Default for RawOarbf {
             anchor: 0.0,
             anchor_decay: goalbabble::learner::oarbf::DEFAULT_ANCHOR_DECAY,
             center_rate: 0.0,
+            max_neurons: None,
         }
     }
 }
@@ -860,6 +864,7 @@ impl RawConfig {
                 anchor: o.anchor,
                 anchor_decay: o.anchor_decay,
                 center_rate: o.center_rate,
+                max_neurons: o.max_neurons,
             };
             params.check().map_err(|e| ConfigError::Invalid(e.to_string()))?;
             Some(OarbfConfig {
@@ -1245,6 +1250,8 @@ mod tests {
         assert!(err("[oarbf]\nenabled = true\njoint_margin = 0.0\n")
             .contains("oarbf.joint_margin should be finite and > 0, but is 0"));
         assert!(err("[oarbf]\nenabled = true\nbeta_q = nan\n").contains("oarbf.beta_q should be finite and > 0"));
+        assert!(err("[oarbf]\nenabled = true\nmax_neurons = 0\n")
+            .contains("oarbf.max_neurons should be at least 1, but is 0"));
         assert!(err("[oarbf]\nenabled = true\ncenter_rate = 2.0\n")
             .contains("oarbf.center_rate should be in [0, 1], but is 2"));
         assert!(err("[oarbf]\nenabled = true\nmin_activation = 2.0\n")

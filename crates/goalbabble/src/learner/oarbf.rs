@@ -256,6 +256,10 @@ pub struct OarbfParams {
     /// the paper's; docs/design.md §14).
     #[serde(default, skip_serializing_if = "is_zero")]
     pub center_rate: f64,
+    /// The network's size budget: no neuron is grown beyond this many (`None`: no limit). The
+    /// neurons it has go on learning and, with [`OarbfParams::center_rate`], moving.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub max_neurons: Option<usize>,
 }
 
 fn is_zero(v: &f64) -> bool {
@@ -308,11 +312,13 @@ impl OarbfParams {
             anchor: 0.0,
             anchor_decay: DEFAULT_ANCHOR_DECAY,
             center_rate: 0.0,
+            max_neurons: None,
         }
     }
 
     /// Checks `η`, `β_x`, `β_q` (when given) and the RLS prior: finite and > 0; the growth
-    /// threshold in (0, 1), the forgetting factor in (0, 1], the centre rate in [0, 1].
+    /// threshold in (0, 1), the forgetting factor in (0, 1], the centre rate in [0, 1], the size
+    /// budget at least 1.
     pub fn check(&self) -> Result<(), OarbfError> {
         if let Some(a) = self.min_activation.filter(|a| !(*a > 0.0 && *a < 1.0)) {
             return Err(OarbfError::Param {
@@ -333,6 +339,13 @@ impl OarbfParams {
                 name: "anchor",
                 value: self.anchor,
                 expected: "finite and ≥ 0",
+            });
+        }
+        if let Some(h) = self.max_neurons.filter(|h| *h == 0) {
+            return Err(OarbfError::Param {
+                name: "max_neurons",
+                value: h as f64,
+                expected: "at least 1",
             });
         }
         if !(self.center_rate >= 0.0 && self.center_rate <= 1.0) {
@@ -748,8 +761,12 @@ impl Oarbf {
 
     /// The growth step of a sample `(x, q)`: adds a neuron there when the network grows with the
     /// LLM and `llm_grew`, or, with its own growth ([`OarbfParams::min_activation`]), when no
-    /// neuron is activated that much. Returns whether it grew.
+    /// neuron is activated that much; never beyond [`OarbfParams::max_neurons`]. Returns whether
+    /// it grew.
     pub fn grow(&mut self, x: &[f64], q: &[f64], llm_grew: bool) -> bool {
+        if self.params.max_neurons.is_some_and(|h| self.neurons() >= h) {
+            return false;
+        }
         let add = match self.params.min_activation {
             None => llm_grew,
             Some(a) => {
@@ -1439,6 +1456,19 @@ mod tests {
         // Shared growth follows the LLM's flag alone.
         let mut shared = Oarbf::new(OarbfParams::paper(0.5, 20.0, NeuronInit::Sample), norm2r(), &x0, &q0).unwrap();
         assert!(!shared.grow(&far.0, &far.1, false) && shared.grow(&x0, &q0, true));
+        // The size budget stops growth, not learning.
+        let budget = OarbfParams {
+            max_neurons: Some(5),
+            ..local(0.5)
+        };
+        let unlimited = grown(local(0.5), &data, 1);
+        let mut capped = grown(budget, &data, 1);
+        assert!(unlimited.neurons() > 5, "{} neurons", unlimited.neurons());
+        assert_eq!(capped.neurons(), 5);
+        assert!(!capped.grow(&far.0, &far.1, false));
+        let before = capped.recall(&far.0, &far.1);
+        capped.learn(&far.0, &far.1, 1.0).unwrap();
+        assert_ne!(capped.recall(&far.0, &far.1), before);
     }
 
     #[test]
@@ -1587,6 +1617,13 @@ mod tests {
                     ..base
                 },
                 "oarbf.anchor_decay should be in (0, 1], but is 1.5",
+            ),
+            (
+                OarbfParams {
+                    max_neurons: Some(0),
+                    ..base
+                },
+                "oarbf.max_neurons should be at least 1, but is 0",
             ),
             (
                 OarbfParams {
