@@ -104,10 +104,10 @@ fn baxter_agb_tuned_beats_the_paper_parameters() {
 
 /// Issue 14: goalbabble's associative network (preset planar10-agb-default: local linear outputs,
 /// its own growth, centres that follow the samples, at most 100 neurons, Newton queries) on the
-/// 10R arm, 4 repetitions on seed 1 (measured 10.3 mm mean validation RMSE, 8.0–13.9 mm, 90–100
+/// 10R arm, 4 repetitions on seed 1 (measured 10.1 mm mean validation RMSE, 8.4–13.9 mm, 88–96
 /// neurons, ≥ 98 % consistent; the paper's network on the same runs: 18 mm with about 500
 /// neurons), and the same with fixed centres and no budget (`oarbf.center_rate = 0`), which needs
-/// more neurons for no better accuracy (measured 14.0 mm, 98–113 neurons). Also: such a run is
+/// more neurons for no better accuracy (measured 12.9 mm, 102–106 neurons). Also: such a run is
 /// judged by its OARBF every epoch.
 #[test]
 fn goalbabbles_network_is_accurate_with_a_hundred_neurons_and_judged_every_epoch() {
@@ -179,11 +179,11 @@ fn goalbabbles_network_is_accurate_with_a_hundred_neurons_and_judged_every_epoch
 }
 
 /// Issue 14: Baxter AGB from the paper's two homes with its budget (5 epochs of 1 000 samples per
-/// phase, replay), goalbabble's network (baxter-agb-default, Newton queries anchored relative to
-/// the residual's curvature), 8
-/// repetitions on seed 11: every query of every repetition in its home's branch (20 repetitions
-/// each of seeds 1, 11 and 2001: all of them; without the anchor 8 of 2 280 were not) and a mean
-/// test RMSE over both homes of about 4 mm (the paper's network: about 20–35 mm, 50 %).
+/// phase, replay), goalbabble's network (baxter-agb-default: the 10R presets' growth and following
+/// centres, no anchor, no budget), 8 repetitions on seed 11: every query of every repetition in its
+/// home's branch (20 repetitions each of seeds 1, 42, 2001 and 3001: all of them) and a mean test
+/// RMSE over both homes of about 3 mm (measured 3.0, 2.2–4.0 mm; the paper's network: about
+/// 20–35 mm, 50 %).
 #[test]
 fn baxter_agb_default_reaches_the_papers_accuracy_from_both_homes() {
     let p = Prepared::new(config::load(None, Some("baxter-agb-default"), &[]).unwrap()).unwrap();
@@ -202,12 +202,14 @@ fn baxter_agb_default_reaches_the_papers_accuracy_from_both_homes() {
     assert_eq!(lowest, 1.0, "lowest consistency {lowest}: an inconsistent query");
 }
 
-/// Issue 14: interest-driven AGB (planar10-agb-interest-default) mixes uniformly random goals into
-/// the interest's choice (`selector.p_random = 0.5`). Repetitions 0–6 of seed 11: without it the
-/// second home's LLM stalls in some of them (measured 107 and 40 mm validation RMSE); with it every
-/// one stays under 25 mm (measured 8.8–22.7, mean 11.4 mm).
+/// Issue 14: interest-driven AGB (planar10-agb-interest-default) no longer stalls at the second
+/// home, with or without the uniformly random goals it mixes in (`selector.p_random = 0.5`; 0 is
+/// the paper's pure interest). Repetitions 0–6 of seed 11. While the fresh LLM there still learned
+/// the move from the first phase's branch (until 2026-12-19), the pure interest's second LLM
+/// stalled in two of them (107 and 40 mm validation RMSE) and the mixed one's stayed under 25 mm;
+/// now both stay under 14 mm (measured: mixed 8.0–13.3, mean 9.8 mm; pure 8.1–10.8, mean 9.5 mm).
 #[test]
-fn random_goals_keep_interest_driven_agb_from_stalling() {
+fn interest_driven_agb_does_not_stall_at_the_second_home() {
     let rmses = |set: &[String]| {
         let p = Prepared::new(config::load(None, Some("planar10-agb-interest-default"), set).unwrap()).unwrap();
         let out = run_reps(&p, 11, &(0..7).collect::<Vec<_>>(), &|_, _| {}).unwrap();
@@ -216,8 +218,9 @@ fn random_goals_keep_interest_driven_agb_from_stalling() {
     let mixed = rmses(&[]);
     let pure = rmses(&["selector.p_random=0".to_string()]);
     eprintln!("p_random 0.5: {mixed:?}; 0: {pure:?}");
-    let mean = mixed.iter().sum::<f64>() / mixed.len() as f64;
-    assert!(mixed.iter().all(|v| *v < 0.03), "with random goals: {mixed:?}");
-    assert!(mean < 0.015, "mean {mean} m");
-    assert!(pure.iter().any(|v| *v > 0.05), "without: {pure:?}");
+    for (name, v) in [("p_random 0.5", &mixed), ("p_random 0", &pure)] {
+        let mean = v.iter().sum::<f64>() / v.len() as f64;
+        assert!(v.iter().all(|e| *e < 0.02), "{name}: a repetition stalled: {v:?}");
+        assert!(mean < 0.012, "{name}: mean {mean} m");
+    }
 }

@@ -73,7 +73,8 @@ pub struct Trial {
 pub struct Observation {
     /// Goal path or home return.
     pub step: StepKind,
-    /// Whether the sample was learned (false for a refused or failed command).
+    /// Whether the sample was learned (false for a refused or failed command, and for the move to
+    /// a fresh LLM's home at a phase change, which no learner learns: docs/design.md §14).
     pub learned: bool,
     /// The sample weight `w = w_dir · w_eff` (eq. 6; home returns: `w_eff`); 0 when not learned.
     pub weight: f64,
@@ -186,8 +187,14 @@ enum Movement {
         #[serde(default)]
         probe: bool,
     },
-    /// Step `i` of `steps` on the joint-space line from `start_q` to the home posture.
-    Home { steps: usize, i: usize },
+    /// Step `i` of `steps` on the joint-space line from `start_q` to the home posture;
+    /// `transfer`: the move to a new phase's home, which its fresh LLM does not learn.
+    Home {
+        steps: usize,
+        i: usize,
+        #[serde(default)]
+        transfer: bool,
+    },
 }
 
 /// The robot's motion: the movement in progress, its start, and the last executed sample.
@@ -234,6 +241,9 @@ struct Pending {
     /// Whether the step was executed without exploratory noise (its error is the estimate's own).
     #[serde(default)]
     clean: bool,
+    /// Whether it is a step of the move to a fresh LLM's home ([`Movement::Home`]'s `transfer`).
+    #[serde(default)]
+    transfer: bool,
 }
 
 /// The learners as they were at the end of the last healthy epoch (the collapse guard's).
@@ -500,6 +510,7 @@ impl GoalBabbler {
         }
         let m = &mut self.motion;
         let scale = self.params.scale;
+        let mut transfer = false;
         let (kind, last, clean) = match &mut m.movement {
             Movement::ToGoal { goal, steps, i, probe } => {
                 *i += 1;
@@ -529,8 +540,9 @@ impl GoalBabbler {
                 }
                 (StepKind::Goal { goal: *goal }, at_goal, !noisy)
             }
-            Movement::Home { steps, i } => {
+            Movement::Home { steps, i, transfer: t } => {
                 *i += 1;
+                transfer = *t;
                 let home = &self.params.phases[self.progress.phase].home;
                 interpolate(&m.start_q, &home.q, *i, *steps, &mut m.q);
                 m.target.copy_from_slice(&home.x);
@@ -548,7 +560,12 @@ impl GoalBabbler {
                 after_goal: matches!(kind, StepKind::Goal { .. }),
             };
         }
-        let p = Pending { kind, last, clean };
+        let p = Pending {
+            kind,
+            last,
+            clean,
+            transfer,
+        };
         self.pending = Some(p);
         p
     }
@@ -570,6 +587,7 @@ impl GoalBabbler {
         self.motion.movement = Movement::Home {
             steps: self.params.explore.home_steps.max(1),
             i: 0,
+            transfer: self.params.phases[k].restart_llm,
         };
         self.progress.guard.new_phase();
         self.home_noise.clear();
@@ -602,6 +620,7 @@ impl GoalBabbler {
             m.movement = Movement::Home {
                 steps: e.home_steps.max(1),
                 i: 0,
+                transfer: false,
             };
         } else {
             let goal = self.selector.select(&mut self.goal_rng);
@@ -721,6 +740,9 @@ impl GoalBabbler {
             // The memory replaces the LLM: it keeps the sample, the LLM stays at its start.
             mem.learn_unchecked(x, &m.q);
             false
+        } else if p.transfer {
+            // The move to a fresh LLM's home runs from the last phase's branch: not this LLM's.
+            false
         } else {
             match self.llm.learn_unchecked(x, &m.q, w * self.progress.guard.damping, true) {
                 Ok(grew) => grew,
@@ -745,11 +767,12 @@ impl GoalBabbler {
         m.prev_target.copy_from_slice(&m.target);
         m.prev_x.copy_from_slice(x);
         m.prev_q.copy_from_slice(&m.q);
-        if self.params.replay_passes > 0 {
+        if self.params.replay_passes > 0 && !p.transfer {
             self.replay.push(x, &m.q, w_learn);
         }
         let mut failure = None;
-        if let Some(net) = self.oarbf.as_mut() {
+        // Nor does the OARBF learn it: its postures bridge two branches (docs/design.md §14).
+        if let Some(net) = self.oarbf.as_mut().filter(|_| !p.transfer) {
             // Parameter sharing (a neuron exactly when the LLM adds a prototype) or its own growth.
             net.grow(x, &m.q, grew);
             if let Err(e) = net.learn(x, &m.q, w_learn) {
@@ -768,12 +791,13 @@ impl GoalBabbler {
                 failure.get_or_insert(e);
             }
         }
+        let learned = !p.transfer || self.memory.is_some();
         match failure {
             Some(e) => Err(e),
             None => Ok(Observation {
                 step: p.kind,
-                learned: true,
-                weight: w,
+                learned,
+                weight: if learned { w } else { 0.0 },
                 grew,
                 trial,
                 epoch_ended,
@@ -897,6 +921,7 @@ impl GoalBabbler {
             self.motion.movement = Movement::Home {
                 steps: self.params.explore.home_steps.max(1),
                 i: 0,
+                transfer: false,
             };
         }
     }

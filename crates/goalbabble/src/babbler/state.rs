@@ -221,7 +221,7 @@ impl GoalBabbler {
             Movement::ToGoal { goal, .. } if goal >= goals => {
                 return Err(bad("motion", format!("it aims at goal {goal} of {goals}")));
             }
-            Movement::ToGoal { steps, i, .. } | Movement::Home { steps, i } if i > steps || steps == 0 => {
+            Movement::ToGoal { steps, i, .. } | Movement::Home { steps, i, .. } if i > steps || steps == 0 => {
                 return Err(bad("motion", format!("it is at step {i} of {steps}")));
             }
             _ => {}

@@ -331,7 +331,8 @@ fn a_saved_and_restored_babbler_continues_identically() {
     let mut parts = make();
     let mut body_b = body(7);
     let mut x = [0.0; 2];
-    for stop in [1usize, 36, 37, 100, 17] {
+    // Sample 112 (after 3 epochs of 37) starts the move to the second home: 113 stops inside it.
+    for stop in [1usize, 36, 37, 39, 61, 17] {
         for _ in 0..stop {
             parts.step(&mut body_b).unwrap();
         }
@@ -373,20 +374,36 @@ fn phases_move_home_and_restart_the_llm() {
     assert_eq!((b.epochs(), b.phase()), (2, 0));
     let grown = b.llm().prototypes();
     assert!(grown > 1);
-    // The first sample of epoch 3 is the first step home, with a fresh LLM there.
+    // The first sample of epoch 3 is the first step home, with a fresh LLM there. The move runs
+    // from the first phase's branch, so the fresh LLM learns none of its three steps.
     let info = b.step(&mut body).unwrap();
     assert_eq!(info.step, StepKind::Home);
     assert_eq!(b.phase(), 1);
     assert_eq!(b.home(), &second);
-    assert!(
-        b.llm().prototypes() <= 2,
-        "a fresh LLM, {} prototypes",
-        b.llm().prototypes()
-    );
+    assert!(!info.learned && info.weight == 0.0 && !info.grew, "{info:?}");
     for _ in 0..2 {
-        b.step(&mut body).unwrap();
+        let info = b.step(&mut body).unwrap();
+        assert!(!info.learned, "{info:?}");
     }
     assert_eq!(b.current().0, second.q.as_slice(), "home after home_steps = 3");
+    assert_eq!(b.llm().prototypes(), 1, "the fresh LLM learned the move home");
+    assert_eq!(b.samples(), 103, "the move home is executed and counted");
+    // What follows is the new phase's own babbling, learned.
+    let info = b.step(&mut body).unwrap();
+    assert!(info.learned && info.weight > 0.0, "{info:?}");
+    // Without a fresh LLM the move home is the same LLM's and learned.
+    let mut b = builder()
+        .samples_per_epoch(50)
+        .phase(2, second.clone(), false)
+        .build()
+        .unwrap();
+    let mut body = self::body(0);
+    for _ in 0..100 {
+        b.step(&mut body).unwrap();
+    }
+    let info = b.step(&mut body).unwrap();
+    assert_eq!((info.step, b.phase()), (StepKind::Home, 1));
+    assert!(info.learned, "{info:?}");
 }
 
 /// `restart_selector`: at the second home the interest selector starts afresh (every goal at
