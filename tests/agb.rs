@@ -103,11 +103,11 @@ fn baxter_agb_tuned_beats_the_paper_parameters() {
 }
 
 /// Issue 14: goalbabble's associative network (preset planar10-agb-default: local linear outputs,
-/// its own growth, centres that follow the samples, at most 100 neurons, Newton queries) on the
-/// 10R arm, 4 repetitions on seed 1 (measured 10.1 mm mean validation RMSE, 8.4–13.9 mm, 88–96
-/// neurons, ≥ 98 % consistent; the paper's network on the same runs: 18 mm with about 500
-/// neurons), and the same with fixed centres and no budget (`oarbf.center_rate = 0`), which needs
-/// more neurons for no better accuracy (measured 12.9 mm, 102–106 neurons). Also: such a run is
+/// its own growth, centres that follow the samples, at most 100 neurons, Newton queries, one
+/// replay pass) on the 10R arm, 4 repetitions on seed 1 (measured 9.6 mm mean validation RMSE,
+/// 8.2–13.0 mm, 100 neurons each, ≥ 98 % consistent; the paper's network on the same runs: 18 mm
+/// with about 500 neurons), and the same with fixed centres and no budget (`oarbf.center_rate =
+/// 0`), which needs more neurons for no better accuracy (measured 9.8 mm, 124–130 neurons). Also: such a run is
 /// judged by its OARBF every epoch.
 #[test]
 fn goalbabbles_network_is_accurate_with_a_hundred_neurons_and_judged_every_epoch() {
