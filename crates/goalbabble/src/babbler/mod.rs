@@ -188,7 +188,7 @@ enum Movement {
         probe: bool,
     },
     /// Step `i` of `steps` on the joint-space line from `start_q` to the home posture;
-    /// `transfer`: the move to a new phase's home, which its fresh LLM does not learn.
+    /// `transfer`: the move to a fresh LLM's home at a phase change, which no learner learns.
     Home {
         steps: usize,
         i: usize,
@@ -771,7 +771,7 @@ impl GoalBabbler {
             self.replay.push(x, &m.q, w_learn);
         }
         let mut failure = None;
-        // Nor does the OARBF learn it: its postures bridge two branches (docs/design.md §14).
+        // Nor does the OARBF learn it: its postures bridge two branches (docs/design.md §6).
         if let Some(net) = self.oarbf.as_mut().filter(|_| !p.transfer) {
             // Parameter sharing (a neuron exactly when the LLM adds a prototype) or its own growth.
             net.grow(x, &m.q, grew);
