@@ -677,10 +677,10 @@ impl Oarbf {
         let du = d + 1;
         let local = self.params.update == OarbfUpdate::LocalLinear;
         for i in 0..self.h.len() {
-            let f = (self.params.center_rate * w * self.h[i]).min(1.0);
             if w * self.h[i] < TINY {
                 continue;
             }
+            let f = (self.params.center_rate * w * self.h[i]).min(1.0);
             // `Δ` into `u[1..]` (free after the output update).
             let c = &mut self.centers[i * d..(i + 1) * d];
             for ((u, c), z) in self.u[1..].iter_mut().zip(c.iter_mut()).zip(&self.z) {
