@@ -104,11 +104,13 @@ fn baxter_agb_tuned_beats_the_paper_parameters() {
 
 /// Issue 14: goalbabble's associative network (preset planar10-agb-default: local linear outputs,
 /// its own growth, centres that follow the samples, at most 100 neurons, Newton queries, one
-/// replay pass) on the 10R arm, 4 repetitions on seed 1 (measured 9.6 mm mean validation RMSE,
-/// 8.2–13.0 mm, 100 neurons each, ≥ 98 % consistent; the paper's network on the same runs: 18 mm
-/// with about 500 neurons), and the same with fixed centres and no budget (`oarbf.center_rate =
-/// 0`), which needs more neurons for no better accuracy (measured 9.8 mm, 124–130 neurons). Also: such a run is
-/// judged by its OARBF every epoch.
+/// replay pass, recycling at the full budget) on the 10R arm, 4 repetitions on seed 1 (measured
+/// 11.2 mm mean validation RMSE, 8.0–15.3 mm, 100 neurons each, ≥ 98 % consistent; the paper's
+/// network on the same runs: 18 mm with about 500 neurons). Without recycling (9.6 mm, 8.2–13.0,
+/// 100 neurons), against fixed centres and no budget (`oarbf.center_rate = 0`), which needs more
+/// neurons for no better accuracy (measured 9.8 mm, 124–130 neurons); recycling is held off on
+/// both sides of that comparison, as it acts only at a full budget. Also: such a run is judged by
+/// its OARBF every epoch.
 #[test]
 fn goalbabbles_network_is_accurate_with_a_hundred_neurons_and_judged_every_epoch() {
     let summary = |set: &[&str]| {
@@ -121,21 +123,22 @@ fn goalbabbles_network_is_accurate_with_a_hundred_neurons_and_judged_every_epoch
     };
     let mean = |v: &[f64]| v.iter().sum::<f64>() / v.len() as f64;
     let (p, out, vals, neurons) = summary(&[]);
+    let (_, _, follow_vals, follow_neurons) = summary(&["oarbf.recycle=0"]);
     // Fixed centres without the preset's budget of 100 neurons.
     let (_, _, fixed_vals, fixed_neurons) = summary(&["oarbf.center_rate=0", "oarbf.max_neurons=1000"]);
     eprintln!(
-        "planar10-agb-default: validation {vals:?}, neurons {neurons:?}; fixed centres {fixed_vals:?}, {fixed_neurons:?}"
+        "planar10-agb-default: validation {vals:?}, neurons {neurons:?}; without recycling {follow_vals:?}, {follow_neurons:?}; fixed centres {fixed_vals:?}, {fixed_neurons:?}"
     );
     let total = |v: &[usize]| v.iter().sum::<usize>();
     assert!(mean(&vals) < 0.0125, "mean validation RMSE {} m", mean(&vals));
     assert!(vals.iter().all(|v| *v < 0.025), "{vals:?}");
     assert!(
-        total(&neurons) + 4 * 5 < total(&fixed_neurons),
-        "following centres {neurons:?} against fixed {fixed_neurons:?} neurons"
+        total(&follow_neurons) + 4 * 5 < total(&fixed_neurons),
+        "following centres {follow_neurons:?} against fixed {fixed_neurons:?} neurons"
     );
     assert!(
-        mean(&vals) < mean(&fixed_vals) + 0.001,
-        "following centres {vals:?} against fixed {fixed_vals:?}"
+        mean(&follow_vals) < mean(&fixed_vals) + 0.001,
+        "following centres {follow_vals:?} against fixed {fixed_vals:?}"
     );
     for o in &out {
         let net = o.result.oarbf.as_ref().unwrap();
@@ -207,7 +210,8 @@ fn baxter_agb_default_reaches_the_papers_accuracy_from_both_homes() {
 /// the paper's pure interest). Repetitions 0–6 of seed 11. While the fresh LLM there still learned
 /// the move from the first phase's branch (until 2026-12-19), the pure interest's second LLM
 /// stalled in two of them (107 and 40 mm validation RMSE) and the mixed one's stayed under 25 mm;
-/// now both stay under 14 mm (measured: mixed 8.0–13.3, mean 9.8 mm; pure 8.1–10.8, mean 9.5 mm).
+/// now both stay under 14 mm (measured before recycling: mixed 8.0–13.3, mean 9.8 mm; pure 8.1–10.8,
+/// mean 9.5 mm; with it the test passes as well).
 #[test]
 fn interest_driven_agb_does_not_stall_at_the_second_home() {
     let rmses = |set: &[String]| {

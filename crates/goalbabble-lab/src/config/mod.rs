@@ -468,6 +468,17 @@ pub struct RawOarbf {
     /// The network's size budget: no neuron grown beyond this many (absent: no limit).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub max_neurons: Option<usize>,
+    /// At a full budget, a novel sample takes over the least used neuron if its usage is below
+    /// this (≥ 0; 0: never; docs/design.md §14).
+    #[serde(skip_serializing_if = "is_zero")]
+    pub recycle: f64,
+    /// Learned samples before a neuron may be recycled.
+    #[serde(skip_serializing_if = "is_default_recycle_age")]
+    pub recycle_age: u64,
+}
+
+fn is_default_recycle_age(v: &u64) -> bool {
+    *v == goalbabble::learner::oarbf::DEFAULT_RECYCLE_AGE
 }
 
 fn is_default_anchor_decay(v: &f64) -> bool {
@@ -508,6 +519,8 @@ impl Default for RawOarbf {
             anchor_decay: goalbabble::learner::oarbf::DEFAULT_ANCHOR_DECAY,
             center_rate: 0.0,
             max_neurons: None,
+            recycle: 0.0,
+            recycle_age: goalbabble::learner::oarbf::DEFAULT_RECYCLE_AGE,
         }
     }
 }
@@ -865,6 +878,8 @@ impl RawConfig {
                 anchor_decay: o.anchor_decay,
                 center_rate: o.center_rate,
                 max_neurons: o.max_neurons,
+                recycle: o.recycle,
+                recycle_age: o.recycle_age,
             };
             params.check().map_err(|e| ConfigError::Invalid(e.to_string()))?;
             Some(OarbfConfig {

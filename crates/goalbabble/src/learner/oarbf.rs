@@ -260,6 +260,27 @@ pub struct OarbfParams {
     /// neurons it has go on learning and, with [`OarbfParams::center_rate`], moving.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub max_neurons: Option<usize>,
+    /// With own growth and a full budget: a novel sample takes over the neuron that has served
+    /// least, if its usage `Σ w h_i` (summed over every sample it has learned since it was placed)
+    /// is below this and it is older than [`OarbfParams::recycle_age`] samples. Neurons placed
+    /// where exploration passed once and never returned then move to where the data is
+    /// (0: never; docs/design.md §14).
+    #[serde(default, skip_serializing_if = "is_zero")]
+    pub recycle: f64,
+    /// The samples a neuron has learned from since it was placed before it may be recycled.
+    #[serde(default = "default_recycle_age", skip_serializing_if = "is_default_recycle_age")]
+    pub recycle_age: u64,
+}
+
+/// The age (learned samples) before a neuron may be recycled: 5000 (50 epochs of the 10R arm).
+pub const DEFAULT_RECYCLE_AGE: u64 = 5000;
+
+fn default_recycle_age() -> u64 {
+    DEFAULT_RECYCLE_AGE
+}
+
+fn is_default_recycle_age(v: &u64) -> bool {
+    *v == DEFAULT_RECYCLE_AGE
 }
 
 fn is_zero(v: &f64) -> bool {
@@ -313,13 +334,22 @@ impl OarbfParams {
             anchor_decay: DEFAULT_ANCHOR_DECAY,
             center_rate: 0.0,
             max_neurons: None,
+            recycle: 0.0,
+            recycle_age: DEFAULT_RECYCLE_AGE,
         }
     }
 
     /// Checks `η`, `β_x`, `β_q` (when given) and the RLS prior: finite and > 0; the growth
     /// threshold in (0, 1), the forgetting factor in (0, 1], the centre rate in [0, 1], the size
-    /// budget at least 1.
+    /// budget at least 1, the recycling threshold finite and ≥ 0.
     pub fn check(&self) -> Result<(), OarbfError> {
+        if !(self.recycle.is_finite() && self.recycle >= 0.0) {
+            return Err(OarbfError::Param {
+                name: "recycle",
+                value: self.recycle,
+                expected: "finite and ≥ 0",
+            });
+        }
         if let Some(a) = self.min_activation.filter(|a| !(*a > 0.0 && *a < 1.0)) {
             return Err(OarbfError::Param {
                 name: "min_activation",
@@ -426,6 +456,12 @@ pub struct Oarbf {
     lowest: f64,
     /// Newton queries' scratch.
     newton: NewtonScratch,
+    /// Each neuron's usage `Σ w h_i` over the samples it has learned since it was placed.
+    usage: Vec<f64>,
+    /// The learned-sample count at which each neuron was placed.
+    born: Vec<u64>,
+    /// Samples learned so far.
+    seen: u64,
 }
 
 impl Oarbf {
@@ -461,6 +497,9 @@ impl Oarbf {
             u: vec![0.0; n + m + 1],
             lowest: 0.0,
             newton: NewtonScratch::default(),
+            usage: Vec::new(),
+            born: Vec::new(),
+            seen: 0,
         };
         net.load(x_home, q_home);
         let c = net.z.clone();
@@ -647,6 +686,10 @@ impl Oarbf {
             return Err(OarbfError::Diverged { error: worst });
         }
         let d = self.n + self.m;
+        self.seen += 1;
+        for (u, h) in self.usage.iter_mut().zip(&self.h) {
+            *u += w * h;
+        }
         match self.params.update {
             OarbfUpdate::Rls => self.rls_step(w),
             OarbfUpdate::LocalLinear => self.local_step(w),
@@ -740,6 +783,8 @@ impl Oarbf {
     /// gains a row and column, variance `prior`, uncorrelated.
     fn push_neuron(&mut self, c: &[f64], w: &[f64]) {
         let h = self.neurons();
+        self.usage.push(0.0);
+        self.born.push(self.seen);
         self.centers.extend_from_slice(c);
         self.weights.extend_from_slice(w);
         if self.params.update == OarbfUpdate::LocalLinear {
@@ -761,11 +806,12 @@ impl Oarbf {
 
     /// The growth step of a sample `(x, q)`: adds a neuron there when the network grows with the
     /// LLM and `llm_grew`, or, with its own growth ([`OarbfParams::min_activation`]), when no
-    /// neuron is activated that much; never beyond [`OarbfParams::max_neurons`]. Returns whether
-    /// it grew.
+    /// neuron is activated that much; never beyond [`OarbfParams::max_neurons`], where with
+    /// [`OarbfParams::recycle`] such a sample takes over the least used neuron instead. Returns
+    /// whether it grew or recycled.
     pub fn grow(&mut self, x: &[f64], q: &[f64], llm_grew: bool) -> bool {
         if self.params.max_neurons.is_some_and(|h| self.neurons() >= h) {
-            return false;
+            return self.recycle(x, q);
         }
         let add = match self.params.min_activation {
             None => llm_grew,
@@ -779,6 +825,50 @@ impl Oarbf {
             self.add_neuron(x, q);
         }
         add
+    }
+
+    /// At a full budget, with own growth and local linear outputs: when no neuron is activated
+    /// [`OarbfParams::min_activation`] by `(x, q)`, the least used neuron older than
+    /// [`OarbfParams::recycle_age`] samples, if its usage is below [`OarbfParams::recycle`], starts
+    /// afresh there as a new neuron would (centre and output at the sample, `A = 0`, prior
+    /// covariance). Returns whether it did.
+    fn recycle(&mut self, x: &[f64], q: &[f64]) -> bool {
+        let threshold = self.params.recycle;
+        let Some(a) = self.params.min_activation else {
+            return false;
+        };
+        if threshold <= 0.0 || self.params.update != OarbfUpdate::LocalLinear {
+            return false;
+        }
+        self.load(x, q);
+        self.activate();
+        if (-self.lowest).exp() >= a {
+            return false;
+        }
+        let mut least: Option<usize> = None;
+        for (i, (&u, &born)) in self.usage.iter().zip(&self.born).enumerate() {
+            let old = self.seen.saturating_sub(born) > self.params.recycle_age;
+            if old && u < threshold && least.is_none_or(|l| u < self.usage[l]) {
+                least = Some(i);
+            }
+        }
+        let Some(i) = least else {
+            return false;
+        };
+        let d = self.n + self.m;
+        let du = d + 1;
+        self.centers[i * d..(i + 1) * d].copy_from_slice(&self.z);
+        self.weights[i * d..(i + 1) * d].copy_from_slice(&self.z);
+        self.slopes[i * d * d..(i + 1) * d * d]
+            .iter_mut()
+            .for_each(|v| *v = 0.0);
+        let prior = self.params.prior;
+        for (k, v) in self.local_cov[i * du * du..(i + 1) * du * du].iter_mut().enumerate() {
+            *v = if k % (du + 1) == 0 { prior } else { 0.0 };
+        }
+        self.usage[i] = 0.0;
+        self.born[i] = self.seen;
+        true
     }
 
     /// Adds a neuron centred on the sample `(x, q)`, its output weights copied from the closest
@@ -1004,6 +1094,15 @@ pub struct OarbfModel {
     /// Local linear outputs: each neuron's RLS covariance (`(n+m+1)²`, row-major).
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub local_covariances: Vec<Vec<f64>>,
+    /// Each neuron's usage `Σ w h_i` since it was placed (absent in older files: all 0).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub usage: Vec<f64>,
+    /// The learned-sample count at which each neuron was placed (absent in older files: all 0).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub born: Vec<u64>,
+    /// Samples learned so far.
+    #[serde(default)]
+    pub seen: u64,
 }
 
 impl Oarbf {
@@ -1028,6 +1127,9 @@ impl Oarbf {
                 .chunks_exact((d + 1) * (d + 1))
                 .map(<[f64]>::to_vec)
                 .collect(),
+            usage: self.usage.clone(),
+            born: self.born.clone(),
+            seen: self.seen,
         }
     }
 
@@ -1056,6 +1158,8 @@ impl Oarbf {
         net.centers.clear();
         net.weights.clear();
         net.cov.clear();
+        net.usage.clear();
+        net.born.clear();
         for (i, (c, w)) in model.centers.iter().zip(&model.weights).enumerate() {
             if c.len() != d || w.len() != d || c.iter().chain(w).any(|v| !v.is_finite()) {
                 return Err(OarbfError::Shape(format!(
@@ -1093,6 +1197,22 @@ impl Oarbf {
             net.slopes = model.slopes.concat();
             net.local_cov = model.local_covariances.concat();
         }
+        if !model.usage.is_empty() || !model.born.is_empty() {
+            let h = model.centers.len();
+            if model.usage.len() != h
+                || model.born.len() != h
+                || model.usage.iter().any(|u| !(u.is_finite() && *u >= 0.0))
+                || model.born.iter().any(|&b| b > model.seen)
+            {
+                return Err(OarbfError::Shape(format!(
+                    "usage and born should have {h} values each, usage finite and ≥ 0, born at most seen ({})",
+                    model.seen
+                )));
+            }
+            net.usage = model.usage.clone();
+            net.born = model.born.clone();
+        }
+        net.seen = model.seen;
         Ok(net)
     }
 }
@@ -1508,6 +1628,74 @@ mod tests {
     }
 
     #[test]
+    fn a_full_budget_recycles_the_least_used_old_neuron() {
+        let (_, data) = patch_2r(400);
+        let up: Vec<Pair> = data.iter().filter(|(_, q)| q[1] > 0.0).copied().collect();
+        let down: Vec<Pair> = data.iter().filter(|(_, q)| q[1] < 0.0).copied().collect();
+        // One sample of the other branch, learned once (a neuron exploration placed and left),
+        // then the elbow-up half of the patch three times.
+        let run = |p: OarbfParams| {
+            let (x0, q0) = up[0];
+            let mut net = Oarbf::new(p, norm2r(), &x0, &q0).unwrap();
+            let (xo, qo) = down[0];
+            assert!(net.grow(&xo, &qo, false));
+            net.learn(&xo, &qo, 1.0).unwrap();
+            for _ in 0..3 {
+                for (x, q) in &up {
+                    net.grow(x, q, false);
+                    net.learn(x, q, 1.0).unwrap();
+                }
+            }
+            net
+        };
+        let recycling = |budget: usize, recycle: f64, recycle_age: u64| OarbfParams {
+            max_neurons: Some(budget),
+            recycle,
+            recycle_age,
+            ..local(0.5)
+        };
+        let h = run(local(0.5)).neurons();
+        assert!(h > 3, "{h} neurons");
+        // A sample of the other branch far from the left one: novel to every neuron.
+        let (xn, qn) = *down
+            .iter()
+            .max_by(|a, b| distance_sq(&a.1, &down[0].1).total_cmp(&distance_sq(&b.1, &down[0].1)))
+            .unwrap();
+        let mut net = run(recycling(h, 5.0, 100));
+        assert_eq!(net.neurons(), h, "the budget is full");
+        let before = net.to_model();
+        assert!(before.usage[1] < 5.0, "the left neuron served {}", before.usage[1]);
+        assert!(before
+            .usage
+            .iter()
+            .enumerate()
+            .all(|(i, &u)| i == 1 || u > before.usage[1]));
+        assert!(net.grow(&xn, &qn, false), "it recycles");
+        let after = net.to_model();
+        assert_eq!(net.neurons(), h);
+        let mut z = vec![0.0; 4];
+        norm2r().forward(&[xn[0], xn[1], qn[0], qn[1]], &mut z);
+        assert_eq!(after.centers[1], z, "the least used neuron moved to the sample");
+        assert_eq!((after.usage[1], after.born[1]), (0.0, after.seen));
+        for i in (0..h).filter(|&i| i != 1) {
+            assert_eq!(after.centers[i], before.centers[i], "neuron {i} kept");
+        }
+        // Not without recycling, not when the least used neuron is too young or used too much,
+        // and never for a sample a neuron is active enough for.
+        for p in [
+            recycling(h, 0.0, 100),
+            recycling(h, 5.0, 100_000),
+            recycling(h, 1e-9, 100),
+        ] {
+            let mut net = run(p);
+            assert!(!net.grow(&xn, &qn, false));
+            assert_eq!(net.to_model().centers, run(p).to_model().centers);
+        }
+        let (xu, qu) = up[5];
+        assert!(!run(recycling(h, 5.0, 100)).grow(&xu, &qu, false));
+    }
+
+    #[test]
     fn local_linear_and_rls_networks_round_trip_through_their_model() {
         let (_, data) = patch_2r(400);
         for p in [
@@ -1533,6 +1721,19 @@ mod tests {
                 _ => bad.covariance[0].pop(),
             };
             assert!(Oarbf::from_model(&bad).is_err());
+            let mut bad = net.to_model();
+            bad.usage[0] = f64::NAN;
+            assert!(Oarbf::from_model(&bad).is_err());
+            let mut bad = net.to_model();
+            bad.born[0] = bad.seen + 1;
+            assert!(Oarbf::from_model(&bad).is_err());
+            // A file written before usage was kept: all neurons start unused.
+            let mut old = net.to_model();
+            (old.usage, old.born, old.seen) = (Vec::new(), Vec::new(), 0);
+            assert_eq!(
+                Oarbf::from_model(&old).unwrap().to_model().usage,
+                vec![0.0; net.neurons()]
+            );
         }
     }
 
@@ -1624,6 +1825,10 @@ mod tests {
                     ..base
                 },
                 "oarbf.max_neurons should be at least 1, but is 0",
+            ),
+            (
+                OarbfParams { recycle: -1.0, ..base },
+                "oarbf.recycle should be finite and ≥ 0, but is -1",
             ),
             (
                 OarbfParams {
