@@ -789,10 +789,9 @@ impl Oarbf {
         self.weights.extend_from_slice(w);
         if self.params.update == OarbfUpdate::LocalLinear {
             let d = self.n + self.m;
-            self.slopes.extend(std::iter::repeat_n(0.0, d * d));
-            let du = d + 1;
-            self.local_cov
-                .extend((0..du * du).map(|i| if i % (du + 1) == 0 { self.params.prior } else { 0.0 }));
+            self.slopes.resize(self.slopes.len() + d * d, 0.0);
+            self.local_cov.resize(self.local_cov.len() + (d + 1) * (d + 1), 0.0);
+            self.reset_local(h);
         }
         if self.params.update == OarbfUpdate::Rls {
             let mut cov = vec![0.0; (h + 1) * (h + 1)];
@@ -801,6 +800,17 @@ impl Oarbf {
             }
             cov[h * (h + 1) + h] = self.params.prior;
             self.cov = cov;
+        }
+    }
+
+    /// Neuron `i`'s local linear model as a new neuron's: `A_i = 0`, the RLS covariance `prior · I`.
+    fn reset_local(&mut self, i: usize) {
+        let d = self.n + self.m;
+        let du = d + 1;
+        self.slopes[i * d * d..(i + 1) * d * d].fill(0.0);
+        let prior = self.params.prior;
+        for (k, v) in self.local_cov[i * du * du..(i + 1) * du * du].iter_mut().enumerate() {
+            *v = if k % (du + 1) == 0 { prior } else { 0.0 };
         }
     }
 
@@ -856,16 +866,9 @@ impl Oarbf {
             return false;
         };
         let d = self.n + self.m;
-        let du = d + 1;
         self.centers[i * d..(i + 1) * d].copy_from_slice(&self.z);
         self.weights[i * d..(i + 1) * d].copy_from_slice(&self.z);
-        self.slopes[i * d * d..(i + 1) * d * d]
-            .iter_mut()
-            .for_each(|v| *v = 0.0);
-        let prior = self.params.prior;
-        for (k, v) in self.local_cov[i * du * du..(i + 1) * du * du].iter_mut().enumerate() {
-            *v = if k % (du + 1) == 0 { prior } else { 0.0 };
-        }
+        self.reset_local(i);
         self.usage[i] = 0.0;
         self.born[i] = self.seen;
         true
