@@ -104,11 +104,12 @@ fn baxter_agb_tuned_beats_the_paper_parameters() {
 
 /// Issue 14: goalbabble's associative network (preset planar10-agb-default: local linear outputs,
 /// its own growth, centres that follow the samples, at most 100 neurons, Newton queries, one
-/// replay pass, recycling at the full budget) on the 10R arm, 4 repetitions on seed 1 (measured
-/// 11.2 mm mean validation RMSE, 8.0–15.3 mm, 100 neurons each, ≥ 98 % consistent; the paper's
-/// network on the same runs: 18 mm with about 500 neurons). Without recycling (9.6 mm, 8.2–13.0,
-/// 100 neurons), against fixed centres and no budget (`oarbf.center_rate = 0`), which needs more
-/// neurons for no better accuracy (measured 9.8 mm, 124–130 neurons); recycling is held off on
+/// replay pass, recycling at the full budget, a share of the network's error in the local fits)
+/// on the 10R arm, 4 repetitions on seed 1 (measured 10.7 mm mean validation RMSE, 7.8–15.2 mm,
+/// 100 neurons each, ≥ 98 % consistent; the paper's network on the same runs: 18 mm with about
+/// 500 neurons). Without recycling (9.0 mm, 7.7–11.4, 100 neurons), against fixed centres and no
+/// budget (`oarbf.center_rate = 0`), which needs more neurons for no better accuracy (measured
+/// 9.7 mm, 124–130 neurons); recycling is held off on
 /// both sides of that comparison, as it acts only at a full budget. Also: such a run is judged by
 /// its OARBF every epoch.
 #[test]
@@ -210,8 +211,8 @@ fn baxter_agb_default_reaches_the_papers_accuracy_from_both_homes() {
 /// the paper's pure interest). Repetitions 0–6 of seed 11. While the fresh LLM there still learned
 /// the move from the first phase's branch (until 2026-12-19), the pure interest's second LLM
 /// stalled in two of them (107 and 40 mm validation RMSE) and the mixed one's stayed under 25 mm;
-/// now both stay under 14 mm (measured before recycling: mixed 8.0–13.3, mean 9.8 mm; pure 8.1–10.8,
-/// mean 9.5 mm; with it the test passes as well).
+/// now both stay under 14 mm (measured with recycling and the share of the network's error in
+/// the local fits: mixed 8.0–11.4, mean 9.2 mm; pure 7.6–9.9, mean 9.0 mm).
 #[test]
 fn interest_driven_agb_does_not_stall_at_the_second_home() {
     let rmses = |set: &[String]| {

@@ -475,6 +475,10 @@ pub struct RawOarbf {
     /// Learned samples before a neuron may be recycled.
     #[serde(skip_serializing_if = "is_default_recycle_age")]
     pub recycle_age: u64,
+    /// Local linear outputs: the share in [0, 1] of the network's error in each neuron's fit
+    /// (0: its own prediction's; docs/design.md §14).
+    #[serde(skip_serializing_if = "is_zero")]
+    pub global_error: f64,
 }
 
 fn is_default_recycle_age(v: &u64) -> bool {
@@ -521,6 +525,7 @@ impl Default for RawOarbf {
             max_neurons: None,
             recycle: 0.0,
             recycle_age: goalbabble::learner::oarbf::DEFAULT_RECYCLE_AGE,
+            global_error: 0.0,
         }
     }
 }
@@ -880,6 +885,7 @@ impl RawConfig {
                 max_neurons: o.max_neurons,
                 recycle: o.recycle,
                 recycle_age: o.recycle_age,
+                global_error: o.global_error,
             };
             params.check().map_err(|e| ConfigError::Invalid(e.to_string()))?;
             Some(OarbfConfig {

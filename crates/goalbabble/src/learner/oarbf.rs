@@ -270,6 +270,11 @@ pub struct OarbfParams {
     /// The samples a neuron has learned from since it was placed before it may be recycled.
     #[serde(default = "default_recycle_age", skip_serializing_if = "is_default_recycle_age")]
     pub recycle_age: u64,
+    /// Local linear outputs: the share `κ` in [0, 1] of the network's error `z − ẑ` in each
+    /// neuron's RLS error, `(1 − κ)(z − ŷ_i) + κ (z − ẑ)` (0: each neuron fits its own
+    /// prediction; 1: every neuron fits the blend's error; docs/design.md §14).
+    #[serde(default, skip_serializing_if = "is_zero")]
+    pub global_error: f64,
 }
 
 /// The age (learned samples) before a neuron may be recycled: 5000 (50 epochs of the 10R arm).
@@ -336,12 +341,13 @@ impl OarbfParams {
             max_neurons: None,
             recycle: 0.0,
             recycle_age: DEFAULT_RECYCLE_AGE,
+            global_error: 0.0,
         }
     }
 
     /// Checks `η`, `β_x`, `β_q` (when given) and the RLS prior: finite and > 0; the growth
-    /// threshold in (0, 1), the forgetting factor in (0, 1], the centre rate in [0, 1], the size
-    /// budget at least 1, the recycling threshold finite and ≥ 0.
+    /// threshold in (0, 1), the forgetting factor in (0, 1], the centre rate and the global error
+    /// share in [0, 1], the size budget at least 1, the recycling threshold finite and ≥ 0.
     pub fn check(&self) -> Result<(), OarbfError> {
         if !(self.recycle.is_finite() && self.recycle >= 0.0) {
             return Err(OarbfError::Param {
@@ -382,6 +388,13 @@ impl OarbfParams {
             return Err(OarbfError::Param {
                 name: "center_rate",
                 value: self.center_rate,
+                expected: "in [0, 1]",
+            });
+        }
+        if !(self.global_error >= 0.0 && self.global_error <= 1.0) {
+            return Err(OarbfError::Param {
+                name: "global_error",
+                value: self.global_error,
                 expected: "in [0, 1]",
             });
         }
@@ -607,13 +620,14 @@ impl Oarbf {
         }
     }
 
-    /// One weighted RLS step of every active neuron's local linear model after `activate`: input
-    /// `u = [1; z − c_i]`, target `z`, weight `a = w h_i`, forgetting `λ^a`; each model's error is
-    /// its own prediction's.
-    /// Allocation-free.
+    /// One weighted RLS step of every active neuron's local linear model after `activate` and
+    /// `output`: input `u = [1; z − c_i]`, target `z`, weight `a = w h_i`, forgetting `λ^a`; each
+    /// model's error is `(1 − κ)(z − ŷ_i) + κ (z − ẑ)` ([`OarbfParams::global_error`]), its own
+    /// prediction `ŷ_i`'s and the blend `ẑ`'s. Allocation-free.
     fn local_step(&mut self, w: f64) {
         let d = self.n + self.m;
         let du = d + 1;
+        let kappa = self.params.global_error;
         for i in 0..self.h.len() {
             let a = w * self.h[i];
             if a < TINY {
@@ -636,7 +650,7 @@ impl Oarbf {
             for k in 0..d {
                 let row = &mut sl[k * d..(k + 1) * d];
                 let pred = b[k] + row.iter().zip(&self.u[1..]).map(|(r, u)| r * u).sum::<f64>();
-                let e = self.z[k] - pred;
+                let e = self.z[k] - pred + kappa * (pred - self.out[k]);
                 b[k] += g * self.ph[0] * e;
                 for (r, v) in row.iter_mut().zip(&self.ph[1..]) {
                     *r += g * v * e;
@@ -1490,6 +1504,26 @@ mod tests {
     }
 
     #[test]
+    fn a_share_of_the_networks_error_in_the_local_fits_lowers_the_query_error() {
+        let (arm, data) = patch_2r(3000);
+        let mut own = grown(local(0.05), &data, 2);
+        let mut shared = grown(
+            OarbfParams {
+                global_error: 0.3,
+                ..local(0.05)
+            },
+            &data,
+            2,
+        );
+        assert_eq!(own.neurons(), shared.neurons(), "growth does not depend on the error");
+        let (e_own, _) = queries(&arm, &mut own, &data, 50);
+        let (e_shared, kept) = queries(&arm, &mut shared, &data, 50);
+        // Measured: 8.9 mm against 10.5 mm (κ 0.1 / 0.2 / 0.5 / 0.7: 9.9 / 9.4 / 8.2 / 8.5 mm).
+        assert!(e_shared < 0.92 * e_own, "queries {e_shared} m against {e_own} m");
+        assert!(kept >= 0.95, "branch kept in {kept}");
+    }
+
+    #[test]
     fn newton_queries_converge_in_fewer_steps_than_the_fixed_point_iteration() {
         let (arm, data) = patch_2r(3000);
         let mut newton = grown(local(0.05), &data, 2);
@@ -1832,6 +1866,13 @@ mod tests {
             (
                 OarbfParams { recycle: -1.0, ..base },
                 "oarbf.recycle should be finite and ≥ 0, but is -1",
+            ),
+            (
+                OarbfParams {
+                    global_error: 1.5,
+                    ..base
+                },
+                "oarbf.global_error should be in [0, 1], but is 1.5",
             ),
             (
                 OarbfParams {
