@@ -387,6 +387,7 @@ mod tests {
             assert_eq!(o.params.min_activation, Some(0.008));
             assert_eq!(o.params.center_rate, 0.01);
             assert_eq!(o.params.max_neurons, Some(100));
+            assert_eq!(o.params.global_error, 0.3);
             assert_eq!(cfg.phases.len(), 2);
         }
     }
