@@ -183,11 +183,13 @@ fn goalbabbles_network_is_accurate_with_a_hundred_neurons_and_judged_every_epoch
 }
 
 /// Issue 14: Baxter AGB from the paper's two homes with its budget (5 epochs of 1 000 samples per
-/// phase, replay), goalbabble's network (baxter-agb-default: the 10R presets' growth and following
-/// centres, no anchor, no budget), 8 repetitions on seed 11: every query of every repetition in its
-/// home's branch (20 repetitions each of seeds 1, 42, 2001 and 3001: all of them) and a mean test
-/// RMSE over both homes of about 3 mm (measured 3.0, 2.2–4.0 mm; the paper's network: about
-/// 20–35 mm, 50 %).
+/// phase, replay), goalbabble's network and goal choice exactly as the 10R interest row's
+/// (baxter-agb-default: planar10-agb-interest-default's `[oarbf]` and selector, without the size
+/// budget), 8 repetitions on seed 11: every query of every repetition in its home's branch (20
+/// repetitions each of seeds 1, 11, 42, 2001, 3001, 5555 and 7777: all of them) and a mean test
+/// RMSE over both homes of about 3 mm (measured 3.3, 2.8–4.5 mm; the paper's network: about
+/// 20–35 mm, 50 %). With a budget the network never grows beyond it, not even by the second
+/// home's neuron (until 2026-12-20 that one came on top: 61 neurons with a budget of 60).
 #[test]
 fn baxter_agb_default_reaches_the_papers_accuracy_from_both_homes() {
     let p = Prepared::new(config::load(None, Some("baxter-agb-default"), &[]).unwrap()).unwrap();
@@ -204,6 +206,13 @@ fn baxter_agb_default_reaches_the_papers_accuracy_from_both_homes() {
         "mean test RMSE {mean} m (the paper's worst targets: 8.6 mm)"
     );
     assert_eq!(lowest, 1.0, "lowest consistency {lowest}: an inconsistent query");
+
+    let set = ["oarbf.max_neurons=60".to_string()];
+    let p = Prepared::new(config::load(None, Some("baxter-agb-default"), &set).unwrap()).unwrap();
+    for o in run_reps(&p, 11, &[0, 1], &|_, _| {}).unwrap() {
+        let neurons = o.result.oarbf.as_ref().unwrap().neurons;
+        assert_eq!(neurons, 60, "a budget of 60, full after the first home's phase");
+    }
 }
 
 /// Issue 14: interest-driven AGB (planar10-agb-interest-default) no longer stalls at the second
@@ -228,4 +237,33 @@ fn interest_driven_agb_does_not_stall_at_the_second_home() {
         assert!(v.iter().all(|e| *e < 0.02), "{name}: a repetition stalled: {v:?}");
         assert!(mean < 0.012, "{name}: mean {mean} m");
     }
+}
+
+/// Issue 14, item 2: the same network on a third arm. The KUKA iiwa from two homes a shoulder flip
+/// apart (tests/urdf/real/kuka_iiwa-agb.toml: `init`'s config with the paper's Baxter setup and
+/// baxter-agb-default's `[oarbf]` and goal choice, w_eff capped at 2 as on Baxter), 4 repetitions
+/// of seed 7: every query in its home's branch, test RMSE well under the paper's 8.6 mm (measured
+/// 2.4–3.2 mm, mean 2.8; 20 repetitions each of seeds 1, 7, 42, 2001: 3.6–3.9 mm, all consistent).
+#[test]
+fn the_same_network_learns_a_third_arm_from_two_homes() {
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/urdf/real/kuka_iiwa-agb.toml");
+    let cfg = config::load(Some(&path), None, &[]).unwrap();
+    let mut net = cfg.oarbf.clone().unwrap();
+    let baxter = config::load(None, Some("baxter-agb-default"), &[])
+        .unwrap()
+        .oarbf
+        .unwrap();
+    net.params.eta = baxter.params.eta; // the LLM's, unused by local linear outputs
+    assert_eq!(net, baxter, "the config carries baxter-agb-default's network");
+    let p = Prepared::new(cfg).unwrap();
+    let out = run_reps(&p, 7, &(0..4).collect::<Vec<_>>(), &|_, _| {}).unwrap();
+    let tests: Vec<f64> = out.iter().map(|o| o.result.test_rmse()).collect();
+    let cons: Vec<f64> = out
+        .iter()
+        .map(|o| o.result.oarbf.as_ref().unwrap().consistency())
+        .collect();
+    eprintln!("iiwa AGB: test {tests:?}, consistency {cons:?}");
+    let mean = tests.iter().sum::<f64>() / tests.len() as f64;
+    assert!(mean < 0.006, "mean test RMSE {mean} m");
+    assert!(cons.iter().all(|c| *c == 1.0), "an inconsistent query: {cons:?}");
 }

@@ -158,6 +158,42 @@ mod tests {
         assert!(experiment("nope").is_none());
     }
 
+    /// Issue 14, item 2: Baxter's AGB row runs the 10R interest row's network and goal choice,
+    /// all but its size budget (docs/design.md §14); replay is the experiments' own.
+    #[test]
+    fn baxters_agb_row_shares_the_10r_interest_rows_network_and_goal_choice() {
+        use goalbabble::goal::SelectorParams;
+        let load = |p| crate::config::load(None, Some(p), &[]).unwrap();
+        let (ten, bax) = (load("planar10-agb-interest-default"), load("baxter-agb-default"));
+        let (mut a, b) = (ten.oarbf.clone().unwrap(), bax.oarbf.clone().unwrap());
+        assert_eq!((a.params.max_neurons, b.params.max_neurons), (Some(100), None));
+        a.params.max_neurons = None;
+        // The LLM's η, which local linear outputs do not use.
+        assert_eq!(a.params.update, goalbabble::learner::OarbfUpdate::LocalLinear);
+        a.params.eta = b.params.eta;
+        assert_eq!(a, b);
+        assert_eq!(b.joint_margin, Some(1.2));
+        let (SelectorParams::Interest(si), SelectorParams::Interest(sb)) = (ten.selector, bax.selector) else {
+            panic!(
+                "both rows choose goals by interest: {:?} / {:?}",
+                ten.selector, bax.selector
+            );
+        };
+        assert_eq!((si.p_random, sb.p_random), (0.5, 0.5));
+        // The second home's phase restarts the LLM and the selector (the first's flags do nothing).
+        let restarts = |c: &crate::config::Config| -> Vec<(bool, bool)> {
+            c.phases[1..]
+                .iter()
+                .map(|p| (p.restart_llm, p.restart_selector))
+                .collect()
+        };
+        assert_eq!(restarts(&ten), [(true, true)]);
+        assert_eq!(restarts(&bax), [(true, true)]);
+        // Replay is each experiment's own: the paper's Baxter setup replays every epoch (OEMR),
+        // the 10R interest row does not (it measured worse there; docs/results.md).
+        assert_eq!((ten.replay_passes, bax.replay_passes), (0, 1));
+    }
+
     #[test]
     fn the_table_prints_every_column() {
         let r = CompareRow {

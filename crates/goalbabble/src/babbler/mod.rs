@@ -604,7 +604,7 @@ impl GoalBabbler {
                 self.llm = llm;
             }
             if let Some(net) = self.oarbf.as_mut() {
-                net.add_neuron(&ph.home.x, &ph.home.q);
+                net.add_home(&ph.home.x, &ph.home.q);
             }
         }
     }

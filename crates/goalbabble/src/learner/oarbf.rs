@@ -888,8 +888,20 @@ impl Oarbf {
         true
     }
 
+    /// A new phase's home posture `(x_home, q_home)` (design.md §6, "Start"): a neuron there while
+    /// the network is below [`OarbfParams::max_neurons`]; at a full budget the home is treated as a
+    /// novel sample, which takes over the least used neuron if [`OarbfParams::recycle`] allows it
+    /// (else the network keeps its neurons). Returns whether a neuron was placed there.
+    pub fn add_home(&mut self, x: &[f64], q: &[f64]) -> bool {
+        if self.params.max_neurons.is_some_and(|h| self.neurons() >= h) {
+            return self.recycle(x, q);
+        }
+        self.add_neuron(x, q);
+        true
+    }
+
     /// Adds a neuron centred on the sample `(x, q)`, its output weights copied from the closest
-    /// neuron (or set to the sample, per [`NeuronInit`]).
+    /// neuron (or set to the sample, per [`NeuronInit`]), whatever the budget.
     pub fn add_neuron(&mut self, x: &[f64], q: &[f64]) {
         self.load(x, q);
         let d = self.n + self.m;
@@ -1730,6 +1742,21 @@ mod tests {
         }
         let (xu, qu) = up[5];
         assert!(!run(recycling(h, 5.0, 100)).grow(&xu, &qu, false));
+        // A new phase's home at a full budget: it takes a neuron's place, never one more.
+        let mut net = run(recycling(h, 5.0, 100));
+        assert!(net.add_home(&xn, &qn));
+        assert_eq!(net.neurons(), h);
+        assert_eq!(
+            net.to_model().centers[1],
+            z,
+            "the home took the least used neuron's place"
+        );
+        let mut net = run(recycling(h, 0.0, 100));
+        assert!(!net.add_home(&xn, &qn));
+        assert_eq!(net.neurons(), h, "without recycling the full network keeps its neurons");
+        let mut net = run(recycling(h + 1, 0.0, 100));
+        assert!(net.add_home(&xn, &qn));
+        assert_eq!(net.neurons(), h + 1, "below the budget the home gets a neuron");
     }
 
     #[test]
