@@ -50,7 +50,7 @@ pub enum LlmError {
     Format(String),
     /// The estimate has diverged: its error at a sample is this large (or not finite).
     #[error(
-        "the inverse estimate diverged (a joint error of {error:.3e} at a sample, more than 1e6): lower the learning rate llm.eta"
+        "the inverse estimate diverged (a joint error of {error:.3e} at a sample, more than 1e6): lower the learning rate llm.eta, or bound each step (llm.max_gain = 1; near joint limits explore.w_eff_cap = 2)"
     )]
     Diverged {
         /// The largest joint error at the sample.
