@@ -239,31 +239,40 @@ fn interest_driven_agb_does_not_stall_at_the_second_home() {
     }
 }
 
-/// Issue 14, item 2: the same network on a third arm. The KUKA iiwa from two homes a shoulder flip
-/// apart (tests/urdf/real/kuka_iiwa-agb.toml: `init`'s config with the paper's Baxter setup and
-/// baxter-agb-default's `[oarbf]` and goal choice, w_eff capped at 2 as on Baxter), 4 repetitions
-/// of seed 7: every query in its home's branch, test RMSE well under the paper's 8.6 mm (measured
-/// 2.4–3.2 mm, mean 2.8; 20 repetitions each of seeds 1, 7, 42, 2001: 3.6–3.9 mm, all consistent).
+/// Issue 14, item 2: the same network on two more arms, each from two homes a shoulder flip apart
+/// (`init`'s config with the paper's Baxter setup and baxter-agb-default's `[oarbf]` and goal
+/// choice, w_eff capped at 2 as on Baxter): the KUKA iiwa (tests/urdf/real/kuka_iiwa-agb.toml) and
+/// the Franka Panda (panda-agb.toml), 4 repetitions of seed 7 each: every query in its home's
+/// branch, test RMSE well under the paper's 8.6 mm (measured: iiwa 2.4–3.2 mm, mean 2.8; Panda
+/// 2.0–2.1 mm; 20 repetitions each of seeds 1, 7, 42, 2001 on the iiwa: 3.6–3.9 mm, of seeds 1,
+/// 42, 2001 on the Panda: 2.1–2.2 mm, all consistent).
 #[test]
-fn the_same_network_learns_a_third_arm_from_two_homes() {
-    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/urdf/real/kuka_iiwa-agb.toml");
-    let cfg = config::load(Some(&path), None, &[]).unwrap();
-    let mut net = cfg.oarbf.clone().unwrap();
+fn the_same_network_learns_two_more_arms_from_two_homes() {
     let baxter = config::load(None, Some("baxter-agb-default"), &[])
         .unwrap()
         .oarbf
         .unwrap();
-    net.params.eta = baxter.params.eta; // the LLM's, unused by local linear outputs
-    assert_eq!(net, baxter, "the config carries baxter-agb-default's network");
-    let p = Prepared::new(cfg).unwrap();
-    let out = run_reps(&p, 7, &(0..4).collect::<Vec<_>>(), &|_, _| {}).unwrap();
-    let tests: Vec<f64> = out.iter().map(|o| o.result.test_rmse()).collect();
-    let cons: Vec<f64> = out
-        .iter()
-        .map(|o| o.result.oarbf.as_ref().unwrap().consistency())
-        .collect();
-    eprintln!("iiwa AGB: test {tests:?}, consistency {cons:?}");
-    let mean = tests.iter().sum::<f64>() / tests.len() as f64;
-    assert!(mean < 0.006, "mean test RMSE {mean} m");
-    assert!(cons.iter().all(|c| *c == 1.0), "an inconsistent query: {cons:?}");
+    for file in ["kuka_iiwa-agb.toml", "panda-agb.toml"] {
+        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("tests/urdf/real")
+            .join(file);
+        let cfg = config::load(Some(&path), None, &[]).unwrap();
+        let mut net = cfg.oarbf.clone().unwrap();
+        net.params.eta = baxter.params.eta; // the LLM's, unused by local linear outputs
+        assert_eq!(net, baxter, "{file} carries baxter-agb-default's network");
+        let p = Prepared::new(cfg).unwrap();
+        let out = run_reps(&p, 7, &(0..4).collect::<Vec<_>>(), &|_, _| {}).unwrap();
+        let tests: Vec<f64> = out.iter().map(|o| o.result.test_rmse()).collect();
+        let cons: Vec<f64> = out
+            .iter()
+            .map(|o| o.result.oarbf.as_ref().unwrap().consistency())
+            .collect();
+        eprintln!("{file}: test {tests:?}, consistency {cons:?}");
+        let mean = tests.iter().sum::<f64>() / tests.len() as f64;
+        assert!(mean < 0.006, "{file}: mean test RMSE {mean} m");
+        assert!(
+            cons.iter().all(|c| *c == 1.0),
+            "{file}: an inconsistent query: {cons:?}"
+        );
+    }
 }
