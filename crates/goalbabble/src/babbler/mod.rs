@@ -607,6 +607,12 @@ impl GoalBabbler {
                 net.add_home(&ph.home.x, &ph.home.q);
             }
         }
+        // As at the start: with recovery on, the phase's first estimate is healthy, so that a
+        // learner diverging in the phase's first epoch (a fresh LLM at a home near a joint limit)
+        // is reverted and damped instead of stopping the run.
+        if self.params.guard.recover {
+            self.healthy = Some(self.snapshot());
+        }
     }
 
     /// Plans the next movement after the previous one ended: a home return with probability

@@ -233,6 +233,55 @@ fn a_diverging_llm_stops_with_the_sample_and_keeps_a_finite_model() {
     assert!(b.inverse(&[0.3, 0.3]).unwrap().iter().all(|v| v.is_finite()));
 }
 
+/// With recovery on, a learner that diverges in a new phase's first epoch (before any epoch of
+/// that phase has ended healthy) is reverted to the phase's start and damped; without recovery it
+/// stops the run, as at any other time.
+#[test]
+fn a_fresh_llm_diverging_in_its_phases_first_epoch_is_recovered() {
+    let arm = arm();
+    let run = |recover: bool| -> Result<GoalBabbler, BabblerError> {
+        let mut b = builder()
+            .samples_per_epoch(50)
+            .guard(GuardParams {
+                recover,
+                ..GuardParams::default()
+            })
+            .phase_with(Phase {
+                start_epoch: 2,
+                home: home(&arm, &[-0.3, -0.8]),
+                restart_llm: true,
+                restart_selector: false,
+            })
+            .build()
+            .unwrap();
+        let mut body = body(0);
+        while b.phase() == 0 {
+            b.step(&mut body)?;
+        }
+        assert!(
+            b.healthy.is_some() == recover,
+            "the phase's start is the healthy estimate"
+        );
+        // The fresh LLM diverges at its first samples.
+        b.llm.set_eta(1e9).unwrap();
+        for _ in 0..120 {
+            b.step(&mut body)?;
+        }
+        Ok(b)
+    };
+    let b = run(true).expect("recovered, not stopped");
+    assert!(
+        b.collapses() >= 1 && b.recoveries() >= 1,
+        "{} / {}",
+        b.collapses(),
+        b.recoveries()
+    );
+    assert!(b.epochs() >= 4 && b.phase() == 1);
+    let llm = serde_json::to_string(&b.to_model().llm).unwrap();
+    assert!(!llm.contains("null") && !llm.contains("NaN"), "the model stays finite");
+    assert!(matches!(run(false), Err(BabblerError::Diverged { .. })));
+}
+
 /// The pull API with the caller's own loop and forward model learns exactly what `step` learns.
 #[test]
 fn the_pull_loop_and_step_learn_the_same() {
