@@ -888,10 +888,11 @@ impl Oarbf {
         true
     }
 
-    /// A new phase's home posture `(x_home, q_home)` (docs/design.md §6, "Start"): a neuron there while
-    /// the network is below [`OarbfParams::max_neurons`]; at a full budget the home is treated as a
-    /// novel sample, which takes over the least used neuron if [`OarbfParams::recycle`] allows it
-    /// (else the network keeps its neurons). Returns whether a neuron was placed there.
+    /// A new phase's home posture `(x_home, q_home)` (docs/design.md §6, "Start"): a neuron there
+    /// while the network is below [`OarbfParams::max_neurons`]; at a full budget the home is
+    /// treated as a novel sample, which takes over the least used neuron if
+    /// [`OarbfParams::recycle`] allows it (else the network keeps its neurons). Returns whether a
+    /// neuron was placed there.
     pub fn add_home(&mut self, x: &[f64], q: &[f64]) -> bool {
         if self.params.max_neurons.is_some_and(|h| self.neurons() >= h) {
             return self.recycle(x, q);
