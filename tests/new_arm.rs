@@ -52,6 +52,8 @@ fn init_then_run_learns_a_6_dof_urdf_arm_below_10_mm_in_20000_samples() {
     ] {
         assert!(cfg.contains(table), "{table} in {cfg}");
     }
+    // goalbabble's defaults cap w_eff (noise-dominated steps at a joint limit; docs/design.md §4).
+    assert!(cfg.contains("\nw_eff_cap = 2\n"), "the w_eff cap in {cfg}");
     // Refuses to overwrite it.
     let e = fails(p, &["init", "--robot", ARM6]);
     assert!(e.contains("arm6.toml exists; use --force"), "{e}");

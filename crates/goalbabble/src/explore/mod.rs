@@ -87,13 +87,15 @@ impl Default for ExploreParams {
 impl ExploreParams {
     /// goalbabble's defaults (those of the preset `planar10`, docs/design.md §12): `σ = 0.1` (rad
     /// per unit of size), `σ_Δ = 0.2`, one-step trials, home returns after 10 % of the trials (5
-    /// steps), no `w_eff` cap, probes 0.1, competence-adaptive noise with `reference_error = 0.02`
+    /// steps), `w_eff` capped at 2 (in units of size per rad: only noise-dominated steps reach it,
+    /// docs/design.md §4), probes 0.1, competence-adaptive noise with `reference_error = 0.02`
     /// (in units of size) and floor 0.2.
     pub fn recommended() -> Self {
         Self {
             sigma_delta: 0.2,
             path: PathLength::Fixed(1),
             home_steps: 5,
+            w_eff_cap: Some(2.0),
             probe: 0.1,
             reference_error: 0.02,
             ..Self::default()
