@@ -140,6 +140,14 @@ fn main() {
         }) => cmd::query::reach(&model, &targets, robot.as_deref(), start.as_deref()),
     };
     if let Err(e) = result {
+        // Output piped into a reader that stopped (`goalbabble fk … | head`): nothing went wrong.
+        let closed = e.chain().any(|c| {
+            c.downcast_ref::<std::io::Error>()
+                .is_some_and(|io| io.kind() == std::io::ErrorKind::BrokenPipe)
+        });
+        if closed {
+            std::process::exit(0);
+        }
         eprintln!("error: {e:#}");
         std::process::exit(1);
     }

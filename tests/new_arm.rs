@@ -313,3 +313,111 @@ fn one_robot_spelling_for_every_command() {
     let e = fails(p, &["serve-sim", "--robot", "exec:cat", "--stdio"]);
     assert!(e.contains("is a remote robot"), "{e}");
 }
+
+/// A planar arm described in a URDF (`tests/urdf/wall3.urdf`: three joints about y) moves its hand
+/// in the root frame's x–z plane: `init` leaves the constant y out of the task space
+/// (`body.axes`), the run learns in 2D and names its columns x, z, and every command that takes
+/// `--robot urdf:…` keeps the plane. A plane tilted against the axes is refused with the reason.
+/// Measured: 1.75 mm test RMSE (seed 1; 8 repetitions of seed 2001: mean 1.75, worst 1.90).
+#[test]
+fn init_leaves_a_planar_urdf_arms_constant_coordinate_out() {
+    let tmp = tempfile::tempdir().unwrap();
+    let p = tmp.path();
+    let src = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/urdf/wall3.urdf");
+    let urdf = read(&src);
+    std::fs::write(p.join("wall3.urdf"), &urdf).unwrap();
+    let out = ok(p, &["init", "--robot", "urdf:wall3.urdf#tool"]);
+    assert!(out.contains("hand in 2 dimensions"), "{out}");
+    assert!(
+        out.contains("the hand stays at y = 0.0500 m whatever the joints"),
+        "{out}"
+    );
+    let cfg = read(p.join("wall3.toml"));
+    assert!(cfg.contains("axes = [\"x\", \"z\"]"), "{cfg}");
+    assert!(cfg.contains("# The hand stays at y = 0.0500 m"), "{cfg}");
+    ok(p, &["run", "wall3.toml", "--out", "r", "-q", "--no-plots"]);
+    let s = summary(&p.join("r"));
+    let test = s["test"]["rmse_m"].as_f64().unwrap();
+    assert!(test < 0.004, "test RMSE {test} m");
+    let head = read(p.join("r/test_targets.csv")).lines().next().unwrap().to_string();
+    assert!(
+        head.starts_with("target_x,target_z,reached_x,reached_z,shoulder,elbow,wrist,"),
+        "{head}"
+    );
+    // The same URDF as --robot keeps the learned plane (reach, run), or names it (`@xz`, fk).
+    std::fs::write(p.join("t.csv"), "x,z\n0.5,0.6\n").unwrap();
+    let out = ok(
+        p,
+        &[
+            "reach",
+            "--model",
+            "r/model.json",
+            "--targets",
+            "t.csv",
+            "--robot",
+            "urdf:wall3.urdf#tool",
+        ],
+    );
+    assert!(out.starts_with("shoulder,elbow,wrist,x,z,error_m\n"), "{out}");
+    let err: f64 = out.lines().nth(1).unwrap().rsplit(',').next().unwrap().parse().unwrap();
+    assert!(err < 0.01, "reach misses an inner target by {err} m: {out}");
+    let out = ok(
+        p,
+        &["fk", "--robot", "urdf:wall3.urdf#tool@xz", "--q", "r/test_targets.csv"],
+    );
+    assert!(out.starts_with("x,z\n"), "{out}");
+    let e = fails(
+        p,
+        &["fk", "--robot", "urdf:wall3.urdf#tool@xq", "--q", "r/test_targets.csv"],
+    );
+    assert!(
+        e.contains("should be letters x, y, z (e.g. @xy), but include 'q'"),
+        "{e}"
+    );
+    ok(
+        p,
+        &[
+            "run",
+            "wall3.toml",
+            "--robot",
+            "urdf:wall3.urdf#tool",
+            "--set",
+            "schedule.epochs=1",
+            "--out",
+            "s",
+            "-q",
+            "--no-plots",
+        ],
+    );
+    // Bad axes in a config name what is wrong.
+    let e = fails(p, &["run", "wall3.toml", "--set", "body.axes=[\"x\",\"x\"]", "-q"]);
+    assert!(e.contains("body.axes") && e.contains("name x twice"), "{e}");
+    // Tilted: every joint about (0, 0.6, 0.8).
+    std::fs::write(
+        p.join("tilted.urdf"),
+        urdf.replace("<axis xyz=\"0 1 0\"/>", "<axis xyz=\"0 0.6 0.8\"/>"),
+    )
+    .unwrap();
+    let e = fails(p, &["init", "--robot", "urdf:tilted.urdf#tool"]);
+    assert!(
+        e.contains("tilted against the root frame's axes") && e.contains("[0, 0.6, 0.8]"),
+        "{e}"
+    );
+}
+
+/// A SCARA (`tests/urdf/scara4.urdf`: continuous base and wrist joints, a prismatic quill between
+/// revolute ones) from `init`, unedited, learns all three coordinates. Measured: 2.0 mm test
+/// RMSE (seed 1; 8 repetitions of seeds 1 / 2001 / 3001: mean 2.0, worst 2.2).
+#[test]
+fn init_then_run_learns_a_scara_with_continuous_and_prismatic_joints() {
+    let tmp = tempfile::tempdir().unwrap();
+    let p = tmp.path();
+    let src = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/urdf/scara4.urdf");
+    std::fs::copy(src, p.join("scara4.urdf")).unwrap();
+    let out = ok(p, &["init", "--robot", "urdf:scara4.urdf#tool"]);
+    assert!(out.contains("4 joints (j1, j2, j3, j4), hand in 3 dimensions"), "{out}");
+    ok(p, &["run", "scara4.toml", "--out", "r", "-q", "--no-plots"]);
+    let s = summary(&p.join("r"));
+    let test = s["test"]["rmse_m"].as_f64().unwrap();
+    assert!(test < 0.004, "test RMSE {test} m");
+}

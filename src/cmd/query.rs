@@ -19,8 +19,7 @@ pub fn fk(robot: &str, q_file: &Path) -> Result<()> {
     let names = model.joint_names();
     let rows = points::read_joints_file(q_file, &names).with_context(|| format!("--q {}", q_file.display()))?;
     let mut out = std::io::stdout().lock();
-    let axes = ["x", "y", "z"];
-    writeln!(out, "{}", axes[..model.n().min(3)].join(","))?;
+    writeln!(out, "{}", model.task_names().join(","))?;
     let mut x = vec![0.0; model.n()];
     let mut q = vec![0.0; model.m()];
     let (lo, hi) = (model.limits().min(), model.limits().max());
@@ -63,7 +62,13 @@ pub fn reach(model_file: &Path, targets_file: &Path, robot: Option<&str>, start:
         .with_context(|| format!("--targets {} (the model has n = {n})", targets_file.display()))?;
     let body = match robot {
         Some(r) => {
-            let b = config::body_spec(r).with_context(|| format!("--robot {r}"))?;
+            // A URDF named without task axes keeps those of the body the model learned on.
+            let b = match config::robot_body(r).with_context(|| format!("--robot {r}"))? {
+                Some(raw @ config::RawBody::Urdf { .. }) => config::with_learned_axes(raw, &loaded.file.body)
+                    .build(Path::new("."))
+                    .with_context(|| format!("--robot {r}"))?,
+                _ => config::body_spec(r).with_context(|| format!("--robot {r}"))?,
+            };
             if b.model.m() != m || b.model.n() != n {
                 bail!(
                     "--robot {r} has m = {}, n = {}, but the model was learned for m = {m}, n = {n}",
@@ -109,10 +114,9 @@ pub fn reach(model_file: &Path, targets_file: &Path, robot: Option<&str>, start:
         }
         None => None,
     };
-    let axes = ["x", "y", "z"];
     let mut head: Vec<String> = names.clone();
-    if body.is_some() {
-        head.extend(axes[..n.min(3)].iter().map(|a| a.to_string()));
+    if let Some(b) = &body {
+        head.extend(b.task_names());
         head.push("error_m".into());
     }
     if oarbf.is_some() {

@@ -117,7 +117,11 @@ pub fn run(mut args: RunArgs) -> Result<()> {
     // `--robot` names a remote robot, or a model to simulate in place of the config's body.
     let mut remote = args.robot.robot.clone();
     if let Some(spec) = &args.robot.robot {
-        if let Some(body) = config::robot_body(spec)? {
+        if let Some(mut body) = config::robot_body(spec)? {
+            // A URDF named without task axes keeps the config's (a planar arm's plane).
+            if let Ok(cfg) = config::load(args.config.as_deref(), args.preset.as_deref(), &overrides) {
+                body = config::with_learned_axes(body, &cfg.raw.body);
+            }
             let table = toml::Value::try_from(&body).context("the --robot body as TOML")?;
             overrides.push(format!("body={table}"));
             remote = None;

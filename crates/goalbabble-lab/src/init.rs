@@ -8,12 +8,12 @@ use std::fmt::Write as _;
 use std::path::Path;
 
 use goalbabble::body::ik::{self, ReachSearch};
-use goalbabble::body::{Kinematics, Workspace};
+use goalbabble::body::{axis_name, Kinematics, Workspace};
 use goalbabble::rng::{stream, Stream};
 use rand::Rng as _;
 use thiserror::Error;
 
-use crate::config::{self, robot_body, ConfigError, RawBody, RawConfig};
+use crate::config::{self, robot_body, ConfigError, RawBody, RawConfig, TaskAxis};
 use crate::prepared::{PrepareError, Prepared};
 
 /// What `init` is asked for.
@@ -48,10 +48,10 @@ pub struct Init {
 #[derive(Debug, Error)]
 pub enum InitError {
     /// The robot spec or a value.
-    #[error("{0}")]
+    #[error(transparent)]
     Config(#[from] ConfigError),
     /// The targets.
-    #[error("{0}")]
+    #[error(transparent)]
     Prepare(#[from] PrepareError),
     /// Something about the arm or the options.
     #[error("{0}")]
@@ -70,7 +70,8 @@ fn list(v: &[f64]) -> String {
 
 /// Six significant decimals are plenty for a config a person edits.
 fn round(v: f64) -> f64 {
-    (v * 1e6).round() / 1e6
+    // `+ 0.0` writes −0 as 0.
+    (v * 1e6).round() / 1e6 + 0.0
 }
 
 /// The body table as TOML lines.
@@ -81,6 +82,91 @@ fn body_toml(body: &RawBody) -> String {
         toml::Value::try_from(body).unwrap_or(toml::Value::Table(Default::default())),
     );
     toml::to_string(&t).unwrap_or_default()
+}
+
+/// The share of the arm's size below which a coordinate the hand never leaves counts as
+/// constant (0.1 mm on a 1 m arm: far below any repeatability, far above rounding).
+const FLAT: f64 = 1e-4;
+
+/// For a URDF body with every coordinate kept: the coordinates to keep when the hand stays
+/// within `FLAT` of the arm's size along some of the root frame's axes, and a sentence saying
+/// so (`None` when it moves along all of them). An error when its positions lie in a plane or
+/// on a line that is tilted against the axes, which dropping coordinates cannot express.
+fn flat_coordinates(
+    raw: &RawBody,
+    model: &dyn Kinematics,
+    ws: &Workspace,
+) -> Result<Option<(Vec<TaskAxis>, String)>, InitError> {
+    let RawBody::Urdf { axes: None, .. } = raw else {
+        return Ok(None);
+    };
+    let n = model.n();
+    let size = ws.size();
+    let extent = |i: usize| ws.hi[i] - ws.lo[i];
+    let constant: Vec<usize> = (0..n).filter(|&i| extent(i) < FLAT * size).collect();
+    if constant.len() == n {
+        return Err(InitError::Invalid(format!(
+            "the hand does not move: over random postures within the limits it stays within {}",
+            ws.describe()
+        )));
+    }
+    // The spread of the hand's positions in every direction: the covariance's eigenvalues.
+    let mut rng = stream(0, 3, Stream::Targets);
+    let (lo, hi) = (model.limits().min(), model.limits().max());
+    let (mut q, mut x) = (vec![0.0; model.m()], vec![0.0; n]);
+    let mut pts = Vec::new();
+    for _ in 0..2000 {
+        for (j, qj) in q.iter_mut().enumerate() {
+            *qj = rng.random_range(lo[j]..=hi[j]);
+        }
+        model.fk_unchecked(&q, &mut x);
+        if x.iter().all(|v| v.is_finite()) {
+            pts.push(nalgebra::DVector::from_column_slice(&x));
+        }
+    }
+    let count = pts.len().max(1) as f64;
+    let mean = pts.iter().fold(nalgebra::DVector::zeros(n), |a, p| a + p) / count;
+    let cov = pts.iter().fold(nalgebra::DMatrix::zeros(n, n), |a, p| {
+        let d = p - &mean;
+        a + &d * d.transpose()
+    }) / count;
+    let eig = nalgebra::SymmetricEigen::new(cov);
+    let thin: Vec<usize> = (0..n)
+        .filter(|&k| eig.eigenvalues[k].max(0.0).sqrt() < FLAT * size)
+        .collect();
+    if thin.len() > constant.len() {
+        let k = *thin
+            .iter()
+            .find(|&&k| (0..n).all(|i| !constant.contains(&i) || eig.eigenvectors[(i, k)].abs() < 0.5))
+            .unwrap_or(&thin[0]);
+        let mut normal: Vec<f64> = (0..n).map(|i| eig.eigenvectors[(i, k)]).collect();
+        // The sign that makes its largest component positive.
+        let big = normal
+            .iter()
+            .fold(0.0_f64, |b, v| if v.abs() > b.abs() { *v } else { b });
+        normal.iter_mut().for_each(|v| *v *= big.signum());
+        return Err(InitError::Invalid(format!(
+            "the hand moves in a plane or on a line tilted against the root frame's axes (its positions do not spread along the direction {}): goal babbling would learn a dimension without information; give the URDF a fixed root joint that turns that direction onto x, y or z, and init leaves that coordinate out (body.axes)",
+            list(&normal)
+        )));
+    }
+    if constant.is_empty() {
+        return Ok(None);
+    }
+    let kept: Vec<TaskAxis> = (0..n)
+        .filter(|i| !constant.contains(i))
+        .filter_map(TaskAxis::from_index)
+        .collect();
+    let stays: Vec<String> = constant
+        .iter()
+        .map(|&i| format!("{} = {:.4}", axis_name(i), 0.5 * (ws.lo[i] + ws.hi[i])))
+        .collect();
+    let why = format!(
+        "the hand stays at {} m whatever the joints (within {FLAT} of the arm's size), so the task space is {} (body.axes)",
+        stays.join(", "),
+        kept.iter().map(|a| axis_name(a.index())).collect::<Vec<_>>().join(", ")
+    );
+    Ok(Some((kept, why)))
 }
 
 /// A home posture with good manipulability near the middle of the joint ranges.
@@ -125,7 +211,17 @@ pub fn init(opts: &InitOptions, dir: &Path) -> Result<Init, InitError> {
             | RawBody::BaxterLeft { noise_sigma } => *noise_sigma = sigma,
         }
     }
-    let spec = raw.build(Path::new("."))?;
+    let mut spec = raw.build(Path::new("."))?;
+    let mut ws = Workspace::estimate(spec.model.as_ref(), 4000, &mut stream(0, 1, Stream::Targets));
+    // A hand that moves in a plane (or on a line) of the root frame: the constant coordinates
+    // are left out of the task space (`body.axes`), where they would be a dimension without
+    // information; a plane tilted against the frame's axes is refused.
+    let flat = flat_coordinates(&raw, spec.model.as_ref(), &ws)?;
+    if let (Some((kept, _)), RawBody::Urdf { axes, .. }) = (&flat, &mut raw) {
+        *axes = Some(kept.clone());
+        spec = raw.build(Path::new("."))?;
+        ws = Workspace::estimate(spec.model.as_ref(), 4000, &mut stream(0, 1, Stream::Targets));
+    }
     // The URDF's path relative to the config's folder when the file is in it, so that the two
     // can move together.
     if let RawBody::Urdf { path, .. } = &mut raw {
@@ -136,7 +232,6 @@ pub fn init(opts: &InitOptions, dir: &Path) -> Result<Init, InitError> {
     let model = spec.model.as_ref();
     let (m, n) = (model.m(), model.n());
     let names = model.joint_names();
-    let ws = Workspace::estimate(model, 4000, &mut stream(0, 1, Stream::Targets));
     // The arm's size: half the largest side of its workspace (its mount's offset aside).
     let size = |w: &Workspace| w.size();
     // The home posture.
@@ -253,12 +348,13 @@ pub fn init(opts: &InitOptions, dir: &Path) -> Result<Init, InitError> {
             hi: &hi,
             spacing,
             demo,
+            flat: flat.as_ref().map(|f| f.1.as_str()),
         });
         let cfg = config::check_source(Some((&text, "the generated config")), dir, None, &[])?;
         let prepared = Prepared::new(cfg)?;
         let targets = prepared.train.len();
         if targets >= if n == 3 { 30 } else { 40 } {
-            let summary = vec![
+            let mut summary = vec![
                 format!(
                     "{name}: {m} joints ({}), hand in {} dimensions; the hand stays within {}",
                     names.join(", "),
@@ -285,6 +381,9 @@ pub fn init(opts: &InitOptions, dir: &Path) -> Result<Init, InitError> {
                 ),
                 "edit first: [home] q (a posture the arm can rest in safely), the target region, and body.noise_sigma (the robot's repeatability)".into(),
             ];
+            if let Some((_, why)) = &flat {
+                summary.insert(1, why.clone());
+            }
             return Ok(Init {
                 name,
                 toml: text,
@@ -314,6 +413,8 @@ struct Compose<'a> {
     hi: &'a [f64],
     spacing: f64,
     demo: Option<&'a Vec<Vec<f64>>>,
+    /// Why `body.axes` leaves coordinates out, if it does.
+    flat: Option<&'a str>,
 }
 
 /// The config's text, every field written out and commented.
@@ -353,6 +454,20 @@ fn compose(c: &Compose) -> String {
     );
     let _ = writeln!(w, "# largest side of its workspace.");
     let _ = writeln!(w, "scale = \"auto\"\n");
+    if let Some(why) = c.flat {
+        // The sentence, capitalised, wrapped at 100 columns.
+        let text = format!("{}{}.", why[..1].to_uppercase(), &why[1..]);
+        let mut line = String::from("#");
+        for word in text.split(' ') {
+            if line.len() + 1 + word.len() > 100 {
+                let _ = writeln!(w, "{line}");
+                line = String::from("#");
+            }
+            line.push(' ');
+            line.push_str(word);
+        }
+        let _ = writeln!(w, "{line}");
+    }
     let _ = writeln!(w, "{}", body_toml(c.body).trim_end());
     let _ = writeln!(w, "\n[home]");
     let _ = writeln!(w, "# The home posture (rad; joints {}), {}:", c.names.join(", "), c.how);

@@ -131,14 +131,15 @@ pub fn write_run(
     wall_s: f64,
 ) -> Result<RunSummary, FileError> {
     let joints = prepared.config.body.model.joint_names();
+    let task = prepared.config.body.model.task_names();
     write_atomic(&dir.join("epochs.csv"), epochs::write(&res.epochs).as_bytes())?;
     write_atomic(
         &dir.join("train_targets.csv"),
-        targets::write(&target_rows(&prepared.train, &res.train), &joints).as_bytes(),
+        targets::write(&target_rows(&prepared.train, &res.train), &task, &joints).as_bytes(),
     )?;
     write_atomic(
         &dir.join("test_targets.csv"),
-        targets::write(&target_rows(&prepared.test, &res.test), &joints).as_bytes(),
+        targets::write(&target_rows(&prepared.test, &res.test), &task, &joints).as_bytes(),
     )?;
     if let Some(o) = &res.oarbf {
         write_atomic(

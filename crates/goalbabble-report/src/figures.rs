@@ -459,8 +459,6 @@ fn growth<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, report: &Report) ->
     Ok(())
 }
 
-const AXES: [&str; 3] = ["x", "y", "z"];
-
 /// Margin, x-label height and y-label width of every spatial panel (pixels).
 const PANEL_MARGIN: u32 = 12;
 const PANEL_X_LABELS: u32 = 55;
@@ -551,7 +549,8 @@ fn target_panel<DB: DrawingBackend>(
         .iter()
         .chain(&run.test)
         .flat_map(|t: &TargetRow| [(t.target[a], t.target[b]), (t.reached[a], t.reached[b])]);
-    let (xd, yd) = (format!("{} [m]", AXES[a]), format!("{} [m]", AXES[b]));
+    let axes = run.axes();
+    let (xd, yd) = (format!("{} [m]", axes[a]), format!("{} [m]", axes[b]));
     let mut chart = square_chart(area, title, pts, (&xd, &yd))?;
     let grey = RGBColor(150, 150, 150);
     let lines = run
@@ -604,8 +603,9 @@ fn targets<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, report: &Report) -
     if n == 3 {
         let rows = root.split_evenly((runs.len(), 3));
         for (k, (s, run)) in runs.iter().enumerate() {
+            let axes = run.axes();
             for (j, proj) in [(0, 1), (0, 2), (1, 2)].into_iter().enumerate() {
-                let title = format!("{}: {}–{}", s.label, AXES[proj.0], AXES[proj.1]);
+                let title = format!("{}: {}–{}", s.label, axes[proj.0], axes[proj.1]);
                 target_panel(&rows[3 * k + j], &title, run, proj)?;
             }
         }
@@ -719,9 +719,10 @@ fn interest_goals<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, s: &Series,
         vec![(0, 1)]
     };
     let areas = root.split_evenly((1, projections.len()));
+    let axes = run.axes();
     for (area, (a, b)) in areas.iter().zip(projections) {
-        let title = format!("{}: interest at the end ({}–{})", s.label, AXES[a], AXES[b]);
-        let (xd, yd) = (format!("{} [m]", AXES[a]), format!("{} [m]", AXES[b]));
+        let title = format!("{}: interest at the end ({}–{})", s.label, axes[a], axes[b]);
+        let (xd, yd) = (format!("{} [m]", axes[a]), format!("{} [m]", axes[b]));
         let pts = run.train.iter().map(|t| (t.target[a], t.target[b]));
         let mut chart = square_chart(area, &title, pts, (&xd, &yd))?;
         chart

@@ -63,6 +63,13 @@ pub struct RunFiles {
     pub homes: Vec<Vec<f64>>,
 }
 
+impl RunFiles {
+    /// The task coordinates' names (`x`, `y`, `z`, or the axes a URDF body keeps).
+    pub fn axes(&self) -> Vec<String> {
+        goalbabble_lab::config::task_names(self.body.as_ref(), self.n)
+    }
+}
+
 /// A line of the figures: one method (a table row) or one run.
 #[derive(Debug, Clone)]
 pub struct Series {

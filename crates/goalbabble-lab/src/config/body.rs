@@ -6,7 +6,7 @@ use std::sync::Arc;
 
 use serde::{Deserialize, Serialize};
 
-use goalbabble::body::{JointLimits, Kinematics, PlanarArm};
+use goalbabble::body::{axis_name, JointLimits, Kinematics, PlanarArm, TaskAxes};
 
 use super::{check_nonneg, invalid, parse, ConfigError, PerJoint};
 
@@ -42,6 +42,10 @@ pub enum RawBody {
         /// A tool offset in the end link's frame (m).
         #[serde(default)]
         tool: [f64; 3],
+        /// The hand's coordinates that make the task space, in order (default all three): a
+        /// planar arm's plane, e.g. `["x", "y"]` (`goalbabble init` drops a constant one itself).
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        axes: Option<Vec<TaskAxis>>,
         /// Gaussian observation noise per coordinate (m).
         #[serde(default)]
         noise_sigma: f64,
@@ -53,6 +57,34 @@ pub enum RawBody {
         #[serde(default = "default_baxter_noise")]
         noise_sigma: f64,
     },
+}
+
+/// One coordinate of the hand's position in the URDF's root frame.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum TaskAxis {
+    /// The root frame's x.
+    X,
+    /// Its y.
+    Y,
+    /// Its z.
+    Z,
+}
+
+impl TaskAxis {
+    /// The coordinate's index in the hand's position.
+    pub fn index(self) -> usize {
+        match self {
+            TaskAxis::X => 0,
+            TaskAxis::Y => 1,
+            TaskAxis::Z => 2,
+        }
+    }
+
+    /// The axis of coordinate `i` (0–2).
+    pub fn from_index(i: usize) -> Option<Self> {
+        [TaskAxis::X, TaskAxis::Y, TaskAxis::Z].get(i).copied()
+    }
 }
 
 fn default_baxter_noise() -> f64 {
@@ -88,6 +120,7 @@ impl RawBody {
                 path,
                 end_link,
                 tool,
+                axes,
                 noise_sigma,
             } => {
                 check_nonneg("body.noise_sigma", *noise_sigma)?;
@@ -103,8 +136,17 @@ impl RawBody {
                 let chain =
                     goalbabble::body::urdf::chain_from_urdf(&text, &full.display().to_string(), end_link, *tool)
                         .map_err(|e| ConfigError::Invalid(format!("body: {e}")))?;
+                let model: Arc<dyn Kinematics> = match axes {
+                    None => Arc::new(chain),
+                    Some(axes) => {
+                        let idx: Vec<usize> = axes.iter().map(|a| a.index()).collect();
+                        Arc::new(
+                            TaskAxes::new(chain, &idx).map_err(|e| ConfigError::Invalid(format!("body.axes: {e}")))?,
+                        )
+                    }
+                };
                 Ok(BodySpec {
-                    model: Arc::new(chain),
+                    model,
                     noise_sigma: *noise_sigma,
                 })
             }
@@ -155,13 +197,35 @@ impl RawBody {
     }
 }
 
+/// The names of the task's `n` coordinates as the model `body` builds names them
+/// (`Kinematics::task_names`), without building it: a URDF body's `axes`, else `x`, `y`, `z`.
+pub fn task_names(body: Option<&RawBody>, n: usize) -> Vec<String> {
+    match body {
+        Some(RawBody::Urdf { axes: Some(axes), .. }) if axes.len() == n => {
+            axes.iter().map(|a| axis_name(a.index())).collect()
+        }
+        _ => (0..n).map(axis_name).collect(),
+    }
+}
+
+/// A `--robot` URDF model named without task axes takes those of the body a config or a model
+/// learned on (`learned`), so that a planar arm's `urdf:arm.urdf#tool` stays in its plane; any
+/// other `robot` is returned as it is.
+pub fn with_learned_axes(mut robot: RawBody, learned: &RawBody) -> RawBody {
+    if let (RawBody::Urdf { axes: a @ None, .. }, RawBody::Urdf { axes: Some(ax), .. }) = (&mut robot, learned) {
+        *a = Some(ax.clone());
+    }
+    robot
+}
+
 /// The body of a preset, by name (for `goalbabble fk --robot NAME`).
 pub fn body_preset(name: &str) -> Result<BodySpec, ConfigError> {
     parse(None, Some(name), &[])?.body.build(Path::new("."))
 }
 
 /// The model a `--robot` spec names, as a `[body]` table: `baxter-left`, `urdf:PATH#END_LINK`
-/// (a relative path is taken from the working folder) or a preset's name (its body, with its
+/// (a relative path is taken from the working folder; `#END_LINK@xz` keeps the task axes x, z,
+/// `body.axes`) or a preset's name (its body, with its
 /// observation noise). `None` for a remote robot (`tcp://…`, `exec:…`), which has no model.
 pub fn robot_body(spec: &str) -> Result<Option<RawBody>, ConfigError> {
     if spec.starts_with("tcp://") || spec.starts_with("exec:") {
@@ -178,6 +242,24 @@ pub fn robot_body(spec: &str) -> Result<Option<RawBody>, ConfigError> {
                 "{spec:?} should be urdf:PATH#END_LINK, e.g. urdf:arm.urdf#tool0"
             )));
         };
+        // `#END_LINK@xz`: the task axes (body.axes), e.g. a planar arm's plane.
+        let (end_link, axes) = match end_link.rsplit_once('@') {
+            None => (end_link, None),
+            Some((link, letters)) => {
+                let axes = letters
+                    .chars()
+                    .map(|c| match c {
+                        'x' => Ok(TaskAxis::X),
+                        'y' => Ok(TaskAxis::Y),
+                        'z' => Ok(TaskAxis::Z),
+                        _ => Err(ConfigError::Robot(format!(
+                            "{spec:?}: the task axes after '@' should be letters x, y, z (e.g. @xy), but include {c:?}"
+                        ))),
+                    })
+                    .collect::<Result<Vec<_>, _>>()?;
+                (link, Some(axes))
+            }
+        };
         let path = PathBuf::from(path);
         let path = if path.is_absolute() {
             path
@@ -188,6 +270,7 @@ pub fn robot_body(spec: &str) -> Result<Option<RawBody>, ConfigError> {
             path,
             end_link: end_link.into(),
             tool: [0.0; 3],
+            axes,
             noise_sigma: 0.0,
         }));
     }

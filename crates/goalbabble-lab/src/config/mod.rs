@@ -8,7 +8,7 @@ mod layers;
 mod presets;
 mod targets;
 
-pub use body::{body_preset, body_spec, robot_body, BodySpec, RawBody};
+pub use body::{body_preset, body_spec, robot_body, task_names, with_learned_axes, BodySpec, RawBody, TaskAxis};
 pub use layers::{apply_overrides, parse, parse_file, Parsed};
 pub use presets::{preset, preset_toml, Preset, PRESETS};
 pub use targets::{Fill, RawTargets, TargetSource};

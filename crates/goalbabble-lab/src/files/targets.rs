@@ -23,20 +23,16 @@ pub struct TargetRow {
 
 const WHAT: &str = "targets file";
 
-/// The name of task coordinate `i`: `x`, `y`, `z`, then `x3`, ….
-pub fn axis(i: usize) -> String {
-    ["x", "y", "z"].get(i).map_or(format!("x{i}"), |a| a.to_string())
-}
-
 fn is_joint(h: &str) -> bool {
     !(h.starts_with("target_") || h.starts_with("reached_") || h == "error_m" || h == "observed_error_m")
 }
 
-/// The file for these rows (every row with the same sizes); `joints` names the posture's columns.
-pub fn write(rows: &[TargetRow], joints: &[String]) -> String {
-    let n = rows.first().map_or(0, |r| r.target.len());
-    let mut head: Vec<String> = (0..n).map(|i| format!("target_{}", axis(i))).collect();
-    head.extend((0..n).map(|i| format!("reached_{}", axis(i))));
+/// The file for these rows (every row with the same sizes); `task` names the task coordinates
+/// (`Kinematics::task_names`: `x`, `y`, `z` or the axes a URDF body keeps), `joints` the
+/// posture's columns.
+pub fn write(rows: &[TargetRow], task: &[String], joints: &[String]) -> String {
+    let mut head: Vec<String> = task.iter().map(|a| format!("target_{a}")).collect();
+    head.extend(task.iter().map(|a| format!("reached_{a}")));
     head.extend(joints.iter().cloned());
     head.push("error_m".into());
     head.push("observed_error_m".into());
@@ -102,14 +98,24 @@ mod tests {
             error_m: 0.014142135623730963,
             observed_error_m: None,
         }];
-        let text = write(&rows, &["q1".into(), "q2".into(), "q3".into()]);
+        let xy = ["x".to_string(), "y".to_string()];
+        let text = write(&rows, &xy, &["q1".into(), "q2".into(), "q3".into()]);
         assert!(text.starts_with("target_x,target_y,reached_x,reached_y,q1,q2,q3,error_m,observed_error_m\n"));
         assert_eq!(parse(&text, "t.csv").unwrap(), rows);
         let named = write(
             &rows,
+            &xy,
             &["arm/shoulder".into(), "elbow, the second".into(), "wrist".into()],
         );
         assert!(named.starts_with("target_x,target_y,reached_x,reached_y,arm/shoulder,\"elbow, the second\",wrist,"));
         assert_eq!(parse(&named, "t.csv").unwrap(), rows);
+        // A URDF arm's plane x–z (`body.axes`) names its columns so, and reads back.
+        let xz = write(
+            &rows,
+            &["x".to_string(), "z".to_string()],
+            &["a".into(), "b".into(), "c".into()],
+        );
+        assert!(xz.starts_with("target_x,target_z,reached_x,reached_z,a,b,c,"), "{xz}");
+        assert_eq!(parse(&xz, "t.csv").unwrap(), rows);
     }
 }

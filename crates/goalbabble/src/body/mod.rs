@@ -2,6 +2,7 @@
 //! end-effector position (docs/design.md §2); a [`Kinematics`] is a noise-free forward model `f(q) = x`,
 //! known for simulated bodies and used for evaluation.
 
+pub mod axes;
 pub mod chain;
 pub mod ik;
 pub mod planar;
@@ -16,6 +17,7 @@ use serde::{Deserialize, Serialize};
 use thiserror::Error;
 
 use crate::rng::Rng;
+pub use axes::{axis_name, TaskAxes};
 pub use chain::MAX_JOINTS;
 pub use planar::PlanarArm;
 pub use workspace::Workspace;
@@ -166,6 +168,11 @@ pub trait Kinematics: Send + Sync {
     /// none).
     fn joint_names(&self) -> Vec<String> {
         (1..=self.m()).map(|j| format!("q{j}")).collect()
+    }
+    /// The task coordinates' names, in order (`x`, `y`, `z` where the model says nothing else;
+    /// [`TaskAxes`] names the coordinates it keeps). Result files name their columns by them.
+    fn task_names(&self) -> Vec<String> {
+        (0..self.n()).map(axis_name).collect()
     }
     /// `x = f(q)` without checks: `q.len() == m`, `x.len() == n` are the caller's promise.
     /// Allocation-free.

@@ -17,6 +17,8 @@ pub struct Workspace {
     pub hi: Vec<f64>,
     /// The largest distance of a hand position from the origin of the root frame (m).
     pub reach: f64,
+    /// The task coordinates' names ([`Kinematics::task_names`]).
+    pub axes: Vec<String>,
 }
 
 impl Workspace {
@@ -45,7 +47,12 @@ impl Workspace {
             }
             reach = reach.max(crate::distance(&x, &vec![0.0; n]));
         }
-        Self { lo, hi, reach }
+        Self {
+            lo,
+            hi,
+            reach,
+            axes: kin.task_names(),
+        }
     }
 
     /// The arm's size: half the largest side of the workspace box (its mount's offset aside),
@@ -60,12 +67,11 @@ impl Workspace {
 
     /// The workspace box written out, `x ∈ [a, b], y ∈ [c, d] m`.
     pub fn describe(&self) -> String {
-        let axes = ["x", "y", "z"];
         let parts: Vec<String> = (0..self.lo.len())
             .map(|i| {
                 format!(
                     "{} ∈ [{:.3}, {:.3}]",
-                    axes.get(i).copied().unwrap_or("x?"),
+                    self.axes.get(i).map_or("x?", String::as_str),
                     self.lo[i],
                     self.hi[i]
                 )
