@@ -403,6 +403,22 @@ fn init_leaves_a_planar_urdf_arms_constant_coordinate_out() {
         e.contains("tilted against the root frame's axes") && e.contains("[0, 0.6, 0.8]"),
         "{e}"
     );
+    // One joint: the hand draws a circle in the x–z plane, which no target grid samples; at the
+    // joint itself the hand does not move at all.
+    let one = r#"<robot name="one"><link name="base"/>
+        <joint name="j1" type="revolute"><parent link="base"/><child link="l1"/>
+        <origin xyz="0 0 0"/><axis xyz="0 1 0"/><limit lower="-3" upper="3" effort="1" velocity="1"/></joint>
+        <link name="l1"/>
+        <joint name="tip" type="fixed"><parent link="l1"/><child link="tool"/><origin xyz="0.5 0 0"/></joint>
+        <link name="tool"/></robot>"#;
+    std::fs::write(p.join("one.urdf"), one).unwrap();
+    let e = fails(p, &["init", "--robot", "urdf:one.urdf#tool"]);
+    assert!(
+        e.contains("the arm has 1 joint (j1) but its hand moves in 2 dimensions (x, z)"),
+        "{e}"
+    );
+    let e = fails(p, &["init", "--robot", "urdf:one.urdf#l1"]);
+    assert!(e.contains("the hand does not move"), "{e}");
 }
 
 /// A SCARA (`tests/urdf/scara4.urdf`: continuous base and wrist joints, a prismatic quill between

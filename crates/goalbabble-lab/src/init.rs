@@ -232,6 +232,14 @@ pub fn init(opts: &InitOptions, dir: &Path) -> Result<Init, InitError> {
     let model = spec.model.as_ref();
     let (m, n) = (model.m(), model.n());
     let names = model.joint_names();
+    if m < n {
+        return Err(bad(format!(
+            "the arm has {m} joint{} ({}) but its hand moves in {n} dimensions ({}): what it reaches is a curve or a surface, which a grid of targets cannot sample; goal babbling needs at least as many joints as task coordinates",
+            if m == 1 { "" } else { "s" },
+            names.join(", "),
+            model.task_names().join(", ")
+        )));
+    }
     // The arm's size: half the largest side of its workspace (its mount's offset aside).
     let size = |w: &Workspace| w.size();
     // The home posture.
