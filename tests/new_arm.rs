@@ -437,3 +437,62 @@ fn init_then_run_learns_a_scara_with_continuous_and_prismatic_joints() {
     let test = s["test"]["rmse_m"].as_f64().unwrap();
     assert!(test < 0.004, "test RMSE {test} m");
 }
+
+/// `init --agb`: associative goal babbling on the user's own arm. The second home is found by
+/// IK on another solution branch for the first home's hand position (on the wall arm: the elbow
+/// flipped), and the config takes `baxter-agb-default`'s network and goal choice; the run answers
+/// from both homes, each on its own branch. Measured: seed 1, 2.2 mm test RMSE over both homes,
+/// 99.75 % consistent (8 repetitions of seeds 1 / 2001: docs/results.md).
+#[test]
+fn init_agb_finds_a_second_home_on_another_branch_and_learns_both() {
+    let tmp = tempfile::tempdir().unwrap();
+    let p = tmp.path();
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/urdf");
+    std::fs::copy(dir.join("wall3.urdf"), p.join("wall3.urdf")).unwrap();
+    std::fs::copy(dir.join("big6.urdf"), p.join("big6.urdf")).unwrap();
+    let out = ok(p, &["init", "--robot", "urdf:wall3.urdf#tool", "--agb"]);
+    assert!(out.contains("associative goal babbling from two homes"), "{out}");
+    let cfg = read(p.join("wall3.toml"));
+    let homes: Vec<Vec<f64>> = cfg
+        .lines()
+        .filter_map(|l| l.strip_prefix("q_home = ["))
+        .map(|l| {
+            l.trim_end_matches(']')
+                .split(',')
+                .map(|v| v.trim().parse().unwrap())
+                .collect()
+        })
+        .collect();
+    assert_eq!(homes.len(), 2, "{cfg}");
+    assert!(homes[0][1] * homes[1][1] < 0.0, "the elbow flipped: {homes:?}");
+    for line in ["restart_selector = true", "update = \"local_linear\"", "p_random = 0.5"] {
+        assert!(cfg.contains(line), "{line} in {cfg}");
+    }
+    ok(p, &["run", "wall3.toml", "--out", "r", "-q", "--no-plots"]);
+    let s = summary(&p.join("r"));
+    let test = s["oarbf"]["test"]["rmse_m"].as_f64().unwrap();
+    let consistency = s["oarbf"]["consistency"].as_f64().unwrap();
+    assert!(test < 0.005, "the network's test RMSE {test} m");
+    assert!(consistency >= 0.98, "consistency {consistency}");
+    // A second home given by hand is checked; an arm without another branch says what to do.
+    let e = fails(
+        p,
+        &[
+            "init",
+            "--robot",
+            "urdf:wall3.urdf#tool",
+            "--second-home",
+            "0.1,0.2",
+            "--force",
+        ],
+    );
+    assert!(
+        e.contains("--second-home has 2 values, but the arm has 3 joints"),
+        "{e}"
+    );
+    let e = fails(p, &["init", "--robot", "urdf:big6.urdf#flange", "--agb"]);
+    assert!(
+        e.contains("--agb: no second posture") && e.contains("give one with --second-home"),
+        "{e}"
+    );
+}

@@ -35,6 +35,13 @@ pub struct InitArgs {
     /// The config's name (default: from the robot).
     #[arg(long)]
     pub name: Option<String>,
+    /// Associative goal babbling from two homes: the home, then a second one on another
+    /// solution branch for the same hand position (found by IK unless --second-home gives it).
+    #[arg(long)]
+    pub agb: bool,
+    /// The second home posture for --agb, one value per joint (rad), comma-separated.
+    #[arg(long, value_delimiter = ',', allow_negative_numbers = true)]
+    pub second_home: Option<Vec<f64>>,
     /// Where to write the config (default: NAME.toml).
     #[arg(long)]
     pub out: Option<PathBuf>,
@@ -59,6 +66,8 @@ pub fn init(args: InitArgs) -> Result<()> {
         demonstration,
         noise: args.noise,
         name: args.name.clone(),
+        agb: args.agb,
+        second_home: args.second_home.clone(),
     };
     let dir_of = |p: &PathBuf| p.parent().map(PathBuf::from).filter(|d| !d.as_os_str().is_empty());
     let dir = args.out.as_ref().and_then(dir_of).unwrap_or_else(|| PathBuf::from("."));

@@ -31,6 +31,11 @@ pub struct InitOptions {
     pub noise: Option<f64>,
     /// The config's name (default: from the robot).
     pub name: Option<String>,
+    /// Associative goal babbling from two homes (docs/design.md §14): the home, then a second
+    /// one on another solution branch (`second_home`, else found by [`other_branch`]'s search).
+    pub agb: bool,
+    /// The second home posture (rad), if given (implies `agb`).
+    pub second_home: Option<Vec<f64>>,
 }
 
 /// A config written by `init`, and what to tell its user.
@@ -169,6 +174,95 @@ fn flat_coordinates(
     Ok(Some((kept, why)))
 }
 
+/// A second home for associative goal babbling (`--agb`): the posture that puts the hand where
+/// `q_home` puts it (`x_home`) on another solution branch — of the solutions damped least
+/// squares finds from 300 random starts (each keeping 2 % of every joint's range from its limits
+/// and a third of the home's manipulability), those at least half as far from `q_home` as the
+/// farthest; of them the one of most manipulability, less where it comes within a quarter of a
+/// joint's range of a limit. Far in joint space, each joint weighted by how much it moves the
+/// hand at the home (so that turning a wrist about the hand's point counts for nothing). `None`
+/// if none lies more than 0.5 rad (weighted) away.
+fn other_branch(model: &dyn Kinematics, q_home: &[f64], x_home: &[f64]) -> Option<Vec<f64>> {
+    let limits = model.limits();
+    let (lo, hi) = (limits.min(), limits.max());
+    let search = ReachSearch {
+        tolerance: 1e-5,
+        starts: 1,
+        iterations: 300,
+    };
+    let floor = ik::manipulability(model, q_home) / 3.0;
+    // Each joint's share of the hand's motion at the home (its Jacobian column's norm over the
+    // largest): a wrist that only turns the hand about its own point makes no other branch.
+    let mut jac = nalgebra::DMatrix::zeros(model.n(), model.m());
+    model.jacobian_unchecked(q_home, x_home, &mut jac);
+    let norms: Vec<f64> = (0..model.m()).map(|j| jac.column(j).norm()).collect();
+    let top = norms.iter().cloned().fold(0.0, f64::max).max(1e-12);
+    let weight: Vec<f64> = norms.iter().map(|v| v / top).collect();
+    let apart = |q: &[f64]| {
+        q.iter()
+            .zip(q_home)
+            .zip(&weight)
+            .map(|((a, b), w)| (w * (a - b)).powi(2))
+            .sum::<f64>()
+            .sqrt()
+    };
+    let mut rng = stream(0, 4, Stream::Targets);
+    // Every solution found: (the posture, how far from the home, its manipulability, its
+    // smallest distance to a limit as a share of that joint's range).
+    let mut found: Vec<(Vec<f64>, f64, f64, f64)> = Vec::new();
+    for _ in 0..300 {
+        let start: Vec<f64> = (0..model.m()).map(|j| rng.random_range(lo[j]..=hi[j])).collect();
+        let Some(q) = ik::solve_from(model, x_home, start, &search) else {
+            continue;
+        };
+        let room = (0..q.len())
+            .map(|j| (q[j] - lo[j]).min(hi[j] - q[j]) / (hi[j] - lo[j]))
+            .fold(f64::INFINITY, f64::min);
+        let w = ik::manipulability(model, &q);
+        if room >= 0.02 && w >= floor {
+            let d = apart(&q);
+            found.push((q, d, w, room));
+        }
+    }
+    // Another branch: at least half as far from the home as the farthest solution (and 0.5
+    // rad); of those, the one that moves the hand most freely, less where it comes nearer to a
+    // limit than a quarter of that joint's range (the middle half, as the first home).
+    let far = found.iter().map(|f| f.1).fold(0.0, f64::max);
+    let eligible: Vec<(f64, Vec<f64>)> = found
+        .into_iter()
+        .filter(|f| f.1 > 0.5 && f.1 >= 0.5 * far)
+        .map(|(q, _, w, room)| (w * (room / 0.25).min(1.0), q))
+        .collect();
+    eligible
+        .into_iter()
+        .max_by(|a, b| a.0.total_cmp(&b.0))
+        .map(|(_, q)| q.iter().map(|v| round(*v)).collect())
+}
+
+/// `text` as `#` comment lines of at most 100 columns.
+fn comment(w: &mut String, text: &str) {
+    let mut line = String::from("#");
+    for word in text.split(' ') {
+        if line.len() + 1 + word.len() > 100 && line.len() > 1 {
+            let _ = writeln!(w, "{line}");
+            line = String::from("#");
+        }
+        line.push(' ');
+        line.push_str(word);
+    }
+    let _ = writeln!(w, "{line}");
+}
+
+/// One table of a config, `[name]`, as TOML.
+fn section_toml<T: serde::Serialize>(name: &str, value: &T) -> String {
+    let mut t = toml::Table::new();
+    t.insert(
+        name.into(),
+        toml::Value::try_from(value).unwrap_or(toml::Value::Table(Default::default())),
+    );
+    toml::to_string(&t).unwrap_or_default()
+}
+
 /// A home posture with good manipulability near the middle of the joint ranges.
 fn comfortable_home(model: &dyn Kinematics) -> Vec<f64> {
     let limits = model.limits();
@@ -283,6 +377,61 @@ pub fn init(opts: &InitOptions, dir: &Path) -> Result<Init, InitError> {
     };
     let mut x_home = vec![0.0; n];
     model.fk_unchecked(&q_home, &mut x_home);
+    // The target region: a box around the home's hand position, ±30 % of the reach, within what
+    // the arm reaches.
+    let half = 0.3 * size(&ws);
+    let lo: Vec<f64> = (0..n).map(|i| round((x_home[i] - half).max(ws.lo[i]))).collect();
+    let hi: Vec<f64> = (0..n).map(|i| round((x_home[i] + half).min(ws.hi[i]))).collect();
+    // Associative goal babbling: the second home, and the network and goal choice of the preset
+    // baxter-agb-default (the same as planar10-agb-interest-default's).
+    let agb = if opts.agb || opts.second_home.is_some() {
+        let (q2, how2) = match &opts.second_home {
+            Some(q) => {
+                if q.len() != m {
+                    return Err(bad(format!(
+                        "--second-home has {} values, but the arm has {m} joints ({})",
+                        q.len(),
+                        names.join(", ")
+                    )));
+                }
+                config::check_posture("--second-home", q, model.limits(), &mut Vec::new())?;
+                (q.clone(), "as given".to_string())
+            }
+            None => {
+                let q = other_branch(model, &q_home, &x_home).ok_or_else(|| {
+                    bad(format!(
+                        "--agb: no second posture for the home's hand position {} lies on another solution branch (more than 0.5 rad from the home, 2 % of every range from the limits); give one with --second-home",
+                        list(&x_home)
+                    ))
+                })?;
+                let d = goalbabble::distance(&q, &q_home);
+                (
+                    q,
+                    format!("the hand where the first home puts it, on another solution branch {d:.2} rad away (found by damped least squares from 300 starts: far from the first, free to move, clear of the limits)"),
+                )
+            }
+        };
+        // A second home near a limit clips the exploration around it (the xArm 6's other
+        // branch has its elbow there: docs/results.md, "Associative goal babbling on a new arm").
+        let (lo_q, hi_q) = (model.limits().min(), model.limits().max());
+        let near: Vec<String> = (0..m)
+            .filter_map(|j| {
+                let d = (q2[j] - lo_q[j]).min(hi_q[j] - q2[j]);
+                (d < 0.15 * (hi_q[j] - lo_q[j])).then(|| format!("{} ({d:.2} rad)", names[j]))
+            })
+            .collect();
+        let how2 = if near.is_empty() {
+            how2
+        } else {
+            format!(
+                "{how2}; it lies near the limits of {}, where exploration is clipped and the second phase may learn less",
+                near.join(", ")
+            )
+        };
+        Some((q2, how2, config::parse(None, Some("baxter-agb-default"), &[])?))
+    } else {
+        None
+    };
     let name = opts.name.clone().unwrap_or_else(|| match &raw {
         RawBody::Urdf { path, .. } => path
             .file_stem()
@@ -304,11 +453,6 @@ pub fn init(opts: &InitOptions, dir: &Path) -> Result<Init, InitError> {
     // The parameters: goalbabble's defaults (those of the preset planar10), in units of the arm's
     // size (`scale = "auto"`), so nothing is scaled by hand (docs/design.md §11).
     let defaults = config::parse(None, Some("planar10"), &[])?;
-    // The target region: a box around the home's hand position, ±30 % of the reach, within what
-    // the arm reaches.
-    let half = 0.3 * size(&ws);
-    let lo: Vec<f64> = (0..n).map(|i| round((x_home[i] - half).max(ws.lo[i]))).collect();
-    let hi: Vec<f64> = (0..n).map(|i| round((x_home[i] + half).min(ws.hi[i]))).collect();
     let side = (0..n).map(|i| hi[i] - lo[i]).fold(0.0, f64::max);
     // Goals ~0.15 of the box's side apart in 3D (0.1 in 2D): with one-step trials the samples
     // gather at the goals, and a finer grid than 1/4 of the side lowered the test error by
@@ -357,6 +501,7 @@ pub fn init(opts: &InitOptions, dir: &Path) -> Result<Init, InitError> {
             spacing,
             demo,
             flat: flat.as_ref().map(|f| f.1.as_str()),
+            agb: agb.as_ref().map(|(q, how, cfg)| (q.as_slice(), how.as_str(), cfg)),
         });
         let cfg = config::check_source(Some((&text, "the generated config")), dir, None, &[])?;
         let prepared = Prepared::new(cfg)?;
@@ -392,6 +537,16 @@ pub fn init(opts: &InitOptions, dir: &Path) -> Result<Init, InitError> {
             if let Some((_, why)) = &flat {
                 summary.insert(1, why.clone());
             }
+            if let Some((q2, how2, _)) = &agb {
+                let at = summary.len() - 2;
+                summary.insert(
+                    at,
+                    format!(
+                        "associative goal babbling from two homes, 100 epochs each; the second {} ({how2})",
+                        list(q2)
+                    ),
+                );
+            }
             return Ok(Init {
                 name,
                 toml: text,
@@ -423,6 +578,9 @@ struct Compose<'a> {
     demo: Option<&'a Vec<Vec<f64>>>,
     /// Why `body.axes` leaves coordinates out, if it does.
     flat: Option<&'a str>,
+    /// With `--agb`: the second home, how it was chosen, and the preset whose network and goal
+    /// choice the config takes.
+    agb: Option<(&'a [f64], &'a str, &'a RawConfig)>,
 }
 
 /// The config's text, every field written out and commented.
@@ -463,18 +621,7 @@ fn compose(c: &Compose) -> String {
     let _ = writeln!(w, "# largest side of its workspace.");
     let _ = writeln!(w, "scale = \"auto\"\n");
     if let Some(why) = c.flat {
-        // The sentence, capitalised, wrapped at 100 columns.
-        let text = format!("{}{}.", why[..1].to_uppercase(), &why[1..]);
-        let mut line = String::from("#");
-        for word in text.split(' ') {
-            if line.len() + 1 + word.len() > 100 {
-                let _ = writeln!(w, "{line}");
-                line = String::from("#");
-            }
-            line.push(' ');
-            line.push_str(word);
-        }
-        let _ = writeln!(w, "{line}");
+        comment(w, &format!("{}{}.", why[..1].to_uppercase(), &why[1..]));
     }
     let _ = writeln!(w, "{}", body_toml(c.body).trim_end());
     let _ = writeln!(w, "\n[home]");
@@ -532,25 +679,36 @@ fn compose(c: &Compose) -> String {
         "[schedule]\n# 200 epochs of {0} executed samples.\nepochs = 200\nsamples_per_epoch = {0}\n",
         d.schedule.samples_per_epoch
     );
-    let _ = writeln!(w, "[selector]");
-    let _ = writeln!(
-        w,
-        "# Random goals measured as well as the paper's interest-driven selection on new arms"
-    );
-    let _ = writeln!(
-        w,
-        "# (docs/results.md, \"New arms\"); for that, write kind = \"interest\" with window = 12,"
-    );
-    let _ = writeln!(
-        w,
-        "# lambda = 0.5, gamma = 0.5, min_trials = 1, rule = \"max\", include_home = true."
-    );
-    let _ = writeln!(w, "kind = \"random\"\n");
-    let _ = writeln!(
-        w,
-        "[oarbf]\n# The associative memory of associative goal babbling (off)."
-    );
-    let _ = writeln!(w, "enabled = false\nbeta_x = 5.0\ninit = \"copy_nearest\"\ntolerance = 1e-6\nmax_iterations = 200\nmargin = 0.1\n");
+    if let Some((_, _, agb)) = c.agb {
+        let _ = writeln!(
+            w,
+            "# Associative goal babbling (docs/design.md §14): the network and goal choice of the preset\n# baxter-agb-default, which the 10R arm's planar10-agb-interest-default shares."
+        );
+        let _ = writeln!(w, "{}", section_toml("selector", &agb.selector).trim_end());
+        let _ = writeln!(w);
+        let _ = writeln!(w, "{}", section_toml("oarbf", &agb.oarbf).trim_end());
+        let _ = writeln!(w);
+    } else {
+        let _ = writeln!(w, "[selector]");
+        let _ = writeln!(
+            w,
+            "# Random goals measured as well as the paper's interest-driven selection on new arms"
+        );
+        let _ = writeln!(
+            w,
+            "# (docs/results.md, \"New arms\"); for that, write kind = \"interest\" with window = 12,"
+        );
+        let _ = writeln!(
+            w,
+            "# lambda = 0.5, gamma = 0.5, min_trials = 1, rule = \"max\", include_home = true."
+        );
+        let _ = writeln!(w, "kind = \"random\"\n");
+        let _ = writeln!(
+            w,
+            "[oarbf]\n# The associative memory of associative goal babbling (off)."
+        );
+        let _ = writeln!(w, "enabled = false\nbeta_x = 5.0\ninit = \"copy_nearest\"\ntolerance = 1e-6\nmax_iterations = 200\nmargin = 0.1\n");
+    }
     let _ = writeln!(
         w,
         "[replay]\n# Each epoch's samples replayed at its end (online episodic mental replay; no robot time)."
@@ -605,6 +763,24 @@ fn compose(c: &Compose) -> String {
                 list(c.hi)
             );
         }
+    }
+    if let Some((q2, how2, _)) = c.agb {
+        let half = 100;
+        let _ = writeln!(
+            w,
+            "\n# Two phases of {half} epochs: the first home, then a fresh LLM and goal selector at the second."
+        );
+        let _ = writeln!(
+            w,
+            "[[phase]]\nq_home = {}\nepochs = {half}\nrestart_llm = true\n",
+            list(c.q_home)
+        );
+        comment(w, &format!("The second home, {how2}."));
+        let _ = writeln!(
+            w,
+            "[[phase]]\nq_home = {}\nepochs = {half}\nrestart_llm = true\nrestart_selector = true",
+            list(q2)
+        );
     }
     let _ = c.n;
     s

@@ -32,55 +32,64 @@ impl Default for ReachSearch {
 
 /// A posture within the limits that reaches `target` to `search.tolerance`, if one is found.
 pub fn solve(kin: &dyn Kinematics, target: &[f64], search: &ReachSearch, rng: &mut Rng) -> Option<Vec<f64>> {
+    let limits = kin.limits();
+    for start in 0..search.starts {
+        let q: Vec<f64> = if start == 0 {
+            limits.mid()
+        } else {
+            (0..kin.m())
+                .map(|j| rng.random_range(limits.min()[j]..limits.max()[j]))
+                .collect()
+        };
+        if let Some(q) = solve_from(kin, target, q, search) {
+            return Some(q);
+        }
+    }
+    None
+}
+
+/// Damped least squares from the posture `q` alone (`search.starts` unused): the solution it
+/// converges to, within the limits, if it reaches `target` to `search.tolerance`. Different
+/// starts find different solutions of a redundant arm (`goalbabble init --agb`'s second home).
+pub fn solve_from(kin: &dyn Kinematics, target: &[f64], mut q: Vec<f64>, search: &ReachSearch) -> Option<Vec<f64>> {
     let (m, n) = (kin.m(), kin.n());
     let limits = kin.limits();
     let mut x = vec![0.0; n];
     let mut xp = vec![0.0; n];
     let mut jac = DMatrix::<f64>::zeros(n, m);
-    for start in 0..search.starts {
-        let mut q: Vec<f64> = if start == 0 {
-            limits.mid()
-        } else {
-            (0..m)
-                .map(|j| rng.random_range(limits.min()[j]..limits.max()[j]))
-                .collect()
-        };
-        let mut lambda = 0.05;
-        kin.fk_unchecked(&q, &mut x);
-        let mut err = distance(&x, target);
-        for _ in 0..search.iterations {
-            if err < search.tolerance {
-                return Some(q);
-            }
-            kin.jacobian_unchecked(&q, &x, &mut jac);
-            let e = DVector::from_iterator(n, target.iter().zip(&x).map(|(t, v)| t - v));
-            let jjt = &jac * jac.transpose() + DMatrix::identity(n, n) * (lambda * lambda);
-            let Some(y) = jjt.lu().solve(&e) else { break };
-            let dq = jac.transpose() * y;
-            let mut trial = q.clone();
-            for (t, d) in trial.iter_mut().zip(dq.iter()) {
-                *t += d;
-            }
-            limits.clip(&mut trial);
-            kin.fk_unchecked(&trial, &mut xp);
-            let trial_err = distance(&xp, target);
-            if trial_err < err {
-                q = trial;
-                x.copy_from_slice(&xp);
-                err = trial_err;
-                lambda = (lambda * 0.5).max(1e-4);
-            } else {
-                lambda *= 4.0;
-                if lambda > 10.0 {
-                    break;
-                }
-            }
-        }
+    limits.clip(&mut q);
+    let mut lambda = 0.05;
+    kin.fk_unchecked(&q, &mut x);
+    let mut err = distance(&x, target);
+    for _ in 0..search.iterations {
         if err < search.tolerance {
             return Some(q);
         }
+        kin.jacobian_unchecked(&q, &x, &mut jac);
+        let e = DVector::from_iterator(n, target.iter().zip(&x).map(|(t, v)| t - v));
+        let jjt = &jac * jac.transpose() + DMatrix::identity(n, n) * (lambda * lambda);
+        let Some(y) = jjt.lu().solve(&e) else { break };
+        let dq = jac.transpose() * y;
+        let mut trial = q.clone();
+        for (t, d) in trial.iter_mut().zip(dq.iter()) {
+            *t += d;
+        }
+        limits.clip(&mut trial);
+        kin.fk_unchecked(&trial, &mut xp);
+        let trial_err = distance(&xp, target);
+        if trial_err < err {
+            q = trial;
+            x.copy_from_slice(&xp);
+            err = trial_err;
+            lambda = (lambda * 0.5).max(1e-4);
+        } else {
+            lambda *= 4.0;
+            if lambda > 10.0 {
+                break;
+            }
+        }
     }
-    None
+    (err < search.tolerance).then_some(q)
 }
 
 /// The manipulability `sqrt(det(J Jᵀ))` of the arm at `q` (the model's Jacobian): 0 at a
