@@ -7,9 +7,14 @@ use std::path::Path;
 mod common;
 use common::{fails, ok, read};
 
+/// Copies the URDF `tests/urdf/NAME` into `dir`.
+fn fixture(dir: &Path, name: &str) {
+    let src = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/urdf").join(name);
+    std::fs::copy(src, dir.join(name)).unwrap();
+}
+
 fn arm6(dir: &Path) {
-    let src = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/urdf/arm6.urdf");
-    std::fs::copy(src, dir.join("arm6.urdf")).unwrap();
+    fixture(dir, "arm6.urdf");
 }
 
 const ARM6: &str = "urdf:arm6.urdf#arm6/tool0";
@@ -323,9 +328,8 @@ fn one_robot_spelling_for_every_command() {
 fn init_leaves_a_planar_urdf_arms_constant_coordinate_out() {
     let tmp = tempfile::tempdir().unwrap();
     let p = tmp.path();
-    let src = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/urdf/wall3.urdf");
-    let urdf = read(&src);
-    std::fs::write(p.join("wall3.urdf"), &urdf).unwrap();
+    fixture(p, "wall3.urdf");
+    let urdf = read(p.join("wall3.urdf"));
     let out = ok(p, &["init", "--robot", "urdf:wall3.urdf#tool"]);
     assert!(out.contains("hand in 2 dimensions"), "{out}");
     assert!(
@@ -428,8 +432,7 @@ fn init_leaves_a_planar_urdf_arms_constant_coordinate_out() {
 fn init_then_run_learns_a_scara_with_continuous_and_prismatic_joints() {
     let tmp = tempfile::tempdir().unwrap();
     let p = tmp.path();
-    let src = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/urdf/scara4.urdf");
-    std::fs::copy(src, p.join("scara4.urdf")).unwrap();
+    fixture(p, "scara4.urdf");
     let out = ok(p, &["init", "--robot", "urdf:scara4.urdf#tool"]);
     assert!(out.contains("4 joints (j1, j2, j3, j4), hand in 3 dimensions"), "{out}");
     ok(p, &["run", "scara4.toml", "--out", "r", "-q", "--no-plots"]);
@@ -447,9 +450,8 @@ fn init_then_run_learns_a_scara_with_continuous_and_prismatic_joints() {
 fn init_agb_finds_a_second_home_on_another_branch_and_learns_both() {
     let tmp = tempfile::tempdir().unwrap();
     let p = tmp.path();
-    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/urdf");
-    std::fs::copy(dir.join("wall3.urdf"), p.join("wall3.urdf")).unwrap();
-    std::fs::copy(dir.join("big6.urdf"), p.join("big6.urdf")).unwrap();
+    fixture(p, "wall3.urdf");
+    fixture(p, "big6.urdf");
     let out = ok(p, &["init", "--robot", "urdf:wall3.urdf#tool", "--agb"]);
     assert!(out.contains("associative goal babbling from two homes"), "{out}");
     let cfg = read(p.join("wall3.toml"));

@@ -81,12 +81,7 @@ fn round(v: f64) -> f64 {
 
 /// The body table as TOML lines.
 fn body_toml(body: &RawBody) -> String {
-    let mut t = toml::Table::new();
-    t.insert(
-        "body".into(),
-        toml::Value::try_from(body).unwrap_or(toml::Value::Table(Default::default())),
-    );
-    toml::to_string(&t).unwrap_or_default()
+    section_toml("body", body)
 }
 
 /// The share of the arm's size below which a coordinate the hand never leaves counts as
@@ -228,13 +223,10 @@ fn other_branch(model: &dyn Kinematics, q_home: &[f64], x_home: &[f64]) -> Optio
     // rad); of those, the one that moves the hand most freely, less where it comes nearer to a
     // limit than a quarter of that joint's range (the middle half, as the first home).
     let far = found.iter().map(|f| f.1).fold(0.0, f64::max);
-    let eligible: Vec<(f64, Vec<f64>)> = found
+    found
         .into_iter()
         .filter(|f| f.1 > 0.5 && f.1 >= 0.5 * far)
         .map(|(q, _, w, room)| (w * (room / 0.25).min(1.0), q))
-        .collect();
-    eligible
-        .into_iter()
         .max_by(|a, b| a.0.total_cmp(&b.0))
         .map(|(_, q)| q.iter().map(|v| round(*v)).collect())
 }
@@ -621,7 +613,9 @@ fn compose(c: &Compose) -> String {
     let _ = writeln!(w, "# largest side of its workspace.");
     let _ = writeln!(w, "scale = \"auto\"\n");
     if let Some(why) = c.flat {
-        comment(w, &format!("{}{}.", why[..1].to_uppercase(), &why[1..]));
+        let mut chars = why.chars();
+        let first: String = chars.next().map(|f| f.to_uppercase().collect()).unwrap_or_default();
+        comment(w, &format!("{first}{}.", chars.as_str()));
     }
     let _ = writeln!(w, "{}", body_toml(c.body).trim_end());
     let _ = writeln!(w, "\n[home]");
