@@ -388,13 +388,20 @@ def init_config(
     noise: Optional[float] = None,
     name: Optional[str] = None,
     directory: PathLike = ".",
+    agb: bool = False,
+    second_home: Optional[Sequence[float]] = None,
 ) -> str:
     """``goalbabble init``: the text of a commented config for ``robot`` (``"urdf:ARM.urdf#LINK"``,
     ``"baxter-left"``, a preset's name) that runs as it is — its workspace, goals, test targets and
     goalbabble's defaults scaled to the arm. ``directory`` is where the file will be written
-    (relative URDF paths are resolved from there). Write it to a file and pass it as ``config``."""
+    (relative URDF paths are resolved from there). Write it to a file and pass it as ``config``.
+    ``agb=True`` (or a ``second_home`` posture) makes it associative goal babbling from two homes,
+    the second on another solution branch (``goalbabble init --agb``, docs/config.md)."""
     q = None if home_q is None else [float(v) for v in home_q]
-    return _native.init_config(str(robot), q, None if noise is None else float(noise), name, os.fspath(directory))
+    q2 = None if second_home is None else [float(v) for v in second_home]
+    return _native.init_config(
+        str(robot), q, None if noise is None else float(noise), name, os.fspath(directory), bool(agb), q2
+    )
 
 
 def presets() -> List[str]:

@@ -532,9 +532,11 @@ fn fk<'py>(py: Python<'py>, robot: &str, q: PyReadonlyArray2<'py, f64>) -> PyRes
 }
 
 /// `goalbabble init`: a commented config for a robot spec that runs as it is (its TOML text),
-/// optionally with a home posture and observation noise.
+/// optionally with a home posture and observation noise, and with `agb` (or a `second_home`)
+/// associative goal babbling from two homes (`goalbabble init --agb`).
 #[pyfunction]
-#[pyo3(signature = (robot, home_q, noise, name, dir))]
+#[pyo3(signature = (robot, home_q, noise, name, dir, agb=false, second_home=None))]
+#[allow(clippy::too_many_arguments)]
 fn init_config(
     py: Python<'_>,
     robot: String,
@@ -542,12 +544,16 @@ fn init_config(
     noise: Option<f64>,
     name: Option<String>,
     dir: PathBuf,
+    agb: bool,
+    second_home: Option<Vec<f64>>,
 ) -> PyResult<String> {
     let opts = goalbabble_lab::init::InitOptions {
         robot,
         home_q,
         noise,
         name,
+        agb,
+        second_home,
         ..Default::default()
     };
     let made = goalbabble_lab::init::init(&opts, &dir).map_err(|e| config_error(py, e))?;

@@ -221,3 +221,14 @@ def test_init_config_makes_a_config_that_runs(tmp_path):
     assert b.samples == 200 and b.inverse(x).shape == (7,)
     with pytest.raises(gb.ConfigError, match="urdf"):
         gb.init_config("urdf:/nonexistent.urdf#hand")
+
+
+def test_init_config_agb_writes_two_homes_on_different_branches(tmp_path):
+    urdf = Path(__file__).resolve().parents[2] / "tests" / "urdf" / "wall3.urdf"
+    text = gb.init_config(f"urdf:{urdf}#tool", agb=True, directory=tmp_path)
+    homes = [line for line in text.splitlines() if line.startswith("q_home = ")]
+    assert len(homes) == 2 and "restart_selector = true" in text
+    first, second = ([float(v) for v in h[len("q_home = [") : -1].split(",")] for h in homes)
+    assert first[1] * second[1] < 0, "the elbow flipped"
+    with pytest.raises(gb.ConfigError, match="--second-home has 2 values"):
+        gb.init_config(f"urdf:{urdf}#tool", second_home=[0.1, 0.2], directory=tmp_path)
