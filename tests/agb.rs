@@ -104,14 +104,15 @@ fn baxter_agb_tuned_beats_the_paper_parameters() {
 
 /// Issue 14: goalbabble's associative network (preset planar10-agb-default: local linear outputs,
 /// its own growth, centres that follow the samples, at most 100 neurons, Newton queries, one
-/// replay pass, recycling at the full budget, a share of the network's error in the local fits)
-/// on the 10R arm, 4 repetitions on seed 1 (measured 10.7 mm mean validation RMSE, 7.8–15.2 mm,
-/// 100 neurons each, ≥ 98 % consistent; the paper's network on the same runs: 18 mm with about
-/// 500 neurons). Without recycling (9.0 mm, 7.7–11.4, 100 neurons), against fixed centres and no
+/// replay pass, recycling at the full budget, a share of the network's error in the local fits,
+/// under goalbabble's LLM and exploration) on the 10R arm, 4 repetitions on seed 1 (measured
+/// 9.1 mm mean validation RMSE, 7.0–12.2 mm, 100 neurons each, ≥ 99.5 % consistent; the paper's
+/// network on the same runs: 18 mm with about 500 neurons). Under the paper's LLM and exploration
+/// (planar10-agb's, the preset until 2026-12-21) the same network is worse (measured 10.7 mm,
+/// 7.8–15.2). Without recycling (8.6 mm, 7.4–10.2, 100 neurons), against fixed centres and no
 /// budget (`oarbf.center_rate = 0`), which needs more neurons for no better accuracy (measured
-/// 9.7 mm, 124–130 neurons); recycling is held off on
-/// both sides of that comparison, as it acts only at a full budget. Also: such a run is judged by
-/// its OARBF every epoch.
+/// 11.3 mm, 121–140 neurons); recycling is held off on both sides of that comparison, as it acts
+/// only at a full budget. Also: such a run is judged by its OARBF every epoch.
 #[test]
 fn goalbabbles_network_is_accurate_with_a_hundred_neurons_and_judged_every_epoch() {
     let summary = |set: &[&str]| {
@@ -127,12 +128,29 @@ fn goalbabbles_network_is_accurate_with_a_hundred_neurons_and_judged_every_epoch
     let (_, _, follow_vals, follow_neurons) = summary(&["oarbf.recycle=0"]);
     // Fixed centres without the preset's budget of 100 neurons.
     let (_, _, fixed_vals, fixed_neurons) = summary(&["oarbf.center_rate=0", "oarbf.max_neurons=1000"]);
+    // The paper's LLM and exploration (planar10-agb's) under the same network.
+    let (_, _, paper_vals, _) = summary(&[
+        "scale=1",
+        "llm.radius=0.0675",
+        "llm.cutoff=4",
+        "llm.map_rate=1",
+        "explore.sigma_delta=0.06",
+        "explore.p_home=0.45",
+        "explore.home_steps=10",
+        "explore.probe=0",
+        "explore.reference_error=0",
+        "guard.recover=false",
+    ]);
     eprintln!(
-        "planar10-agb-default: validation {vals:?}, neurons {neurons:?}; without recycling {follow_vals:?}, {follow_neurons:?}; fixed centres {fixed_vals:?}, {fixed_neurons:?}"
+        "planar10-agb-default: validation {vals:?}, neurons {neurons:?}; without recycling {follow_vals:?}, {follow_neurons:?}; fixed centres {fixed_vals:?}, {fixed_neurons:?}; the paper's LLM {paper_vals:?}"
     );
     let total = |v: &[usize]| v.iter().sum::<usize>();
-    assert!(mean(&vals) < 0.0125, "mean validation RMSE {} m", mean(&vals));
-    assert!(vals.iter().all(|v| *v < 0.025), "{vals:?}");
+    assert!(mean(&vals) < 0.011, "mean validation RMSE {} m", mean(&vals));
+    assert!(vals.iter().all(|v| *v < 0.02), "{vals:?}");
+    assert!(
+        mean(&vals) + 0.001 < mean(&paper_vals),
+        "goalbabble's LLM {vals:?} against the paper's {paper_vals:?}"
+    );
     assert!(
         total(&follow_neurons) + 4 * 5 < total(&fixed_neurons),
         "following centres {follow_neurons:?} against fixed {fixed_neurons:?} neurons"
@@ -220,8 +238,9 @@ fn baxter_agb_default_reaches_the_papers_accuracy_from_both_homes() {
 /// the paper's pure interest). Repetitions 0–6 of seed 11. While the fresh LLM there still learned
 /// the move from the first phase's branch (until 2026-12-19), the pure interest's second LLM
 /// stalled in two of them (107 and 40 mm validation RMSE) and the mixed one's stayed under 25 mm;
-/// now both stay under 14 mm (measured with recycling and the share of the network's error in
-/// the local fits: mixed 8.0–11.4, mean 9.2 mm; pure 7.6–9.9, mean 9.0 mm).
+/// now both stay under 12 mm (measured with goalbabble's LLM and exploration: mixed 6.4–8.1, mean
+/// 7.0 mm; pure 6.4–8.6, mean 7.4 mm; with the paper's, until 2026-12-21: mixed 8.0–11.4, mean
+/// 9.2 mm; pure 7.6–9.9, mean 9.0 mm).
 #[test]
 fn interest_driven_agb_does_not_stall_at_the_second_home() {
     let rmses = |set: &[String]| {
@@ -234,8 +253,8 @@ fn interest_driven_agb_does_not_stall_at_the_second_home() {
     eprintln!("p_random 0.5: {mixed:?}; 0: {pure:?}");
     for (name, v) in [("p_random 0.5", &mixed), ("p_random 0", &pure)] {
         let mean = v.iter().sum::<f64>() / v.len() as f64;
-        assert!(v.iter().all(|e| *e < 0.02), "{name}: a repetition stalled: {v:?}");
-        assert!(mean < 0.012, "{name}: mean {mean} m");
+        assert!(v.iter().all(|e| *e < 0.012), "{name}: a repetition stalled: {v:?}");
+        assert!(mean < 0.009, "{name}: mean {mean} m");
     }
 }
 

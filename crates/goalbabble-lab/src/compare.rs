@@ -189,9 +189,9 @@ mod tests {
         };
         assert_eq!(restarts(&ten), [(true, true)]);
         assert_eq!(restarts(&bax), [(true, true)]);
-        // Replay is each experiment's own: the paper's Baxter setup replays every epoch (OEMR),
-        // the 10R interest row does not (it measured worse there; docs/results.md).
-        assert_eq!((ten.replay_passes, bax.replay_passes), (0, 1));
+        // Both replay every epoch once (OEMR; the paper's Baxter setup, and the 10R interest row
+        // under goalbabble's LLM since 2026-12-21; docs/results.md).
+        assert_eq!((ten.replay_passes, bax.replay_passes), (1, 1));
     }
 
     #[test]

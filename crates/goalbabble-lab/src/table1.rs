@@ -157,8 +157,8 @@ pub enum Learner {
     /// of the preset planar10) under the row's goal selection; interest rows draw goals in
     /// proportion to interest (with one-step trials the `max` rule spends whole epochs on one goal
     /// and the estimate drifts elsewhere: docs/results.md, "Faster learning"). AGB rows run their
-    /// `-default` presets (planar10-agb-default, planar10-agb-interest-default: the rows' LLM and
-    /// homes with goalbabble's associative network, docs/design.md §14).
+    /// `-default` presets (planar10-agb-default, planar10-agb-interest-default: the rows' homes and
+    /// goals with goalbabble's LLM and associative network, docs/design.md §14).
     Goalbabble,
 }
 
