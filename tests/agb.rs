@@ -105,9 +105,11 @@ fn baxter_agb_tuned_beats_the_paper_parameters() {
 /// Issue 14: goalbabble's associative network (preset planar10-agb-default: local linear outputs,
 /// its own growth, centres that follow the samples, at most 100 neurons, Newton queries, one
 /// replay pass, recycling at the full budget, a share of the network's error in the local fits,
-/// under goalbabble's LLM and exploration) on the 10R arm, 4 repetitions on seed 1 (measured
-/// 9.1 mm mean validation RMSE, 7.0–12.2 mm, 100 neurons each, ≥ 99.5 % consistent; the paper's
-/// network on the same runs: 18 mm with about 500 neurons). Under the paper's LLM and exploration
+/// under goalbabble's LLM and exploration) on the 10R arm, repetitions 0–7 of seed 1, against
+/// issue 14's target: ≤ 10 mm mean validation RMSE, a spread ≤ 2.5 mm, ≤ 100 neurons, ≥ 99 %
+/// consistent (measured 8.4 ± 1.7 mm, 7.0–12.2, 100 neurons each, 99.97 % consistent, lowest
+/// 99.8 %; the paper's network on the same runs: 18 mm with about 500 neurons). The comparisons
+/// below run repetitions 0–3 (measured 9.1 mm there). Under the paper's LLM and exploration
 /// (planar10-agb's, the preset until 2026-12-21) the same network is worse (measured 10.7 mm,
 /// 7.8–15.2). Without recycling (8.6 mm, 7.4–10.2, 100 neurons), against fixed centres and no
 /// budget (`oarbf.center_rate = 0`), which needs more neurons for no better accuracy (measured
@@ -115,16 +117,18 @@ fn baxter_agb_tuned_beats_the_paper_parameters() {
 /// only at a full budget. Also: such a run is judged by its OARBF every epoch.
 #[test]
 fn goalbabbles_network_is_accurate_with_a_hundred_neurons_and_judged_every_epoch() {
-    let summary = |set: &[&str]| {
+    let summary_of = |set: &[&str], reps: &[u64]| {
         let set: Vec<String> = set.iter().map(|s| s.to_string()).collect();
         let p = Prepared::new(config::load(None, Some("planar10-agb-default"), &set).unwrap()).unwrap();
-        let out = run_reps(&p, 1, &[0, 1, 2, 3], &|_, _| {}).unwrap();
+        let out = run_reps(&p, 1, reps, &|_, _| {}).unwrap();
         let vals: Vec<f64> = out.iter().map(|o| o.result.validation_rmse()).collect();
         let neurons: Vec<usize> = out.iter().map(|o| o.result.oarbf.as_ref().unwrap().neurons).collect();
         (p, out, vals, neurons)
     };
+    let summary = |set: &[&str]| summary_of(set, &[0, 1, 2, 3]);
     let mean = |v: &[f64]| v.iter().sum::<f64>() / v.len() as f64;
-    let (p, out, vals, neurons) = summary(&[]);
+    let (p, out, all_vals, neurons) = summary_of(&[], &(0..8).collect::<Vec<u64>>());
+    let vals = all_vals[..4].to_vec();
     let (_, _, follow_vals, follow_neurons) = summary(&["oarbf.recycle=0"]);
     // Fixed centres without the preset's budget of 100 neurons.
     let (_, _, fixed_vals, fixed_neurons) = summary(&["oarbf.center_rate=0", "oarbf.max_neurons=1000"]);
@@ -142,11 +146,20 @@ fn goalbabbles_network_is_accurate_with_a_hundred_neurons_and_judged_every_epoch
         "guard.recover=false",
     ]);
     eprintln!(
-        "planar10-agb-default: validation {vals:?}, neurons {neurons:?}; without recycling {follow_vals:?}, {follow_neurons:?}; fixed centres {fixed_vals:?}, {fixed_neurons:?}; the paper's LLM {paper_vals:?}"
+        "planar10-agb-default: validation {all_vals:?}, neurons {neurons:?}; without recycling {follow_vals:?}, {follow_neurons:?}; fixed centres {fixed_vals:?}, {fixed_neurons:?}; the paper's LLM {paper_vals:?}"
     );
     let total = |v: &[usize]| v.iter().sum::<usize>();
-    assert!(mean(&vals) < 0.011, "mean validation RMSE {} m", mean(&vals));
-    assert!(vals.iter().all(|v| *v < 0.02), "{vals:?}");
+    // Issue 14's target on repetitions 0–7.
+    let m = mean(&all_vals);
+    let std = (all_vals.iter().map(|v| (v - m) * (v - m)).sum::<f64>() / (all_vals.len() - 1) as f64).sqrt();
+    assert!(m < 0.010, "mean validation RMSE {m} m: {all_vals:?}");
+    assert!(std < 0.0025, "spread {std} m: {all_vals:?}");
+    assert!(all_vals.iter().all(|v| *v < 0.02), "{all_vals:?}");
+    let consistency: Vec<f64> = out
+        .iter()
+        .map(|o| o.result.oarbf.as_ref().unwrap().consistency())
+        .collect();
+    assert!(mean(&consistency) >= 0.99, "{consistency:?}");
     assert!(
         mean(&vals) + 0.001 < mean(&paper_vals),
         "goalbabble's LLM {vals:?} against the paper's {paper_vals:?}"
@@ -253,8 +266,11 @@ fn interest_driven_agb_does_not_stall_at_the_second_home() {
     eprintln!("p_random 0.5: {mixed:?}; 0: {pure:?}");
     for (name, v) in [("p_random 0.5", &mixed), ("p_random 0", &pure)] {
         let mean = v.iter().sum::<f64>() / v.len() as f64;
+        let std = (v.iter().map(|e| (e - mean) * (e - mean)).sum::<f64>() / (v.len() - 1) as f64).sqrt();
         assert!(v.iter().all(|e| *e < 0.012), "{name}: a repetition stalled: {v:?}");
+        // Issue 14's target: ≤ 10 mm, a spread ≤ 2.5 mm (measured 0.5 / 0.7 mm).
         assert!(mean < 0.009, "{name}: mean {mean} m");
+        assert!(std < 0.0025, "{name}: spread {std} m: {v:?}");
     }
 }
 
