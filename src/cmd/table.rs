@@ -41,9 +41,9 @@ pub struct TableArgs {
     /// Replace the results the output folder holds (another table's, or a run's).
     #[arg(long)]
     pub force: bool,
-    /// The learner of every goal-selection row: `paper` (the rows' presets, the paper's scheme) or
-    /// `goalbabble` (goalbabble's defaults, those of the preset planar10, under each row's goal
-    /// selection; AGB rows keep the paper's scheme).
+    /// The learner of every row: `paper` (the rows' presets, the paper's scheme) or `goalbabble`
+    /// (goalbabble's defaults, those of the preset planar10, under each row's goal selection; the
+    /// AGB rows run their `-default` presets, goalbabble's LLM and network).
     #[arg(long, default_value = "paper", value_parser = ["paper", "goalbabble"])]
     pub learner: String,
     #[command(flatten)]
