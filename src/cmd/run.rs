@@ -14,6 +14,7 @@ use goalbabble::body::Body;
 use goalbabble_lab::checkpoints::{results_complete, resume_point, Checkpointer};
 use goalbabble_lab::files::checkpoint::CheckpointFile;
 use goalbabble_lab::files::epochs::EpochRow;
+use goalbabble_lab::files::robot::{RobotFigures, RobotRecord};
 use goalbabble_lab::files::summary::RepsSummary;
 use goalbabble_lab::results::{self, rep_dir, Rep};
 use goalbabble_lab::run::{self, drive, Ended, Observer, Run, RunError, RunResult};
@@ -114,16 +115,20 @@ pub fn run(mut args: RunArgs) -> Result<()> {
     if let Some(seed) = args.seed {
         overrides.push(format!("seed={seed}"));
     }
-    // `--robot` names a remote robot, or a model to simulate in place of the config's body.
+    // `--robot` names a remote robot, or a robot to simulate: another body, or the config's
+    // model (`model`) perturbed; the config's body stays the model either way.
     let mut remote = args.robot.robot.clone();
     if let Some(spec) = &args.robot.robot {
-        if let Some(mut body) = config::robot_body(spec)? {
+        if let Some(mut robot) = config::robot_spec(spec)? {
             // A URDF named without task axes keeps the config's (a planar arm's plane).
-            if let Ok(cfg) = config::load(args.config.as_deref(), args.preset.as_deref(), &overrides) {
-                body = config::with_learned_axes(body, &cfg.raw.body);
+            if let (Some(body), Ok(cfg)) = (
+                robot.body.take(),
+                config::load(args.config.as_deref(), args.preset.as_deref(), &overrides),
+            ) {
+                robot.body = Some(config::with_learned_axes(body, &cfg.raw.body));
             }
-            let table = toml::Value::try_from(&body).context("the --robot body as TOML")?;
-            overrides.push(format!("body={table}"));
+            let table = toml::Value::try_from(&robot).context("the --robot robot as TOML")?;
+            overrides.push(format!("robot={table}"));
             remote = None;
         }
     }
@@ -260,9 +265,17 @@ fn print_one(prepared: &Prepared, result: &RunResult, wall: f64) {
         result.prototypes(),
         wall
     );
+    if let Some(r) = &result.robot {
+        print_robot(r, result.samples);
+    }
+    let on_model = if result.robot.is_some() {
+        "on the model (the config's body, not the robot): "
+    } else {
+        ""
+    };
     let obs = |o: Option<f64>| o.map(|v| format!(", {:.1} mm as observed", mm(v))).unwrap_or_default();
     println!(
-        "  validation RMSE {:.1} mm{} (max {:.1} mm, {} of {} training targets missed by > 1 cm)",
+        "  {on_model}validation RMSE {:.1} mm{} (max {:.1} mm, {} of {} training targets missed by > 1 cm)",
         mm(result.train.rmse()),
         obs(result.train.observed_rmse()),
         mm(result.train.max()),
@@ -270,13 +283,13 @@ fn print_one(prepared: &Prepared, result: &RunResult, wall: f64) {
         prepared.train.len()
     );
     println!(
-        "  test RMSE {:.1} mm{} on {} test targets",
+        "  {on_model}test RMSE {:.1} mm{} on {} test targets",
         mm(result.test.rmse()),
         obs(result.test.observed_rmse()),
         prepared.test.len()
     );
     if let Some(s) = stats::samples_to(&result.epochs, 0.01) {
-        println!("  validation RMSE below 1 cm after {s} samples");
+        println!("  {on_model}validation RMSE below 1 cm after {s} samples");
     }
     if let Some(o) = &result.oarbf {
         println!(
@@ -297,6 +310,63 @@ fn print_one(prepared: &Prepared, result: &RunResult, wall: f64) {
     if let Some(why) = &result.stopped {
         println!("  stopped early: {why}");
     }
+}
+
+/// What a run measured on its robot: the figures to read as its accuracy.
+fn print_robot(r: &RobotRecord, samples: u64) {
+    let f = RobotFigures::of(r, samples);
+    let truth = |t: Option<f64>| {
+        t.map(|v| format!("; the simulated robot's truth {:.1} mm", mm(v)))
+            .unwrap_or_default()
+    };
+    let sigma = mm(f.noise_sigma_m);
+    match &f.test {
+        Some(t) => println!(
+            "  on the robot: test RMSE {:.1} mm with the observation noise (σ ≈ {sigma:.1} mm) removed, {:.1} mm as observed, on {} test targets{}{}",
+            mm(t.rmse_m),
+            mm(t.observed_rmse_m),
+            t.targets,
+            match t.lost {
+                0 => String::new(),
+                k => format!(" ({k} not observed)"),
+            },
+            truth(t.true_rmse_m)
+        ),
+        None => println!("  on the robot: the test targets were not measured (the run stopped first)"),
+    }
+    if let Some(v) = &f.validation {
+        println!(
+            "  on the robot: validation RMSE {:.1} mm noise removed, {:.1} mm as observed, on {} training targets after epoch {}{}",
+            mm(v.rmse_m),
+            mm(v.observed_rmse_m),
+            v.targets,
+            v.epoch,
+            truth(v.true_rmse_m)
+        );
+    }
+    println!(
+        "  evaluation on the robot: {} movements ({:.1} % of all movements), {} observations; {} learning samples",
+        f.eval_movements,
+        100.0 * f.eval_share,
+        f.eval_observations,
+        f.learning_movements
+    );
+}
+
+/// The home as the robot shows it, at the start of a run on a robot.
+fn home_note(r: &RobotRecord) -> String {
+    let (offset, sigma) = (r.home_offset(), r.noise_sigma());
+    let n = r.home_model.len() as f64;
+    let mut note = format!(
+        "robot: its hand at home is {:.1} mm from where the model puts it (observation noise σ ≈ {:.1} mm per coordinate, from {} observations)",
+        mm(offset),
+        mm(sigma),
+        RobotRecord::HOME_REPEATS
+    );
+    if offset > 0.005 + 3.0 * sigma * n.sqrt() / (RobotRecord::HOME_REPEATS as f64).sqrt() {
+        note.push_str(": learning the robot, not the model");
+    }
+    note
 }
 
 /// Locks a result folder for this process and removes a crash's temporary files from it.
@@ -410,6 +480,7 @@ fn connect(spec: &str, prepared: &Prepared, flags: &RobotArgs) -> Result<RemoteB
 /// What a single run shows and saves between epochs: the progress bar, checkpoints, Ctrl-C.
 struct SingleRun<'a> {
     bar: indicatif::ProgressBar,
+    quiet: bool,
     checkpoints: Checkpointer,
     stop: &'a AtomicBool,
 }
@@ -423,11 +494,14 @@ impl Observer for SingleRun<'_> {
         if rec.epoch > 0 {
             self.bar.inc(1);
         }
-        self.bar.set_message(format!(
-            "val {:.1} mm, {} prototypes",
-            rec.val_rmse_m * 1e3,
-            rec.prototypes
-        ));
+        if let (0, Some(r), false) = (rec.epoch, run.robot(), self.quiet) {
+            self.bar.suspend(|| eprintln!("{}", home_note(r)));
+        }
+        let val = match run.robot().and_then(|r| r.rows.last()) {
+            Some(row) => format!("robot val {:.1} mm", mm(row.rmse_m)),
+            None => format!("val {:.1} mm", mm(rec.val_rmse_m)),
+        };
+        self.bar.set_message(format!("{val}, {} prototypes", rec.prototypes));
         Ok(self.checkpoints.after_epoch(run, body)?)
     }
 
@@ -492,6 +566,7 @@ fn single(
     bar.set_position(run.epochs().len().saturating_sub(1).min(cfg.epochs) as u64);
     let mut observer = SingleRun {
         bar,
+        quiet: shown.quiet,
         checkpoints: Checkpointer::new(
             out,
             prepared,

@@ -1,5 +1,5 @@
 //! `goalbabble serve-sim`: the project's own robot server. It simulates any body (a preset's,
-//! `baxter-left`, `urdf:PATH#LINK`) behind the robot line protocol, on TCP or on stdin/stdout,
+//! `baxter-left`, `urdf:PATH#LINK`, any of them perturbed) behind the robot line protocol, on TCP or on stdin/stdout,
 //! with optional latency, random refusals and dropped connections.
 
 use std::io::{BufReader, Write};
@@ -18,7 +18,9 @@ use goalbabble_remote::{serve, Hello, ServeEnd, ServeOptions};
 #[derive(Args)]
 pub struct ServeArgs {
     /// The body to simulate: a preset's name (its body and observation noise), baxter-left, or
-    /// urdf:PATH#END_LINK.
+    /// urdf:PATH#END_LINK; `SPEC?KEY=VALUE&…` simulates it perturbed, a robot that differs from
+    /// its model (keys: seed, origin, tilt, length, marker, zero, sag, outliers,
+    /// outlier_distance, dropped; docs/protocol.md).
     #[arg(long)]
     pub robot: String,
     /// Address to listen on; port 0 picks a free port. The address is printed on the first line.
@@ -59,6 +61,9 @@ pub fn serve_sim(args: ServeArgs) -> Result<()> {
     let spec = config::body_spec(&args.robot)?;
     let sigma = args.noise.unwrap_or(spec.noise_sigma);
     let mut body = SimBody::new(spec.model.clone(), sigma, stream(args.seed, 0, Stream::Body))?;
+    if let Some(faults) = spec.faults {
+        body = body.with_faults(faults)?;
+    }
     let joints = (1..=body.m()).map(|j| format!("q{j}")).collect();
     let hello = Hello::new(&args.robot, joints, body.limits(), body.n());
     let mut opts = ServeOptions {

@@ -16,6 +16,7 @@ pub mod config;
 pub mod files;
 pub mod folders;
 pub mod init;
+pub mod on_robot;
 pub mod points;
 pub mod prepared;
 pub mod results;

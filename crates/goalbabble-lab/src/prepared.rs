@@ -1,7 +1,7 @@
 //! A checked config with its target sets built ([`Prepared`]), and the [`GoalBabbler`] it makes:
 //! TOML configs build on the same typed builder as code does.
 
-use goalbabble::body::{JointLimits, Kinematics};
+use goalbabble::body::{Body, JointLimits, Kinematics};
 use goalbabble::goal::{TargetError, Targets};
 use goalbabble::learner::Normaliser;
 use goalbabble::rng::{stream, Stream};
@@ -9,6 +9,7 @@ use goalbabble::{BuildError, GoalBabbler, Home, OarbfSetup};
 use thiserror::Error;
 
 use crate::config::Config;
+use crate::on_robot::RobotPlan;
 
 /// Why a run could not be set up.
 #[derive(Debug, Error)]
@@ -42,6 +43,8 @@ pub struct Prepared {
     /// With an OARBF, the training targets of every epoch's feedback validation: at most
     /// `oarbf.epoch_targets` of them, evenly spaced (all when there are no more).
     pub epoch_targets: Option<Targets>,
+    /// When and on what a run on a robot other than the model evaluates on it.
+    pub robot_plan: RobotPlan,
 }
 
 impl Prepared {
@@ -80,13 +83,27 @@ impl Prepared {
             }
             None => None,
         };
+        let robot_plan = RobotPlan::new(&train, config.epochs, config.samples_per_epoch, test.len());
         Ok(Self {
+            robot_plan,
             config,
             train,
             test,
             goals,
             homes,
             epoch_targets,
+        })
+    }
+
+    /// Whether `body` is the config's model itself (a simulated body of `[body]`): then evaluation
+    /// on the model is evaluation on the body. Anything else — a remote robot, a Python body, a
+    /// simulated `[robot]` — is evaluated on the body.
+    pub fn is_model(&self, body: &dyn Body) -> bool {
+        body.kinematics().is_some_and(|k| {
+            std::ptr::addr_eq(
+                k as *const dyn Kinematics,
+                std::sync::Arc::as_ptr(&self.config.body.model),
+            )
         })
     }
 

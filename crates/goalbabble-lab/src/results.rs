@@ -10,6 +10,7 @@ use crate::files::epochs::{self, EpochRow};
 use crate::files::model::ModelFile;
 use crate::files::queries::{self, QueryRow};
 use crate::files::reps::{self, RepRow};
+use crate::files::robot::{self, RobotFigures};
 use crate::files::summary::{
     OarbfFigures, OarbfSpread, QueryFigures, RepsSummary, RmseSpread, RunSummary, SetFigures, Spread, SummaryFile,
 };
@@ -80,6 +81,7 @@ pub fn summary(prepared: &Prepared, seed: u64, rep: u64, res: &RunResult, wall_s
         collapses: res.babbler.collapses(),
         recoveries: res.babbler.recoveries(),
         oarbf: res.oarbf.as_ref().map(oarbf_figures),
+        robot: res.robot.as_ref().map(|r| Box::new(RobotFigures::of(r, res.samples))),
         config: cfg.raw.clone(),
     }
 }
@@ -149,6 +151,9 @@ pub fn write_run(
     }
     if !res.interest.is_empty() {
         write_atomic(&dir.join("interest.csv"), interest::write(&res.interest).as_bytes())?;
+    }
+    if let Some(r) = &res.robot {
+        write_atomic(&dir.join("robot.csv"), robot::write(&r.rows).as_bytes())?;
     }
     let model = ModelFile::new(prepared.config.raw.body.clone(), res.model());
     write_atomic(&dir.join("model.json"), model.to_json().as_bytes())?;

@@ -20,7 +20,9 @@ use thiserror::Error;
 use crate::config::BranchRule;
 use crate::files::checkpoint::RunState;
 use crate::files::epochs::EpochRow;
+use crate::files::robot::{RobotRecord, RobotRow};
 use crate::files::FileError;
+use crate::on_robot;
 use crate::prepared::{PrepareError, Prepared};
 
 /// Why a run could not start, continue or be recorded.
@@ -77,6 +79,7 @@ pub struct Run<'p> {
     eval_rng: Rng,
     stopped: Option<String>,
     weight_sum: f64,
+    robot: Option<RobotRecord>,
 }
 
 impl<'p> Run<'p> {
@@ -93,6 +96,7 @@ impl<'p> Run<'p> {
             eval_rng: stream(seed, rep, Stream::Evaluation),
             stopped: None,
             weight_sum: 0.0,
+            robot: None,
         })
     }
 
@@ -134,6 +138,7 @@ impl<'p> Run<'p> {
             eval_rng: state.eval_rng,
             stopped: state.stopped,
             weight_sum: state.weight_sum,
+            robot: state.robot,
         })
     }
 
@@ -148,7 +153,13 @@ impl<'p> Run<'p> {
             eval_rng: self.eval_rng.clone(),
             stopped: self.stopped.clone(),
             weight_sum: self.weight_sum,
+            robot: self.robot.clone(),
         }
+    }
+
+    /// What the run measured on its robot, when it learns on one that is not the model.
+    pub fn robot(&self) -> Option<&RobotRecord> {
+        self.robot.as_ref()
     }
 
     /// The prepared config.
@@ -229,6 +240,14 @@ impl<'p> Run<'p> {
                 }
             }
         }
+        if epoch == 0 && self.robot.is_none() && !self.prepared.is_model(body) {
+            let home = &self.prepared.homes[0];
+            match on_robot::start(body, &home.q, &home.x) {
+                Ok(r) => self.robot = Some(r),
+                Err(e) => self.stopped = Some(format!("measuring the home on the robot: {e}")),
+            }
+        }
+        self.validate_on_robot(epoch, body);
         let ev = self.evaluate(&self.prepared.train);
         // With an OARBF the run is judged by it: its feedback queries from every home.
         let (val_rmse_m, val_max_m, val_observed_rmse_m, llm_val_rmse_m) = match self.epoch_feedback() {
@@ -258,7 +277,43 @@ impl<'p> Run<'p> {
         self.epochs.push(rec.clone());
         self.interest.extend(self.babbler.interest());
         self.weight_sum = 0.0;
+        if self.epochs.len() > self.prepared.config.epochs && self.stopped.is_none() {
+            self.test_on_robot(body);
+        }
         Advance::Epoch(rec)
+    }
+
+    /// After epoch `epoch`, the validation subset on the robot when the plan says so.
+    fn validate_on_robot(&mut self, epoch: usize, body: &mut dyn Body) {
+        let plan = &self.prepared.robot_plan;
+        let Some(record) = self.robot.as_mut() else { return };
+        if self.stopped.is_some() || !plan.validates(epoch, self.prepared.config.epochs) {
+            return;
+        }
+        match on_robot::evaluate(record, self.babbler.estimate(), &plan.targets, body) {
+            Ok(set) => record.rows.push(RobotRow {
+                epoch,
+                samples: self.babbler.samples(),
+                eval_movements: record.movements,
+                targets: set.targets,
+                observed_rmse_m: set.observed_rmse_m,
+                rmse_m: set.rmse_m,
+                true_rmse_m: set.true_rmse_m,
+            }),
+            Err(e) => self.stopped = Some(format!("epoch {epoch}, validating on the robot: {e}")),
+        }
+    }
+
+    /// After the last epoch, every test target on the robot.
+    fn test_on_robot(&mut self, body: &mut dyn Body) {
+        let Some(record) = self.robot.as_mut() else { return };
+        if record.test.is_some() {
+            return;
+        }
+        match on_robot::evaluate(record, self.babbler.estimate(), &self.prepared.test, body) {
+            Ok(set) => record.test = Some(set),
+            Err(e) => self.stopped = Some(format!("testing on the robot: {e}")),
+        }
     }
 
     /// The OARBF's feedback queries from every home on the epoch's validation targets
@@ -380,6 +435,7 @@ impl<'p> Run<'p> {
             test,
             stopped: self.stopped,
             interest: self.interest,
+            robot: self.robot,
         }
     }
 }
@@ -407,6 +463,8 @@ pub struct RunResult {
     pub interest: Vec<Vec<f64>>,
     /// The OARBF's feedback evaluations, when it learned.
     pub oarbf: Option<OarbfOutcome>,
+    /// What the run measured on its robot, when it learned on one that is not the model.
+    pub robot: Option<RobotRecord>,
 }
 
 impl RunResult {
@@ -581,15 +639,17 @@ pub fn drive(run: &mut Run<'_>, body: &mut dyn Body, observer: &mut dyn Observer
     Ok(Ended::Done)
 }
 
-/// The config's simulated body for repetition `rep` with `seed`: its model and observation noise.
+/// The config's simulated body for repetition `rep` with `seed`: the `[robot]` when the config
+/// has one (evaluated on it), else the model itself; with its observation noise and faults.
 pub fn sim_body(prepared: &Prepared, seed: u64, rep: u64) -> Result<SimBody, RunError> {
     let cfg = &prepared.config;
-    let model: Arc<dyn Kinematics> = cfg.body.model.clone();
-    Ok(SimBody::new(
-        model,
-        cfg.body.noise_sigma,
-        stream(seed, rep, Stream::Body),
-    )?)
+    let spec = cfg.robot.as_ref().unwrap_or(&cfg.body);
+    let model: Arc<dyn Kinematics> = spec.model.clone();
+    let body = SimBody::new(model, spec.noise_sigma, stream(seed, rep, Stream::Body))?;
+    Ok(match spec.faults {
+        Some(f) => body.with_faults(f)?,
+        None => body,
+    })
 }
 
 /// Runs repetition `rep` of `prepared` with `seed` on its simulated body, calling `on_epoch`

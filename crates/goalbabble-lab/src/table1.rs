@@ -346,6 +346,7 @@ mod tests {
                 collapses: 0,
                 recoveries: 0,
                 oarbf: None,
+                robot: None,
                 config: config::parse(None, None, &[]).unwrap(),
             },
             epochs,

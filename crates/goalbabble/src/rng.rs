@@ -21,6 +21,8 @@ pub enum Stream {
     Evaluation = 4,
     /// Generation of target sets (random points, reachability checks).
     Targets = 5,
+    /// A simulated robot's differences from its model (docs/design.md §2).
+    Robot = 6,
 }
 
 /// The generator for `(seed, repetition, purpose)`: the seed and repetition select the key, the

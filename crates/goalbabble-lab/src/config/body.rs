@@ -6,7 +6,9 @@ use std::sync::Arc;
 
 use serde::{Deserialize, Serialize};
 
-use goalbabble::body::{axis_name, JointLimits, Kinematics, PlanarArm, TaskAxes};
+use goalbabble::body::{
+    axis_name, Deflected, JointLimits, Kinematics, Perturbation, PlanarArm, SensorFaults, TaskAxes,
+};
 
 use super::{check_nonneg, invalid, parse, ConfigError, PerJoint};
 
@@ -91,13 +93,40 @@ fn default_baxter_noise() -> f64 {
     0.0025
 }
 
-/// A checked body: the noise-free model and the observation noise.
+/// A checked body: the noise-free model and the observation noise (and, for a simulated robot
+/// that differs from its model, its sensor faults).
 #[derive(Clone)]
 pub struct BodySpec {
     /// The forward kinematics.
     pub model: Arc<dyn Kinematics>,
     /// Observation noise σ per coordinate (m).
     pub noise_sigma: f64,
+    /// Sensor faults of a simulated robot (`[robot.perturb]`); `None` for a model.
+    pub faults: Option<SensorFaults>,
+}
+
+/// The `[robot]` table: the simulated arm the samples come from when it is not the model
+/// (`[body]`): another body, or the model with a seeded [`Perturbation`] (docs/design.md §2).
+/// Evaluation then executes on it, as on a real robot.
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawRobot {
+    /// Another body (default: `[body]` itself).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub body: Option<RawBody>,
+    /// How the robot differs from that body (default: not at all).
+    #[serde(default)]
+    pub perturb: Perturbation,
+}
+
+impl RawRobot {
+    /// The simulated robot: `body` (or the config's `model` body), perturbed.
+    pub fn build(&self, model: &RawBody, base_dir: &Path) -> Result<BodySpec, ConfigError> {
+        self.body
+            .as_ref()
+            .unwrap_or(model)
+            .build_perturbed(base_dir, &self.perturb)
+    }
 }
 
 impl std::fmt::Debug for BodySpec {
@@ -115,6 +144,33 @@ impl std::fmt::Debug for BodySpec {
 impl RawBody {
     /// Checks the description and builds the model; `base_dir` resolves a relative URDF path.
     pub fn build(&self, base_dir: &Path) -> Result<BodySpec, ConfigError> {
+        self.build_perturbed(base_dir, &Perturbation::default())
+    }
+
+    /// [`RawBody::build`] of a robot that differs from this body by `p`: its geometric errors
+    /// applied to the chain or arm, zero offsets and sag by [`Deflected`], sensor faults kept for
+    /// the simulated body.
+    pub fn build_perturbed(&self, base_dir: &Path, p: &Perturbation) -> Result<BodySpec, ConfigError> {
+        p.check().map_err(|e| {
+            ConfigError::Invalid(format!("robot.{}", e.to_string().trim_start_matches("perturbation ")))
+        })?;
+        let mut spec = self.build_geometry(base_dir, p)?;
+        if p.has_deflection() {
+            let zero = p.zero_offsets(spec.model.m());
+            spec.model = Arc::new(
+                Deflected::new(spec.model, zero, p.sag).map_err(|e| ConfigError::Invalid(format!("robot: {e}")))?,
+            );
+        }
+        spec.faults = p.has_faults().then_some(SensorFaults {
+            outliers: p.outliers,
+            outlier_distance: p.outlier_distance,
+            dropped: p.dropped,
+        });
+        Ok(spec)
+    }
+
+    fn build_geometry(&self, base_dir: &Path, p: &Perturbation) -> Result<BodySpec, ConfigError> {
+        let robot = |e: goalbabble::BodyError| ConfigError::Invalid(format!("robot: {e}"));
         match self {
             RawBody::Urdf {
                 path,
@@ -133,9 +189,12 @@ impl RawBody {
                     field: "body.path".into(),
                     message: format!("cannot read {}: {e}", full.display()),
                 })?;
-                let chain =
+                let mut chain =
                     goalbabble::body::urdf::chain_from_urdf(&text, &full.display().to_string(), end_link, *tool)
                         .map_err(|e| ConfigError::Invalid(format!("body: {e}")))?;
+                if p.has_geometry() {
+                    chain = chain.perturbed(p);
+                }
                 let model: Arc<dyn Kinematics> = match axes {
                     None => Arc::new(chain),
                     Some(axes) => {
@@ -148,13 +207,19 @@ impl RawBody {
                 Ok(BodySpec {
                     model,
                     noise_sigma: *noise_sigma,
+                    faults: None,
                 })
             }
             RawBody::BaxterLeft { noise_sigma } => {
                 check_nonneg("body.noise_sigma", *noise_sigma)?;
+                let mut chain = goalbabble::body::chain::baxter_left();
+                if p.has_geometry() {
+                    chain = chain.perturbed(p);
+                }
                 Ok(BodySpec {
-                    model: Arc::new(goalbabble::body::chain::baxter_left()),
+                    model: Arc::new(chain),
                     noise_sigma: *noise_sigma,
+                    faults: None,
                 })
             }
             RawBody::Planar {
@@ -186,11 +251,15 @@ impl RawBody {
                 }
                 check_nonneg("body.noise_sigma", *noise_sigma)?;
                 let limits = JointLimits::new(lo, hi).map_err(|e| ConfigError::Invalid(format!("body: {e}")))?;
-                let arm = PlanarArm::new(links, *base_angle, limits)
+                let mut arm = PlanarArm::new(links, *base_angle, limits)
                     .map_err(|e| ConfigError::Invalid(format!("body: {e}")))?;
+                if p.has_geometry() {
+                    arm = arm.perturbed(p).map_err(robot)?;
+                }
                 Ok(BodySpec {
                     model: Arc::new(arm),
                     noise_sigma: *noise_sigma,
+                    faults: None,
                 })
             }
         }
@@ -291,17 +360,87 @@ fn plus_pi() -> PerJoint {
     PerJoint::One(std::f64::consts::PI)
 }
 
-/// A noise-free body from a `--robot` spec (for `fk`, `reach`, `serve-sim`, `init`): as
-/// [`robot_body`], with the noise of a preset kept and that of the bare `baxter-left` model set
-/// to 0; remote robots are refused.
+/// A body from a `--robot` spec (for `fk`, `reach`, `serve-sim`, `init`): as [`robot_body`],
+/// with the noise of a preset kept and that of the bare `baxter-left` model set to 0, and a
+/// perturbation after `?` applied ([`robot_spec`]); remote robots are refused.
 pub fn body_spec(spec: &str) -> Result<BodySpec, ConfigError> {
-    match robot_body(spec)? {
-        Some(RawBody::BaxterLeft { .. }) if spec == "baxter-left" => {
-            RawBody::BaxterLeft { noise_sigma: 0.0 }.build(Path::new("."))
-        }
-        Some(raw) => raw.build(Path::new(".")),
-        None => Err(ConfigError::Invalid(format!(
+    let remote = || {
+        ConfigError::Invalid(format!(
             "--robot {spec:?} is a remote robot; this command needs a model: baxter-left, urdf:PATH#END_LINK or a preset's name"
+        ))
+    };
+    let robot = robot_spec(spec)?.ok_or_else(remote)?;
+    let base = spec.split_once('?').map_or(spec, |(b, _)| b);
+    match robot.body {
+        None => Err(ConfigError::Robot(format!(
+            "--robot {spec:?}: `model` names the config's own body, and this command has no config; name a body (baxter-left, urdf:PATH#END_LINK or a preset's name)"
         ))),
+        Some(RawBody::BaxterLeft { .. }) if base == "baxter-left" => {
+            RawBody::BaxterLeft { noise_sigma: 0.0 }.build_perturbed(Path::new("."), &robot.perturb)
+        }
+        Some(raw) => raw.build_perturbed(Path::new("."), &robot.perturb),
     }
+}
+
+/// The perturbation keys a `--robot` spec takes after `?` (the fields of [`Perturbation`]).
+pub const PERTURBATION_KEYS: &str =
+    "seed, origin, tilt, length, marker, zero, sag, outliers, outlier_distance, dropped";
+
+/// A `--robot` spec as a simulated robot: `SPEC` or `SPEC?KEY=VALUE&KEY=VALUE…`, where `SPEC` is a
+/// model ([`robot_body`]) or `model` (the config's own body), and the keys after `?` are a
+/// [`Perturbation`]'s (`model?origin=0.01&tilt=0.0175&marker=0.1&seed=3`). `None` for a remote
+/// robot (`tcp://…`, `exec:…`), which is what it is.
+pub fn robot_spec(spec: &str) -> Result<Option<RawRobot>, ConfigError> {
+    if spec.starts_with("tcp://") || spec.starts_with("exec:") {
+        return Ok(None);
+    }
+    let (base, query) = match spec.split_once('?') {
+        Some((b, q)) => (b, Some(q)),
+        None => (spec, None),
+    };
+    let perturb = match query {
+        None => Perturbation::default(),
+        Some(q) => parse_perturbation(q, spec)?,
+    };
+    if base == "model" {
+        return Ok(Some(RawRobot { body: None, perturb }));
+    }
+    let body = robot_body(base)?;
+    Ok(Some(RawRobot { body, perturb }))
+}
+
+fn parse_perturbation(query: &str, spec: &str) -> Result<Perturbation, ConfigError> {
+    let shown = super::shorten(spec);
+    let mut table = toml::Table::new();
+    for pair in query.split('&').filter(|p| !p.is_empty()) {
+        let Some((key, value)) = pair.split_once('=') else {
+            return Err(ConfigError::Robot(format!(
+                "--robot {shown}: after '?' come KEY=VALUE pairs joined by '&' (keys: {PERTURBATION_KEYS}), but {:?} has no '='",
+                super::shorten(pair)
+            )));
+        };
+        let bad = || {
+            ConfigError::Robot(format!(
+                "--robot {shown}: {key} should be a number, but is {:?}",
+                super::shorten(value)
+            ))
+        };
+        let v = if key == "seed" {
+            toml::Value::Integer(value.parse::<i64>().ok().filter(|v| *v >= 0).ok_or_else(bad)?)
+        } else {
+            toml::Value::Float(value.parse::<f64>().map_err(|_| bad())?)
+        };
+        if table.insert(key.to_string(), v).is_some() {
+            return Err(ConfigError::Robot(format!("--robot {shown}: {key} is given twice")));
+        }
+    }
+    let p: Perturbation = toml::Value::Table(table).try_into().map_err(|e: toml::de::Error| {
+        ConfigError::Robot(format!(
+            "--robot {shown}: {} (the keys are: {PERTURBATION_KEYS})",
+            e.message()
+        ))
+    })?;
+    p.check()
+        .map_err(|e| ConfigError::Robot(format!("--robot {shown}: {e}")))?;
+    Ok(p)
 }

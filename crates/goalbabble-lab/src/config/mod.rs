@@ -8,7 +8,10 @@ mod layers;
 mod presets;
 mod targets;
 
-pub use body::{body_preset, body_spec, robot_body, task_names, with_learned_axes, BodySpec, RawBody, TaskAxis};
+pub use body::{
+    body_preset, body_spec, robot_body, robot_spec, task_names, with_learned_axes, BodySpec, RawBody, RawRobot,
+    TaskAxis, PERTURBATION_KEYS,
+};
 pub use layers::{apply_overrides, parse, parse_file, Parsed};
 pub use presets::{preset, preset_toml, Preset, PRESETS};
 pub use targets::{Fill, RawTargets, TargetSource};
@@ -278,8 +281,11 @@ pub struct RawConfig {
     pub seed: u64,
     /// Seed of the target sets.
     pub target_seed: u64,
-    /// The robot.
+    /// The robot's model (and, without `[robot]`, the simulated robot itself).
     pub body: RawBody,
+    /// The simulated robot the samples come from when it is not the model (docs/design.md §2).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub robot: Option<RawRobot>,
     /// The home posture.
     pub home: RawHome,
     /// The LLM's parameters.
@@ -600,6 +606,8 @@ pub struct Config {
     pub target_seed: u64,
     /// The body.
     pub body: BodySpec,
+    /// The simulated robot when it is not the model (`[robot]`); its dimensions are the model's.
+    pub robot: Option<BodySpec>,
     /// `q_home`.
     pub q_home: Vec<f64>,
     /// LLM hyperparameters.
@@ -679,6 +687,16 @@ pub(crate) fn check_posture(
     Ok(())
 }
 
+/// `text` for an error message: debug-quoted, cut to 200 characters.
+pub(crate) fn shorten(text: &str) -> String {
+    const MAX: usize = 200;
+    if text.chars().count() <= MAX {
+        return format!("{text:?}");
+    }
+    let cut: String = text.chars().take(MAX).collect();
+    format!("{cut:?}… ({} characters)", text.chars().count())
+}
+
 pub(crate) fn check_nonneg(field: &str, v: f64) -> Result<(), ConfigError> {
     if v.is_finite() && v >= 0.0 {
         Ok(())
@@ -712,6 +730,21 @@ impl RawConfig {
             ));
         }
         let body = self.body.build(base_dir)?;
+        let robot = match &self.robot {
+            Some(r) => {
+                let robot = r.build(&self.body, base_dir)?;
+                let (m, n) = (body.model.m(), body.model.n());
+                if robot.model.m() != m || robot.model.n() != n {
+                    return invalid(format!(
+                        "robot.body has m = {} joints and n = {} task dimensions, but the model ([body]) has m = {m}, n = {n}",
+                        robot.model.m(),
+                        robot.model.n()
+                    ));
+                }
+                Some(robot)
+            }
+            None => None,
+        };
         let m = body.model.m();
         let mut notes = Vec::new();
         let q_home = self.home.q.expand(m, "home.q")?;
@@ -963,6 +996,7 @@ impl RawConfig {
             branch,
             phases,
             body,
+            robot,
             q_home,
             llm: self.llm.scaled(scale),
             explore,

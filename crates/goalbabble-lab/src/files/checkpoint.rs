@@ -42,6 +42,9 @@ pub struct RunState {
     pub stopped: Option<String>,
     /// Sum of the weights of the epoch in progress, and its samples.
     pub weight_sum: f64,
+    /// What the run measured on its robot, when it learns on one that is not the model.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub robot: Option<super::robot::RobotRecord>,
 }
 
 /// The contents of `checkpoint.json`.

@@ -2,7 +2,7 @@
 //! (docs/files.md is the reference): `epochs.csv` ([`epochs`]), `summary.json` ([`summary`]),
 //! `model.json` ([`model`]), `checkpoint.json` ([`checkpoint`]), `train_targets.csv` and
 //! `test_targets.csv` ([`targets`]), `oarbf_queries.csv` ([`queries`]), `interest.csv`
-//! ([`interest`]), `reps.csv` ([`reps`]), `table1.csv` ([`table`]) and `tune.csv` ([`tune`]).
+//! ([`interest`]), `robot.csv` ([`robot`]), `reps.csv` ([`reps`]), `table1.csv` ([`table`]) and `tune.csv` ([`tune`]).
 //! Every file is written to a temporary name and renamed ([`write_atomic`]), so a crash never
 //! leaves half a file; numbers are written so that they read back exactly.
 
@@ -12,6 +12,7 @@ pub mod interest;
 pub mod model;
 pub mod queries;
 pub mod reps;
+pub mod robot;
 pub mod summary;
 pub mod table;
 pub mod targets;

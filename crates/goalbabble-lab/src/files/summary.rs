@@ -108,6 +108,10 @@ pub struct RunSummary {
     /// The OARBF, when it learned alongside.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub oarbf: Option<OarbfFigures>,
+    /// What the run measured on its robot, when it learned on one that is not the model; every
+    /// other figure of this file is computed on the model.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub robot: Option<Box<super::robot::RobotFigures>>,
     /// The whole config.
     pub config: RawConfig,
 }

@@ -6,6 +6,7 @@
 
 use nalgebra::{Matrix3, Rotation3, Unit, Vector3};
 
+use super::perturb::{direction, unit, Perturbation};
 use super::{BodyError, JointLimits, Kinematics};
 
 /// How a joint moves.
@@ -219,6 +220,34 @@ impl SerialChain {
     /// Moving joints that follow another (URDF `<mimic>`), not part of the command.
     pub fn mimic_joints(&self) -> usize {
         self.joints.len() - self.names.len()
+    }
+
+    /// The same chain with the geometric errors of `p` ([`Perturbation`]): every moving joint's
+    /// origin (and the end link's) moved by `U(±origin)` per coordinate, then its translation
+    /// scaled by `1 + U(±length)`, its rotation tilted by `U(±tilt)` per roll, pitch and yaw; and
+    /// the observed point moved `marker` metres from the end link in a random direction of its
+    /// frame. Zero offsets and sag are [`Deflected`](super::perturb::Deflected)'s.
+    pub fn perturbed(&self, p: &Perturbation) -> SerialChain {
+        let mut rng = p.geometry_rng();
+        let mut out = self.clone();
+        let shift = |trans: &mut Vector3<f64>, rng: &mut crate::rng::Rng| {
+            let d = Vector3::new(unit(rng), unit(rng), unit(rng)) * p.origin;
+            let scale = 1.0 + p.length * unit(rng);
+            *trans = (*trans + d) * scale;
+        };
+        for j in &mut out.joints {
+            shift(&mut j.trans, &mut rng);
+            let tilt = Rotation3::from_euler_angles(
+                p.tilt * unit(&mut rng),
+                p.tilt * unit(&mut rng),
+                p.tilt * unit(&mut rng),
+            );
+            j.rot *= tilt.matrix();
+        }
+        shift(&mut out.tail, &mut rng);
+        let d = direction(&mut rng, 3);
+        out.tail += out.tail_rot * Vector3::new(d[0], d[1], d[2]) * p.marker;
+        out
     }
 
     /// Orientation of the end link relative to the last moving joint's frame (for tests and tools).

@@ -5,6 +5,7 @@
 pub mod axes;
 pub mod chain;
 pub mod ik;
+pub mod perturb;
 pub mod planar;
 #[cfg(feature = "urdf")]
 pub mod urdf;
@@ -19,6 +20,7 @@ use thiserror::Error;
 use crate::rng::Rng;
 pub use axes::{axis_name, TaskAxes};
 pub use chain::MAX_JOINTS;
+pub use perturb::{Deflected, Perturbation};
 pub use planar::PlanarArm;
 pub use workspace::Workspace;
 
@@ -250,6 +252,19 @@ pub struct SimBody {
     sigma: f64,
     rng: Rng,
     q_buf: Vec<f64>,
+    faults: Option<SensorFaults>,
+}
+
+/// Sensor faults of a simulated body ([`Perturbation`]'s `outliers`, `outlier_distance`,
+/// `dropped`): shares of observations that are off by a distance in a random direction, or lost.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SensorFaults {
+    /// Share of observations that are outliers.
+    pub outliers: f64,
+    /// How far an outlier is off (m).
+    pub outlier_distance: f64,
+    /// Share of observations that are lost (the command fails).
+    pub dropped: f64,
 }
 
 impl SimBody {
@@ -272,7 +287,22 @@ impl SimBody {
             sigma,
             rng,
             q_buf: vec![0.0; m],
+            faults: None,
         })
+    }
+
+    /// The same body with sensor faults, drawn from its own stream after the noise (a body
+    /// without faults draws nothing for them). Shares in `[0, 1)`, the distance finite and ≥ 0.
+    pub fn with_faults(mut self, faults: SensorFaults) -> Result<Self, BodyError> {
+        let p = Perturbation {
+            outliers: faults.outliers,
+            outlier_distance: faults.outlier_distance,
+            dropped: faults.dropped,
+            ..Perturbation::default()
+        };
+        p.check()?;
+        self.faults = p.has_faults().then_some(faults);
+        Ok(self)
     }
 
     /// The noise-free model behind this body.
@@ -315,6 +345,20 @@ impl Body for SimBody {
         if let Some(noise) = &self.noise {
             for v in x.iter_mut() {
                 *v += noise.sample(&mut self.rng);
+            }
+        }
+        if let Some(f) = self.faults {
+            use rand::Rng as _;
+            if self.rng.random::<f64>() < f.dropped {
+                return Err(BodyError::Failed(
+                    "the observation was lost (a simulated sensor fault)".into(),
+                ));
+            }
+            if self.rng.random::<f64>() < f.outliers {
+                let d = perturb::direction(&mut self.rng, x.len());
+                for (v, di) in x.iter_mut().zip(d) {
+                    *v += f.outlier_distance * di;
+                }
             }
         }
         Ok(())
@@ -374,6 +418,37 @@ mod tests {
             body.execute(&[f64::NAN, 0.0], &mut x),
             Err(BodyError::NonFinite { joint: 0, .. })
         ));
+    }
+
+    #[test]
+    fn sensor_faults_lose_and_displace_their_share_of_observations() {
+        let faults = SensorFaults {
+            outliers: 0.1,
+            outlier_distance: 0.2,
+            dropped: 0.05,
+        };
+        let mut body = SimBody::new(arm(), 0.0, stream(0, 0, Stream::Body))
+            .unwrap()
+            .with_faults(faults)
+            .unwrap();
+        let mut exact = [0.0; 2];
+        body.model().fk_unchecked(&[0.2, 0.1], &mut exact);
+        let (mut lost, mut off) = (0, 0);
+        let mut x = [0.0; 2];
+        for _ in 0..10_000 {
+            match body.execute(&[0.2, 0.1], &mut x) {
+                Err(BodyError::Failed(_)) => lost += 1,
+                Ok(()) if (crate::distance(&x, &exact) - 0.2).abs() < 1e-9 => off += 1,
+                Ok(()) => assert_eq!(x, exact),
+                Err(e) => panic!("{e}"),
+            }
+        }
+        assert!((400..600).contains(&lost), "{lost}");
+        assert!((800..1100).contains(&off), "{off}");
+        let bad = SimBody::new(arm(), 0.0, stream(0, 0, Stream::Body))
+            .unwrap()
+            .with_faults(SensorFaults { dropped: 1.5, ..faults });
+        assert!(bad.is_err());
     }
 
     #[test]

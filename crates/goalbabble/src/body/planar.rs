@@ -1,5 +1,6 @@
 //! The planar N-R arm (docs/design.md §2): `x = Σ_i l_i (cos φ_i, sin φ_i)`, `φ_i = θ_0 + Σ_{j≤i} q_j`.
 
+use super::perturb::{unit, Perturbation};
 use super::{BodyError, JointLimits, Kinematics};
 
 /// A planar serial arm of revolute joints with its base at the origin. `base_angle` (`θ_0`) is the
@@ -39,6 +40,23 @@ impl PlanarArm {
     /// The link lengths `l_i`.
     pub fn links(&self) -> &[f64] {
         &self.links
+    }
+
+    /// The same arm with the errors of `p` a planar arm has: every link longer or shorter by
+    /// `U(±length)` of itself. Origin offsets, tilts and a marker need a 3-D chain and are refused.
+    pub fn perturbed(&self, p: &Perturbation) -> Result<PlanarArm, BodyError> {
+        if p.origin > 0.0 || p.tilt > 0.0 || p.marker > 0.0 {
+            return Err(BodyError::Invalid(
+                "a planar arm's robot takes length, zero, sag and sensor faults; origin, tilt and marker need a 3-D chain (a URDF or Baxter)".into(),
+            ));
+        }
+        let mut rng = p.geometry_rng();
+        let links = self
+            .links
+            .iter()
+            .map(|l| l * (1.0 + p.length * unit(&mut rng)))
+            .collect();
+        PlanarArm::new(links, self.base_angle, self.limits.clone())
     }
 
     /// The total length of the arm: its reach.
