@@ -63,9 +63,12 @@ pub fn reach(model_file: &Path, targets_file: &Path, robot: Option<&str>, start:
     let body = match robot {
         Some(r) => {
             // A URDF named without task axes keeps those of the body the model learned on.
-            let b = match config::robot_body(r).with_context(|| format!("--robot {r}"))? {
-                Some(raw @ config::RawBody::Urdf { .. }) => config::with_learned_axes(raw, &loaded.file.body)
-                    .build(Path::new("."))
+            let b = match config::robot_spec(r).with_context(|| format!("--robot {r}"))? {
+                Some(config::RawRobot {
+                    body: Some(raw @ config::RawBody::Urdf { .. }),
+                    perturb,
+                }) => config::with_learned_axes(raw, &loaded.file.body)
+                    .build_perturbed(Path::new("."), &perturb)
                     .with_context(|| format!("--robot {r}"))?,
                 _ => config::body_spec(r).with_context(|| format!("--robot {r}"))?,
             };

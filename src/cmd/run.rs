@@ -89,6 +89,14 @@ pub struct RobotArgs {
     /// one (0: after every epoch). It is always written on Ctrl-C, on an early stop and at the end.
     #[arg(long, default_value_t = 1.0, allow_negative_numbers = true)]
     pub checkpoint_interval: f64,
+    /// Stop after this many learning samples in this session, save the run and say how to
+    /// continue it (`goalbabble resume DIR`): robot time in portions.
+    #[arg(long, value_name = "N")]
+    pub max_samples: Option<u64>,
+    /// Stop after this many minutes of this session, before the next sample, save the run and say
+    /// how to continue it.
+    #[arg(long, value_name = "MINUTES", allow_negative_numbers = true)]
+    pub max_minutes: Option<f64>,
 }
 
 /// Flags of `goalbabble resume`.
@@ -345,10 +353,14 @@ fn print_robot(r: &RobotRecord, samples: u64) {
         );
     }
     println!(
-        "  evaluation on the robot: {} movements ({:.1} % of all movements), {} observations; {} learning samples",
+        "  evaluation on the robot: {} movements ({:.1} % of all movements), {} observations{}; {} learning samples",
         f.eval_movements,
         100.0 * f.eval_share,
         f.eval_observations,
+        match f.eval_outliers {
+            0 => String::new(),
+            k => format!(" ({k} rejected as outliers)"),
+        },
         f.learning_movements
     );
 }
@@ -483,11 +495,36 @@ struct SingleRun<'a> {
     quiet: bool,
     checkpoints: Checkpointer,
     stop: &'a AtomicBool,
+    /// This session's bounds: learning samples, and the instant to stop at.
+    max_samples: Option<u64>,
+    deadline: Option<Instant>,
+    /// Samples asked for in this session (`stop` is asked once before each).
+    asked: std::cell::Cell<u64>,
+    /// Which bound stopped the session, if one did.
+    bounded: std::cell::Cell<Option<&'static str>>,
+    started: Instant,
+    movements_at_start: u64,
 }
 
 impl Observer for SingleRun<'_> {
     fn stop(&self) -> bool {
-        self.stop.load(Ordering::SeqCst)
+        if self.stop.load(Ordering::SeqCst) {
+            return true;
+        }
+        let asked = self.asked.get();
+        let bound = if self.max_samples.is_some_and(|max| asked >= max) {
+            Some("--max-samples")
+        } else if self.deadline.is_some_and(|d| Instant::now() >= d) {
+            Some("--max-minutes")
+        } else {
+            None
+        };
+        if bound.is_some() {
+            self.bounded.set(bound);
+            return true;
+        }
+        self.asked.set(asked + 1);
+        false
     }
 
     fn epoch(&mut self, run: &Run<'_>, body: &dyn Body, rec: &EpochRow) -> Result<(), RunError> {
@@ -501,7 +538,11 @@ impl Observer for SingleRun<'_> {
             Some(row) => format!("robot val {:.1} mm", mm(row.rmse_m)),
             None => format!("val {:.1} mm", mm(rec.val_rmse_m)),
         };
-        self.bar.set_message(format!("{val}, {} prototypes", rec.prototypes));
+        let movements = run.samples() + run.robot().map_or(0, |r| r.movements);
+        let rate =
+            movements.saturating_sub(self.movements_at_start) as f64 / self.started.elapsed().as_secs_f64().max(1e-9);
+        self.bar
+            .set_message(format!("{val}, {} prototypes, {rate:.1} movements/s", rec.prototypes));
         Ok(self.checkpoints.after_epoch(run, body)?)
     }
 
@@ -564,7 +605,25 @@ fn single(
     }
     let bar = progress::bar(cfg.epochs as u64, &cfg.name, shown.quiet);
     bar.set_position(run.epochs().len().saturating_sub(1).min(cfg.epochs) as u64);
+    if let Some(m) = flags.max_minutes.filter(|m| !(m.is_finite() && *m > 0.0)) {
+        bail!("--max-minutes should be a number of minutes > 0, but is {m}");
+    }
+    if (flags.max_samples.is_some() || flags.max_minutes.is_some()) && flags.no_checkpoint {
+        bail!("--max-samples and --max-minutes stop a run to be resumed, and --no-checkpoint leaves nothing to resume from");
+    }
+    if flags.max_samples == Some(0) {
+        bail!("--max-samples should be at least 1, but is 0");
+    }
+    let started = Instant::now();
     let mut observer = SingleRun {
+        max_samples: flags.max_samples,
+        deadline: flags
+            .max_minutes
+            .map(|m| started + Duration::from_secs_f64((60.0 * m).min(1e9))),
+        asked: std::cell::Cell::new(0),
+        bounded: std::cell::Cell::new(None),
+        started,
+        movements_at_start: run.samples() + run.robot().map_or(0, |r| r.movements),
         bar,
         quiet: shown.quiet,
         checkpoints: Checkpointer::new(
@@ -580,6 +639,17 @@ fn single(
     let start = Instant::now();
     let samples_at_start = run.samples();
     let ended = drive(&mut run, body, &mut observer)?;
+    if let (Ended::Interrupted, Some(bound)) = (ended, observer.bounded.get()) {
+        eprintln!(
+            "stopped by {bound} after {} samples in this session ({} in all, of {}); the run's state is in {}; continue with `goalbabble resume {}`",
+            run.samples() - samples_at_start,
+            run.samples(),
+            cfg.epochs * cfg.samples_per_epoch,
+            observer.checkpoints.path().display(),
+            out.display()
+        );
+        return Ok(());
+    }
     if ended == Ended::Interrupted {
         eprintln!(
             "interrupted after {} samples; the run's state is in {}; continue with `goalbabble resume {}`",

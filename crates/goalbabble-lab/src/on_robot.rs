@@ -3,7 +3,8 @@
 //! nothing about the robot's accuracy, so the run executes the inverse estimate's postures on
 //! the robot itself and scores what it observes, as the paper measured its Baxter. Each posture is
 //! observed [`RobotRecord::REPEATS`] times: the spread of the repeats estimates the observation
-//! noise, which is then removed from the error in quadrature. The cadence ([`RobotPlan`]) keeps
+//! noise, which is then removed from the error in quadrature; an observation far from its
+//! posture's others (a sensor outlier) is rejected and counted. The cadence ([`RobotPlan`]) keeps
 //! evaluation to about a tenth of the movements.
 
 use goalbabble::body::{Body, BodyError};
@@ -63,6 +64,34 @@ fn observe(body: &mut dyn Body, q: &[f64], repeats: usize, obs: &mut Vec<Vec<f64
     Ok(())
 }
 
+/// The coordinate-wise median of `obs`.
+fn median(obs: &[Vec<f64>]) -> Vec<f64> {
+    (0..obs[0].len())
+        .map(|i| {
+            let mut v: Vec<f64> = obs.iter().map(|o| o[i]).collect();
+            v.sort_by(f64::total_cmp);
+            let k = v.len();
+            if k % 2 == 1 {
+                v[k / 2]
+            } else {
+                0.5 * (v[k / 2 - 1] + v[k / 2])
+            }
+        })
+        .collect()
+}
+
+/// Drops the observations farther than the record's outlier threshold from their median (none
+/// when fewer than three), counting them.
+fn reject_outliers(record: &mut RobotRecord, obs: &mut Vec<Vec<f64>>) {
+    if obs.len() < 3 {
+        return;
+    }
+    let (mid, limit) = (median(obs), record.outlier_threshold());
+    let before = obs.len();
+    obs.retain(|o| goalbabble::distance(o, &mid) <= limit);
+    record.outliers += (before - obs.len()) as u64;
+}
+
 /// The mean of `obs`, and the sum of squared deviations from it, added to the record's noise.
 fn pool(record: &mut RobotRecord, obs: &[Vec<f64>]) -> Vec<f64> {
     let n = obs[0].len();
@@ -87,6 +116,8 @@ pub fn start(body: &mut dyn Body, q_home: &[f64], home_model: &[f64]) -> Result<
         noise_dof: 0,
         movements: 1,
         observations: RobotRecord::HOME_REPEATS as u64,
+        outliers: 0,
+        home_sigma: 0.0,
         rows: Vec::new(),
         test: None,
     };
@@ -95,6 +126,14 @@ pub fn start(body: &mut dyn Body, q_home: &[f64], home_model: &[f64]) -> Result<
     let mut obs = Vec::new();
     observe(body, &q, RobotRecord::HOME_REPEATS, &mut obs)?;
     if !obs.is_empty() {
+        let mid = median(&obs);
+        let mut dev: Vec<f64> = obs
+            .iter()
+            .flat_map(|o| o.iter().zip(&mid).map(|(a, b)| (a - b).abs()))
+            .collect();
+        dev.sort_by(f64::total_cmp);
+        record.home_sigma = 1.4826 * dev[dev.len() / 2];
+        reject_outliers(&mut record, &mut obs);
         record.home_observed = pool(&mut record, &obs);
     }
     Ok(record)
@@ -130,6 +169,7 @@ pub fn evaluate(
         observe(body, &q, RobotRecord::REPEATS, &mut obs)?;
         record.movements += 1;
         record.observations += RobotRecord::REPEATS as u64;
+        reject_outliers(record, &mut obs);
         if obs.is_empty() {
             lost += 1;
             continue;

@@ -239,7 +239,44 @@ pub fn load(dir: &Path) -> Result<Report, ReportError> {
             note = None;
             add("seed", s.seed.to_string(), "");
             add("executed samples", s.samples.to_string(), "");
-            let what = if s.oarbf.is_some() { "LLM " } else { "" };
+            if let Some(r) = &s.robot {
+                if let Some(t) = &r.test {
+                    add("on the robot: test RMSE, noise removed [mm]", mm(t.rmse_m), &paper_test);
+                    add("on the robot: test RMSE as observed [mm]", mm(t.observed_rmse_m), "");
+                    if let Some(truth) = t.true_rmse_m {
+                        add("the simulated robot's true test RMSE [mm]", mm(truth), "");
+                    }
+                }
+                if let Some(v) = &r.validation {
+                    add(
+                        "on the robot: validation RMSE, noise removed [mm]",
+                        mm(v.rmse_m),
+                        &paper_val,
+                    );
+                }
+                add("on the robot: observation noise σ [mm]", mm(r.noise_sigma_m), "");
+                add(
+                    "on the robot: hand at home from the model's [mm]",
+                    mm(r.home_offset_m),
+                    "",
+                );
+                add(
+                    "evaluation movements (share of all)",
+                    format!("{} ({:.1} %)", r.eval_movements, 100.0 * r.eval_share),
+                    "",
+                );
+            }
+            let what = match (s.robot.is_some(), s.oarbf.is_some()) {
+                (true, true) => "on the model: LLM ",
+                (true, false) => "on the model: ",
+                (false, true) => "LLM ",
+                (false, false) => "",
+            };
+            let (paper_val, paper_test) = if s.robot.is_some() {
+                (String::new(), String::new())
+            } else {
+                (paper_val.clone(), paper_test.clone())
+            };
             add(
                 &format!("{what}validation RMSE [mm]"),
                 mm(s.validation.rmse_m),
@@ -248,7 +285,7 @@ pub fn load(dir: &Path) -> Result<Report, ReportError> {
             add(&format!("{what}test RMSE [mm]"), mm(s.test.rmse_m), &paper_test);
             if let (Some(v), Some(t)) = (s.validation.observed_rmse_m, s.test.observed_rmse_m) {
                 add(
-                    "validation / test RMSE as observed [mm]",
+                    &format!("{what}validation / test RMSE as observed [mm]"),
                     format!("{} / {}", mm(v), mm(t)),
                     "",
                 );

@@ -415,13 +415,13 @@ fn parse_perturbation(query: &str, spec: &str) -> Result<Perturbation, ConfigErr
     for pair in query.split('&').filter(|p| !p.is_empty()) {
         let Some((key, value)) = pair.split_once('=') else {
             return Err(ConfigError::Robot(format!(
-                "--robot {shown}: after '?' come KEY=VALUE pairs joined by '&' (keys: {PERTURBATION_KEYS}), but {:?} has no '='",
+                "--robot {shown}: after '?' come KEY=VALUE pairs joined by '&' (keys: {PERTURBATION_KEYS}), but {} has no '='",
                 super::shorten(pair)
             )));
         };
         let bad = || {
             ConfigError::Robot(format!(
-                "--robot {shown}: {key} should be a number, but is {:?}",
+                "--robot {shown}: {key} should be a number, but is {}",
                 super::shorten(value)
             ))
         };

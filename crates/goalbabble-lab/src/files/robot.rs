@@ -82,6 +82,14 @@ pub struct RobotRecord {
     pub movements: u64,
     /// Commands sent for evaluation (a posture's repeats are commands, not movements).
     pub observations: u64,
+    /// Observations rejected as outliers: farther than [`RobotRecord::outlier_threshold`] from
+    /// their posture's median observation.
+    #[serde(default)]
+    pub outliers: u64,
+    /// A robust σ per coordinate from the home's observations (1.4826 × their median absolute
+    /// deviation, m): the scale of the outlier threshold.
+    #[serde(default)]
+    pub home_sigma: f64,
     /// The validation subset's evaluations, one per validation.
     pub rows: Vec<RobotRow>,
     /// The test targets' evaluation, at the end.
@@ -106,6 +114,12 @@ impl RobotRecord {
         }
     }
 
+    /// How far an observation may be from its posture's median observation before it is
+    /// rejected as an outlier (m): 6 robust σ per coordinate's worth, at least 1 mm.
+    pub fn outlier_threshold(&self) -> f64 {
+        (6.0 * self.home_sigma * (self.home_model.len() as f64).sqrt()).max(1e-3)
+    }
+
     /// How far the robot's hand at home is from where the model puts it (m).
     pub fn home_offset(&self) -> f64 {
         goalbabble::distance(&self.home_observed, &self.home_model)
@@ -125,6 +139,8 @@ pub struct RobotFigures {
     pub eval_movements: u64,
     /// Evaluation commands (with the repeats).
     pub eval_observations: u64,
+    /// Evaluation observations rejected as outliers.
+    pub eval_outliers: u64,
     /// Evaluation movements as a share of all movements.
     pub eval_share: f64,
     /// The last validation on the robot (its subset of the training targets).
@@ -145,6 +161,7 @@ impl RobotFigures {
             learning_movements: samples,
             eval_movements: record.movements,
             eval_observations: record.observations,
+            eval_outliers: record.outliers,
             eval_share: record.movements as f64 / total.max(1) as f64,
             validation: record.rows.last().cloned(),
             test: record.test.clone(),
@@ -216,6 +233,8 @@ mod tests {
             noise_dof: 100,
             movements: 10,
             observations: 30,
+            outliers: 0,
+            home_sigma: 0.0,
             rows,
             test: None,
         };
