@@ -84,10 +84,35 @@ fn a_run_against_serve_sim_learns_what_the_in_process_body_learns() {
         "--out",
         remote.to_str().unwrap(),
     ]);
-    assert!(stdout.contains("5000 positions, 0 refused"), "{stdout}");
-    ok(&["run", "--preset", "baxter", "--out", local.to_str().unwrap(), "-q"]);
+    // 5000 learning samples; the home observed 10 times, 20 validation targets 3 times at each
+    // of 6 validations (before learning and after every epoch), 93 test targets 3 times.
+    assert!(
+        stdout.contains("commands sent (649 of them to evaluate), 5649 positions, 0 refused"),
+        "{stdout}"
+    );
+    // In process, the same robot evaluated the same way draws the same noise.
+    ok(&[
+        "run",
+        "--preset",
+        "baxter",
+        "--robot",
+        "model",
+        "--out",
+        local.to_str().unwrap(),
+        "-q",
+    ]);
     assert_eq!(read(remote.join("model.json")), read(local.join("model.json")));
     assert_eq!(read(remote.join("epochs.csv")), read(local.join("epochs.csv")));
+    // ... and measures the same on it; in process the simulated robot also knows its truth.
+    let strip = |text: String| -> Vec<String> {
+        text.lines()
+            .map(|l| l.rsplit_once(',').unwrap().0.to_string())
+            .collect()
+    };
+    assert_eq!(
+        strip(read(remote.join("robot.csv"))),
+        strip(read(local.join("robot.csv")))
+    );
 }
 
 #[test]
@@ -145,7 +170,9 @@ fn an_unreachable_robot_stops_the_run_cleanly_with_everything_saved() {
     );
     assert!(stderr.contains("goalbabble resume"), "{stderr}");
     let s = summary(&out);
-    assert_eq!(s["samples"], 300, "everything before the loss is learned and saved");
+    let evaluated = s["robot"]["eval_observations"].as_u64().unwrap();
+    assert_eq!(evaluated, 70, "the home 10 times, 20 validation targets 3 times");
+    assert_eq!(s["samples"], 230, "everything before the loss is learned and saved");
     assert!(out.join("model.json").exists() && out.join("checkpoint.json").exists());
 }
 
@@ -310,7 +337,12 @@ fn the_python_example_robot_drives_goalbabble() {
         "--set",
         "schedule.epochs=100",
     ]);
-    assert!(stdout.contains("10000 positions"), "{stdout}");
+    // 10 000 learning samples, and 2 410 observations to evaluate (the home 10 times, 35
+    // validations of 20 targets and the 100 test targets, 3 times each).
+    assert!(
+        stdout.contains("(2410 of them to evaluate), 12410 positions"),
+        "{stdout}"
+    );
     ok(&[
         "run",
         "--out",
@@ -375,10 +407,12 @@ robot.main()
     assert!(run.status.success(), "{stderr}");
     assert!(stdout.contains("2000 samples"), "{stdout}");
     assert!(
-        stdout.contains("(41 rejected: not finite, or beyond the plausible distance)"),
+        // Every 50th of 2 685 commands (2 000 samples, 610 to evaluate, 44 failed and skipped;
+        // those to evaluate rejected there too, never scored).
+        stdout.contains("(53 rejected: not finite, or beyond the plausible distance)"),
         "{stdout}"
     );
-    assert!(stdout.contains("34 failed"), "{stdout}");
+    assert!(stdout.contains("44 failed"), "{stdout}");
     let model = read(out.join("model.json"));
     assert!(
         !model.contains("null") && !model.contains("e300"),

@@ -7,7 +7,7 @@ use std::path::Path;
 use anyhow::{bail, Context, Result};
 use clap::Args;
 
-use goalbabble_lab::bench::{row, table};
+use goalbabble_lab::bench::{robot_row, robot_table, row, table};
 use goalbabble_lab::config::{self, PRESETS};
 use goalbabble_lab::{run_reps, Prepared};
 
@@ -19,6 +19,10 @@ pub const DEFAULT_CASES: &[&str] = &["planar10", "planar10-paper", "baxter-defau
 pub struct BenchArgs {
     /// Presets or config files (default: planar10, planar10-paper, baxter-default, baxter).
     pub cases: Vec<String>,
+    /// Learn every case on a simulated robot that differs from its model, `model?KEY=VALUE&…`
+    /// or another body (as `run --robot`), and print the truth on it beside what the runs report.
+    #[arg(long, value_name = "SPEC")]
+    pub robot: Option<String>,
     /// Repetitions, seed, overrides of every case, output file.
     #[command(flatten)]
     pub runs: super::RepsArgs,
@@ -32,17 +36,27 @@ pub fn bench(args: BenchArgs) -> Result<()> {
         args.cases.clone()
     };
     let reps = args.runs.indices();
+    let mut set = args.runs.set.clone();
+    if let Some(spec) = &args.robot {
+        let Some(robot) = config::robot_spec(spec)? else {
+            bail!(
+                "bench --robot simulates a robot: a model perturbed (model?KEY=VALUE&…) or another body, not {spec:?}"
+            );
+        };
+        set.push(format!("robot={}", toml::Value::try_from(&robot)?));
+    }
     let mut rows = Vec::new();
+    let mut robot_rows = Vec::new();
     for case in &cases {
         let is_preset = PRESETS.iter().any(|p| p.name == case);
         let cfg = if is_preset {
-            config::load(None, Some(case), &args.runs.set)?
+            config::load(None, Some(case), &set)?
         } else {
             let path = Path::new(case);
             if !path.is_file() {
                 bail!("{case:?} is neither a preset nor a config file");
             }
-            config::load(Some(path), None, &args.runs.set)?
+            config::load(Some(path), None, &set)?
         };
         let prepared = Prepared::new(cfg).with_context(|| format!("case {case}"))?;
         eprintln!(
@@ -58,6 +72,7 @@ pub fn bench(args: BenchArgs) -> Result<()> {
                 .file_stem()
                 .map_or(case.clone(), |s| s.to_string_lossy().into_owned())
         };
+        robot_rows.extend(robot_row(&name, &prepared, &outcomes));
         rows.push(row(&name, &outcomes));
     }
     let text = format!(
@@ -65,6 +80,15 @@ pub fn bench(args: BenchArgs) -> Result<()> {
         args.runs.caption(),
         table(&rows)
     );
+    let text = if robot_rows.is_empty() {
+        text
+    } else {
+        format!(
+            "{text}\nOn the robot ({}): test RMSE (mm) of the learned inverse executed on it without noise (the truth), and as the runs reported it (noise removed); the model's own numerical IK from the home executed on the robot; evaluation movements as a share of all. The table above is on the model.\n\n{}",
+            args.robot.as_deref().unwrap_or_default(),
+            robot_table(&robot_rows)
+        )
+    };
     args.runs.emit(&text)?;
     Ok(())
 }

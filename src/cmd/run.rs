@@ -638,6 +638,7 @@ fn single(
     };
     let start = Instant::now();
     let samples_at_start = run.samples();
+    let robot_at_start = run.robot().map_or((0, 0), |r| (r.observations, r.received));
     let ended = drive(&mut run, body, &mut observer)?;
     if let (Ended::Interrupted, Some(bound)) = (ended, observer.bounded.get()) {
         eprintln!(
@@ -673,12 +674,15 @@ fn single(
         if let Some(b) = &remote {
             let st = b.stats();
             let learned = result.samples - samples_at_start;
-            let rejected = match st.observed.saturating_sub(learned) {
+            let (eval_sent, eval_received) = result.robot.as_ref().map_or((0, 0), |r| {
+                (r.observations - robot_at_start.0, r.received - robot_at_start.1)
+            });
+            let rejected = match st.observed.saturating_sub(learned + eval_received) {
                 0 => String::new(),
                 k => format!(" ({k} rejected: not finite, or beyond the plausible distance)"),
             };
             println!(
-                "  robot: {} commands sent, {} positions{rejected}, {} refused, {} failed, {} timeouts, {} reconnections; {:.1} samples/s",
+                "  robot: {} commands sent ({eval_sent} of them to evaluate), {} positions{rejected}, {} refused, {} failed, {} timeouts, {} reconnections; {:.1} samples/s",
                 st.sent,
                 st.observed,
                 st.refused,

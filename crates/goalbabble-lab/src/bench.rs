@@ -106,3 +106,92 @@ pub fn table(rows: &[BenchRow]) -> String {
     }
     s
 }
+
+/// One case learned on a simulated robot that differs from its model (`bench --robot`): the
+/// truth on the robot beside what the runs reported, and what the model's own inverse gives there.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RobotBenchRow {
+    /// The case.
+    pub name: String,
+    /// Repetitions.
+    pub reps: usize,
+    /// Median and worst noise-free test RMSE on the robot over the repetitions (m).
+    pub truth_median: f64,
+    /// Worst.
+    pub truth_worst: f64,
+    /// Median of the runs' own test figure on the robot (noise removed, m).
+    pub report_median: f64,
+    /// Largest `|report − truth| / truth` of any repetition.
+    pub report_error_worst: f64,
+    /// The model's own inverse executed on the robot: the test RMSE of the model's numerical IK
+    /// from the home posture (m), and the targets it solved on the model.
+    pub model_ik: f64,
+    /// Targets the model's IK solved.
+    pub model_ik_solved: usize,
+    /// Mean share of evaluation movements.
+    pub eval_share: f64,
+}
+
+/// The figures of `outcomes` on the `[robot]` of `prepared` (`None` without one, or when a
+/// repetition has no test on the robot).
+pub fn robot_row(name: &str, prepared: &crate::Prepared, outcomes: &[RepOutcome]) -> Option<RobotBenchRow> {
+    let robot = prepared.config.robot.as_ref()?;
+    let mut truths = Vec::new();
+    let mut reports = Vec::new();
+    let mut shares = Vec::new();
+    for o in outcomes {
+        let r = o.result.robot.as_ref()?;
+        let t = r.test.as_ref()?;
+        truths.push(t.true_rmse_m?);
+        reports.push(t.rmse_m);
+        shares.push(crate::files::robot::RobotFigures::of(r, o.result.samples).eval_share);
+    }
+    let model = prepared.config.body.model.as_ref();
+    let search = goalbabble::body::ik::ReachSearch::default();
+    let mut errors = Vec::new();
+    let mut x = vec![0.0; model.n()];
+    for t in prepared.test.iter() {
+        if let Some(q) = goalbabble::body::ik::solve_from(model, t, prepared.homes[0].q.clone(), &search) {
+            robot.model.fk_unchecked(&q, &mut x);
+            errors.push(goalbabble::distance(&x, t));
+        }
+    }
+    Some(RobotBenchRow {
+        name: name.into(),
+        reps: outcomes.len(),
+        truth_median: median(&truths),
+        truth_worst: truths.iter().copied().fold(0.0, f64::max),
+        report_median: median(&reports),
+        report_error_worst: truths
+            .iter()
+            .zip(&reports)
+            .map(|(t, r)| (r - t).abs() / t.max(1e-12))
+            .fold(0.0, f64::max),
+        model_ik: goalbabble::eval::rmse(&errors),
+        model_ik_solved: errors.len(),
+        eval_share: shares.iter().sum::<f64>() / shares.len().max(1) as f64,
+    })
+}
+
+/// The header of [`robot_table`].
+pub const ROBOT_HEADER: &str = "| case | reps | on the robot: truth median | worst | reported median | worst report error | the model's own IK on the robot | evaluation share |";
+
+/// A Markdown table of [`RobotBenchRow`]s, figures in mm.
+pub fn robot_table(rows: &[RobotBenchRow]) -> String {
+    let mut out = format!("{ROBOT_HEADER}\n|---|---|---|---|---|---|---|---|\n");
+    for r in rows {
+        out.push_str(&format!(
+            "| {} | {} | {:.1} | {:.1} | {:.1} | {:.0} % | {:.1} ({} targets) | {:.1} % |\n",
+            r.name,
+            r.reps,
+            1e3 * r.truth_median,
+            1e3 * r.truth_worst,
+            1e3 * r.report_median,
+            100.0 * r.report_error_worst,
+            1e3 * r.model_ik,
+            r.model_ik_solved,
+            100.0 * r.eval_share
+        ));
+    }
+    out
+}

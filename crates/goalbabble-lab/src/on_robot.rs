@@ -48,14 +48,36 @@ impl RobotPlan {
     }
 }
 
+/// Where a plausible observation lies: within `distance` of `home` (`explore.plausible_distance`
+/// of the model's home hand, as for learning).
+#[derive(Debug, Clone, Copy)]
+pub struct Plausible<'a> {
+    /// The model's hand at the first home.
+    pub home: &'a [f64],
+    /// The largest plausible distance from it (m).
+    pub distance: f64,
+}
+
 /// Observes `q` on the robot up to `repeats` times, into `obs` (one position per observation
-/// made); refused and lost observations are skipped, anything else ends the evaluation.
-fn observe(body: &mut dyn Body, q: &[f64], repeats: usize, obs: &mut Vec<Vec<f64>>) -> Result<(), BodyError> {
+/// made); refused and lost observations, and implausible positions, are skipped; anything else
+/// ends the evaluation.
+fn observe(
+    body: &mut dyn Body,
+    q: &[f64],
+    repeats: usize,
+    plausible: Plausible<'_>,
+    obs: &mut Vec<Vec<f64>>,
+) -> Result<(), BodyError> {
     obs.clear();
     let mut x = vec![0.0; body.n()];
     for _ in 0..repeats {
         match body.execute(q, &mut x) {
-            Ok(()) if x.iter().all(|v| v.is_finite()) => obs.push(x.clone()),
+            Ok(())
+                if x.iter().all(|v| v.is_finite())
+                    && goalbabble::distance(&x, plausible.home) <= plausible.distance =>
+            {
+                obs.push(x.clone())
+            }
             Ok(()) => {}
             Err(e) if e.is_skippable() => {}
             Err(e) => return Err(e),
@@ -108,7 +130,12 @@ fn pool(record: &mut RobotRecord, obs: &[Vec<f64>]) -> Vec<f64> {
 
 /// The record of a run that starts on a robot: the first home observed
 /// [`RobotRecord::HOME_REPEATS`] times, against `home_model`, the model's hand there.
-pub fn start(body: &mut dyn Body, q_home: &[f64], home_model: &[f64]) -> Result<RobotRecord, BodyError> {
+pub fn start(
+    body: &mut dyn Body,
+    q_home: &[f64],
+    home_model: &[f64],
+    plausible_distance: f64,
+) -> Result<RobotRecord, BodyError> {
     let mut record = RobotRecord {
         home_observed: home_model.to_vec(),
         home_model: home_model.to_vec(),
@@ -116,6 +143,7 @@ pub fn start(body: &mut dyn Body, q_home: &[f64], home_model: &[f64]) -> Result<
         noise_dof: 0,
         movements: 1,
         observations: RobotRecord::HOME_REPEATS as u64,
+        received: 0,
         outliers: 0,
         home_sigma: 0.0,
         rows: Vec::new(),
@@ -124,7 +152,12 @@ pub fn start(body: &mut dyn Body, q_home: &[f64], home_model: &[f64]) -> Result<
     let mut q = q_home.to_vec();
     body.limits().clip(&mut q);
     let mut obs = Vec::new();
-    observe(body, &q, RobotRecord::HOME_REPEATS, &mut obs)?;
+    let plausible = Plausible {
+        home: home_model,
+        distance: plausible_distance,
+    };
+    observe(body, &q, RobotRecord::HOME_REPEATS, plausible, &mut obs)?;
+    record.received += obs.len() as u64;
     if !obs.is_empty() {
         let mid = median(&obs);
         let mut dev: Vec<f64> = obs
@@ -148,7 +181,13 @@ pub fn evaluate(
     estimate: &dyn InverseEstimate,
     targets: &Targets,
     body: &mut dyn Body,
+    plausible_distance: f64,
 ) -> Result<RobotSet, BodyError> {
+    let home = record.home_model.clone();
+    let plausible = Plausible {
+        home: &home,
+        distance: plausible_distance,
+    };
     let (m, n) = (estimate.m(), estimate.n());
     let mut q = vec![0.0; m];
     let mut scratch = EstimateScratch::default();
@@ -166,9 +205,10 @@ pub fn evaluate(
             continue;
         }
         body.limits().clip(&mut q);
-        observe(body, &q, RobotRecord::REPEATS, &mut obs)?;
+        observe(body, &q, RobotRecord::REPEATS, plausible, &mut obs)?;
         record.movements += 1;
         record.observations += RobotRecord::REPEATS as u64;
+        record.received += obs.len() as u64;
         reject_outliers(record, &mut obs);
         if obs.is_empty() {
             lost += 1;

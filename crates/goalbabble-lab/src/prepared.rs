@@ -158,6 +158,15 @@ impl Prepared {
         if let Some(mem) = cfg.memory {
             b = b.memory(mem);
         }
+        if cfg.start == crate::config::Start::Model {
+            let model = cfg.body.model.as_ref();
+            b = b.start_from(goalbabble::learner::llm_from_model(
+                cfg.llm,
+                model,
+                &self.homes[0],
+                &self.goals,
+            )?);
+        }
         if let Some(o) = &cfg.oarbf {
             b = b.oarbf(OarbfSetup {
                 params: o.params,

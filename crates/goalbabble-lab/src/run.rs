@@ -242,7 +242,7 @@ impl<'p> Run<'p> {
         }
         if epoch == 0 && self.robot.is_none() && !self.prepared.is_model(body) {
             let home = &self.prepared.homes[0];
-            match on_robot::start(body, &home.q, &home.x) {
+            match on_robot::start(body, &home.q, &home.x, self.prepared.config.plausible_distance) {
                 Ok(r) => self.robot = Some(r),
                 Err(e) => self.stopped = Some(format!("measuring the home on the robot: {e}")),
             }
@@ -290,7 +290,13 @@ impl<'p> Run<'p> {
         if self.stopped.is_some() || !plan.validates(epoch, self.prepared.config.epochs) {
             return;
         }
-        match on_robot::evaluate(record, self.babbler.estimate(), &plan.targets, body) {
+        match on_robot::evaluate(
+            record,
+            self.babbler.estimate(),
+            &plan.targets,
+            body,
+            self.prepared.config.plausible_distance,
+        ) {
             Ok(set) => record.rows.push(RobotRow {
                 epoch,
                 samples: self.babbler.samples(),
@@ -310,7 +316,13 @@ impl<'p> Run<'p> {
         if record.test.is_some() {
             return;
         }
-        match on_robot::evaluate(record, self.babbler.estimate(), &self.prepared.test, body) {
+        match on_robot::evaluate(
+            record,
+            self.babbler.estimate(),
+            &self.prepared.test,
+            body,
+            self.prepared.config.plausible_distance,
+        ) {
             Ok(set) => record.test = Some(set),
             Err(e) => self.stopped = Some(format!("testing on the robot: {e}")),
         }

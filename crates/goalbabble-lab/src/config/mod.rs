@@ -286,6 +286,10 @@ pub struct RawConfig {
     /// The simulated robot the samples come from when it is not the model (docs/design.md §2).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub robot: Option<RawRobot>,
+    /// Where the inverse estimate starts: `"home"` (the paper's: one prototype at the home) or
+    /// `"model"` (prototypes at the goals from the model's IK and Jacobian; docs/design.md §3).
+    #[serde(default, skip_serializing_if = "Start::is_home")]
+    pub start: Start,
     /// The home posture.
     pub home: RawHome,
     /// The LLM's parameters.
@@ -326,6 +330,24 @@ pub struct RawConfig {
     /// The paper's figures for this experiment, printed beside ours (informative only).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub paper: Option<PaperFigures>,
+}
+
+/// Where the inverse estimate starts (the config's `start`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Start {
+    /// One prototype at the home posture (the paper's).
+    #[default]
+    Home,
+    /// Prototypes at the goals, from the model's IK and Jacobian
+    /// ([`goalbabble::learner::llm_from_model`]).
+    Model,
+}
+
+impl Start {
+    fn is_home(&self) -> bool {
+        *self == Start::Home
+    }
 }
 
 /// The `[paper]` table: what the paper reports for the experiment a config reproduces.
@@ -608,6 +630,8 @@ pub struct Config {
     pub body: BodySpec,
     /// The simulated robot when it is not the model (`[robot]`); its dimensions are the model's.
     pub robot: Option<BodySpec>,
+    /// Where the inverse estimate starts.
+    pub start: Start,
     /// `q_home`.
     pub q_home: Vec<f64>,
     /// LLM hyperparameters.
@@ -997,6 +1021,7 @@ impl RawConfig {
             phases,
             body,
             robot,
+            start: self.start,
             q_home,
             llm: self.llm.scaled(scale),
             explore,

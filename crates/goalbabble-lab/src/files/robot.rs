@@ -82,6 +82,9 @@ pub struct RobotRecord {
     pub movements: u64,
     /// Commands sent for evaluation (a posture's repeats are commands, not movements).
     pub observations: u64,
+    /// Positions received for evaluation (finite, before outliers are rejected).
+    #[serde(default)]
+    pub received: u64,
     /// Observations rejected as outliers: farther than [`RobotRecord::outlier_threshold`] from
     /// their posture's median observation.
     #[serde(default)]
@@ -233,6 +236,7 @@ mod tests {
             noise_dof: 100,
             movements: 10,
             observations: 30,
+            received: 30,
             outliers: 0,
             home_sigma: 0.0,
             rows,

@@ -311,6 +311,7 @@ impl GoalBabblerParams {
 #[derive(Debug, Clone)]
 pub struct GoalBabblerBuilder {
     params: GoalBabblerParams,
+    start_llm: Option<Llm>,
     home_as_goal: bool,
     plausible_set: bool,
     seed: u64,
@@ -341,6 +342,7 @@ impl GoalBabbler {
                 scale: 1.0,
                 guard: GuardParams::default(),
             },
+            start_llm: None,
             home_as_goal: false,
             plausible_set: false,
             seed: 1,
@@ -455,6 +457,13 @@ impl GoalBabblerBuilder {
         self
     }
 
+    /// The LLM to start from instead of the home's one prototype: one made from a nominal model
+    /// ([`crate::learner::llm_from_model`]); its parameters must be the builder's `llm` ones.
+    pub fn start_from(mut self, llm: Llm) -> Self {
+        self.start_llm = Some(llm);
+        self
+    }
+
     /// The seed of the babbler's random streams (exploratory noise; goal choices and home
     /// returns), default 1.
     pub fn seed(mut self, seed: u64) -> Self {
@@ -502,6 +511,18 @@ impl GoalBabblerBuilder {
                 Memory::new(mem, &ph.home.x, &ph.home.q)?;
             }
         }
-        GoalBabbler::start(params, self.seed, self.repetition)
+        if let Some(llm) = &self.start_llm {
+            if llm.params() != &params.llm || llm.n() != params.n() || llm.m() != params.m() {
+                return Err(BuildError::Incompatible(
+                    "the LLM to start from should have the builder's LLM parameters and dimensions",
+                ));
+            }
+            if params.memory.is_some() {
+                return Err(BuildError::Incompatible(
+                    "a start LLM needs the LLM, not the sample memory",
+                ));
+            }
+        }
+        GoalBabbler::start(params, self.start_llm, self.seed, self.repetition)
     }
 }

@@ -301,10 +301,13 @@ fn dist(a: &[f64], b: &[f64]) -> f64 {
 
 impl GoalBabbler {
     /// A babbler with checked `params`, resting at its home, streams from `(seed, repetition)`.
-    fn start(params: GoalBabblerParams, seed: u64, repetition: u64) -> Result<Self, BuildError> {
+    fn start(params: GoalBabblerParams, llm: Option<Llm>, seed: u64, repetition: u64) -> Result<Self, BuildError> {
         let (n, m) = (params.n(), params.m());
         let home = params.phases[0].home.clone();
-        let llm = Llm::new(params.llm, &home.x, &home.q)?;
+        let llm = match llm {
+            Some(l) => l,
+            None => Llm::new(params.llm, &home.x, &home.q)?,
+        };
         let oarbf = match &params.oarbf {
             Some(o) => Some(Oarbf::new(o.params, o.normaliser.clone(), &home.x, &home.q)?),
             None => None,

@@ -328,6 +328,31 @@ impl Llm {
         &self.maps[k * mn..(k + 1) * mn]
     }
 
+    /// Adds a prototype `c_k = c`, `o_k = o`, `W_k = w` (column-major `m × n`), checked: a start
+    /// from a model ([`super::prior::llm_from_model`]).
+    pub fn add_prototype(&mut self, c: &[f64], o: &[f64], w: &[f64]) -> Result<(), LlmError> {
+        check_vec("a prototype's centre", c, self.n)?;
+        check_vec("a prototype's offset", o, self.m)?;
+        check_vec("a prototype's map", w, self.m * self.n)?;
+        self.push(c, o, w);
+        Ok(())
+    }
+
+    /// Replaces prototype `k`'s map `W_k` (column-major `m × n`), checked.
+    pub fn set_map(&mut self, k: usize, w: &[f64]) -> Result<(), LlmError> {
+        let mn = self.m * self.n;
+        check_vec("a prototype's map", w, mn)?;
+        if k >= self.prototypes() {
+            return Err(LlmError::Dimension {
+                what: "the prototype index",
+                expected: self.prototypes(),
+                got: k,
+            });
+        }
+        self.maps[k * mn..(k + 1) * mn].copy_from_slice(w);
+        Ok(())
+    }
+
     fn push(&mut self, c: &[f64], o: &[f64], w: &[f64]) {
         let id = self.prototypes() as u32;
         self.centers.extend_from_slice(c);

@@ -5,6 +5,7 @@ pub mod grid;
 pub mod llm;
 pub mod memory;
 pub mod oarbf;
+pub mod prior;
 
 pub use memory::{Memory, MemoryError, MemoryModel, MemoryParams, MemoryScratch};
 
@@ -12,6 +13,7 @@ pub use llm::{Llm, LlmError, LlmModel, LlmParams, LlmScratch};
 pub use oarbf::{
     Feedback, NeuronInit, Normaliser, Oarbf, OarbfError, OarbfModel, OarbfParams, OarbfQuery, OarbfUpdate,
 };
+pub use prior::llm_from_model;
 
 /// An inverse estimate `g(x) ≈ q` that evaluation queries: the [`Llm`] or the [`Memory`].
 pub trait InverseEstimate {
