@@ -259,3 +259,40 @@ fn a_run_bounded_by_samples_stops_saved_and_resumes_to_the_same_model() {
         "{e}"
     );
 }
+
+#[test]
+fn a_start_from_the_model_reaches_the_robot_sooner_than_a_start_from_the_home() {
+    let tmp = tempfile::tempdir().unwrap();
+    let p = tmp.path();
+    init(p);
+    let truth = |start: &str, out: &str| {
+        ok(
+            p,
+            &[
+                "run",
+                "arm6.toml",
+                "--set",
+                "schedule.epochs=5",
+                "--set",
+                "body.noise_sigma=0.0025",
+                "--set",
+                &format!("start=\"{start}\""),
+                "--robot",
+                &format!("model?{PERTURB}"),
+                "--out",
+                out,
+                "--no-plots",
+                "-q",
+            ],
+        );
+        mm(&summary(&p.join(out))["robot"]["test"]["true_rmse_m"])
+    };
+    // 500 samples on the robot 10 cm and 1 cm / 1° off its model: measured 11.8 mm from the
+    // model against 26.8 mm from the home.
+    let (model, home) = (truth("model", "m"), truth("home", "h"));
+    assert!(model < 13.0 && model < 0.6 * home, "from the model {model} mm, from the home {home} mm");
+    let e = fails(p, &["run", "--preset", "explauto50-memory", "--set", "start=\"model\"", "-q"]);
+    assert!(e.contains("a start LLM needs the LLM, not the sample memory"), "{e}");
+    let e = fails(p, &["run", "--set", "start=\"urdf\"", "-q"]);
+    assert!(e.contains("start") && e.contains("home") && e.contains("model"), "{e}");
+}
