@@ -290,9 +290,47 @@ fn a_start_from_the_model_reaches_the_robot_sooner_than_a_start_from_the_home() 
     // 500 samples on the robot 10 cm and 1 cm / 1° off its model: measured 11.8 mm from the
     // model against 26.8 mm from the home.
     let (model, home) = (truth("model", "m"), truth("home", "h"));
-    assert!(model < 13.0 && model < 0.6 * home, "from the model {model} mm, from the home {home} mm");
-    let e = fails(p, &["run", "--preset", "explauto50-memory", "--set", "start=\"model\"", "-q"]);
+    assert!(
+        model < 13.0 && model < 0.6 * home,
+        "from the model {model} mm, from the home {home} mm"
+    );
+    let e = fails(
+        p,
+        &["run", "--preset", "explauto50-memory", "--set", "start=\"model\"", "-q"],
+    );
     assert!(e.contains("a start LLM needs the LLM, not the sample memory"), "{e}");
     let e = fails(p, &["run", "--set", "start=\"urdf\"", "-q"]);
     assert!(e.contains("start") && e.contains("home") && e.contains("model"), "{e}");
+}
+
+#[test]
+fn bench_on_a_robot_prints_the_truth_the_report_and_the_baselines() {
+    let tmp = tempfile::tempdir().unwrap();
+    let p = tmp.path();
+    init(p);
+    let out = ok(
+        p,
+        &[
+            "bench",
+            "arm6.toml",
+            "--reps",
+            "2",
+            "--set",
+            "schedule.epochs=40",
+            "--set",
+            "body.noise_sigma=0.0025",
+            "--robot",
+            &format!("model?{PERTURB}"),
+        ],
+    );
+    let row = out.lines().filter(|l| l.starts_with("| arm6 |")).nth(1).expect(&out);
+    let cells: Vec<&str> = row.split('|').map(str::trim).collect();
+    let (truth, report) = (cells[3].parse::<f64>().unwrap(), cells[5].parse::<f64>().unwrap());
+    assert!(truth < 10.0 && (report - truth).abs() < 0.2 * truth, "{row}");
+    assert!(
+        cells[7].starts_with("92.3"),
+        "the URDF's IK misses by the marker: {row}"
+    );
+    // A rigid robot's errors are geometric: the calibration baseline nails them.
+    assert!(cells[8].parse::<f64>().unwrap() < 1.0, "{row}");
 }

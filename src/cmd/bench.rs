@@ -7,7 +7,7 @@ use std::path::Path;
 use anyhow::{bail, Context, Result};
 use clap::Args;
 
-use goalbabble_lab::bench::{robot_row, robot_table, row, table};
+use goalbabble_lab::bench::{recorded_reps, robot_row, robot_table, row, table};
 use goalbabble_lab::config::{self, PRESETS};
 use goalbabble_lab::{run_reps, Prepared};
 
@@ -63,8 +63,22 @@ pub fn bench(args: BenchArgs) -> Result<()> {
             "bench: {case}, {} repetitions on seed {}",
             args.runs.reps, args.runs.seed
         );
-        let outcomes =
-            run_reps(&prepared, args.runs.seed, &reps, &|_, _| {}).with_context(|| format!("case {case}"))?;
+        let base_dir = if is_preset {
+            Path::new(".")
+        } else {
+            Path::new(case).parent().unwrap_or(Path::new("."))
+        };
+        let chain = prepared
+            .config
+            .robot
+            .as_ref()
+            .and(prepared.config.raw.body.chain(base_dir));
+        let outcomes = if chain.is_some() {
+            recorded_reps(&prepared, args.runs.seed, &reps)
+        } else {
+            run_reps(&prepared, args.runs.seed, &reps, &|_, _| {})
+        }
+        .with_context(|| format!("case {case}"))?;
         let name = if is_preset {
             case.clone()
         } else {
@@ -72,7 +86,7 @@ pub fn bench(args: BenchArgs) -> Result<()> {
                 .file_stem()
                 .map_or(case.clone(), |s| s.to_string_lossy().into_owned())
         };
-        robot_rows.extend(robot_row(&name, &prepared, &outcomes));
+        robot_rows.extend(robot_row(&name, &prepared, &outcomes, chain.as_ref()));
         rows.push(row(&name, &outcomes));
     }
     let text = format!(
@@ -84,7 +98,7 @@ pub fn bench(args: BenchArgs) -> Result<()> {
         text
     } else {
         format!(
-            "{text}\nOn the robot ({}): test RMSE (mm) of the learned inverse executed on it without noise (the truth), and as the runs reported it (noise removed); the model's own numerical IK from the home executed on the robot; evaluation movements as a share of all. The table above is on the model.\n\n{}",
+            "{text}\nOn the robot ({}): test RMSE (mm) of the learned inverse executed on it without noise (the truth), and as the runs reported it (noise removed); the model's own numerical IK from the home executed on the robot; the calibration baseline (the nominal chain's joint origins and tail fitted to each repetition's learning samples by least squares, its IK executed on the robot; median); evaluation movements as a share of all. The table above is on the model.\n\n{}",
             args.robot.as_deref().unwrap_or_default(),
             robot_table(&robot_rows)
         )

@@ -4,6 +4,9 @@
 //! samples, the samples until the mean falls below 10 and 5 mm, the test RMSE's median and worst
 //! repetition, and the collapses the guard detected.
 
+use goalbabble::body::{Body, Kinematics};
+use rayon::prelude::*;
+
 use crate::run::RepOutcome;
 use crate::stats::{epoch_stats, median, samples_to};
 
@@ -128,13 +131,22 @@ pub struct RobotBenchRow {
     pub model_ik: f64,
     /// Targets the model's IK solved.
     pub model_ik_solved: usize,
+    /// The calibration baseline: the nominal chain fitted to each repetition's learning samples,
+    /// its IK from the home executed on the robot; the median test RMSE over the repetitions (m).
+    /// `None` for a body that is no 3-D chain.
+    pub calibrated_ik: Option<f64>,
     /// Mean share of evaluation movements.
     pub eval_share: f64,
 }
 
 /// The figures of `outcomes` on the `[robot]` of `prepared` (`None` without one, or when a
 /// repetition has no test on the robot).
-pub fn robot_row(name: &str, prepared: &crate::Prepared, outcomes: &[RepOutcome]) -> Option<RobotBenchRow> {
+pub fn robot_row(
+    name: &str,
+    prepared: &crate::Prepared,
+    outcomes: &[RepOutcome],
+    chain: Option<&goalbabble::body::chain::SerialChain>,
+) -> Option<RobotBenchRow> {
     let robot = prepared.config.robot.as_ref()?;
     let mut truths = Vec::new();
     let mut reports = Vec::new();
@@ -147,15 +159,17 @@ pub fn robot_row(name: &str, prepared: &crate::Prepared, outcomes: &[RepOutcome]
         shares.push(crate::files::robot::RobotFigures::of(r, o.result.samples).eval_share);
     }
     let model = prepared.config.body.model.as_ref();
-    let search = goalbabble::body::ik::ReachSearch::default();
-    let mut errors = Vec::new();
-    let mut x = vec![0.0; model.n()];
-    for t in prepared.test.iter() {
-        if let Some(q) = goalbabble::body::ik::solve_from(model, t, prepared.homes[0].q.clone(), &search) {
-            robot.model.fk_unchecked(&q, &mut x);
-            errors.push(goalbabble::distance(&x, t));
-        }
-    }
+    let errors = ik_on_robot(prepared, model, robot.model.as_ref());
+    let calibrated_ik = chain.map(|c| {
+        let per_rep: Vec<f64> = outcomes
+            .par_iter()
+            .map(|o| match crate::calibrate::calibrate(c, &o.result.observed) {
+                Some(cal) => goalbabble::eval::rmse(&ik_on_robot(prepared, &cal.chain, robot.model.as_ref())),
+                None => goalbabble::eval::rmse(&errors),
+            })
+            .collect();
+        median(&per_rep)
+    });
     Some(RobotBenchRow {
         name: name.into(),
         reps: outcomes.len(),
@@ -169,19 +183,55 @@ pub fn robot_row(name: &str, prepared: &crate::Prepared, outcomes: &[RepOutcome]
             .fold(0.0, f64::max),
         model_ik: goalbabble::eval::rmse(&errors),
         model_ik_solved: errors.len(),
+        calibrated_ik,
         eval_share: shares.iter().sum::<f64>() / shares.len().max(1) as f64,
     })
 }
 
+/// The errors on the robot of `model`'s numerical IK from the home, one per test target it
+/// solves on `model` (m).
+fn ik_on_robot(prepared: &crate::Prepared, model: &dyn Kinematics, robot: &dyn Kinematics) -> Vec<f64> {
+    let search = goalbabble::body::ik::ReachSearch::default();
+    let mut x = vec![0.0; model.n()];
+    prepared
+        .test
+        .iter()
+        .filter_map(|t| {
+            let q = goalbabble::body::ik::solve_from(model, t, prepared.homes[0].q.clone(), &search)?;
+            robot.fk_unchecked(&q, &mut x);
+            Some(goalbabble::distance(&x, t))
+        })
+        .collect()
+}
+
+/// Repetitions as [`crate::run_reps`] runs them, each keeping its learning samples
+/// ([`crate::Run::record_samples`]) for the calibration baseline.
+pub fn recorded_reps(prepared: &crate::Prepared, seed: u64, reps: &[u64]) -> Result<Vec<RepOutcome>, crate::RunError> {
+    reps.par_iter()
+        .map(|&rep| {
+            let start = std::time::Instant::now();
+            let mut body = crate::run::sim_body(prepared, seed, rep)?;
+            let mut run = crate::Run::new(prepared, seed, rep, body.limits())?;
+            run.record_samples();
+            crate::drive(&mut run, &mut body, &mut crate::run::OnEpoch(|_| {}))?;
+            Ok(RepOutcome {
+                rep,
+                result: run.finish(),
+                wall_s: start.elapsed().as_secs_f64(),
+            })
+        })
+        .collect()
+}
+
 /// The header of [`robot_table`].
-pub const ROBOT_HEADER: &str = "| case | reps | on the robot: truth median | worst | reported median | worst report error | the model's own IK on the robot | evaluation share |";
+pub const ROBOT_HEADER: &str = "| case | reps | on the robot: truth median | worst | reported median | worst report error | the model's own IK on the robot | calibrated IK on the robot | evaluation share |";
 
 /// A Markdown table of [`RobotBenchRow`]s, figures in mm.
 pub fn robot_table(rows: &[RobotBenchRow]) -> String {
-    let mut out = format!("{ROBOT_HEADER}\n|---|---|---|---|---|---|---|---|\n");
+    let mut out = format!("{ROBOT_HEADER}\n|---|---|---|---|---|---|---|---|---|\n");
     for r in rows {
         out.push_str(&format!(
-            "| {} | {} | {:.1} | {:.1} | {:.1} | {:.0} % | {:.1} ({} targets) | {:.1} % |\n",
+            "| {} | {} | {:.1} | {:.1} | {:.1} | {:.0} % | {:.1} ({} targets) | {} | {:.1} % |\n",
             r.name,
             r.reps,
             1e3 * r.truth_median,
@@ -190,6 +240,7 @@ pub fn robot_table(rows: &[RobotBenchRow]) -> String {
             100.0 * r.report_error_worst,
             1e3 * r.model_ik,
             r.model_ik_solved,
+            r.calibrated_ik.map_or("–".to_string(), |v| format!("{:.1}", 1e3 * v)),
             100.0 * r.eval_share
         ));
     }

@@ -80,6 +80,41 @@ pub struct Run<'p> {
     stopped: Option<String>,
     weight_sum: f64,
     robot: Option<RobotRecord>,
+    record: Option<Vec<(Vec<f64>, Vec<f64>)>>,
+}
+
+/// A body whose every executed command and observed position is kept (`Run::record_samples`).
+struct Tap<'a> {
+    inner: &'a mut dyn Body,
+    last: Option<(Vec<f64>, Vec<f64>)>,
+}
+
+impl Body for Tap<'_> {
+    fn m(&self) -> usize {
+        self.inner.m()
+    }
+    fn n(&self) -> usize {
+        self.inner.n()
+    }
+    fn limits(&self) -> &JointLimits {
+        self.inner.limits()
+    }
+    fn execute(&mut self, q: &[f64], x: &mut [f64]) -> Result<(), BodyError> {
+        self.inner.execute(q, x)?;
+        let mut qc = q.to_vec();
+        self.inner.limits().clip(&mut qc);
+        self.last = Some((qc, x.to_vec()));
+        Ok(())
+    }
+    fn kinematics(&self) -> Option<&dyn Kinematics> {
+        self.inner.kinematics()
+    }
+    fn observation_noise(&self) -> f64 {
+        self.inner.observation_noise()
+    }
+    fn noise_stream(&self) -> Option<&Rng> {
+        self.inner.noise_stream()
+    }
 }
 
 impl<'p> Run<'p> {
@@ -97,7 +132,14 @@ impl<'p> Run<'p> {
             stopped: None,
             weight_sum: 0.0,
             robot: None,
+            record: None,
         })
+    }
+
+    /// Keeps every learning sample `(q, x⁺)` from now on, for [`RunResult::observed`] (a
+    /// calibration baseline fits them); evaluation movements are not kept.
+    pub fn record_samples(&mut self) {
+        self.record.get_or_insert_with(Vec::new);
     }
 
     /// Continues a run of `prepared` from its saved state, after checking that the state is one of
@@ -139,6 +181,7 @@ impl<'p> Run<'p> {
             stopped: state.stopped,
             weight_sum: state.weight_sum,
             robot: state.robot,
+            record: None,
         })
     }
 
@@ -217,7 +260,23 @@ impl<'p> Run<'p> {
                 if stop() {
                     return Advance::Interrupted;
                 }
-                match self.babbler.step(body) {
+                let step = match self.record.as_mut() {
+                    None => self.babbler.step(body),
+                    Some(kept) => {
+                        let mut tap = Tap {
+                            inner: &mut *body,
+                            last: None,
+                        };
+                        let step = self.babbler.step(&mut tap);
+                        if let (Ok(o), Some(sample)) = (&step, tap.last) {
+                            if o.learned {
+                                kept.push(sample);
+                            }
+                        }
+                        step
+                    }
+                };
+                match step {
                     Ok(o) => {
                         self.weight_sum += o.weight;
                         if o.epoch_ended {
@@ -448,6 +507,7 @@ impl<'p> Run<'p> {
             stopped: self.stopped,
             interest: self.interest,
             robot: self.robot,
+            observed: self.record.unwrap_or_default(),
         }
     }
 }
@@ -477,6 +537,8 @@ pub struct RunResult {
     pub oarbf: Option<OarbfOutcome>,
     /// What the run measured on its robot, when it learned on one that is not the model.
     pub robot: Option<RobotRecord>,
+    /// Every learning sample `(q, x⁺)`, when [`Run::record_samples`] asked for them.
+    pub observed: Vec<(Vec<f64>, Vec<f64>)>,
 }
 
 impl RunResult {

@@ -142,6 +142,30 @@ impl std::fmt::Debug for BodySpec {
 }
 
 impl RawBody {
+    /// The serial chain of a URDF body with all three coordinates, or of Baxter, for a
+    /// calibration ([`crate::calibrate`]); `None` for other bodies or an unreadable file.
+    pub fn chain(&self, base_dir: &Path) -> Option<goalbabble::body::chain::SerialChain> {
+        match self {
+            RawBody::Urdf {
+                path,
+                end_link,
+                tool,
+                axes: None,
+                ..
+            } => {
+                let full = if path.is_absolute() {
+                    path.clone()
+                } else {
+                    base_dir.join(path)
+                };
+                let text = std::fs::read_to_string(&full).ok()?;
+                goalbabble::body::urdf::chain_from_urdf(&text, &full.display().to_string(), end_link, *tool).ok()
+            }
+            RawBody::BaxterLeft { .. } => Some(goalbabble::body::chain::baxter_left()),
+            _ => None,
+        }
+    }
+
     /// Checks the description and builds the model; `base_dir` resolves a relative URDF path.
     pub fn build(&self, base_dir: &Path) -> Result<BodySpec, ConfigError> {
         self.build_perturbed(base_dir, &Perturbation::default())

@@ -250,6 +250,31 @@ impl SerialChain {
         out
     }
 
+    /// Parameters of [`SerialChain::with_errors`]: six per moving joint, three for the tail.
+    pub fn error_params(&self) -> usize {
+        6 * self.joints.len() + 3
+    }
+
+    /// The chain with small geometric errors `p` ([`SerialChain::error_params`] values): per
+    /// moving joint, its origin translation moved by `p[6j..6j+3]` and its rotation turned by
+    /// `R(p[6j+3], p[6j+4], p[6j+5])` (roll, pitch, yaw); the tail (end link and tool) moved by
+    /// the last three, in the last moving joint's frame. What a calibration fits; `p = 0` is the
+    /// chain itself. `None` for the wrong number of values.
+    pub fn with_errors(&self, p: &[f64]) -> Option<SerialChain> {
+        if p.len() != self.error_params() {
+            return None;
+        }
+        let mut out = self.clone();
+        for (j, joint) in out.joints.iter_mut().enumerate() {
+            let e = &p[6 * j..6 * j + 6];
+            joint.trans += Vector3::new(e[0], e[1], e[2]);
+            joint.rot *= Rotation3::from_euler_angles(e[3], e[4], e[5]).matrix();
+        }
+        let t = &p[p.len() - 3..];
+        out.tail += Vector3::new(t[0], t[1], t[2]);
+        Some(out)
+    }
+
     /// Orientation of the end link relative to the last moving joint's frame (for tests and tools).
     pub fn tail_rotation(&self) -> &Matrix3<f64> {
         &self.tail_rot
