@@ -228,6 +228,17 @@ class GoalBabbler:
             self.step(robot)
         return self.samples
 
+    def evaluate(self, robot: Callable[[np.ndarray], Any], which: str = "test") -> Dict[str, Any]:
+        """The learned inverse executed on ``robot`` (``q -> x``, or ``None`` to refuse) for the
+        ``"train"``, ``"test"`` or ``"goals"`` targets, as ``goalbabble run`` evaluates on a robot
+        (docs/robot.md): the home observed 10 times, then each target's posture 3 times, an outlier
+        rejected. Returns ``rmse_m`` (the observation noise removed in quadrature, the figure to
+        read as the robot's accuracy), ``observed_rmse_m``, ``max_observed_m``, ``noise_sigma_m``
+        (estimated from the repeats), ``home_offset_m`` (the robot's hand at home from the model's),
+        ``targets`` (scored), ``lost``, ``movements``, ``observations`` and ``outliers``. Nothing is
+        learned. An exception from ``robot`` propagates."""
+        return self._b.evaluate(robot, which)
+
     def end_epoch(self) -> None:
         """Ends the epoch in progress now (replay, the guard's check); epochs end by themselves."""
         self._b.end_epoch()

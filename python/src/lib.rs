@@ -106,6 +106,76 @@ fn observation<'py>(py: Python<'py>, o: &Observation) -> PyResult<Bound<'py, PyD
     Ok(d)
 }
 
+/// A Python callable `q -> x` (or `None`: refused) as a [`goalbabble::body::Body`]; an exception
+/// it raises is kept and raised again once the evaluation has stopped.
+struct PyRobot<'py> {
+    f: Bound<'py, PyAny>,
+    limits: goalbabble::body::JointLimits,
+    n: usize,
+    error: Option<PyErr>,
+}
+
+impl goalbabble::body::Body for PyRobot<'_> {
+    fn m(&self) -> usize {
+        self.limits.m()
+    }
+    fn n(&self) -> usize {
+        self.n
+    }
+    fn limits(&self) -> &goalbabble::body::JointLimits {
+        &self.limits
+    }
+    fn execute(&mut self, q: &[f64], x: &mut [f64]) -> Result<(), goalbabble::BodyError> {
+        let mut qc = q.to_vec();
+        self.limits.clip(&mut qc);
+        let py = self.f.py();
+        let out = self.f.call1((PyArray1::from_vec(py, qc),)).and_then(|o| {
+            if o.is_none() {
+                Ok(None)
+            } else {
+                o.extract::<Vec<f64>>().map(Some)
+            }
+        });
+        match out {
+            Err(e) => {
+                let message = e.to_string();
+                self.error = Some(e);
+                Err(goalbabble::BodyError::Lost(message))
+            }
+            Ok(None) => Err(goalbabble::BodyError::Refused("the robot returned None".into())),
+            Ok(Some(v)) if v.len() != self.n => Err(goalbabble::BodyError::Failed(format!(
+                "the robot returned {} values, but the task has {}",
+                v.len(),
+                self.n
+            ))),
+            Ok(Some(v)) => {
+                x.copy_from_slice(&v);
+                Ok(())
+            }
+        }
+    }
+    fn kinematics(&self) -> Option<&dyn goalbabble::body::Kinematics> {
+        None
+    }
+    fn observation_noise(&self) -> f64 {
+        0.0
+    }
+}
+
+impl Babbler {
+    fn target_set(&self, py: Python<'_>, which: &str) -> PyResult<&goalbabble::goal::Targets> {
+        match which {
+            "train" => Ok(&self.prepared.train),
+            "test" => Ok(&self.prepared.test),
+            "goals" => Ok(&self.prepared.goals),
+            _ => Err(input_error(
+                py,
+                format!("which should be train, test or goals, but is {which:?}"),
+            )),
+        }
+    }
+}
+
 /// The native babbler: a checked config, its target sets and a `GoalBabbler`.
 #[pyclass(module = "goalbabble._native", unsendable)]
 struct Babbler {
@@ -254,18 +324,62 @@ impl Babbler {
         serde_json::to_string(&self.prepared.config.raw).map_err(|e| input_error(py, e))
     }
 
-    fn targets<'py>(&self, py: Python<'py>, which: &str) -> PyResult<Bound<'py, PyArray2<f64>>> {
-        let t = match which {
-            "train" => &self.prepared.train,
-            "test" => &self.prepared.test,
-            "goals" => &self.prepared.goals,
-            _ => {
-                return Err(input_error(
-                    py,
-                    format!("which should be train, test or goals, but is {which:?}"),
-                ))
-            }
+    /// The inverse estimate executed on `robot` (a callable `q -> x`, or `None` to refuse) for the
+    /// `which` targets, as a run evaluates on a robot (`goalbabble_lab::on_robot`): the home
+    /// observed 10 times, then each target's posture 3 times; the RMSE as observed and with the
+    /// noise removed.
+    fn evaluate<'py>(&self, py: Python<'py>, robot: Bound<'py, PyAny>, which: &str) -> PyResult<Bound<'py, PyDict>> {
+        let targets = self.target_set(py, which)?.clone();
+        let cfg = &self.prepared.config;
+        let mut body = PyRobot {
+            f: robot,
+            limits: self.babbler.params().limits.clone(),
+            n: self.babbler.n(),
+            error: None,
         };
+        let home = &self.prepared.homes[0];
+        let result = goalbabble_lab::on_robot::start(&mut body, &home.q, &home.x, cfg.plausible_distance).and_then(
+            |mut record| {
+                let set = goalbabble_lab::on_robot::evaluate(
+                    &mut record,
+                    self.babbler.estimate(),
+                    &targets,
+                    &mut body,
+                    cfg.plausible_distance,
+                )?;
+                Ok((record, set))
+            },
+        );
+        if let Some(e) = body.error.take() {
+            return Err(e);
+        }
+        let (record, set) = result.map_err(|e| error(py, "RobotError", e.to_string()))?;
+        if set.targets == 0 {
+            return Err(error(
+                py,
+                "RobotError",
+                format!(
+                    "none of the {} targets could be observed on the robot (every observation refused or lost)",
+                    targets.len()
+                ),
+            ));
+        }
+        let d = PyDict::new(py);
+        d.set_item("targets", set.targets)?;
+        d.set_item("lost", set.lost)?;
+        d.set_item("rmse_m", set.rmse_m)?;
+        d.set_item("observed_rmse_m", set.observed_rmse_m)?;
+        d.set_item("max_observed_m", set.max_observed_m)?;
+        d.set_item("noise_sigma_m", record.noise_sigma())?;
+        d.set_item("home_offset_m", record.home_offset())?;
+        d.set_item("movements", record.movements)?;
+        d.set_item("observations", record.observations)?;
+        d.set_item("outliers", record.outliers)?;
+        Ok(d)
+    }
+
+    fn targets<'py>(&self, py: Python<'py>, which: &str) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        let t = self.target_set(py, which)?;
         let flat: Vec<f64> = t.iter().flatten().copied().collect();
         PyArray1::from_vec(py, flat).reshape([t.len(), t.n()])
     }

@@ -232,3 +232,32 @@ def test_init_config_agb_writes_two_homes_on_different_branches(tmp_path):
     assert first[1] * second[1] < 0, "the elbow flipped"
     with pytest.raises(gb.ConfigError, match="--second-home has 2 values"):
         gb.init_config(f"urdf:{urdf}#tool", second_home=[0.1, 0.2], directory=tmp_path)
+
+
+def test_evaluate_on_a_robot_reports_its_accuracy_with_the_noise_removed():
+    b = gb.GoalBabbler(preset="planar10", seed=3)
+    arm = PlanarArm(b.config["body"])
+    b.babble(arm, 3000)
+    rng = np.random.default_rng(5)
+
+    def noisy(q):
+        return np.add(arm(q), rng.normal(0.0, 0.003, 2))
+
+    r = b.evaluate(noisy)
+    targets = b.targets("test")
+    truth = np.sqrt(np.mean([np.sum(np.square(np.subtract(arm(q), t))) for q, t in zip(b.inverse(targets), targets)]))
+    assert abs(r["rmse_m"] - truth) < 0.15 * truth, (r, truth)
+    assert r["observed_rmse_m"] > r["rmse_m"]
+    assert abs(r["noise_sigma_m"] - 0.003) < 0.0005, r
+    assert r["targets"] == len(targets) and r["movements"] == len(targets) + 1 and r["lost"] == 0
+    assert b.samples == 3000, "nothing is learned"
+    with pytest.raises(gb.RobotError, match="none of the 100 targets could be observed"):
+        b.evaluate(lambda q: None)
+
+    def broken(q):
+        raise ValueError("the camera is unplugged")
+
+    with pytest.raises(ValueError, match="the camera is unplugged"):
+        b.evaluate(broken)
+    with pytest.raises(gb.InputError, match="which should be train, test or goals"):
+        b.evaluate(arm, "validation")

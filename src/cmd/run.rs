@@ -329,6 +329,10 @@ fn print_robot(r: &RobotRecord, samples: u64) {
     };
     let sigma = mm(f.noise_sigma_m);
     match &f.test {
+        Some(t) if t.targets == 0 => println!(
+            "  on the robot: none of the {} test targets could be observed (every observation refused or lost)",
+            t.lost
+        ),
         Some(t) => println!(
             "  on the robot: test RMSE {:.1} mm with the observation noise (σ ≈ {sigma:.1} mm) removed, {:.1} mm as observed, on {} test targets{}{}",
             mm(t.rmse_m),
