@@ -101,8 +101,11 @@ pub struct RobotRecord {
 }
 
 impl RobotRecord {
-    /// Observations of every evaluated posture: enough to estimate the noise and halve its
-    /// share of the squared error, at a third of the commands a fourth would add.
+    /// Observations of every evaluated posture: they estimate the noise and divide its share of
+    /// the squared error by 3. Five instead brought the worst repetition's report error on three
+    /// mismatched arms from 13 / 12 / 12 % to 7 / 12 / 10 % of the truth (docs/results.md, "A
+    /// robot that is not its model"), for two more commands per posture: the rest is the sampling
+    /// of 100 targets.
     pub const REPEATS: usize = 3;
     /// Observations at home before learning, for the noise estimate and the home's offset.
     pub const HOME_REPEATS: usize = 10;
