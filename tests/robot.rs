@@ -334,3 +334,39 @@ fn bench_on_a_robot_prints_the_truth_the_report_and_the_baselines() {
     // A rigid robot's errors are geometric: the calibration baseline nails them.
     assert!(cells[8].parse::<f64>().unwrap() < 1.0, "{row}");
 }
+
+#[test]
+fn a_run_on_a_faulty_robot_cut_short_and_resumed_writes_the_same_files() {
+    let tmp = tempfile::tempdir().unwrap();
+    let p = tmp.path();
+    init(p);
+    let robot = format!("model?{PERTURB}&outliers=0.01&dropped=0.02");
+    let run = |out: &str, extra: &[&str]| {
+        let args = [
+            &[
+                "run",
+                "arm6.toml",
+                "--set",
+                "schedule.epochs=30",
+                "--set",
+                "body.noise_sigma=0.0025",
+                "--robot",
+                &robot,
+                "--out",
+                out,
+                "-q",
+                "--no-plots",
+            ][..],
+            extra,
+        ]
+        .concat();
+        ok(p, &args)
+    };
+    run("whole", &[]);
+    run("part", &["--max-samples", "1234"]);
+    assert!(!p.join("part/robot.csv").exists());
+    ok(p, &["resume", "part", "-q", "--no-plots"]);
+    for f in ["model.json", "epochs.csv", "robot.csv", "test_targets.csv"] {
+        assert_eq!(read(p.join("part").join(f)), read(p.join("whole").join(f)), "{f}");
+    }
+}
