@@ -371,6 +371,12 @@ fn print_robot(r: &RobotRecord, samples: u64) {
 
 /// The home as the robot shows it, at the start of a run on a robot.
 fn home_note(r: &RobotRecord) -> String {
+    if r.received == 0 {
+        return format!(
+            "robot: its hand at home could not be observed ({} observations refused or lost); the figures on the robot come from the targets alone",
+            RobotRecord::HOME_REPEATS
+        );
+    }
     let (offset, sigma) = (r.home_offset(), r.noise_sigma());
     let n = r.home_model.len() as f64;
     let mut note = format!(
