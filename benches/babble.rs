@@ -44,7 +44,7 @@ impl Rig {
 }
 
 fn benches(c: &mut Criterion) {
-    // The paper's scheme (the configuration recorded before issue 13), then goalbabble's defaults.
+    // The paper's scheme (the configuration recorded before goalbabble's own defaults), then goalbabble's defaults.
     let mut rig = Rig::new("planar10-paper", &[], 50_000);
     let k = rig.babbler.llm().prototypes();
     c.bench_function(&format!("babble step, 10R, paper's scheme, {k} prototypes"), |b| {

@@ -56,7 +56,7 @@ fn agb_reaches_the_test_targets_from_both_homes_consistently() {
 /// Measured 13–22 mm on these seeds (the paper: 9 mm).
 const RMSE_BOUND: f64 = 0.03;
 
-/// Baxter AGB (issue 5): what holds on 8 fixed repetitions, not the paper's figures. The tuned
+/// Baxter AGB: what holds on 8 fixed repetitions, not the paper's figures. The tuned
 /// preset's OARBF reaches the test targets from both homes to a median RMSE well under the paper
 /// parameters', and keeps the two phases' solutions apart more often.
 #[test]
@@ -102,11 +102,11 @@ fn baxter_agb_tuned_beats_the_paper_parameters() {
     assert!(tuned_cons > paper_cons + 0.1, "{tuned_cons} vs {paper_cons}");
 }
 
-/// Issue 14: goalbabble's associative network (preset planar10-agb-default: local linear outputs,
+/// goalbabble's associative network (preset planar10-agb-default: local linear outputs,
 /// its own growth, centres that follow the samples, at most 100 neurons, Newton queries, one
 /// replay pass, recycling at the full budget, a share of the network's error in the local fits,
 /// under goalbabble's LLM and exploration) on the 10R arm, repetitions 0–7 of seed 1, against
-/// issue 14's target: ≤ 10 mm mean validation RMSE, a spread ≤ 2.5 mm, ≤ 100 neurons, ≥ 99 %
+/// the target: ≤ 10 mm mean validation RMSE, a spread ≤ 2.5 mm, ≤ 100 neurons, ≥ 99 %
 /// consistent (measured 8.4 ± 1.7 mm, 7.0–12.2, 100 neurons each, 99.97 % consistent, lowest
 /// 99.8 %; the paper's network on the same runs: 18 mm with about 500 neurons). The comparisons
 /// below run repetitions 0–3 (measured 9.1 mm there). Under the paper's LLM and exploration
@@ -149,7 +149,7 @@ fn goalbabbles_network_is_accurate_with_a_hundred_neurons_and_judged_every_epoch
         "planar10-agb-default: validation {all_vals:?}, neurons {neurons:?}; without recycling {follow_vals:?}, {follow_neurons:?}; fixed centres {fixed_vals:?}, {fixed_neurons:?}; the paper's LLM {paper_vals:?}"
     );
     let total = |v: &[usize]| v.iter().sum::<usize>();
-    // Issue 14's target on repetitions 0–7.
+    // The target on repetitions 0–7.
     let m = mean(&all_vals);
     let std = (all_vals.iter().map(|v| (v - m) * (v - m)).sum::<f64>() / (all_vals.len() - 1) as f64).sqrt();
     assert!(m < 0.010, "mean validation RMSE {m} m: {all_vals:?}");
@@ -213,7 +213,7 @@ fn goalbabbles_network_is_accurate_with_a_hundred_neurons_and_judged_every_epoch
     }
 }
 
-/// Issue 14: Baxter AGB from the paper's two homes with its budget (5 epochs of 1 000 samples per
+/// Baxter AGB from the paper's two homes with its budget (5 epochs of 1 000 samples per
 /// phase, replay), goalbabble's network and goal choice exactly as the 10R interest row's
 /// (baxter-agb-default: planar10-agb-interest-default's `[oarbf]` and selector, without the size
 /// budget), 8 repetitions on seed 11: every query of every repetition in its home's branch (20
@@ -246,7 +246,7 @@ fn baxter_agb_default_reaches_the_papers_accuracy_from_both_homes() {
     }
 }
 
-/// Issue 14: interest-driven AGB (planar10-agb-interest-default) no longer stalls at the second
+/// Interest-driven AGB (planar10-agb-interest-default) no longer stalls at the second
 /// home, with or without the uniformly random goals it mixes in (`selector.p_random = 0.5`; 0 is
 /// the paper's pure interest). Repetitions 0–6 of seed 11. While the fresh LLM there still learned
 /// the move from the first phase's branch (until 2026-12-19), the pure interest's second LLM
@@ -268,13 +268,13 @@ fn interest_driven_agb_does_not_stall_at_the_second_home() {
         let mean = v.iter().sum::<f64>() / v.len() as f64;
         let std = (v.iter().map(|e| (e - mean) * (e - mean)).sum::<f64>() / (v.len() - 1) as f64).sqrt();
         assert!(v.iter().all(|e| *e < 0.012), "{name}: a repetition stalled: {v:?}");
-        // Issue 14's target: ≤ 10 mm, a spread ≤ 2.5 mm (measured 0.5 / 0.7 mm).
+        // The target: ≤ 10 mm, a spread ≤ 2.5 mm (measured 0.5 / 0.7 mm).
         assert!(mean < 0.009, "{name}: mean {mean} m");
         assert!(std < 0.0025, "{name}: spread {std} m: {v:?}");
     }
 }
 
-/// Issue 14, item 2: the same network on two more arms, each from two homes a shoulder flip apart
+/// The same network on two more arms, each from two homes a shoulder flip apart
 /// (`init`'s config with the paper's Baxter setup and baxter-agb-default's `[oarbf]` and goal
 /// choice, w_eff capped at 2 as on Baxter): the KUKA iiwa (tests/urdf/real/kuka_iiwa-agb.toml) and
 /// the Franka Panda (panda-agb.toml), 4 repetitions of seed 7 each: every query in its home's

@@ -1,4 +1,4 @@
-//! Issue 13's learning outcomes on fixed seeds (none of them the tuning seed 7): goalbabble's
+//! The learning outcomes of goalbabble's defaults on fixed seeds (none of them the tuning seed 7): goalbabble's
 //! defaults (preset planar10) on the 10R arm; the same arm scaled by 0.3 and 3 learns to the same
 //! error relative to its size; a URDF arm from `init`; a run whose sensor goes wrong for a while is
 //! caught by the collapse guard and recovers. docs/results.md, "Faster learning", has the figures.

@@ -1,4 +1,4 @@
-//! The learner embedded in someone's own robot loop (issue 11): `examples/pull_loop.rs` drives the
+//! The learner embedded in someone's own robot loop: `examples/pull_loop.rs` drives the
 //! 10R arm through the pull API; the same run through `GoalBabbler::step` on a simulated body and
 //! through the CLI's `run --preset planar10-paper` (the paper's scheme) writes the same model.json, byte for byte; a babbler
 //! saved at random samples and restored continues identically.

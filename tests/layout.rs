@@ -1,4 +1,4 @@
-//! The workspace's layout (issue 11): the learning core depends on none of the CLI's or the
+//! The workspace's layout: the learning core depends on none of the CLI's or the
 //! figures' crates, and no module of any crate imports a module that imports it back.
 
 use std::collections::{BTreeMap, BTreeSet};

@@ -158,7 +158,7 @@ mod tests {
         assert!(experiment("nope").is_none());
     }
 
-    /// Issue 14, item 2: Baxter's AGB row runs the 10R interest row's network and goal choice,
+    /// Baxter's AGB row runs the 10R interest row's network and goal choice,
     /// all but its size budget (docs/design.md §14); replay is the experiments' own.
     #[test]
     fn baxters_agb_row_shares_the_10r_interest_rows_network_and_goal_choice() {
