@@ -36,6 +36,26 @@ fn mm(v: &serde_json::Value) -> f64 {
     1e3 * v.as_f64().unwrap_or_else(|| panic!("{v} is not a number"))
 }
 
+/// `goalbabble run arm6.toml` for `epochs` epochs with 2.5 mm noise on `robot` into `out`, no
+/// figures, then `extra`; its stdout.
+fn run_arm6(p: &Path, epochs: usize, robot: &str, out: &str, extra: &[&str]) -> String {
+    let epochs = format!("schedule.epochs={epochs}");
+    let args = [
+        "run",
+        "arm6.toml",
+        "--set",
+        &epochs,
+        "--set",
+        "body.noise_sigma=0.0025",
+        "--robot",
+        robot,
+        "--out",
+        out,
+        "--no-plots",
+    ];
+    ok(p, &[&args[..], extra].concat())
+}
+
 /// The test targets of a run's folder as a plain CSV of positions, for `reach --targets`.
 fn targets(dir: &Path) -> String {
     let text = read(dir.join("test_targets.csv"));
@@ -63,22 +83,7 @@ fn in_process_the_report_is_the_robot_s_truth_and_the_model_figures_say_where_th
     let tmp = tempfile::tempdir().unwrap();
     let p = tmp.path();
     init(p);
-    let stdout = ok(
-        p,
-        &[
-            "run",
-            "arm6.toml",
-            "--set",
-            "schedule.epochs=60",
-            "--set",
-            "body.noise_sigma=0.0025",
-            "--robot",
-            &format!("model?{PERTURB}"),
-            "--out",
-            "r",
-            "--no-plots",
-        ],
-    );
+    let stdout = run_arm6(p, 60, &format!("model?{PERTURB}"), "r", &[]);
     let s = summary(&p.join("r"));
     let robot = &s["robot"];
     let (report, truth) = (mm(&robot["test"]["rmse_m"]), mm(&robot["test"]["true_rmse_m"]));
@@ -266,25 +271,8 @@ fn a_start_from_the_model_reaches_the_robot_sooner_than_a_start_from_the_home() 
     let p = tmp.path();
     init(p);
     let truth = |start: &str, out: &str| {
-        ok(
-            p,
-            &[
-                "run",
-                "arm6.toml",
-                "--set",
-                "schedule.epochs=5",
-                "--set",
-                "body.noise_sigma=0.0025",
-                "--set",
-                &format!("start=\"{start}\""),
-                "--robot",
-                &format!("model?{PERTURB}"),
-                "--out",
-                out,
-                "--no-plots",
-                "-q",
-            ],
-        );
+        let start = format!("start=\"{start}\"");
+        run_arm6(p, 5, &format!("model?{PERTURB}"), out, &["--set", &start, "-q"]);
         mm(&summary(&p.join(out))["robot"]["test"]["true_rmse_m"])
     };
     // 500 samples on the robot 10 cm and 1 cm / 1° off its model: measured 11.8 mm from the
@@ -341,27 +329,7 @@ fn a_run_on_a_faulty_robot_cut_short_and_resumed_writes_the_same_files() {
     let p = tmp.path();
     init(p);
     let robot = format!("model?{PERTURB}&outliers=0.01&dropped=0.02");
-    let run = |out: &str, extra: &[&str]| {
-        let args = [
-            &[
-                "run",
-                "arm6.toml",
-                "--set",
-                "schedule.epochs=30",
-                "--set",
-                "body.noise_sigma=0.0025",
-                "--robot",
-                &robot,
-                "--out",
-                out,
-                "-q",
-                "--no-plots",
-            ][..],
-            extra,
-        ]
-        .concat();
-        ok(p, &args)
-    };
+    let run = |out: &str, extra: &[&str]| run_arm6(p, 30, &robot, out, &[&["-q"][..], extra].concat());
     run("whole", &[]);
     run("part", &["--max-samples", "1234"]);
     assert!(!p.join("part/robot.csv").exists());

@@ -33,9 +33,8 @@ impl RobotPlan {
     /// subset's rounds, the test set, the home) within [`EVAL_SHARE`] of the movements; always
     /// before learning and after the last epoch.
     pub fn new(train: &Targets, epochs: usize, samples_per_epoch: usize, test: usize) -> Self {
-        let k = VALIDATION_TARGETS.min(train.len()).max(1);
-        let picked: Vec<Vec<f64>> = (0..k).map(|i| train.get(i * train.len() / k).to_vec()).collect();
-        let targets = Targets::new(train.n(), &picked).expect("a subset of valid targets is valid");
+        let targets = train.evenly_spaced(VALIDATION_TARGETS);
+        let k = targets.len();
         let budget = EVAL_SHARE * (epochs * samples_per_epoch) as f64 - (test + 1) as f64;
         let rounds = (budget / k as f64).floor().max(1.0) as usize;
         let every = epochs.div_ceil(rounds).clamp(1, epochs.max(1));

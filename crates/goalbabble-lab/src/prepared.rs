@@ -75,14 +75,7 @@ impl Prepared {
                 Home { q: p.q_home.clone(), x }
             })
             .collect();
-        let epoch_targets = match &config.oarbf {
-            Some(o) => {
-                let k = o.epoch_targets.min(train.len()).max(1);
-                let picked: Vec<Vec<f64>> = (0..k).map(|i| train.get(i * train.len() / k).to_vec()).collect();
-                Some(Targets::new(n, &picked).map_err(targets("train_targets"))?)
-            }
-            None => None,
-        };
+        let epoch_targets = config.oarbf.as_ref().map(|o| train.evenly_spaced(o.epoch_targets));
         let robot_plan = RobotPlan::new(&train, config.epochs, config.samples_per_epoch, test.len());
         Ok(Self {
             robot_plan,

@@ -264,6 +264,17 @@ impl Targets {
         &self.points[i * self.n..(i + 1) * self.n]
     }
 
+    /// At most `k` of the targets (at least one), evenly spaced in their order: target
+    /// `i · len / k` for `i < k`; all of them when there are no more than `k`.
+    pub fn evenly_spaced(&self, k: usize) -> Targets {
+        let k = k.min(self.len()).max(1);
+        let mut points = Vec::with_capacity(k * self.n);
+        for i in 0..k {
+            points.extend_from_slice(self.get(i * self.len() / k));
+        }
+        Targets { n: self.n, points }
+    }
+
     /// All targets in order.
     pub fn iter(&self) -> impl Iterator<Item = &[f64]> {
         self.points.chunks_exact(self.n)
