@@ -7,6 +7,7 @@ use goalbabble_lab::results::Rep;
 use goalbabble_lab::{config, run, run_reps, stats, Prepared};
 
 #[test]
+#[ignore = "learning tier: ./tools/test runs it with cargo test -- --ignored"]
 fn agb_reaches_the_test_targets_from_both_homes_consistently() {
     let cfg = config::load(None, Some("planar10-agb"), &[]).unwrap();
     let p = Prepared::new(cfg).unwrap();
@@ -60,6 +61,7 @@ const RMSE_BOUND: f64 = 0.03;
 /// preset's OARBF reaches the test targets from both homes to a median RMSE well under the paper
 /// parameters', and keeps the two phases' solutions apart more often.
 #[test]
+#[ignore = "learning tier: ./tools/test runs it with cargo test -- --ignored"]
 fn baxter_agb_tuned_beats_the_paper_parameters() {
     let stats = |preset: &str| {
         let p = Prepared::new(config::load(None, Some(preset), &[]).unwrap()).unwrap();
@@ -110,12 +112,10 @@ fn baxter_agb_tuned_beats_the_paper_parameters() {
 /// consistent (measured 8.4 ± 1.7 mm, 7.0–12.2, 100 neurons each, 99.97 % consistent, lowest
 /// 99.8 %; the paper's network on the same runs: 18 mm with about 500 neurons). The comparisons
 /// below run repetitions 0–3 (measured 9.1 mm there). Under the paper's LLM and exploration
-/// (planar10-agb's, the preset until 2026-12-21) the same network is worse (measured 10.7 mm,
-/// 7.8–15.2). Without recycling (8.6 mm, 7.4–10.2, 100 neurons), against fixed centres and no
-/// budget (`oarbf.center_rate = 0`), which needs more neurons for no better accuracy (measured
-/// 11.3 mm, 121–140 neurons); recycling is held off on both sides of that comparison, as it acts
-/// only at a full budget. Also: such a run is judged by its OARBF every epoch.
+/// (planar10-agb's) the same network is worse (measured 10.7 mm, 7.8–15.2). Also: such a run is
+/// judged by its OARBF every epoch.
 #[test]
+#[ignore = "learning tier: ./tools/test runs it with cargo test -- --ignored"]
 fn goalbabbles_network_is_accurate_with_a_hundred_neurons_and_judged_every_epoch() {
     let summary_of = |set: &[&str], reps: &[u64]| {
         let set: Vec<String> = set.iter().map(|s| s.to_string()).collect();
@@ -129,9 +129,6 @@ fn goalbabbles_network_is_accurate_with_a_hundred_neurons_and_judged_every_epoch
     let mean = |v: &[f64]| v.iter().sum::<f64>() / v.len() as f64;
     let (p, out, all_vals, neurons) = summary_of(&[], &(0..8).collect::<Vec<u64>>());
     let vals = all_vals[..4].to_vec();
-    let (_, _, follow_vals, follow_neurons) = summary(&["oarbf.recycle=0"]);
-    // Fixed centres without the preset's budget of 100 neurons.
-    let (_, _, fixed_vals, fixed_neurons) = summary(&["oarbf.center_rate=0", "oarbf.max_neurons=1000"]);
     // The paper's LLM and exploration (planar10-agb's) under the same network.
     let (_, _, paper_vals, _) = summary(&[
         "scale=1",
@@ -145,10 +142,7 @@ fn goalbabbles_network_is_accurate_with_a_hundred_neurons_and_judged_every_epoch
         "explore.reference_error=0",
         "guard.recover=false",
     ]);
-    eprintln!(
-        "planar10-agb-default: validation {all_vals:?}, neurons {neurons:?}; without recycling {follow_vals:?}, {follow_neurons:?}; fixed centres {fixed_vals:?}, {fixed_neurons:?}; the paper's LLM {paper_vals:?}"
-    );
-    let total = |v: &[usize]| v.iter().sum::<usize>();
+    eprintln!("planar10-agb-default: validation {all_vals:?}, neurons {neurons:?}; the paper's LLM {paper_vals:?}");
     // The target on repetitions 0–7.
     let m = mean(&all_vals);
     let std = (all_vals.iter().map(|v| (v - m) * (v - m)).sum::<f64>() / (all_vals.len() - 1) as f64).sqrt();
@@ -163,14 +157,6 @@ fn goalbabbles_network_is_accurate_with_a_hundred_neurons_and_judged_every_epoch
     assert!(
         mean(&vals) + 0.001 < mean(&paper_vals),
         "goalbabble's LLM {vals:?} against the paper's {paper_vals:?}"
-    );
-    assert!(
-        total(&follow_neurons) + 4 * 5 < total(&fixed_neurons),
-        "following centres {follow_neurons:?} against fixed {fixed_neurons:?} neurons"
-    );
-    assert!(
-        mean(&follow_vals) < mean(&fixed_vals) + 0.001,
-        "following centres {follow_vals:?} against fixed {fixed_vals:?}"
     );
     for o in &out {
         let net = o.result.oarbf.as_ref().unwrap();
@@ -203,8 +189,8 @@ fn goalbabbles_network_is_accurate_with_a_hundred_neurons_and_judged_every_epoch
                     targets,
                     (k, &h.q),
                     &goalbabble::eval::Branch::Curvature,
-                    o_cfg.tolerance,
-                    o_cfg.max_iterations,
+                    o_cfg.params.tolerance(),
+                    o_cfg.params.max_iterations(),
                 )
                 .errors
             })
@@ -220,8 +206,9 @@ fn goalbabbles_network_is_accurate_with_a_hundred_neurons_and_judged_every_epoch
 /// repetitions each of seeds 1, 11, 42, 2001, 3001, 5555 and 7777: all of them) and a mean test
 /// RMSE over both homes of about 3 mm (measured 3.3, 2.8–4.5 mm; the paper's network: about
 /// 20–35 mm, 50 %). With a budget the network never grows beyond it, not even by the second
-/// home's neuron (until 2026-12-20 that one came on top: 61 neurons with a budget of 60).
+/// home's neuron.
 #[test]
+#[ignore = "learning tier: ./tools/test runs it with cargo test -- --ignored"]
 fn baxter_agb_default_reaches_the_papers_accuracy_from_both_homes() {
     let p = Prepared::new(config::load(None, Some("baxter-agb-default"), &[]).unwrap()).unwrap();
     let out = run_reps(&p, 11, &(0..8).collect::<Vec<_>>(), &|_, _| {}).unwrap();
@@ -255,6 +242,7 @@ fn baxter_agb_default_reaches_the_papers_accuracy_from_both_homes() {
 /// 7.0 mm; pure 6.4–8.6, mean 7.4 mm; with the paper's, until 2026-12-21: mixed 8.0–11.4, mean
 /// 9.2 mm; pure 7.6–9.9, mean 9.0 mm).
 #[test]
+#[ignore = "learning tier: ./tools/test runs it with cargo test -- --ignored"]
 fn interest_driven_agb_does_not_stall_at_the_second_home() {
     let rmses = |set: &[String]| {
         let p = Prepared::new(config::load(None, Some("planar10-agb-interest-default"), set).unwrap()).unwrap();
@@ -282,6 +270,7 @@ fn interest_driven_agb_does_not_stall_at_the_second_home() {
 /// 2.0–2.1 mm; 20 repetitions each of seeds 1, 7, 42, 2001 on the iiwa: 3.6–3.9 mm, of seeds 1,
 /// 42, 2001 on the Panda: 2.1–2.2 mm, all consistent).
 #[test]
+#[ignore = "learning tier: ./tools/test runs it with cargo test -- --ignored"]
 fn the_same_network_learns_two_more_arms_from_two_homes() {
     let baxter = config::load(None, Some("baxter-agb-default"), &[])
         .unwrap()
@@ -292,9 +281,11 @@ fn the_same_network_learns_two_more_arms_from_two_homes() {
             .join("tests/urdf/real")
             .join(file);
         let cfg = config::load(Some(&path), None, &[]).unwrap();
-        let mut net = cfg.oarbf.clone().unwrap();
-        net.params.eta = baxter.params.eta; // the LLM's, unused by local linear outputs
-        assert_eq!(net, baxter, "{file} carries baxter-agb-default's network");
+        assert_eq!(
+            cfg.oarbf,
+            Some(baxter.clone()),
+            "{file} carries baxter-agb-default's network"
+        );
         let p = Prepared::new(cfg).unwrap();
         let out = run_reps(&p, 7, &(0..4).collect::<Vec<_>>(), &|_, _| {}).unwrap();
         let tests: Vec<f64> = out.iter().map(|o| o.result.test_rmse()).collect();

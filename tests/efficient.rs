@@ -25,6 +25,7 @@ fn mean_curve(p: &Prepared, seed: u64, reps: u64) -> (Vec<f64>, Vec<f64>) {
 /// 20 repetitions on seed 1 measured 7.3 / 3.6 / 2.3 ± 1.0 mm after 3 500 / 10 000 / 50 000
 /// samples (the paper's scheme, planar10-paper: 35 / 18 / 7.9 mm). Here 8 repetitions on seed 11.
 #[test]
+#[ignore = "learning tier: ./tools/test runs it with cargo test -- --ignored"]
 fn the_defaults_learn_the_10r_arm_in_tens_of_epochs() {
     let p = prepared("planar10", &[]);
     let (curve, finals) = mean_curve(&p, 11, 8);
@@ -44,6 +45,7 @@ fn the_defaults_learn_the_10r_arm_in_tens_of_epochs() {
 /// The 10R arm with links of 0.03 m and of 0.3 m (and its targets scaled alike), with the same
 /// defaults: the RMSE relative to the arm's size is the same within 20 %.
 #[test]
+#[ignore = "learning tier: ./tools/test runs it with cargo test -- --ignored"]
 fn an_arm_scaled_by_03_and_by_3_learns_to_the_same_relative_error() {
     // The arm, its grid and its target regions scaled by `k`, 10 000 samples, and `extra`.
     let scaled = |k: f64, extra: &[&str]| -> Vec<String> {
@@ -84,7 +86,8 @@ fn an_arm_scaled_by_03_and_by_3_learns_to_the_same_relative_error() {
 /// 20 repetitions on seed 1 measured a median test RMSE of 3.5 mm after 20 000 samples and
 /// 5.2 mm after 5 000 (docs/results.md, "Benchmark").
 #[test]
-fn an_init_config_learns_a_urdf_arm_to_the_issue_targets() {
+#[ignore = "learning tier: ./tools/test runs it with cargo test -- --ignored"]
+fn an_init_config_learns_a_urdf_arm_to_its_targets() {
     let dir = tempfile::tempdir().unwrap();
     let urdf = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/urdf/arm6.urdf");
     std::fs::copy(urdf, dir.path().join("arm6.urdf")).unwrap();
@@ -184,30 +187,4 @@ fn the_builders_recommended_parameters_are_the_presets() {
         .unwrap();
     assert_eq!(cfg.scale, cfg.workspace.size());
     assert_eq!(from_builder.params(), from_config.params());
-}
-
-/// A learning rate 33 times too large (η = 30): the paper's unnormalised step leaves the estimate
-/// hundreds of millimetres off (its guard counts collapses, the model stays finite); the
-/// normalised step (`llm.max_gain = 0.5`: a sample moves the estimate at its position at most
-/// half way to it) learns anyway. Measured (4 repetitions, seed 11, 20 000 samples): 543 mm
-/// against 6.2 mm (worst 8.1).
-#[test]
-fn a_far_too_large_learning_rate_learns_with_the_normalised_step() {
-    let reps: Vec<u64> = (0..4).collect();
-    let finals = |extra: &[&str]| -> Vec<f64> {
-        let mut ov = vec!["llm.eta=30".to_string(), "schedule.epochs=200".to_string()];
-        ov.extend(extra.iter().map(|s| s.to_string()));
-        let p = prepared("planar10", &ov);
-        let out = run_reps(&p, 11, &reps, &|_, _| {}).unwrap();
-        for o in &out {
-            assert!(o.result.model().llm.offsets.iter().flatten().all(|v| v.is_finite()));
-        }
-        out.iter().map(|o| o.result.validation_rmse()).collect()
-    };
-    let plain = finals(&[]);
-    let normalised = finals(&["llm.max_gain=0.5"]);
-    eprintln!("η = 30: {plain:?} m plain, {normalised:?} m normalised");
-    assert!(median(&plain) > 0.1, "{plain:?}");
-    assert!(median(&normalised) < 0.012, "{normalised:?}");
-    assert!(normalised.iter().all(|v| *v < 0.02), "{normalised:?}");
 }

@@ -467,7 +467,7 @@ fn init_agb_finds_a_second_home_on_another_branch_and_learns_both() {
         .collect();
     assert_eq!(homes.len(), 2, "{cfg}");
     assert!(homes[0][1] * homes[1][1] < 0.0, "the elbow flipped: {homes:?}");
-    for line in ["restart_selector = true", "update = \"local_linear\"", "p_random = 0.5"] {
+    for line in ["restart_selector = true", "kind = \"goalbabble\"", "p_random = 0.5"] {
         assert!(cfg.contains(line), "{line} in {cfg}");
     }
     ok(p, &["run", "wall3.toml", "--out", "r", "-q", "--no-plots"]);

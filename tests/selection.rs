@@ -46,6 +46,7 @@ fn show(name: &str, o: &Outcome) {
 }
 
 #[test]
+#[ignore = "learning tier: ./tools/test runs it with cargo test -- --ignored"]
 fn interest_driven_selection_beats_random_selection() {
     let random = outcome("planar10-random", EPOCHS, REPS);
     let prog = outcome("planar10-interest-prog", EPOCHS, REPS);

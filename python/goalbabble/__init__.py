@@ -254,7 +254,7 @@ class GoalBabbler:
         goal babbling; which solution depends on the start): ``{"q", "converged", "iterations",
         "residual"}``, ``residual`` the network's own check of the answer (normalised units; large
         where it has not learned the target, see docs/design.md §14).
-        Raises :class:`InputError` without an OARBF (``oarbf.enabled``)."""
+        Raises :class:`InputError` without an OARBF (an ``[oarbf]`` table)."""
         a = _finite(_floats(x, "x", (1,)), "x")
         b = _finite(_floats(q0, "q0", (1,)), "q0")
         q, converged, iterations, residual = self._b.inverse_from(a, b)

@@ -99,7 +99,7 @@ pub fn reach(model_file: &Path, targets_file: &Path, robot: Option<&str>, start:
         Some(path) => {
             let net = loaded.oarbf.with_context(|| {
                 format!(
-                    "--start needs a model with an OARBF, but {} has none (run with oarbf.enabled = true)",
+                    "--start needs a model with an OARBF, but {} has none (run with an [oarbf] table, e.g. oarbf.kind = \"goalbabble\")",
                     model_file.display()
                 )
             })?;

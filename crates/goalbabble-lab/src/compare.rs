@@ -166,13 +166,14 @@ mod tests {
         let load = |p| crate::config::load(None, Some(p), &[]).unwrap();
         let (ten, bax) = (load("planar10-agb-interest-default"), load("baxter-agb-default"));
         let (mut a, b) = (ten.oarbf.clone().unwrap(), bax.oarbf.clone().unwrap());
-        assert_eq!((a.params.max_neurons, b.params.max_neurons), (Some(100), None));
-        a.params.max_neurons = None;
-        // The LLM's η, which local linear outputs do not use.
-        assert_eq!(a.params.update, goalbabble::learner::OarbfUpdate::LocalLinear);
-        a.params.eta = b.params.eta;
+        use goalbabble::learner::OarbfParams;
+        assert_eq!(a.params, OarbfParams::goalbabble(Some(100)));
+        assert_eq!(b.params, OarbfParams::goalbabble(None));
+        a.params = b.params;
+        // The 10R rows' homes' box ± 1.2 rad reaches every joint limit: the joint limits.
+        assert_eq!((a.joint_margin, b.joint_margin), (None, Some(1.2)));
+        a.joint_margin = b.joint_margin;
         assert_eq!(a, b);
-        assert_eq!(b.joint_margin, Some(1.2));
         let (SelectorParams::Interest(si), SelectorParams::Interest(sb)) = (ten.selector, bax.selector) else {
             panic!(
                 "both rows choose goals by interest: {:?} / {:?}",

@@ -699,9 +699,8 @@ fn compose(c: &Compose) -> String {
         let _ = writeln!(w, "kind = \"random\"\n");
         let _ = writeln!(
             w,
-            "[oarbf]\n# The associative memory of associative goal babbling (off)."
+            "# No [oarbf] table: no associative network learns alongside (`--agb` adds goalbabble's).\n"
         );
-        let _ = writeln!(w, "enabled = false\nbeta_x = 5.0\ninit = \"copy_nearest\"\ntolerance = 1e-6\nmax_iterations = 200\nmargin = 0.1\n");
     }
     let _ = writeln!(
         w,

@@ -164,8 +164,6 @@ impl Prepared {
             b = b.oarbf(OarbfSetup {
                 params: o.params,
                 normaliser: self.oarbf_normaliser(o.margin, o.joint_margin)?,
-                tolerance: o.tolerance,
-                max_iterations: o.max_iterations,
             });
         }
         b.build()

@@ -405,8 +405,8 @@ impl<'p> Run<'p> {
                 targets,
                 (k, &home.q),
                 &Branch::Curvature,
-                o.tolerance,
-                o.max_iterations,
+                o.params.tolerance(),
+                o.params.max_iterations(),
             );
             if sigma > 0.0 {
                 ev.observe(model, targets, sigma, &mut self.eval_rng);
@@ -471,8 +471,8 @@ impl<'p> Run<'p> {
                                 targets,
                                 (k, &home.q),
                                 &criterion,
-                                o.tolerance,
-                                o.max_iterations,
+                                o.params.tolerance(),
+                                o.params.max_iterations(),
                             )
                         })
                         .collect()

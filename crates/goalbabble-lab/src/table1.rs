@@ -384,11 +384,7 @@ mod tests {
             assert!(learner_overrides(m, Learner::Goalbabble).unwrap().is_empty());
             let cfg = crate::config::load(None, Some(m.preset_for(Learner::Goalbabble)), &[]).unwrap();
             let o = cfg.oarbf.unwrap();
-            assert_eq!(o.params.update, goalbabble::learner::OarbfUpdate::LocalLinear);
-            assert_eq!(o.params.min_activation, Some(0.008));
-            assert_eq!(o.params.center_rate, 0.01);
-            assert_eq!(o.params.max_neurons, Some(100));
-            assert_eq!(o.params.global_error, 0.3);
+            assert_eq!(o.params, goalbabble::learner::OarbfParams::goalbabble(Some(100)));
             assert_eq!(cfg.phases.len(), 2);
         }
     }

@@ -12,7 +12,7 @@
 use serde::de::DeserializeOwned;
 
 use super::presets::preset;
-use super::{ConfigError, RawBody, RawConfig, RawSelector, RawTargets, PRESETS};
+use super::{ConfigError, RawBody, RawConfig, RawOarbf, RawSelector, RawTargets, PRESETS};
 use goalbabble::goal::Region;
 
 /// A config as read, with what the reader should be told about how it was put together.
@@ -42,6 +42,7 @@ fn variant_has(path: &str, tag: &str, value: &toml::Value, key: &str, v: &toml::
     let last = path.rsplit('.').next().unwrap_or(path);
     !match last {
         "body" => unknown::<RawBody>(t, key),
+        "oarbf" => unknown::<RawOarbf>(t, key),
         "selector" => unknown::<RawSelector>(t, key),
         "train_targets" | "test_targets" => unknown::<RawTargets>(t, key),
         "region" => unknown::<Region>(t, key),
@@ -280,6 +281,13 @@ pub fn parse_file(
     merge(&mut table, user, "", &mut notes);
     apply_overrides_noting(&mut table, overrides, &mut notes)?;
     table.insert("preset".into(), toml::Value::String(base_name.clone()));
+    if let Some(enabled) = table.get("oarbf").and_then(|o| o.get("enabled")) {
+        return Err(ConfigError::Parse(format!(
+            "oarbf.enabled = {enabled}: the [oarbf] table names its network instead, kind = \"paper\" \
+             (the paper's, with beta_x and init) or kind = \"goalbabble\" (goalbabble's, with \
+             max_neurons); without the table there is none (docs/config.md)"
+        )));
+    }
     let raw: RawConfig = serde_path_to_error::deserialize(toml::Value::Table(table)).map_err(|e| {
         let path = e.path().to_string();
         let message = e.inner().message().to_string();

@@ -24,7 +24,7 @@ use thiserror::Error;
 use goalbabble::body::{JointLimits, Workspace};
 use goalbabble::explore::{ExploreParams, PathLength};
 use goalbabble::goal::{ChoiceRule, CompetenceParams, InterestParams, SelectorParams};
-use goalbabble::learner::{LlmParams, MemoryParams, NeuronInit, OarbfParams, OarbfQuery, OarbfUpdate};
+use goalbabble::learner::{LlmParams, MemoryParams, NeuronInit, OarbfParams};
 use goalbabble::rng::{stream, Stream};
 use goalbabble::{GuardParams, ParamError};
 
@@ -311,7 +311,7 @@ pub struct RawConfig {
     /// The sample memory that replaces the LLM (off by default; docs/design.md §15).
     #[serde(default, skip_serializing_if = "RawMemory::is_default")]
     pub memory: RawMemory,
-    /// The associative memory learning alongside the LLM (off by default).
+    /// The associative network learning alongside the LLM (`kind = "none"` by default).
     #[serde(default)]
     pub oarbf: RawOarbf,
     /// Phases of associative goal babbling, each from its own home posture (none: one phase from
@@ -435,127 +435,81 @@ pub const MAX_EPOCHS: usize = 10_000_000;
 /// Most samples an epoch may have.
 pub const MAX_SAMPLES_PER_EPOCH: usize = 1_000_000_000;
 
-/// The `[oarbf]` table: the OARBF (docs/design.md §6), sharing the LLM's `η` and clustering. Missing
-/// fields take their defaults.
+/// The `[oarbf]` table: which OARBF learns alongside the LLM (docs/design.md §6, §14), by its
+/// `kind`; without the table (or with `kind = "none"`), none.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields, default)]
-pub struct RawOarbf {
-    /// Learn an OARBF alongside the LLM.
-    pub enabled: bool,
-    /// `β_x` of the activations (`β_q = (n/m) β_x`), in normalised units.
-    pub beta_x: f64,
-    /// `β_q` of the activations; when absent, `(n/m) β_x` (docs/design.md §6).
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub beta_q: Option<f64>,
-    /// Output weights of a new neuron: `"copy_nearest"` (the paper's rule) or `"sample"`.
-    pub init: NeuronInit,
-    /// A feedback query has converged when a step moves less than this (normalised units).
-    pub tolerance: f64,
-    /// Most iterations of a feedback query.
-    pub max_iterations: usize,
-    /// The task bounds for the normalisation: the box around all targets and home positions,
-    /// widened by this much on every side (m).
-    pub margin: f64,
-    /// The joint bounds for the normalisation: absent, the joint limits (docs/design.md §6); a value,
-    /// the box around every phase's home posture widened by this much (rad), within the limits.
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub joint_margin: Option<f64>,
-    /// The network's own learning rate `η`; absent, the LLM's (the paper's sharing).
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub eta: Option<f64>,
-    /// Own growth: a neuron where no neuron's activation reaches this (in (0, 1)); absent, a
-    /// neuron with every LLM prototype (the paper's parameter sharing; docs/design.md §14).
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub min_activation: Option<f64>,
-    /// `"gradient"` (eq. 8) or `"rls"` (second order, docs/design.md §14).
-    #[serde(skip_serializing_if = "is_gradient")]
-    pub update: OarbfUpdate,
-    /// RLS: a new neuron's prior variance.
-    #[serde(skip_serializing_if = "is_one")]
-    pub prior: f64,
-    /// RLS: the forgetting factor per unit of sample weight, in (0, 1].
-    #[serde(skip_serializing_if = "is_one")]
-    pub forgetting: f64,
-    /// Feedback queries: `"fixed_point"` (the paper's iteration) or `"newton"` (docs/design.md §14).
-    #[serde(skip_serializing_if = "is_fixed_point")]
-    pub query: OarbfQuery,
-    /// The validation of every epoch queries the OARBF from every home on at most this many
-    /// training targets, evenly spaced (the final evaluation queries them all).
-    pub epoch_targets: usize,
-    /// Newton queries: the weight of the pull towards the start posture, relative to the
-    /// residual's curvature (0: none; docs/design.md §14).
-    #[serde(skip_serializing_if = "is_zero")]
-    pub anchor: f64,
-    /// The anchor's decay per iteration, in (0, 1].
-    #[serde(skip_serializing_if = "is_default_anchor_decay")]
-    pub anchor_decay: f64,
-    /// The rate in [0, 1] at which active neurons' centres follow the samples (0: fixed;
-    /// docs/design.md §14).
-    #[serde(skip_serializing_if = "is_zero")]
-    pub center_rate: f64,
-    /// The network's size budget: no neuron grown beyond this many (absent: no limit).
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub max_neurons: Option<usize>,
-    /// At a full budget, a novel sample takes over the least used neuron if its usage is below
-    /// this (≥ 0; 0: never; docs/design.md §14).
-    #[serde(skip_serializing_if = "is_zero")]
-    pub recycle: f64,
-    /// Learned samples before a neuron may be recycled.
-    #[serde(skip_serializing_if = "is_default_recycle_age")]
-    pub recycle_age: u64,
-    /// Local linear outputs: the share in [0, 1] of the network's error in each neuron's fit
-    /// (0: its own prediction's; docs/design.md §14).
-    #[serde(skip_serializing_if = "is_zero")]
-    pub global_error: f64,
-}
-
-fn is_default_recycle_age(v: &u64) -> bool {
-    *v == goalbabble::learner::oarbf::DEFAULT_RECYCLE_AGE
-}
-
-fn is_default_anchor_decay(v: &f64) -> bool {
-    *v == goalbabble::learner::oarbf::DEFAULT_ANCHOR_DECAY
-}
-
-fn is_fixed_point(q: &OarbfQuery) -> bool {
-    *q == OarbfQuery::FixedPoint
-}
-
-fn is_gradient(u: &OarbfUpdate) -> bool {
-    *u == OarbfUpdate::Gradient
-}
-
-fn is_one(v: &f64) -> bool {
-    *v == 1.0
+#[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
+pub enum RawOarbf {
+    /// No OARBF.
+    None {},
+    /// The paper's network (eqs. 8–10): a neuron with every LLM prototype, the LLM's `η`.
+    Paper {
+        /// `β_x` of the activations in normalised units (`β_q = (n/m) β_x`).
+        #[serde(default = "default_beta_x")]
+        beta_x: f64,
+        /// Output weights of a new neuron: `"copy_nearest"` (the paper's rule) or `"sample"`.
+        #[serde(default = "default_init")]
+        init: NeuronInit,
+        /// How its inputs are normalised and its epochs validated.
+        #[serde(flatten)]
+        common: OarbfCommon,
+    },
+    /// goalbabble's network: own growth, local linear outputs, moving centres, Newton queries.
+    Goalbabble {
+        /// The size budget (absent: no limit).
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        max_neurons: Option<usize>,
+        /// How its inputs are normalised and its epochs validated.
+        #[serde(flatten)]
+        common: OarbfCommon,
+    },
 }
 
 impl Default for RawOarbf {
     fn default() -> Self {
-        Self {
-            enabled: false,
-            beta_x: 5.0,
-            beta_q: None,
-            init: NeuronInit::CopyNearest,
-            tolerance: 1e-6,
-            max_iterations: 200,
-            margin: 0.1,
-            joint_margin: None,
-            eta: None,
-            min_activation: None,
-            update: OarbfUpdate::Gradient,
-            prior: 1.0,
-            forgetting: 1.0,
-            query: OarbfQuery::FixedPoint,
-            epoch_targets: 16,
-            anchor: 0.0,
-            anchor_decay: goalbabble::learner::oarbf::DEFAULT_ANCHOR_DECAY,
-            center_rate: 0.0,
-            max_neurons: None,
-            recycle: 0.0,
-            recycle_age: goalbabble::learner::oarbf::DEFAULT_RECYCLE_AGE,
-            global_error: 0.0,
-        }
+        RawOarbf::None {}
     }
+}
+
+impl RawOarbf {
+    fn is_none(&self) -> bool {
+        *self == RawOarbf::None {}
+    }
+}
+
+fn default_beta_x() -> f64 {
+    5.0
+}
+
+fn default_init() -> NeuronInit {
+    NeuronInit::CopyNearest
+}
+
+/// The `[oarbf]` settings both networks have: the normalisation of their inputs and the cost of
+/// validating them every epoch.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct OarbfCommon {
+    /// The task bounds for the normalisation: the box around all targets and home positions,
+    /// widened by this much on every side (m).
+    #[serde(default = "default_margin")]
+    pub margin: f64,
+    /// The joint bounds for the normalisation: absent, the joint limits (docs/design.md §6); a
+    /// value, the box around every phase's home posture widened by this much (rad), within the
+    /// limits.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub joint_margin: Option<f64>,
+    /// The validation of every epoch queries the OARBF from every home on at most this many
+    /// training targets, evenly spaced (the final evaluation queries them all).
+    #[serde(default = "default_epoch_targets")]
+    pub epoch_targets: usize,
+}
+
+fn default_margin() -> f64 {
+    0.1
+}
+
+fn default_epoch_targets() -> usize {
+    16
 }
 
 /// A `[[phase]]` of associative goal babbling.
@@ -591,12 +545,8 @@ pub struct Phase {
 /// The checked `[oarbf]` table.
 #[derive(Debug, Clone, PartialEq)]
 pub struct OarbfConfig {
-    /// Hyperparameters (`eta` is the LLM's).
+    /// Which network (the paper's `η` is the LLM's).
     pub params: OarbfParams,
-    /// Feedback tolerance.
-    pub tolerance: f64,
-    /// Feedback iteration cap.
-    pub max_iterations: usize,
     /// Margin of the task bounds (m).
     pub margin: f64,
     /// Margin of the joint bounds around the home postures (rad); `None`: the joint limits.
@@ -896,65 +846,41 @@ impl RawConfig {
                 cell: mm.cell,
             };
             params.check().map_err(|e| ConfigError::Invalid(e.to_string()))?;
-            if self.oarbf.enabled || self.replay.enabled || self.guard.recover {
+            if !self.oarbf.is_none() || self.replay.enabled || self.guard.recover {
                 return invalid(
                     "memory.enabled: the memory replaces the LLM and keeps every sample; \
-                     oarbf.enabled, replay.enabled and guard.recover should be false with it",
+                     [oarbf], replay.enabled and guard.recover should be off with it",
                 );
             }
             Some(params)
         } else {
             None
         };
-        let o = &self.oarbf;
-        let oarbf = if o.enabled {
-            check_pos("oarbf.beta_x", o.beta_x)?;
-            if let Some(b) = o.beta_q {
-                check_pos("oarbf.beta_q", b)?;
+        let oarbf = match &self.oarbf {
+            RawOarbf::None {} => None,
+            RawOarbf::Paper { beta_x, init, common } => {
+                Some((OarbfParams::paper(self.llm.eta, *beta_x, *init), common))
             }
-            check_pos("oarbf.tolerance", o.tolerance)?;
-            if o.epoch_targets == 0 {
-                return invalid("oarbf.epoch_targets should be at least 1, but is 0");
+            RawOarbf::Goalbabble { max_neurons, common } => Some((OarbfParams::goalbabble(*max_neurons), common)),
+        };
+        let oarbf = match oarbf {
+            None => None,
+            Some((params, c)) => {
+                params.check().map_err(|e| ConfigError::Invalid(e.to_string()))?;
+                if c.epoch_targets == 0 {
+                    return invalid("oarbf.epoch_targets should be at least 1, but is 0");
+                }
+                check_nonneg("oarbf.margin", c.margin)?;
+                if let Some(jm) = c.joint_margin {
+                    check_pos("oarbf.joint_margin", jm)?;
+                }
+                Some(OarbfConfig {
+                    params,
+                    margin: c.margin,
+                    joint_margin: c.joint_margin,
+                    epoch_targets: c.epoch_targets,
+                })
             }
-            check_nonneg("oarbf.margin", o.margin)?;
-            if let Some(jm) = o.joint_margin {
-                check_pos("oarbf.joint_margin", jm)?;
-            }
-            if !(1..=1_000_000).contains(&o.max_iterations) {
-                return invalid(format!(
-                    "oarbf.max_iterations should be between 1 and 1000000, but is {}",
-                    o.max_iterations
-                ));
-            }
-            let params = OarbfParams {
-                eta: o.eta.unwrap_or(self.llm.eta),
-                beta_x: o.beta_x,
-                beta_q: o.beta_q,
-                init: o.init,
-                min_activation: o.min_activation,
-                update: o.update,
-                prior: o.prior,
-                forgetting: o.forgetting,
-                query: o.query,
-                anchor: o.anchor,
-                anchor_decay: o.anchor_decay,
-                center_rate: o.center_rate,
-                max_neurons: o.max_neurons,
-                recycle: o.recycle,
-                recycle_age: o.recycle_age,
-                global_error: o.global_error,
-            };
-            params.check().map_err(|e| ConfigError::Invalid(e.to_string()))?;
-            Some(OarbfConfig {
-                params,
-                tolerance: o.tolerance,
-                max_iterations: o.max_iterations,
-                margin: o.margin,
-                joint_margin: o.joint_margin,
-                epoch_targets: o.epoch_targets,
-            })
-        } else {
-            None
         };
         let phases = if self.phase.is_empty() {
             vec![Phase {
@@ -1323,27 +1249,20 @@ mod tests {
         assert!(err("[llm]\nradius = -0.1\n").contains("llm.radius should be finite and > 0, but is -0.1"));
         assert!(err("[llm]\neta = nan\n").contains("llm.eta should be finite and > 0, but is NaN"));
         assert!(err("[llm]\nspeed = 1\n").contains("unknown field `speed`"));
-        assert!(err("[oarbf]\nenabled = true\nbeta_x = -1.0\n")
+        assert!(err("[oarbf]\nkind = \"paper\"\nbeta_x = -1.0\n")
             .contains("oarbf.beta_x should be finite and > 0, but is -1"));
         assert!(err("[selector]\nkind = \"interest\"\np_random = 1.5\n")
             .contains("selector.p_random should be in [0, 1], but is 1.5"));
-        assert!(err("[oarbf]\nenabled = true\njoint_margin = 0.0\n")
+        assert!(err("[oarbf]\nkind = \"paper\"\njoint_margin = 0.0\n")
             .contains("oarbf.joint_margin should be finite and > 0, but is 0"));
-        assert!(err("[oarbf]\nenabled = true\nbeta_q = nan\n").contains("oarbf.beta_q should be finite and > 0"));
-        assert!(err("[oarbf]\nenabled = true\nmax_neurons = 0\n")
+        assert!(err("[oarbf]\nkind = \"goalbabble\"\nmax_neurons = 0\n")
             .contains("oarbf.max_neurons should be at least 1, but is 0"));
-        assert!(err("[oarbf]\nenabled = true\ncenter_rate = 2.0\n")
-            .contains("oarbf.center_rate should be in [0, 1], but is 2"));
-        assert!(err("[oarbf]\nenabled = true\nmin_activation = 2.0\n")
-            .contains("oarbf.min_activation should be in (0, 1), but is 2"));
-        assert!(err("[oarbf]\nenabled = true\nforgetting = 1.5\n")
-            .contains("oarbf.forgetting should be in (0, 1], but is 1.5"));
-        assert!(err("[oarbf]\nenabled = true\nanchor_decay = 0.0\n")
-            .contains("oarbf.anchor_decay should be in (0, 1], but is 0"));
-        assert!(err("[oarbf]\nenabled = true\nepoch_targets = 0\n")
+        assert!(err("[oarbf]\nkind = \"goalbabble\"\nepoch_targets = 0\n")
             .contains("oarbf.epoch_targets should be at least 1, but is 0"));
-        assert!(err("[oarbf]\nenabled = true\nupdate = \"lbfgs\"\n").contains("unknown variant `lbfgs`"));
-        assert!(err("[oarbf]\nenabled = true\nquery = \"bfs\"\n").contains("unknown variant `bfs`"));
+        // A setting of the other network, or one that is not a setting, is named.
+        assert!(err("[oarbf]\nkind = \"goalbabble\"\nbeta_x = 5.0\n").contains("unknown field `beta_x`"));
+        assert!(err("[oarbf]\nkind = \"paper\"\nmax_neurons = 5\n").contains("unknown field `max_neurons`"));
+        assert!(err("[oarbf]\nkind = \"rls\"\n").contains("unknown variant `rls`"));
         assert!(err("[replay]\nenabled = true\npasses = 0\n")
             .contains("replay.passes should be between 1 and 1000, but is 0"));
         assert!(err("[[phase]]\nq_home = 0.0\nepochs = 500\n").contains("phase[0].q_home should equal home.q"));

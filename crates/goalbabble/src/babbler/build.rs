@@ -39,17 +39,13 @@ pub struct Phase {
     pub restart_selector: bool,
 }
 
-/// The OARBF learning alongside the LLM (eqs. 8–10), and how its output-feedback queries stop.
+/// The OARBF learning alongside the LLM (eqs. 8–10) and the normalisation of its inputs.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct OarbfSetup {
-    /// Its hyperparameters (`η` is the LLM's in the paper's scheme).
+    /// Which network, and its settings.
     pub params: OarbfParams,
     /// The normalisation of `z = [x; q]` ([`Normaliser::around`]).
     pub normaliser: Normaliser,
-    /// A feedback query has converged when a step moves less than this (normalised units).
-    pub tolerance: f64,
-    /// Most iterations of a feedback query.
-    pub max_iterations: usize,
 }
 
 /// Everything fixed about a goal babbler (plain data; [`GoalBabblerParams::check`] validates it).
@@ -291,13 +287,6 @@ impl GoalBabblerParams {
                     got: o.normaliser.len(),
                 });
             }
-            crate::params::positive("oarbf.tolerance", o.tolerance)?;
-            crate::params::require(
-                "oarbf.max_iterations",
-                o.max_iterations as f64,
-                (1..=1_000_000).contains(&o.max_iterations),
-                "between 1 and 1000000",
-            )?;
         }
         Ok(())
     }

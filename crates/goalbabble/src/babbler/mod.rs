@@ -968,7 +968,7 @@ impl GoalBabbler {
             return Err(bad("the start posture", m, q_start));
         }
         let (tol, iters) = match &self.params.oarbf {
-            Some(o) => (o.tolerance, o.max_iterations),
+            Some(o) => (o.params.tolerance(), o.params.max_iterations()),
             None => return Err(BabblerError::NoOarbf),
         };
         let net = self.oarbf.as_mut().ok_or(BabblerError::NoOarbf)?;

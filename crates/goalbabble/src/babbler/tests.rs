@@ -365,8 +365,6 @@ fn a_saved_and_restored_babbler_continues_identically() {
                 params: crate::learner::OarbfParams::paper(0.5, 5.0, crate::learner::NeuronInit::Sample),
                 normaliser: crate::learner::Normaliser::new(vec![-1.0, -1.0, -2.0, -2.0], vec![1.0, 1.0, 2.0, 2.0])
                     .unwrap(),
-                tolerance: 1e-6,
-                max_iterations: 100,
             })
             .seed(9)
             .build()

@@ -50,7 +50,7 @@ pub enum LlmError {
     Format(String),
     /// The estimate has diverged: its error at a sample is this large (or not finite).
     #[error(
-        "the inverse estimate diverged (a joint error of {error:.3e} at a sample, more than 1e6): lower the learning rate llm.eta, or bound each step (llm.max_gain = 1; near joint limits explore.w_eff_cap = 2)"
+        "the inverse estimate diverged (a joint error of {error:.3e} at a sample, more than 1e6): lower the learning rate llm.eta (near joint limits, cap explore.w_eff_cap = 2)"
     )]
     Diverged {
         /// The largest joint error at the sample.
@@ -61,24 +61,6 @@ pub enum LlmError {
 /// A joint error at a sample (rad, or m for prismatic joints) beyond which the estimate counts as
 /// diverged: no healthy estimate of any arm is off by a million radians.
 pub const DIVERGED: f64 = 1e6;
-
-/// How each sample changes the prototypes (docs/design.md §3).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum LlmUpdate {
-    /// The paper's weighted gradient step on the blended error (eq. 7).
-    #[default]
-    Gradient,
-    /// Recursive weighted least squares of each prototype's own local model on its own error
-    /// (as LWPR does), with forgetting; `η` is not used.
-    Rls,
-}
-
-impl LlmUpdate {
-    fn is_gradient(&self) -> bool {
-        *self == LlmUpdate::Gradient
-    }
-}
 
 fn one() -> f64 {
     1.0
@@ -105,21 +87,6 @@ pub struct LlmParams {
     /// prototype's reach, so they learn `|d|²` times slower than the offsets at `map_rate = 1`.
     #[serde(default = "one", skip_serializing_if = "is_one")]
     pub map_rate: f64,
-    /// Normalised step: the most a sample moves the estimate at its own position towards it, as a
-    /// fraction of the error (`≤ 1`: never past it, so no learning rate diverges; `None`: the
-    /// paper's unnormalised step). docs/design.md §12.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub max_gain: Option<f64>,
-    /// The update rule (default the paper's gradient step).
-    #[serde(default, skip_serializing_if = "LlmUpdate::is_gradient")]
-    pub update: LlmUpdate,
-    /// RLS: the forgetting factor `λ` in (0, 1] per unit of sample weight (1: none).
-    #[serde(default = "one", skip_serializing_if = "is_one")]
-    pub forgetting: f64,
-    /// RLS: the prior covariance `p₀` of a new prototype's local model (inputs in units of `s`):
-    /// how few samples outweigh its first guess (larger: fewer).
-    #[serde(default = "one", skip_serializing_if = "is_one")]
-    pub prior: f64,
 }
 
 impl Default for LlmParams {
@@ -132,10 +99,6 @@ impl Default for LlmParams {
             width: 0.1,
             cutoff: 4.0,
             map_rate: 1.0,
-            max_gain: None,
-            update: LlmUpdate::Gradient,
-            forgetting: 1.0,
-            prior: 1.0,
         }
     }
 }
@@ -162,7 +125,7 @@ impl LlmParams {
         self
     }
 
-    /// Checks every parameter: all finite and > 0, the forgetting factor in (0, 1].
+    /// Checks every parameter: all finite and > 0.
     pub fn check(&self) -> Result<(), LlmError> {
         for (name, value) in [
             ("eta", self.eta),
@@ -170,7 +133,6 @@ impl LlmParams {
             ("width", self.width),
             ("cutoff", self.cutoff),
             ("map_rate", self.map_rate),
-            ("prior", self.prior),
         ] {
             if !(value.is_finite() && value > 0.0) {
                 return Err(LlmError::Param {
@@ -179,22 +141,6 @@ impl LlmParams {
                     expected: "finite and > 0",
                 });
             }
-        }
-        if let Some(g) = self.max_gain {
-            if !(g.is_finite() && g > 0.0) {
-                return Err(LlmError::Param {
-                    name: "max_gain",
-                    value: g,
-                    expected: "finite and > 0",
-                });
-            }
-        }
-        if !(self.forgetting > 0.0 && self.forgetting <= 1.0) {
-            return Err(LlmError::Param {
-                name: "forgetting",
-                value: self.forgetting,
-                expected: "in (0, 1]",
-            });
         }
         Ok(())
     }
@@ -216,10 +162,6 @@ pub struct LlmScratch {
     gk: Vec<f64>,
     out: Vec<f64>,
     err: Vec<f64>,
-    z: Vec<f64>,
-    pz: Vec<f64>,
-    e: Vec<f64>,
-    raw: Vec<f64>,
     nearest_d2: f64,
 }
 
@@ -234,9 +176,6 @@ pub struct Llm {
     offsets: Vec<f64>,
     /// Column-major `m × n` per prototype.
     maps: Vec<f64>,
-    /// RLS: the covariance `P_k` of each prototype's local model, `(n+1) × (n+1)` row-major,
-    /// inputs `z = [1, (x − c_k)/s]` (empty for the gradient step).
-    covs: Vec<f64>,
     grid: Grid,
     scratch: LlmScratch,
 }
@@ -277,7 +216,6 @@ impl Llm {
             centers: Vec::new(),
             offsets: Vec::new(),
             maps: Vec::new(),
-            covs: Vec::new(),
             grid: Grid::new(n, params.query_radius()),
             scratch: LlmScratch::default(),
         };
@@ -358,76 +296,7 @@ impl Llm {
         self.centers.extend_from_slice(c);
         self.offsets.extend_from_slice(o);
         self.maps.extend_from_slice(w);
-        if self.params.update == LlmUpdate::Rls {
-            let d = self.n + 1;
-            self.covs
-                .extend((0..d * d).map(|i| if i % (d + 1) == 0 { self.params.prior } else { 0.0 }));
-        }
         self.grid.insert(id, c);
-    }
-
-    /// The RLS covariance of prototype `k` (`(n+1)²`, row-major), if the LLM learns by RLS.
-    pub fn covariance(&self, k: usize) -> Option<&[f64]> {
-        let d = (self.n + 1) * (self.n + 1);
-        self.covs.get(k * d..(k + 1) * d)
-    }
-
-    /// One weighted RLS step of prototype `k` (the `j`-th gathered one)'s own local model
-    /// `o_k + W_k (x − c_k)` towards `q`, with sample weight `a` (docs/design.md §3): `z = [1, d/s]`, `g = a P z / (λ^a + a zᵀ P z)`,
-    /// `[o, W s] += (q − o − W d) gᵀ`, `P = (P − g zᵀ P) / λ^a`, then `P` capped at the prior.
-    fn rls_step(&mut self, k: usize, j: usize, q: &[f64], a: f64, s: &mut LlmScratch) {
-        let (m, n) = (self.m, self.n);
-        let dz = n + 1;
-        let width = self.params.width;
-        let lambda = self.params.forgetting.powf(a.min(1.0));
-        let d = &s.diff[j * n..(j + 1) * n];
-        s.z.clear();
-        s.z.push(1.0);
-        s.z.extend(d.iter().map(|v| v / width));
-        let p = &mut self.covs[k * dz * dz..(k + 1) * dz * dz];
-        s.pz.clear();
-        s.pz.extend((0..dz).map(|i| (0..dz).map(|j| p[i * dz + j] * s.z[j]).sum::<f64>()));
-        let zpz: f64 = s.z.iter().zip(&s.pz).map(|(a, b)| a * b).sum();
-        let denom = lambda + a * zpz;
-        if !(denom.is_finite() && denom > 0.0) {
-            return;
-        }
-        // The local model's own error.
-        let mn = m * n;
-        let o = &mut self.offsets[k * m..(k + 1) * m];
-        let w = &mut self.maps[k * mn..(k + 1) * mn];
-        s.e.clear();
-        for r in 0..m {
-            let mut y = o[r];
-            for c in 0..n {
-                y += w[c * m + r] * s.diff[j * n + c];
-            }
-            s.e.push(q[r] - y);
-        }
-        let g0 = a * s.pz[0] / denom;
-        for (or, er) in o.iter_mut().zip(&s.e) {
-            *or += er * g0;
-        }
-        for c in 0..n {
-            let gc = a * s.pz[c + 1] / denom / width;
-            for r in 0..m {
-                w[c * m + r] += s.e[r] * gc;
-            }
-        }
-        // P = (P − g (Pz)ᵀ) / λ, g = a Pz / denom (P symmetric).
-        let mut top: f64 = 0.0;
-        for i in 0..dz {
-            for j in 0..dz {
-                let v = (p[i * dz + j] - a * s.pz[i] * s.pz[j] / denom) / lambda;
-                p[i * dz + j] = v;
-            }
-            top = top.max(p[i * dz + i]);
-        }
-        // No wind-up in directions the samples do not excite: never less certain than the prior.
-        if top > self.params.prior {
-            let f = self.params.prior / top;
-            p.iter_mut().for_each(|v| *v *= f);
-        }
     }
 
     /// Finds the prototypes that take part at `x` and their normalised weights `ψ_k`.
@@ -616,18 +485,7 @@ impl Llm {
             self.push(x, &out, &jac);
             self.gather(x, &mut s);
         }
-        if w > 0.0 && self.params.update == LlmUpdate::Rls {
-            // Each prototype's own model, weighted by its unnormalised activation.
-            let inv = 1.0 / (2.0 * self.params.width * self.params.width);
-            s.raw.clear();
-            s.raw.extend(s.d2.iter().map(|d2| (-d2 * inv).exp()));
-            for j in 0..s.ids.len() {
-                let a = w * s.raw[j];
-                if a > 1e-12 {
-                    self.rls_step(s.ids[j] as usize, j, q, a, &mut s);
-                }
-            }
-        } else if w > 0.0 {
+        if w > 0.0 {
             if grew {
                 self.predict_gathered(&s, &mut out);
             }
@@ -635,20 +493,7 @@ impl Llm {
                 *e = qi - gi;
             }
             let mn = m * n;
-            let mut rate = self.params.eta * w;
-            if let Some(cap) = self.params.max_gain {
-                // The step's gain at x: how far the estimate there moves towards the sample.
-                let gain: f64 = (0..s.ids.len())
-                    .map(|j| {
-                        let d2: f64 = s.diff[j * n..(j + 1) * n].iter().map(|v| v * v).sum();
-                        s.psi[j] * s.psi[j] * (1.0 + self.params.map_rate * d2)
-                    })
-                    .sum::<f64>()
-                    * rate;
-                if gain > cap {
-                    rate *= cap / gain;
-                }
-            }
+            let rate = self.params.eta * w;
             let e = DVectorView::from_slice(&s.err, m);
             for (j, &id) in s.ids.iter().enumerate() {
                 let k = id as usize;
@@ -688,7 +533,6 @@ impl Llm {
             centers: self.centers.chunks_exact(n).map(<[f64]>::to_vec).collect(),
             offsets: self.offsets.chunks_exact(m).map(<[f64]>::to_vec).collect(),
             maps,
-            covariances: self.covs.chunks_exact((n + 1) * (n + 1)).map(<[f64]>::to_vec).collect(),
         }
     }
 
@@ -730,7 +574,6 @@ impl Llm {
         llm.centers.clear();
         llm.offsets.clear();
         llm.maps.clear();
-        llm.covs.clear();
         llm.grid = Grid::new(n, model.params.query_radius());
         for ((c, o), w) in model.centers.iter().zip(&model.offsets).zip(&model.maps) {
             check_vec("model centre", c, n)?;
@@ -738,21 +581,6 @@ impl Llm {
             check_vec("model map", w, m * n)?;
             let col: Vec<f64> = (0..n).flat_map(|c| (0..m).map(move |r| w[r * n + c])).collect();
             llm.push(c, o, &col);
-        }
-        if model.params.update == LlmUpdate::Rls && !model.covariances.is_empty() {
-            let d = (n + 1) * (n + 1);
-            if model.covariances.len() != model.centers.len() {
-                return Err(LlmError::Format(format!(
-                    "{} covariances for {} prototypes",
-                    model.covariances.len(),
-                    model.centers.len()
-                )));
-            }
-            llm.covs.clear();
-            for p in &model.covariances {
-                check_vec("model covariance", p, d)?;
-                llm.covs.extend_from_slice(p);
-            }
         }
         Ok(llm)
     }
@@ -778,9 +606,6 @@ pub struct LlmModel {
     pub offsets: Vec<Vec<f64>>,
     /// Maps `W_k`, row-major.
     pub maps: Vec<Vec<f64>>,
-    /// RLS: the covariances `P_k` (`(n+1)²` each, row-major); absent for the gradient step.
-    #[serde(default, skip_serializing_if = "Vec::is_empty")]
-    pub covariances: Vec<Vec<f64>>,
 }
 
 impl LlmModel {
@@ -975,41 +800,6 @@ mod tests {
             .unwrap_err()
             .to_string()
             .contains("model map should have 6 values, but has 5"));
-    }
-
-    #[test]
-    fn the_normalised_step_never_moves_the_estimate_past_the_sample() {
-        let big = LlmParams {
-            eta: 100.0,
-            ..params(0.3, 0.2)
-        };
-        let x = [0.05, 0.0];
-        let q = [1.0, 1.0, 1.0];
-        let step = |p: LlmParams| {
-            let mut llm = Llm::new(p, &[0.0, 0.0], &[0.0; 3]).unwrap();
-            llm.learn(&x, &q, 1.0, false).unwrap();
-            llm.query(&x).unwrap()[0]
-        };
-        // Unnormalised: far past the sample (1.0); normalised with gain 1: at most to it.
-        assert!(step(big) > 2.0, "{}", step(big));
-        let capped = step(LlmParams {
-            max_gain: Some(1.0),
-            ..big
-        });
-        assert!(capped > 0.5 && capped <= 1.0 + 1e-9, "{capped}");
-        let half = step(LlmParams {
-            max_gain: Some(0.5),
-            ..big
-        });
-        assert!((half - 0.5).abs() < 1e-9, "{half}");
-        assert!(LlmParams {
-            max_gain: Some(-1.0),
-            ..big
-        }
-        .check()
-        .unwrap_err()
-        .to_string()
-        .contains("llm.max_gain should be finite and > 0, but is -1"));
     }
 
     #[test]

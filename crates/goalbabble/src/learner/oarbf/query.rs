@@ -1,0 +1,168 @@
+//! Output-feedback queries of the OARBF (Fig. 2b): the paper's fixed-point iteration and
+//! goalbabble's damped Gauss–Newton steps (docs/design.md §14).
+
+use super::Oarbf;
+
+/// The result of an output-feedback query.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Feedback {
+    /// The state reached (joint values for [`Oarbf::inverse`], a position for [`Oarbf::forward`]).
+    pub value: Vec<f64>,
+    /// Iterations made.
+    pub iterations: usize,
+    /// Whether the last step moved less than the tolerance (in normalised units).
+    pub converged: bool,
+    /// The association's residual `max |ẑ(z) − z|` (normalised units) at the answer — for a
+    /// converged Newton query at the iterate before its last step — the network's own check of
+    /// it: about 10⁻⁴ where it has learned the target, 10⁻³–10⁻² where it has not (docs/design.md
+    /// §14). For the fixed-point iteration, its last step.
+    pub residual: f64,
+}
+
+impl Oarbf {
+    /// Inverse query by output feedback: clamps `x*`, starts at `q_start` and iterates
+    /// `q ← [ẑ(x*, q)]_q` until a step moves less than `tol` (normalised units, max norm) or after
+    /// `max_iter` iterations.
+    pub fn inverse(&mut self, x_target: &[f64], q_start: &[f64], tol: f64, max_iter: usize) -> Feedback {
+        self.iterate(x_target, q_start, true, tol, max_iter)
+    }
+
+    /// Forward query by output feedback: clamps `q` and iterates `x ← [ẑ(x, q)]_x` from `x_start`.
+    pub fn forward(&mut self, q: &[f64], x_start: &[f64], tol: f64, max_iter: usize) -> Feedback {
+        self.iterate(x_start, q, false, tol, max_iter)
+    }
+
+    pub(super) fn iterate(&mut self, x: &[f64], q: &[f64], inverse: bool, tol: f64, max_iter: usize) -> Feedback {
+        let n = self.n;
+        self.load(x, q);
+        let free = if inverse { n..n + self.m } else { 0..n };
+        if self.rules.newton {
+            return self.newton(free, tol, max_iter);
+        }
+        let mut iterations = 0;
+        let mut converged = false;
+        let mut residual = f64::INFINITY;
+        while iterations < max_iter {
+            self.activate();
+            self.output();
+            iterations += 1;
+            let mut step: f64 = 0.0;
+            for k in free.clone() {
+                step = step.max((self.out[k] - self.z[k]).abs());
+                self.z[k] = self.out[k];
+            }
+            residual = step;
+            if step < tol {
+                converged = true;
+                break;
+            }
+        }
+        let mut raw = vec![0.0; n + self.m];
+        self.norm.backward(&self.z, &mut raw);
+        let value = raw[free].to_vec();
+        Feedback {
+            value,
+            iterations,
+            converged,
+            residual,
+        }
+    }
+
+    /// goalbabble's Gauss–Newton query from the loaded `z`, the coordinates `free` unclamped.
+    /// Allocation-free but for the answer, once a query has sized the scratch.
+    pub(super) fn newton(&mut self, free: std::ops::Range<usize>, tol: f64, max_iter: usize) -> Feedback {
+        // Chosen on seed 2001 of planar10-agb: 1e-2 lost accuracy (13.6 against 10.0 mm), 1e-1
+        // most of it; a step cap of 0.02 slowed the queries for no gain (docs/results.md).
+        const EPS: f64 = 1e-3;
+        const MAX_STEP: f64 = 0.1;
+        let d = self.n + self.m;
+        let k = free.len();
+        let mut s = std::mem::take(&mut self.newton);
+        // `g` (d × k, row-major): the residual's Jacobian `∂(ẑ(z) − z)/∂z_free` of the whole
+        // association, clamped coordinates included; `f` the residual `ẑ(z) − z`.
+        s.g.resize(d * k, 0.0);
+        s.f.resize(d, 0.0);
+        s.mtm.resize(k * k, 0.0);
+        s.rhs.resize(k, 0.0);
+        s.best.clear();
+        s.best.extend_from_slice(&self.z);
+        let (mut iterations, mut converged) = (0, false);
+        // The iterate with the smallest residual `max |F|` so far: a query that does not settle
+        // answers with it.
+        let mut best = f64::INFINITY;
+        let mut last = f64::INFINITY;
+        while iterations < max_iter {
+            self.activate();
+            iterations += 1;
+            s.g.iter_mut().for_each(|v| *v = 0.0);
+            if self.rules.local {
+                self.output_and_jacobian(free.clone(), &mut s.g);
+            } else {
+                self.output();
+            }
+            for row in 0..d {
+                s.f[row] = self.out[row] - self.z[row];
+            }
+            for c in 0..k {
+                s.g[(free.start + c) * k + c] -= 1.0;
+            }
+            let residual = s.f.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
+            last = residual;
+            if residual < best {
+                best = residual;
+                s.best.copy_from_slice(&self.z);
+            }
+            damped_step(&s.g, &s.f, EPS, &mut s.mtm, &mut s.rhs);
+            let big = s.rhs.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
+            if !big.is_finite() {
+                break;
+            }
+            let scale = if big > MAX_STEP { MAX_STEP / big } else { 1.0 };
+            for (r, row) in free.clone().enumerate() {
+                self.z[row] += scale * s.rhs[r];
+            }
+            if big * scale < tol {
+                converged = true;
+                break;
+            }
+        }
+        if !converged {
+            self.z.copy_from_slice(&s.best);
+            last = best;
+        }
+        self.newton = s;
+        let mut raw = vec![0.0; d];
+        self.norm.backward(&self.z, &mut raw);
+        Feedback {
+            value: raw[free].to_vec(),
+            iterations,
+            converged,
+            residual: last,
+        }
+    }
+}
+
+/// One damped Gauss–Newton step on the residual `‖f‖²` (docs/design.md §14) into `delta` (`k`
+/// values): `(GᵀG + ε I) δ = −Gᵀf`. `g` is `f.len() × k` row-major, `mtm` a `k × k` buffer.
+fn damped_step(g: &[f64], f: &[f64], eps: f64, mtm: &mut [f64], delta: &mut [f64]) {
+    let k = delta.len();
+    // The normal equations, lower triangle.
+    for r in 0..k {
+        for c in 0..=r {
+            mtm[r * k + c] = g.chunks_exact(k).map(|row| row[r] * row[c]).sum();
+        }
+        mtm[r * k + r] += eps;
+        delta[r] = -g.chunks_exact(k).zip(f).map(|(row, f)| row[r] * f).sum::<f64>();
+    }
+    crate::linalg::cholesky_solve(mtm, delta, k);
+}
+
+/// Reusable buffers of a Newton query (sized by the first one).
+#[derive(Debug, Clone, Default)]
+pub(super) struct NewtonScratch {
+    g: Vec<f64>,
+    f: Vec<f64>,
+    mtm: Vec<f64>,
+    rhs: Vec<f64>,
+    best: Vec<f64>,
+}
