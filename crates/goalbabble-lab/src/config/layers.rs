@@ -281,12 +281,8 @@ pub fn parse_file(
     merge(&mut table, user, "", &mut notes);
     apply_overrides_noting(&mut table, overrides, &mut notes)?;
     table.insert("preset".into(), toml::Value::String(base_name.clone()));
-    if let Some(enabled) = table.get("oarbf").and_then(|o| o.get("enabled")) {
-        return Err(ConfigError::Parse(format!(
-            "oarbf.enabled = {enabled}: the [oarbf] table names its network instead, kind = \"paper\" \
-             (the paper's, with beta_x and init) or kind = \"goalbabble\" (goalbabble's, with \
-             max_neurons); without the table there is none (docs/config.md)"
-        )));
+    if let Some(note) = migrate_oarbf(&mut table)? {
+        notes.push(note);
     }
     let raw: RawConfig = serde_path_to_error::deserialize(toml::Value::Table(table)).map_err(|e| {
         let path = e.path().to_string();
@@ -295,6 +291,85 @@ pub fn parse_file(
         ConfigError::Parse(at.describe(&path, &message))
     })?;
     Ok(Parsed { raw, notes })
+}
+
+/// An `[oarbf]` table that spells out its network's rules field by field (`enabled = true`,
+/// `update`, `query`, …, as configs and checkpoints wrote it before the table named its `kind`)
+/// rewritten as the network those rules are; a note says what it was read as. Rules that are
+/// neither network's are an error that says what to write.
+pub fn migrate_oarbf(table: &mut toml::Table) -> Result<Option<String>, ConfigError> {
+    let Some(toml::Value::Table(o)) = table.get("oarbf") else {
+        return Ok(None);
+    };
+    let Some(enabled) = o.get("enabled").and_then(toml::Value::as_bool) else {
+        return Ok(None);
+    };
+    let mut new = toml::Table::new();
+    for key in ["margin", "joint_margin", "epoch_targets"] {
+        if let Some(v) = o.get(key) {
+            new.insert(key.into(), v.clone());
+        }
+    }
+    let num = |k: &str, default: f64| {
+        o.get(k)
+            .and_then(|v| v.as_float().or_else(|| v.as_integer().map(|i| i as f64)))
+            .unwrap_or(default)
+    };
+    let word = |k: &str, default: &str| o.get(k).and_then(toml::Value::as_str).unwrap_or(default).to_string();
+    let kind = if !enabled {
+        new.clear();
+        "none"
+    } else {
+        let common = o.get("beta_q").is_none()
+            && o.get("eta").is_none()
+            && num("forgetting", 1.0) == 1.0
+            && num("anchor", 0.0) == 0.0
+            && num("recycle_age", 5000.0) == 5000.0;
+        let tolerance = num("tolerance", 1e-6);
+        let iterations = num("max_iterations", 200.0);
+        let (update, query) = (word("update", "gradient"), word("query", "fixed_point"));
+        if common
+            && update == "gradient"
+            && query == "fixed_point"
+            && o.get("min_activation").is_none()
+            && o.get("max_neurons").is_none()
+            && num("center_rate", 0.0) == 0.0
+            && num("recycle", 0.0) == 0.0
+            && num("global_error", 0.0) == 0.0
+            && (tolerance, iterations) == (1e-6, 200.0)
+        {
+            new.insert("beta_x".into(), toml::Value::Float(num("beta_x", 5.0)));
+            new.insert("init".into(), toml::Value::String(word("init", "copy_nearest")));
+            "paper"
+        } else if common
+            && update == "local_linear"
+            && query == "newton"
+            && num("beta_x", 0.0) == 48.0
+            && num("min_activation", 0.0) == 0.008
+            && num("prior", 1.0) == 100.0
+            && num("center_rate", 0.0) == 0.01
+            && num("recycle", 0.0) == 20.0
+            && num("global_error", 0.0) == 0.3
+            && (tolerance, iterations) == (1e-4, 50.0)
+        {
+            if let Some(h) = o.get("max_neurons") {
+                new.insert("max_neurons".into(), h.clone());
+            }
+            "goalbabble"
+        } else {
+            return Err(ConfigError::Parse(
+                "[oarbf]: enabled = true with rules that are neither the paper's network nor goalbabble's; \
+                 write kind = \"paper\" (with beta_x and init) or kind = \"goalbabble\" (with max_neurons) \
+                 instead of enabled and the rules (docs/config.md)"
+                    .into(),
+            ));
+        }
+    };
+    new.insert("kind".into(), toml::Value::String(kind.into()));
+    table.insert("oarbf".into(), toml::Value::Table(new));
+    Ok(Some(format!(
+        "[oarbf] spells out its rules (enabled = {enabled}, …): read as kind = \"{kind}\"; write that instead"
+    )))
 }
 
 /// Where a config value was written.
@@ -438,6 +513,47 @@ fn line_column(text: &str, offset: usize) -> (usize, usize) {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn an_oarbf_table_that_spells_out_its_rules_reads_as_its_network() {
+        let read = |text: &str| parse(Some(text), Some("planar10-agb"), &[]);
+        let gb = "[oarbf]\nenabled = true\nupdate = \"local_linear\"\nprior = 100.0\nmin_activation = 0.008\n\
+                  beta_x = 48.0\ncenter_rate = 0.01\nmax_neurons = 100\nrecycle = 20.0\nglobal_error = 0.3\n\
+                  query = \"newton\"\nmax_iterations = 50\ntolerance = 1e-4\njoint_margin = 1.2\n";
+        let mut t = toml::Table::new();
+        t.insert(
+            "oarbf".into(),
+            toml::Value::Table(gb.parse::<toml::Table>().unwrap()["oarbf"].as_table().unwrap().clone()),
+        );
+        let note = migrate_oarbf(&mut t).unwrap().unwrap();
+        assert!(note.contains("read as kind = \"goalbabble\""), "{note}");
+        assert_eq!(
+            t["oarbf"].as_table().unwrap().keys().collect::<Vec<_>>(),
+            ["joint_margin", "kind", "max_neurons"]
+        );
+        assert!(read(gb).is_ok());
+        let paper = read("[oarbf]\nenabled = true\nbeta_x = 20.0\ninit = \"sample\"\n").unwrap();
+        assert_eq!(
+            paper.oarbf,
+            RawOarbf::Paper {
+                beta_x: 20.0,
+                init: goalbabble::learner::NeuronInit::Sample,
+                common: super::super::OarbfCommon {
+                    margin: 0.1,
+                    joint_margin: None,
+                    epoch_targets: 16
+                },
+            }
+        );
+        assert_eq!(
+            read("[oarbf]\nenabled = false\nbeta_x = 3.0\n").unwrap().oarbf,
+            RawOarbf::None {}
+        );
+        let e = read("[oarbf]\nenabled = true\nupdate = \"rls\"\n")
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("neither the paper's network nor goalbabble's"), "{e}");
+    }
 
     #[test]
     fn paths_and_positions() {

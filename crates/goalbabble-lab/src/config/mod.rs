@@ -12,7 +12,7 @@ pub use body::{
     body_preset, body_spec, robot_body, robot_spec, task_names, with_learned_axes, BodySpec, RawBody, RawRobot,
     TaskAxis, PERTURBATION_KEYS,
 };
-pub use layers::{apply_overrides, parse, parse_file, Parsed};
+pub use layers::{apply_overrides, migrate_oarbf, parse, parse_file, Parsed};
 pub use presets::{preset, preset_toml, Preset, PRESETS};
 pub use targets::{Fill, RawTargets, TargetSource};
 

@@ -81,11 +81,16 @@ impl CheckpointFile {
 
     /// The config of the run.
     pub fn raw_config(&self, source: &str) -> Result<RawConfig, FileError> {
-        toml::from_str(&self.config).map_err(|e| FileError::Malformed {
+        let malformed = |message: String| FileError::Malformed {
             path: source.into(),
             what: "checkpoint",
-            message: format!("its config: {e}"),
-        })
+            message: format!("its config: {message}"),
+        };
+        let mut table: toml::Table = toml::from_str(&self.config).map_err(|e| malformed(e.to_string()))?;
+        crate::config::migrate_oarbf(&mut table).map_err(|e| malformed(e.to_string()))?;
+        toml::Value::Table(table)
+            .try_into()
+            .map_err(|e: toml::de::Error| malformed(e.to_string()))
     }
 
     /// Parses and checks a checkpoint's text (`source` names it in errors).

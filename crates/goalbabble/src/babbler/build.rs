@@ -43,6 +43,7 @@ pub struct Phase {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct OarbfSetup {
     /// Which network, and its settings.
+    #[serde(deserialize_with = "crate::learner::oarbf::params_or_rules")]
     pub params: OarbfParams,
     /// The normalisation of `z = [x; q]` ([`Normaliser::around`]).
     pub normaliser: Normaliser,

@@ -28,6 +28,7 @@ mod query;
 #[cfg(test)]
 mod tests;
 
+pub(crate) use model::params_or_rules;
 pub use model::OarbfModel;
 pub use normaliser::Normaliser;
 pub use query::Feedback;

@@ -2,7 +2,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use super::{Normaliser, Oarbf, OarbfError, OarbfParams};
+use super::{GoalbabbleOarbf, NeuronInit, Normaliser, Oarbf, OarbfError, OarbfParams};
 
 /// An [`Oarbf`] as saved in `model.json`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -12,7 +12,9 @@ pub struct OarbfModel {
     pub n: usize,
     /// Joints.
     pub m: usize,
-    /// Hyperparameters.
+    /// Which network (files written before the network was named by its kind, which spelled out
+    /// its rules field by field, are read as the network those rules are).
+    #[serde(deserialize_with = "params_or_rules")]
     pub params: OarbfParams,
     /// The normalisation of `[x; q]`.
     pub norm: Normaliser,
@@ -35,6 +37,95 @@ pub struct OarbfModel {
     /// Samples learned so far.
     #[serde(default)]
     pub seen: u64,
+}
+
+/// The OARBF's settings as files wrote them field by field: the rules of one of the two networks.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct Spelled {
+    eta: f64,
+    beta_x: f64,
+    #[serde(default)]
+    beta_q: Option<f64>,
+    init: NeuronInit,
+    #[serde(default)]
+    min_activation: Option<f64>,
+    #[serde(default)]
+    update: Option<String>,
+    #[serde(default)]
+    prior: Option<f64>,
+    #[serde(default)]
+    forgetting: Option<f64>,
+    #[serde(default)]
+    query: Option<String>,
+    #[serde(default)]
+    anchor: Option<f64>,
+    #[serde(default)]
+    anchor_decay: Option<f64>,
+    #[serde(default)]
+    center_rate: Option<f64>,
+    #[serde(default)]
+    max_neurons: Option<usize>,
+    #[serde(default)]
+    recycle: Option<f64>,
+    #[serde(default)]
+    recycle_age: Option<u64>,
+    #[serde(default)]
+    global_error: Option<f64>,
+}
+
+impl Spelled {
+    /// The network these rules are, if they are one of the two.
+    fn network(&self) -> Option<OarbfParams> {
+        let unset = self.beta_q.is_none()
+            && self.forgetting.is_none_or(|f| f == 1.0)
+            && self.anchor.is_none_or(|a| a == 0.0)
+            && self.anchor_decay.is_none_or(|d| d == 0.9)
+            && self.recycle_age.is_none_or(|a| a == GoalbabbleOarbf::RECYCLE_AGE);
+        let paper = unset
+            && self.update.as_deref().is_none_or(|u| u == "gradient")
+            && self.query.as_deref().is_none_or(|q| q == "fixed_point")
+            && self.min_activation.is_none()
+            && self.prior.is_none_or(|p| p == 1.0)
+            && self.center_rate.is_none_or(|c| c == 0.0)
+            && self.max_neurons.is_none()
+            && self.recycle.is_none_or(|r| r == 0.0)
+            && self.global_error.is_none_or(|g| g == 0.0);
+        let goalbabble = unset
+            && self.update.as_deref() == Some("local_linear")
+            && self.query.as_deref() == Some("newton")
+            && self.beta_x == GoalbabbleOarbf::BETA_X
+            && self.min_activation == Some(GoalbabbleOarbf::MIN_ACTIVATION)
+            && self.prior == Some(GoalbabbleOarbf::PRIOR)
+            && self.center_rate == Some(GoalbabbleOarbf::CENTER_RATE)
+            && self.recycle == Some(GoalbabbleOarbf::RECYCLE)
+            && self.global_error == Some(GoalbabbleOarbf::GLOBAL_ERROR);
+        if paper {
+            Some(OarbfParams::paper(self.eta, self.beta_x, self.init))
+        } else if goalbabble {
+            Some(OarbfParams::goalbabble(self.max_neurons))
+        } else {
+            None
+        }
+    }
+}
+
+/// Reads [`OarbfParams`], or the rules of one of its networks spelled out field by field.
+pub(crate) fn params_or_rules<'de, D: serde::Deserializer<'de>>(d: D) -> Result<OarbfParams, D::Error> {
+    #[derive(Deserialize)]
+    #[serde(untagged)]
+    enum Either {
+        Named(OarbfParams),
+        Spelled(Spelled),
+    }
+    match Either::deserialize(d)? {
+        Either::Named(p) => Ok(p),
+        Either::Spelled(s) => s.network().ok_or_else(|| {
+            serde::de::Error::custom(format!(
+                "the OARBF's settings are neither the paper's network nor goalbabble's ({s:?}); this build learns only those two"
+            ))
+        }),
+    }
 }
 
 impl Oarbf {

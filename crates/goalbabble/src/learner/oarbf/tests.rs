@@ -562,3 +562,26 @@ fn new_parameters_are_checked() {
     }
     assert!(OarbfParams::goalbabble(None).check().is_ok());
 }
+
+#[test]
+fn files_that_spell_out_a_networks_rules_read_as_that_network() {
+    let read = |params: &str| -> Result<OarbfModel, serde_json::Error> {
+        serde_json::from_str(&format!(
+            r#"{{"n":2,"m":2,"params":{params},"norm":{{"lo":[-1,-1,-3,-3],"hi":[1,1,3,3]}},"centers":[[0,0,0,0]],"weights":[[0,0,0,0]]}}"#
+        ))
+    };
+    let paper = read(r#"{"eta":0.9,"beta_x":32.375,"init":"copy_nearest"}"#).unwrap();
+    assert_eq!(paper.params, OarbfParams::paper(0.9, 32.375, NeuronInit::CopyNearest));
+    let gb = read(
+        r#"{"eta":0.9,"beta_x":48.0,"init":"copy_nearest","min_activation":0.008,"update":"local_linear","prior":100.0,"query":"newton","center_rate":0.01,"max_neurons":100,"recycle":20.0,"global_error":0.3}"#,
+    )
+    .unwrap();
+    assert_eq!(gb.params, OarbfParams::goalbabble(Some(100)));
+    let e = read(r#"{"eta":0.9,"beta_x":5.0,"init":"sample","update":"rls"}"#).unwrap_err();
+    assert!(
+        e.to_string().contains("neither the paper's network nor goalbabble's"),
+        "{e}"
+    );
+    let named = read(r#"{"kind":"goalbabble"}"#).unwrap();
+    assert_eq!(named.params, OarbfParams::goalbabble(None));
+}
