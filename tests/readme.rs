@@ -86,3 +86,102 @@ fn the_readme_python_example_is_the_shipped_one() {
         "the plain numpy example stays under 20 lines"
     );
 }
+
+/// The README's printed output of the main job is what the binary prints (its run time aside).
+#[test]
+fn the_readme_shows_what_the_main_job_prints() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let readme = std::fs::read_to_string(root.join("README.md")).unwrap();
+    let after = &readme[readme
+        .find("and prints")
+        .expect("the README says what the main job prints")..];
+    let start = after.find("```text\n").expect("a text block") + "```text\n".len();
+    let shown = &after[start..start + after[start..].find("```").unwrap()];
+    let tmp = tempfile::tempdir().unwrap();
+    let out = common::ok(tmp.path(), &[]);
+    // "…, 0.36 s" on the first line: the run time, which the README gives as one example.
+    let mask = |text: &str| -> String {
+        text.lines()
+            .map(|l| match l.rfind(", ").filter(|_| l.ends_with(" s")) {
+                Some(i) => format!("{}, _ s", &l[..i]),
+                None => l.to_string(),
+            })
+            .collect::<Vec<_>>()
+            .join("\n")
+    };
+    assert_eq!(mask(shown), mask(&out), "the README's main-job output has drifted");
+}
+
+/// The README's Baxter row is what `run --preset baxter --reps 20` prints (mean validation RMSE,
+/// as observed and noise-free).
+#[test]
+fn the_readme_baxter_row_is_what_the_run_prints() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let readme = std::fs::read_to_string(root.join("README.md")).unwrap();
+    let row = readme
+        .lines()
+        .find(|l| l.starts_with("| Baxter (`run --preset baxter --reps 20`)"))
+        .expect("the README's Baxter row");
+    let tmp = tempfile::tempdir().unwrap();
+    let out = common::ok(
+        tmp.path(),
+        &["run", "--preset", "baxter", "--reps", "20", "--out", "b", "--no-plots"],
+    );
+    let line = out
+        .lines()
+        .find(|l| l.trim_start().starts_with("validation RMSE"))
+        .unwrap();
+    // "validation RMSE 7.0 ± 1.2 mm (median 7.2 mm; as observed 8.2 mm mean) …"
+    let noise_free = line.split_whitespace().nth(2).unwrap();
+    let observed = line.split("as observed ").nth(1).unwrap().split(" mm").next().unwrap();
+    let shown = format!("{observed} mm ({noise_free} noise-free)");
+    assert!(
+        row.contains(&shown),
+        "the README's Baxter row should say {shown:?}: {row}"
+    );
+}
+
+/// Every repository path the README and docs name in backticks (`crates/…`, `src/…`, `tests/…`,
+/// `python/…`, `tools/…`, `benches/…`, `examples/…`) exists.
+#[test]
+fn every_file_the_docs_name_exists() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let mut docs: Vec<_> = std::fs::read_dir(root.join("docs"))
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.extension().is_some_and(|e| e == "md"))
+        .collect();
+    docs.push(root.join("README.md"));
+    let mut missing = Vec::new();
+    let mut checked = 0;
+    for doc in &docs {
+        let text = std::fs::read_to_string(doc).unwrap();
+        for (i, quoted) in text.split('`').enumerate() {
+            let is_path = i % 2 == 1
+                && [
+                    "crates/",
+                    "src/",
+                    "tests/",
+                    "python/",
+                    "tools/",
+                    "benches/",
+                    "examples/",
+                ]
+                .iter()
+                .any(|d| quoted.starts_with(d))
+                && !quoted.contains([' ', '*', '{', '<', '#', ':'])
+                && quoted.rsplit('/').next().is_some_and(|last| last.contains('.'));
+            if is_path {
+                checked += 1;
+                if !root.join(quoted).exists() {
+                    missing.push(format!("{}: {quoted}", doc.file_name().unwrap().to_string_lossy()));
+                }
+            }
+        }
+    }
+    assert!(checked > 20, "only {checked} paths found");
+    assert!(
+        missing.is_empty(),
+        "the docs name files that do not exist: {missing:#?}"
+    );
+}

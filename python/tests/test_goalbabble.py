@@ -261,3 +261,11 @@ def test_evaluate_on_a_robot_reports_its_accuracy_with_the_noise_removed():
         b.evaluate(broken)
     with pytest.raises(gb.InputError, match="which should be train, test or goals"):
         b.evaluate(arm, "validation")
+
+
+def test_the_docs_babbler_lines_run():
+    # docs/python.md, "The babbler": overrides as a dict and as keywords.
+    docs = (Path(__file__).resolve().parents[2] / "docs" / "python.md").read_text()
+    line = next(l for l in docs.splitlines() if "# overrides" in l)
+    b = eval(line.split("=", 1)[1].split("#")[0].strip(), {"gb": gb})
+    assert isinstance(b, gb.GoalBabbler)

@@ -116,7 +116,7 @@ pub(crate) fn params_or_rules<'de, D: serde::Deserializer<'de>>(d: D) -> Result<
     #[serde(untagged)]
     enum Either {
         Named(OarbfParams),
-        Spelled(Spelled),
+        Spelled(Box<Spelled>),
     }
     match Either::deserialize(d)? {
         Either::Named(p) => Ok(p),
