@@ -190,6 +190,36 @@ class GoalBabbler:
     ) -> None:
         self._b = _native.Babbler(preset, _path(config), _overrides(overrides, fields), seed, int(repetition))
 
+    @classmethod
+    def from_arrays(
+        cls,
+        limits: Any,
+        home: Any,
+        goals: Any,
+        *,
+        seed: int = 1,
+        size: Optional[float] = None,
+        samples_per_epoch: Optional[int] = None,
+    ) -> "GoalBabbler":
+        """A babbler without a config, as the Rust ``GoalBabbler::builder`` builds one: ``limits``
+        the joint limits (``(lo, hi)``, each ``m`` values), ``home`` the home posture and the hand
+        position observed there (``(q_home, x_home)``), ``goals`` the positions to babble towards
+        (``k × n``). ``size`` (m) chooses goalbabble's recommended parameters for an arm of that
+        size (``None``: the paper's); ``samples_per_epoch`` defaults to 100. It learns, answers
+        :meth:`inverse` and pickles like any babbler; what needs a config (:meth:`targets`,
+        :meth:`evaluate`, :meth:`save`, :attr:`config`) raises :class:`InputError`."""
+        lo, hi = (_finite(_floats(v, f"limits[{i}]", (1,)), f"limits[{i}]") for i, v in enumerate(limits))
+        q_home, x_home = (_finite(_floats(v, w, (1,)), w) for v, w in zip(home, ("home[0] (q_home)", "home[1] (x_home)")))
+        g = _finite(_floats(goals, "goals", (1, 2)), "goals")
+        if g.ndim == 1:
+            g = g.reshape(1, -1)
+        b = cls.__new__(cls)
+        b._b = _native.Babbler.from_arrays(
+            lo.tolist(), hi.tolist(), q_home.tolist(), x_home.tolist(), g, int(seed),
+            None if size is None else float(size), None if samples_per_epoch is None else int(samples_per_epoch),
+        )
+        return b
+
     # The loop.
     def next_command(self) -> np.ndarray:
         """The joint command to execute next (a fresh array of ``m`` values, within the joint

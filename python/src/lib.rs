@@ -163,11 +163,22 @@ impl goalbabble::body::Body for PyRobot<'_> {
 }
 
 impl Babbler {
+    /// The config the babbler was built from, or an error naming `what` needs one.
+    fn prepared(&self, py: Python<'_>, what: &str) -> PyResult<&Prepared> {
+        self.prepared.as_ref().ok_or_else(|| {
+            input_error(
+                py,
+                format!("{what} needs a config (its body and target sets), but this babbler was built from arrays"),
+            )
+        })
+    }
+
     fn target_set(&self, py: Python<'_>, which: &str) -> PyResult<&goalbabble::goal::Targets> {
+        let prepared = self.prepared(py, "targets")?;
         match which {
-            "train" => Ok(&self.prepared.train),
-            "test" => Ok(&self.prepared.test),
-            "goals" => Ok(&self.prepared.goals),
+            "train" => Ok(&prepared.train),
+            "test" => Ok(&prepared.test),
+            "goals" => Ok(&prepared.goals),
             _ => Err(input_error(
                 py,
                 format!("which should be train, test or goals, but is {which:?}"),
@@ -176,10 +187,11 @@ impl Babbler {
     }
 }
 
-/// The native babbler: a checked config, its target sets and a `GoalBabbler`.
-#[pyclass(module = "goalbabble._native", unsendable)]
+/// The native babbler: a `GoalBabbler`, with the checked config and target sets it was built
+/// from (none when it was built from arrays, as the Rust builder builds one).
+#[pyclass(module = "goalbabble._native")]
 struct Babbler {
-    prepared: Prepared,
+    prepared: Option<Prepared>,
     babbler: GoalBabbler,
     seed: u64,
     repetition: u64,
@@ -211,11 +223,59 @@ impl Babbler {
             .babbler(seed, repetition, &limits)
             .map_err(|e| config_error(py, e))?;
         Ok(Self {
-            prepared,
+            prepared: Some(prepared),
             babbler,
             seed,
             repetition,
             dir,
+        })
+    }
+
+    /// A babbler without a config, as `GoalBabbler::builder` builds one: the joint limits, the
+    /// home posture and its observed hand position, the goals (one row each); `size` (m) for
+    /// goalbabble's recommended parameters (`None`: the paper's), the seed, the samples per epoch.
+    #[staticmethod]
+    #[pyo3(signature = (lo, hi, q_home, x_home, goals, seed, size, samples_per_epoch))]
+    #[allow(clippy::too_many_arguments)]
+    fn from_arrays(
+        py: Python<'_>,
+        lo: Vec<f64>,
+        hi: Vec<f64>,
+        q_home: Vec<f64>,
+        x_home: Vec<f64>,
+        goals: PyReadonlyArray2<'_, f64>,
+        seed: u64,
+        size: Option<f64>,
+        samples_per_epoch: Option<usize>,
+    ) -> PyResult<Self> {
+        let limits = goalbabble::body::JointLimits::new(lo, hi).map_err(|e| input_error(py, e))?;
+        let n = x_home.len();
+        let g = goals.as_array();
+        if g.ncols() != n {
+            return Err(input_error(
+                py,
+                format!(
+                    "goals should have {n} columns (the hand position's), but have {}",
+                    g.ncols()
+                ),
+            ));
+        }
+        let rows: Vec<Vec<f64>> = g.rows().into_iter().map(|r| r.to_vec()).collect();
+        let goals = goalbabble::goal::Targets::new(n, &rows).map_err(|e| input_error(py, e))?;
+        let mut b = GoalBabbler::builder(limits, goalbabble::Home { q: q_home, x: x_home }, goals).seed(seed);
+        if let Some(size) = size {
+            b = b.recommended(size);
+        }
+        if let Some(m) = samples_per_epoch {
+            b = b.samples_per_epoch(m);
+        }
+        let babbler = b.build().map_err(|e| input_error(py, e))?;
+        Ok(Self {
+            prepared: None,
+            babbler,
+            seed,
+            repetition: 0,
+            dir: PathBuf::from("."),
         })
     }
 
@@ -227,13 +287,18 @@ impl Babbler {
             v.get(k)
                 .ok_or_else(|| input_error(py, format!("a pickled babbler lacks {k}")))
         };
-        let toml = field("config")?.as_str().unwrap_or_default().to_string();
         let dir = PathBuf::from(field("dir")?.as_str().unwrap_or("."));
         let seed = field("seed")?.as_u64().unwrap_or(1);
         let repetition = field("repetition")?.as_u64().unwrap_or(0);
-        let cfg = config::check_source(Some((&toml, "the pickled config")), &dir, None, &[])
-            .map_err(|e| config_error(py, e))?;
-        let prepared = Prepared::new(cfg).map_err(|e| config_error(py, e))?;
+        // A babbler built from arrays has no config.
+        let prepared = match field("config")?.as_str() {
+            None => None,
+            Some(toml) => {
+                let cfg = config::check_source(Some((toml, "the pickled config")), &dir, None, &[])
+                    .map_err(|e| config_error(py, e))?;
+                Some(Prepared::new(cfg).map_err(|e| config_error(py, e))?)
+            }
+        };
         let state: GoalBabblerState =
             serde_json::from_value(field("state")?.clone()).map_err(|e| input_error(py, e))?;
         let babbler = GoalBabbler::from_state(state).map_err(|e| input_error(py, e))?;
@@ -248,7 +313,10 @@ impl Babbler {
 
     /// The whole state as text (config, seed, the babbler's state), for pickling.
     fn state(&self, py: Python<'_>) -> PyResult<String> {
-        let toml = toml::to_string(&self.prepared.config.raw).map_err(|e| input_error(py, e))?;
+        let toml = match &self.prepared {
+            Some(p) => Some(toml::to_string(&p.config.raw).map_err(|e| input_error(py, e))?),
+            None => None,
+        };
         let state = serde_json::to_value(self.babbler.state()).map_err(|e| input_error(py, e))?;
         let v = serde_json::json!({
             "config": toml,
@@ -316,12 +384,13 @@ impl Babbler {
         ))
     }
 
-    fn model_json(&self) -> String {
-        ModelFile::new(self.prepared.config.raw.body.clone(), self.babbler.to_model()).to_json()
+    fn model_json(&self, py: Python<'_>) -> PyResult<String> {
+        let body = self.prepared(py, "model.json")?.config.raw.body.clone();
+        Ok(ModelFile::new(body, self.babbler.to_model()).to_json())
     }
 
     fn config_json(&self, py: Python<'_>) -> PyResult<String> {
-        serde_json::to_string(&self.prepared.config.raw).map_err(|e| input_error(py, e))
+        serde_json::to_string(&self.prepared(py, "config")?.config.raw).map_err(|e| input_error(py, e))
     }
 
     /// The inverse estimate executed on `robot` (a callable `q -> x`, or `None` to refuse) for the
@@ -330,14 +399,15 @@ impl Babbler {
     /// noise removed.
     fn evaluate<'py>(&self, py: Python<'py>, robot: Bound<'py, PyAny>, which: &str) -> PyResult<Bound<'py, PyDict>> {
         let targets = self.target_set(py, which)?.clone();
-        let cfg = &self.prepared.config;
+        let prepared = self.prepared(py, "evaluate")?;
+        let cfg = &prepared.config;
         let mut body = PyRobot {
             f: robot,
             limits: self.babbler.params().limits.clone(),
             n: self.babbler.n(),
             error: None,
         };
-        let home = &self.prepared.homes[0];
+        let home = &prepared.homes[0];
         let result = goalbabble_lab::on_robot::start(&mut body, &home.q, &home.x, cfg.plausible_distance).and_then(
             |mut record| {
                 let set = goalbabble_lab::on_robot::evaluate(
@@ -422,13 +492,15 @@ impl Babbler {
     }
     #[getter]
     fn name(&self) -> String {
-        self.prepared.config.name.clone()
+        self.prepared
+            .as_ref()
+            .map_or_else(|| "from arrays".to_string(), |p| p.config.name.clone())
     }
 }
 
 /// A saved `model.json`, read back: its inverse estimate (the memory's if it has one, else the
 /// LLM's).
-#[pyclass(module = "goalbabble._native", unsendable)]
+#[pyclass(module = "goalbabble._native")]
 struct Model {
     loaded: goalbabble_lab::files::model::LoadedModel,
 }

@@ -269,3 +269,42 @@ def test_the_docs_babbler_lines_run():
     line = next(l for l in docs.splitlines() if "# overrides" in l)
     b = eval(line.split("=", 1)[1].split("#")[0].strip(), {"gb": gb})
     assert isinstance(b, gb.GoalBabbler)
+
+
+def test_a_babbler_from_arrays_learns_without_a_config():
+    # A 2-link planar arm in plain Python, as the Rust builder's example.
+    def fk(q):
+        a = np.cumsum(q)
+        return np.array([0.3 * np.cos(a).sum(), 0.3 * np.sin(a).sum()])
+
+    q_home = np.array([0.3, 0.6])
+    goals = np.array([[0.45, 0.2], [0.3, 0.4], [0.5, 0.05], [0.2, 0.45]])
+    b = gb.GoalBabbler.from_arrays(([-2.0, -2.0], [2.0, 2.0]), (q_home, fk(q_home)), goals, seed=7, size=0.6)
+    assert (b.n, b.m, b.name) == (2, 2, "from arrays")
+    b.babble(fk, 3000)
+    errors = [np.linalg.norm(fk(b.inverse(g)) - g) for g in goals]
+    assert max(errors) < 0.01, errors
+    copy = pickle.loads(pickle.dumps(b))
+    assert np.array_equal(copy.inverse(goals[0]), b.inverse(goals[0]))
+    with pytest.raises(gb.InputError, match="built from arrays"):
+        b.targets("train")
+    with pytest.raises(gb.InputError, match="goals should have 2 columns"):
+        gb.GoalBabbler.from_arrays(([-2.0, -2.0], [2.0, 2.0]), (q_home, fk(q_home)), np.zeros((3, 3)))
+    with pytest.raises(gb.InputError, match="limits"):
+        gb.GoalBabbler.from_arrays(([-2.0, np.nan], [2.0, 2.0]), (q_home, fk(q_home)), goals)
+
+
+def test_a_babbler_moves_between_threads():
+    b, arm = trained(epochs=5)
+    before = b.samples
+    done = []
+
+    def learn():
+        b.babble(arm, 200)
+        done.append(b.samples)
+
+    t = threading.Thread(target=learn)
+    t.start()
+    t.join()
+    assert done == [before + 200]
+    assert b.inverse(np.array([0.2, 0.5])).shape == (10,)
