@@ -658,11 +658,7 @@ fn compose(c: &Compose) -> String {
         w,
         "# Noise-free probe trials measure each goal's competence; the noise shrinks with it."
     );
-    let _ = writeln!(
-        w,
-        "probe = {}\nreference_error = {}\nnoise_floor = {}",
-        e.probe, e.reference_error, e.noise_floor
-    );
+    let _ = writeln!(w, "probe = {}\nreference_error = {}", e.probe, e.reference_error);
     let _ = writeln!(
         w,
         "# Readings farther than this from home (m) are refused; 0: 10 × the arm's reach."
@@ -710,13 +706,9 @@ fn compose(c: &Compose) -> String {
     let g = &d.guard;
     let _ = writeln!(
         w,
-        "[guard]\n# A collapse (an epoch's or a goal's error `factor` × its best, above floor × size) is\n# recovered from: back to the last healthy estimate, the learning rate × damping, home."
+        "[guard]\n# A collapse (an epoch's or a goal's error 3 × its best, above 1 % of the size) is\n# recovered from: back to the last healthy estimate, the learning rate × 0.8, home."
     );
-    let _ = writeln!(
-        w,
-        "factor = {:?}\nfloor = {}\nrecover = {}\ndamping = {}\n",
-        g.factor, g.floor, g.recover, g.damping
-    );
+    let _ = writeln!(w, "recover = {}\n", g.recover);
 
     match c.demo {
         Some(postures) => {

@@ -144,24 +144,17 @@ pub struct RawExplore {
     #[serde(default, skip_serializing_if = "is_zero")]
     pub probe: f64,
     /// Competence-adaptive noise: a trial's noise is scaled by `clamp(ε_i / reference_error,
-    /// noise_floor, 1)` (in units of `scale`; 0: off).
+    /// 0.2, 1)` (in units of `scale`; 0: off; `ExploreParams::NOISE_FLOOR`).
     #[serde(default, skip_serializing_if = "is_zero")]
     pub reference_error: f64,
-    /// The smallest factor of competence-adaptive noise.
-    #[serde(default = "default_noise_floor", skip_serializing_if = "is_default_noise_floor")]
-    pub noise_floor: f64,
+    /// No longer a setting (the floor is `ExploreParams::NOISE_FLOOR`): read only to accept
+    /// configs that write that value.
+    #[serde(default, skip_serializing)]
+    pub noise_floor: Option<f64>,
 }
 
 fn is_zero(v: &f64) -> bool {
     *v == 0.0
-}
-
-fn default_noise_floor() -> f64 {
-    ExploreParams::default().noise_floor
-}
-
-fn is_default_noise_floor(v: &f64) -> bool {
-    *v == default_noise_floor()
 }
 
 /// The `scale` key: the arm's size `S` in metres, or `"auto"` (half the largest side of its
@@ -768,8 +761,13 @@ impl RawConfig {
             noise_at_goal: e.noise_at_goal,
             probe: e.probe,
             reference_error: e.reference_error,
-            noise_floor: e.noise_floor,
         };
+        if let Some(f) = e.noise_floor.filter(|f| *f != ExploreParams::NOISE_FLOOR) {
+            return invalid(format!(
+                "explore.noise_floor = {f} is no longer a setting: competence-adaptive noise never goes below {} of the full noise (docs/design.md §12); remove the line",
+                ExploreParams::NOISE_FLOOR
+            ));
+        }
         explore.check()?;
         let explore = explore.scaled(scale);
         check_nonneg("explore.plausible_distance", e.plausible_distance)?;

@@ -8,63 +8,80 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::params::{positive, require, ParamError};
+use crate::params::ParamError;
 
-/// The collapse guard's parameters (plain data; [`GuardParams::check`] validates them).
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields, default)]
+/// The collapse guard's one setting (plain data): whether it recovers. How it judges is fixed
+/// ([`GuardParams::FACTOR`], [`GuardParams::FLOOR`], [`GuardParams::DAMPING`]: one value in every
+/// preset, `init`'s configs and the builder's recommendation).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(try_from = "GuardFile")]
 pub struct GuardParams {
-    /// An epoch whose mean trial error exceeds `factor` × max(best epoch's, `floor`) collapsed, and
-    /// so did one with a noise-free trial whose error exceeds `factor` × max(its goal's best, `floor`).
-    pub factor: f64,
-    /// The smallest error the comparison takes as the best, in units of the arm's size
-    /// (`GoalBabblerParams::scale`): below it, a jump is noise, not a collapse.
-    pub floor: f64,
-    /// Recover from a collapse (revert to the last healthy estimate, halve the learning rate,
-    /// return home); `false`: only count.
+    /// Recover from a collapse (revert to the last healthy estimate, damp the learning rate,
+    /// return home); `false` (the default, the paper's behaviour): only count.
     pub recover: bool,
-    /// The factor on the learning rate at each recovery, in (0, 1] (1: unchanged); the rate does
-    /// not go below [`MIN_DAMPING`]. A diverging update always halves it.
-    pub damping: f64,
-}
-
-impl Default for GuardParams {
-    /// A collapse is an epoch or a goal 3× worse than its best (and than 1 % of the arm's size); counted,
-    /// not recovered (the paper's behaviour).
-    fn default() -> Self {
-        Self {
-            factor: 3.0,
-            floor: 0.01,
-            recover: false,
-            damping: 0.8,
-        }
-    }
 }
 
 impl GuardParams {
-    /// goalbabble's defaults (those of the preset `planar10`): the default detection, recovering.
+    /// An epoch whose mean trial error exceeds `FACTOR` × max(best epoch's, floor) collapsed, and
+    /// so did one with a noise-free trial whose error exceeds `FACTOR` × max(its goal's best, floor).
+    pub const FACTOR: f64 = 3.0;
+    /// The smallest error the comparison takes as the best, in units of the arm's size
+    /// (`GoalBabblerParams::scale`; 1 %): below it, a jump is noise, not a collapse.
+    pub const FLOOR: f64 = 0.01;
+    /// The factor on the learning rate at each recovery; the rate does not go below
+    /// [`MIN_DAMPING`]. A diverging update always halves it.
+    pub const DAMPING: f64 = 0.8;
+
+    /// goalbabble's defaults (those of the preset `planar10`): recovering.
     pub fn recommended() -> Self {
-        Self {
-            recover: true,
-            ..Self::default()
-        }
+        Self { recover: true }
     }
 
-    /// Checks every parameter: `factor > 1`, `floor > 0`.
+    /// Checks the parameters (there is nothing to get wrong; kept for the pattern every params
+    /// type follows).
     pub fn check(&self) -> Result<(), ParamError> {
-        require(
-            "guard.factor",
-            self.factor,
-            self.factor.is_finite() && self.factor > 1.0,
-            "> 1",
-        )?;
-        positive("guard.floor", self.floor)?;
-        require(
-            "guard.damping",
-            self.damping,
-            self.damping > 0.0 && self.damping <= 1.0,
-            "in (0, 1]",
-        )
+        Ok(())
+    }
+}
+
+/// [`GuardParams`] as files may hold it: `factor`, `floor` and `damping` were settings, and a file
+/// that writes them is read if they are the values the guard uses.
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields, default)]
+struct GuardFile {
+    recover: bool,
+    factor: Option<f64>,
+    floor: Option<f64>,
+    damping: Option<f64>,
+}
+
+impl Default for GuardFile {
+    fn default() -> Self {
+        Self {
+            recover: false,
+            factor: None,
+            floor: None,
+            damping: None,
+        }
+    }
+}
+
+impl TryFrom<GuardFile> for GuardParams {
+    type Error = String;
+
+    fn try_from(f: GuardFile) -> Result<Self, String> {
+        for (name, value, fixed) in [
+            ("factor", f.factor, Self::FACTOR),
+            ("floor", f.floor, Self::FLOOR),
+            ("damping", f.damping, Self::DAMPING),
+        ] {
+            if let Some(v) = value.filter(|v| *v != fixed) {
+                return Err(format!(
+                    "guard.{name} = {v} is no longer a setting: the guard uses {fixed} (docs/design.md §13); remove the line"
+                ));
+            }
+        }
+        Ok(Self { recover: f.recover })
     }
 }
 
@@ -190,8 +207,8 @@ impl Default for Guard {
 impl Guard {
     /// The floor of the comparisons: `floor · S`, and at least twice the observation noise
     /// `noise`, so that noise alone is never a collapse.
-    pub fn floor(params: &GuardParams, scale: f64, noise: f64) -> f64 {
-        (params.floor * scale).max(2.0 * noise)
+    pub fn floor(scale: f64, noise: f64) -> f64 {
+        (GuardParams::FLOOR * scale).max(2.0 * noise)
     }
 
     /// Counts a finished trial's error.
@@ -204,18 +221,18 @@ impl Guard {
 
     /// Judges a noise-free trial's `error` at a goal whose best is `best` (negative: none yet; all
     /// in m) and returns the goal's new best.
-    pub fn probe(&mut self, params: &GuardParams, floor: f64, best: f64, error: f64) -> f64 {
+    pub fn probe(&mut self, floor: f64, best: f64, error: f64) -> f64 {
         if best < 0.0 {
             return error;
         }
-        if error > params.factor * best.max(floor) {
+        if error > GuardParams::FACTOR * best.max(floor) {
             self.folded = true;
         }
         best.min(error)
     }
 
     /// Judges the epoch that ended (errors in m; `floor` in m) and starts the next.
-    pub fn end_epoch(&mut self, params: &GuardParams, floor: f64) -> Verdict {
+    pub fn end_epoch(&mut self, floor: f64) -> Verdict {
         let (sum, trials, folded) = (self.sum, self.trials, self.folded);
         if trials < MIN_TRIALS && !folded {
             return Verdict::Quiet;
@@ -232,13 +249,13 @@ impl Guard {
             self.best = mean;
             return Verdict::Healthy;
         }
-        let jumped = mean > params.factor * self.best.max(floor);
+        let jumped = mean > GuardParams::FACTOR * self.best.max(floor);
         if folded || jumped {
             if self.in_a_row == 0 {
                 self.collapses += 1;
                 self.mean_failed = false;
             }
-            self.mean_failed |= mean > params.factor * params.factor * self.best.max(floor);
+            self.mean_failed |= mean > GuardParams::FACTOR * GuardParams::FACTOR * self.best.max(floor);
             self.in_a_row += 1;
             if self.in_a_row >= MAX_IN_A_ROW {
                 let revert = self.mean_failed;
@@ -288,59 +305,57 @@ impl Guard {
 mod tests {
     use super::*;
 
-    fn epoch(g: &mut Guard, p: &GuardParams, e: f64) -> Verdict {
+    fn epoch(g: &mut Guard, e: f64) -> Verdict {
         for _ in 0..MIN_TRIALS {
             g.record(e);
         }
-        g.end_epoch(p, 0.01)
+        g.end_epoch(0.01)
     }
 
     #[test]
     fn a_jump_is_a_collapse_and_a_lasting_one_becomes_the_new_level() {
-        let p = GuardParams::default();
         let mut g = Guard::default();
-        assert_eq!(epoch(&mut g, &p, 0.1), Verdict::Healthy);
-        assert_eq!(epoch(&mut g, &p, 0.05), Verdict::Healthy);
-        assert_eq!(epoch(&mut g, &p, 0.1), Verdict::Fair);
-        assert_eq!(epoch(&mut g, &p, 0.2), Verdict::Collapse);
+        assert_eq!(epoch(&mut g, 0.1), Verdict::Healthy);
+        assert_eq!(epoch(&mut g, 0.05), Verdict::Healthy);
+        assert_eq!(epoch(&mut g, 0.1), Verdict::Fair);
+        assert_eq!(epoch(&mut g, 0.2), Verdict::Collapse);
         assert_eq!(g.collapses, 1);
-        assert_eq!(epoch(&mut g, &p, 0.2), Verdict::Collapse);
-        assert_eq!(epoch(&mut g, &p, 0.2), Verdict::Accept { revert: false });
+        assert_eq!(epoch(&mut g, 0.2), Verdict::Collapse);
+        assert_eq!(epoch(&mut g, 0.2), Verdict::Accept { revert: false });
         assert_eq!(g.collapses, 1, "one onset");
         // The new level is the best now.
-        assert_eq!(epoch(&mut g, &p, 0.2), Verdict::Healthy);
+        assert_eq!(epoch(&mut g, 0.2), Verdict::Healthy);
         // A jump beyond factor² × the best, lasting, asks for a revert and a fresh best.
         let mut h = Guard::default();
-        epoch(&mut h, &p, 0.05);
+        epoch(&mut h, 0.05);
         for _ in 0..2 {
-            assert_eq!(epoch(&mut h, &p, 0.5), Verdict::Collapse);
+            assert_eq!(epoch(&mut h, 0.5), Verdict::Collapse);
         }
-        assert_eq!(epoch(&mut h, &p, 0.5), Verdict::Accept { revert: true });
-        assert_eq!(epoch(&mut h, &p, 0.5), Verdict::Healthy);
+        assert_eq!(epoch(&mut h, 0.5), Verdict::Accept { revert: true });
+        assert_eq!(epoch(&mut h, 0.5), Verdict::Healthy);
         // A goal far worse than its best is a fold, even when the mean is fine.
-        assert_eq!(g.probe(&p, 0.01, 0.002, 0.001), 0.001);
-        assert_eq!(epoch(&mut g, &p, 0.2), Verdict::Healthy);
-        assert_eq!(g.probe(&p, 0.01, 0.002, 0.05), 0.002);
-        assert_eq!(epoch(&mut g, &p, 0.2), Verdict::Collapse);
+        assert_eq!(g.probe(0.01, 0.002, 0.001), 0.001);
+        assert_eq!(epoch(&mut g, 0.2), Verdict::Healthy);
+        assert_eq!(g.probe(0.01, 0.002, 0.05), 0.002);
+        assert_eq!(epoch(&mut g, 0.2), Verdict::Collapse);
         assert_eq!(g.collapses, 2);
         // Below the floor, a jump is noise.
         let mut g = Guard::default();
-        epoch(&mut g, &p, 0.001);
-        assert_eq!(epoch(&mut g, &p, 0.02), Verdict::Fair);
+        epoch(&mut g, 0.001);
+        assert_eq!(epoch(&mut g, 0.02), Verdict::Fair);
         // Too few trials: no judgement yet; they count with the next epoch's.
         g.record(1.0);
-        assert_eq!(g.end_epoch(&p, 0.01), Verdict::Quiet);
+        assert_eq!(g.end_epoch(0.01), Verdict::Quiet);
         for _ in 1..MIN_TRIALS {
             g.record(1.0);
         }
-        assert_eq!(g.end_epoch(&p, 0.01), Verdict::Collapse);
+        assert_eq!(g.end_epoch(0.01), Verdict::Collapse);
     }
 
     #[test]
     fn the_noise_at_home_raises_the_floor() {
-        let p = GuardParams::default();
         let mut h = HomeNoise::default();
-        assert_eq!(Guard::floor(&p, 0.5, h.noise()), 0.005);
+        assert_eq!(Guard::floor(0.5, h.noise()), 0.005);
         // Readings ±3 mm around one point, then one at it: sum of squares 4 · (3 mm)², over 4.
         for k in 0..4 {
             h.seen(&[1.0 + if k % 2 == 0 { 0.003 } else { -0.003 }, 2.0]);
@@ -349,8 +364,8 @@ mod tests {
         h.seen(&[1.0, 2.0]);
         let want = (4.0 * 0.003f64.powi(2) / 4.0).sqrt();
         assert!((h.noise() - want).abs() < 1e-12, "{}", h.noise());
-        assert!((Guard::floor(&p, 0.5, h.noise()) - 2.0 * want).abs() < 1e-12);
-        assert_eq!(Guard::floor(&p, 2.0, h.noise()), 0.02);
+        assert!((Guard::floor(0.5, h.noise()) - 2.0 * want).abs() < 1e-12);
+        assert_eq!(Guard::floor(2.0, h.noise()), 0.02);
         assert!(h.is_valid(2) && !h.is_valid(3));
     }
 
@@ -363,11 +378,23 @@ mod tests {
         assert_eq!(g.damping, MIN_DAMPING);
         assert_eq!(g.recoveries, 10);
         assert!(g.is_valid());
-        assert!(GuardParams {
-            factor: 1.0,
-            ..GuardParams::default()
-        }
-        .check()
-        .is_err());
+    }
+
+    #[test]
+    fn files_may_write_the_fixed_values_and_nothing_else() {
+        let read = |text: &str| serde_json::from_str::<GuardParams>(text).map_err(|e| e.to_string());
+        assert_eq!(read(r#"{"recover": true}"#), Ok(GuardParams { recover: true }));
+        assert_eq!(
+            read(r#"{"factor": 3.0, "floor": 0.01, "recover": true, "damping": 0.8}"#),
+            Ok(GuardParams { recover: true })
+        );
+        let e = read(r#"{"factor": 2.0, "recover": true}"#).unwrap_err();
+        assert!(
+            e.contains("guard.factor = 2 is no longer a setting: the guard uses 3"),
+            "{e}"
+        );
+        assert!(read(r#"{"recover": true, "beta": 1}"#)
+            .unwrap_err()
+            .contains("unknown field"));
     }
 }

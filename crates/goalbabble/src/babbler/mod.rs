@@ -254,10 +254,10 @@ struct Healthy {
 }
 
 /// The noise factor of a trial towards a goal of competence `eps` (m; negative: unknown):
-/// `clamp(ε / (reference_error · S), noise_floor, 1)`, 1 when off or unknown (docs/design.md §12).
+/// `clamp(ε / (reference_error · S), NOISE_FLOOR, 1)`, 1 when off or unknown (docs/design.md §12).
 fn noise_factor(e: &crate::explore::ExploreParams, scale: f64, eps: f64) -> f64 {
     if e.reference_error > 0.0 && eps >= 0.0 {
-        (eps / (e.reference_error * scale)).clamp(e.noise_floor, 1.0)
+        (eps / (e.reference_error * scale)).clamp(crate::explore::ExploreParams::NOISE_FLOOR, 1.0)
     } else {
         1.0
     }
@@ -848,10 +848,8 @@ impl GoalBabbler {
                 self.progress.guard.record(error);
                 if p.clean {
                     self.competence[goal] = error;
-                    let g = &self.params.guard;
                     self.best[goal] = self.progress.guard.probe(
-                        g,
-                        Guard::floor(g, self.params.scale, self.home_noise.noise()),
+                        Guard::floor(self.params.scale, self.home_noise.noise()),
                         self.best[goal],
                         error,
                     );
@@ -876,8 +874,8 @@ impl GoalBabbler {
             Ok(())
         };
         let g = self.params.guard;
-        let floor = Guard::floor(&g, self.params.scale, self.home_noise.noise());
-        let verdict = self.progress.guard.end_epoch(&g, floor);
+        let floor = Guard::floor(self.params.scale, self.home_noise.noise());
+        let verdict = self.progress.guard.end_epoch(floor);
         if g.recover {
             if replayed.is_err() && self.healthy.is_some() {
                 self.progress.guard.collapses += 1;
@@ -896,7 +894,7 @@ impl GoalBabbler {
                         self.healthy = Some(self.snapshot());
                     }
                     Verdict::Healthy => self.healthy = Some(self.snapshot()),
-                    Verdict::Collapse if self.healthy.is_some() => self.recover(g.damping),
+                    Verdict::Collapse if self.healthy.is_some() => self.recover(GuardParams::DAMPING),
                     _ => {}
                 }
             }

@@ -42,25 +42,14 @@ pub struct ExploreParams {
     #[serde(default, skip_serializing_if = "is_zero")]
     pub probe: f64,
     /// Competence-adaptive noise: the noise of a trial towards goal `i` is scaled by
-    /// `clamp(ε_i / reference_error, noise_floor, 1)`, where `ε_i` is the goal's last probe error
+    /// `clamp(ε_i / reference_error, NOISE_FLOOR, 1)` ([`ExploreParams::NOISE_FLOOR`]), where `ε_i` is the goal's last probe error
     /// (unknown: 1). In units of the arm's size (`GoalBabblerParams::scale`); 0: off (the paper).
     #[serde(default, skip_serializing_if = "is_zero")]
     pub reference_error: f64,
-    /// The smallest noise factor of competence-adaptive noise, in (0, 1].
-    #[serde(default = "default_floor", skip_serializing_if = "is_default_floor")]
-    pub noise_floor: f64,
 }
 
 fn is_zero(v: &f64) -> bool {
     *v == 0.0
-}
-
-fn default_floor() -> f64 {
-    0.2
-}
-
-fn is_default_floor(v: &f64) -> bool {
-    *v == default_floor()
 }
 
 impl Default for ExploreParams {
@@ -79,12 +68,16 @@ impl Default for ExploreParams {
             noise_at_goal: true,
             probe: 0.0,
             reference_error: 0.0,
-            noise_floor: default_floor(),
         }
     }
 }
 
 impl ExploreParams {
+    /// The smallest noise factor of competence-adaptive noise: a fifth of the full noise even
+    /// where the estimate is good, so that exploration never stops (one value in every preset and
+    /// `init`'s configs).
+    pub const NOISE_FLOOR: f64 = 0.2;
+
     /// goalbabble's defaults (those of the preset `planar10`, docs/design.md §12): `σ = 0.1` (rad
     /// per unit of size), `σ_Δ = 0.2`, one-step trials, home returns after 10 % of the trials (5
     /// steps), `w_eff` capped at 2 (in units of size per rad: only noise-dominated steps reach it,
@@ -131,12 +124,6 @@ impl ExploreParams {
         }
         unit("explore.probe", self.probe)?;
         non_negative("explore.reference_error", self.reference_error)?;
-        require(
-            "explore.noise_floor",
-            self.noise_floor,
-            self.noise_floor > 0.0 && self.noise_floor <= 1.0,
-            "in (0, 1]",
-        )?;
         require(
             "explore.max_consecutive_refusals",
             self.max_consecutive_refusals as f64,
