@@ -46,24 +46,13 @@ impl GuardParams {
 
 /// [`GuardParams`] as files may hold it: `factor`, `floor` and `damping` were settings, and a file
 /// that writes them is read if they are the values the guard uses.
-#[derive(Deserialize)]
+#[derive(Default, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 struct GuardFile {
     recover: bool,
     factor: Option<f64>,
     floor: Option<f64>,
     damping: Option<f64>,
-}
-
-impl Default for GuardFile {
-    fn default() -> Self {
-        Self {
-            recover: false,
-            factor: None,
-            floor: None,
-            damping: None,
-        }
-    }
 }
 
 impl TryFrom<GuardFile> for GuardParams {

@@ -242,10 +242,7 @@ fn a_fresh_llm_diverging_in_its_phases_first_epoch_is_recovered() {
     let run = |recover: bool| -> Result<GoalBabbler, BabblerError> {
         let mut b = builder()
             .samples_per_epoch(50)
-            .guard(GuardParams {
-                recover,
-                ..GuardParams::default()
-            })
+            .guard(GuardParams { recover })
             .phase_with(Phase {
                 start_epoch: 2,
                 home: home(&arm, &[-0.3, -0.8]),
@@ -610,10 +607,7 @@ fn a_memory_replaces_the_llm_and_refuses_what_acts_on_the_llm() {
     for (b, what) in [
         (builder().memory(params).replay(1), "replay"),
         (
-            builder().memory(params).guard(GuardParams {
-                recover: true,
-                ..GuardParams::default()
-            }),
+            builder().memory(params).guard(GuardParams { recover: true }),
             "guard.recover",
         ),
     ] {
