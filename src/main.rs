@@ -126,8 +126,9 @@ fn main() {
                 Ok(())
             }),
         Some(Command::Presets) => {
+            let width = PRESETS.iter().map(|p| p.name.len()).max().unwrap_or(0);
             for p in PRESETS {
-                println!("{:<22} {}", p.name, p.description);
+                println!("{:<width$} {}", p.name, p.description());
             }
             Ok(())
         }

@@ -12,6 +12,7 @@
 use serde::de::DeserializeOwned;
 
 use super::presets::preset;
+
 use super::{ConfigError, RawBody, RawConfig, RawOarbf, RawSelector, RawTargets, PRESETS};
 use goalbabble::goal::Region;
 
@@ -508,6 +509,32 @@ fn line_column(text: &str, offset: usize) -> (usize, usize) {
     let line = before.matches('\n').count() + 1;
     let column = before.rsplit('\n').next().map_or(0, |l| l.chars().count()) + 1;
     (line, column)
+}
+
+/// A preset's whole config as TOML: a complete preset file as it is (with its comments); a
+/// partial one as its comments followed by the merged config, every field written out.
+pub fn preset_toml(name: &str) -> Result<String, ConfigError> {
+    let p = preset(name)?;
+    let table = parse_table(p.toml, "preset")?;
+    if !table.contains_key("preset") {
+        return Ok(p.toml.to_string());
+    }
+    let mut raw = parse(None, Some(name), &[])?;
+    // Over the complete preset at the root of its chain, so that what serialisation leaves out
+    // (values at their defaults) reads back as the same defaults.
+    let mut root = p;
+    while let Some(base) = parse_table(root.toml, "preset")?.get("preset").and_then(|v| v.as_str()) {
+        root = preset(base)?;
+    }
+    raw.preset = Some(root.name.to_string());
+    let comments: String = p
+        .toml
+        .lines()
+        .take_while(|l| l.starts_with('#'))
+        .map(|l| format!("{l}\n"))
+        .collect();
+    let body = toml::to_string(&raw).map_err(|e| ConfigError::Parse(e.to_string()))?;
+    Ok(format!("{comments}# Every field, merged over its base preset:\n{body}"))
 }
 
 #[cfg(test)]

@@ -12,8 +12,8 @@ pub use body::{
     body_preset, body_spec, robot_body, robot_spec, task_names, with_learned_axes, BodySpec, RawBody, RawRobot,
     TaskAxis, PERTURBATION_KEYS,
 };
-pub use layers::{apply_overrides, migrate_oarbf, parse, parse_file, Parsed};
-pub use presets::{preset, preset_toml, Preset, PRESETS};
+pub use layers::{apply_overrides, migrate_oarbf, parse, parse_file, preset_toml, Parsed};
+pub use presets::{preset, Preset, PRESETS};
 pub use targets::{Fill, RawTargets, TargetSource};
 
 use std::path::{Path, PathBuf};
@@ -425,8 +425,8 @@ impl RawMemory {
 
 /// Most epochs a run may have.
 pub const MAX_EPOCHS: usize = 10_000_000;
-/// Most samples an epoch may have.
-pub const MAX_SAMPLES_PER_EPOCH: usize = 1_000_000_000;
+/// Most samples an epoch may have (the learning core's limit).
+pub use goalbabble::babbler::MAX_SAMPLES_PER_EPOCH;
 
 /// The `[oarbf]` table: which OARBF learns alongside the LLM (docs/design.md §6, §14), by its
 /// `kind`; without the table (or with `kind = "none"`), none.

@@ -19,7 +19,10 @@ mod state;
 use serde::{Deserialize, Serialize};
 use thiserror::Error;
 
-pub use build::{BuildError, GoalBabblerBuilder, GoalBabblerParams, Home, OarbfSetup, Phase, MAX_REPLAY_PASSES};
+pub use build::{
+    BuildError, GoalBabblerBuilder, GoalBabblerParams, Home, OarbfSetup, Phase, MAX_REPLAY_PASSES,
+    MAX_SAMPLES_PER_EPOCH,
+};
 pub use guard::{GuardParams, MIN_DAMPING};
 pub use state::GoalBabblerState;
 
