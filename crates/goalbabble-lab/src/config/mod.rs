@@ -4,16 +4,24 @@
 //! The reference is the repository's `docs/config.md`.
 
 mod body;
+mod explore;
 mod layers;
+mod oarbf;
 mod presets;
+mod selector;
 mod targets;
+#[cfg(test)]
+mod tests;
 
 pub use body::{
     body_preset, body_spec, robot_body, robot_spec, task_names, with_learned_axes, BodySpec, RawBody, RawRobot,
     TaskAxis, PERTURBATION_KEYS,
 };
+pub use explore::RawExplore;
 pub use layers::{apply_overrides, migrate_oarbf, parse, parse_file, preset_toml, Parsed};
+pub use oarbf::{OarbfCommon, OarbfConfig, RawOarbf};
 pub use presets::{preset, Preset, PRESETS};
+pub use selector::RawSelector;
 pub use targets::{Fill, RawTargets, TargetSource};
 
 use std::path::{Path, PathBuf};
@@ -22,9 +30,9 @@ use serde::{Deserialize, Serialize};
 use thiserror::Error;
 
 use goalbabble::body::{JointLimits, Workspace};
-use goalbabble::explore::{ExploreParams, PathLength};
-use goalbabble::goal::{ChoiceRule, CompetenceParams, InterestParams, SelectorParams};
-use goalbabble::learner::{LlmParams, MemoryParams, NeuronInit, OarbfParams};
+use goalbabble::explore::ExploreParams;
+use goalbabble::goal::SelectorParams;
+use goalbabble::learner::{LlmParams, MemoryParams};
 use goalbabble::rng::{stream, Stream};
 use goalbabble::{GuardParams, ParamError};
 
@@ -112,47 +120,6 @@ pub struct RawHome {
     pub q: PerJoint,
 }
 
-/// The `[explore]` table (docs/design.md §4).
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct RawExplore {
-    /// `σ` of the exploratory noise.
-    pub sigma: f64,
-    /// `σ_Δ` of its random walk.
-    pub sigma_delta: f64,
-    /// Intermediate targets per path `L`.
-    pub path_steps: usize,
-    /// When > 0: `L = ceil(distance / step_length)` instead of `path_steps`.
-    pub step_length: f64,
-    /// Probability of a home return after a goal trial.
-    pub p_home: f64,
-    /// Samples of a home return.
-    pub home_steps: usize,
-    /// Cap on `w_eff` (`inf`: none; written `"inf"` in JSON).
-    #[serde(with = "goalbabble::nonfinite")]
-    pub w_eff_cap: f64,
-    /// Refused commands in a row after which the run stops.
-    pub max_consecutive_refusals: usize,
-    /// Perturb the last step of a path (at the goal) too; `false` makes the trial's error the
-    /// estimate's own error at the goal.
-    pub noise_at_goal: bool,
-    /// Observed positions farther than this from the home's hand position (m) are refused like a
-    /// non-finite reading; 0 (the default): 10 × the arm's reach.
-    #[serde(default)]
-    pub plausible_distance: f64,
-    /// Probability of a noise-free probe trial, whose error is the goal's competence (0: none).
-    #[serde(default, skip_serializing_if = "is_zero")]
-    pub probe: f64,
-    /// Competence-adaptive noise: a trial's noise is scaled by `clamp(ε_i / reference_error,
-    /// 0.2, 1)` (in units of `scale`; 0: off; `ExploreParams::NOISE_FLOOR`).
-    #[serde(default, skip_serializing_if = "is_zero")]
-    pub reference_error: f64,
-    /// No longer a setting (the floor is `ExploreParams::NOISE_FLOOR`): read only to accept
-    /// configs that write that value.
-    #[serde(default, skip_serializing)]
-    pub noise_floor: Option<f64>,
-}
-
 fn is_zero(v: &f64) -> bool {
     *v == 0.0
 }
@@ -192,73 +159,9 @@ pub struct RawSchedule {
     pub samples_per_epoch: usize,
 }
 
-/// The `[selector]` table: how goals are chosen.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
-pub enum RawSelector {
-    /// Uniform random goals, never the same twice in a row (original goal babbling).
-    Random {},
-    /// The paper's interest measure (Sec. II-A).
-    Interest {
-        /// Sliding window `n` of trials per goal (even).
-        #[serde(default = "default_window")]
-        window: usize,
-        /// `λ`: weight of RE against the forgetting factor.
-        #[serde(default = "default_half")]
-        lambda: f64,
-        /// `γ`: weight of Prog against REg in the forgetting factor.
-        #[serde(default = "default_half")]
-        gamma: f64,
-        /// Random trials every goal gets before the interest decides.
-        #[serde(default = "default_min_trials")]
-        min_trials: usize,
-        /// `"max"`: the most interesting goal; `"proportional"`: drawn in proportion to interest.
-        #[serde(default = "default_rule")]
-        rule: ChoiceRule,
-        /// Probability of a uniformly random goal instead of the interest's choice (0: the
-        /// paper's rule).
-        #[serde(default, skip_serializing_if = "is_zero")]
-        p_random: f64,
-        /// Add `x_home` to the goals (the paper's scheme).
-        #[serde(default = "default_true")]
-        include_home: bool,
-    },
-    /// Competence progress mixed with random choice (the paper's \[12\]).
-    Competence {
-        /// Window `ζ` of competences per goal.
-        #[serde(default = "default_window")]
-        window: usize,
-        /// Probability of a uniformly random goal.
-        #[serde(default = "default_p_random")]
-        p_random: f64,
-        /// Random trials every goal gets before the competence progress decides.
-        #[serde(default = "default_min_trials")]
-        min_trials: usize,
-        /// Add `x_home` to the goals.
-        #[serde(default)]
-        include_home: bool,
-    },
-}
-
-fn default_window() -> usize {
-    12
-}
-fn default_half() -> f64 {
-    0.5
-}
-fn default_min_trials() -> usize {
-    1
-}
-fn default_rule() -> ChoiceRule {
-    ChoiceRule::Max
-}
 fn default_true() -> bool {
     true
 }
-fn default_p_random() -> f64 {
-    0.3
-}
-
 /// A whole config as written in TOML. Every field is required after merging over the base preset.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -428,83 +331,6 @@ pub const MAX_EPOCHS: usize = 10_000_000;
 /// Most samples an epoch may have (the learning core's limit).
 pub use goalbabble::babbler::MAX_SAMPLES_PER_EPOCH;
 
-/// The `[oarbf]` table: which OARBF learns alongside the LLM (docs/design.md §6, §14), by its
-/// `kind`; without the table (or with `kind = "none"`), none.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
-pub enum RawOarbf {
-    /// No OARBF.
-    None {},
-    /// The paper's network (eqs. 8–10): a neuron with every LLM prototype, the LLM's `η`.
-    Paper {
-        /// `β_x` of the activations in normalised units (`β_q = (n/m) β_x`).
-        #[serde(default = "default_beta_x")]
-        beta_x: f64,
-        /// Output weights of a new neuron: `"copy_nearest"` (the paper's rule) or `"sample"`.
-        #[serde(default = "default_init")]
-        init: NeuronInit,
-        /// How its inputs are normalised and its epochs validated.
-        #[serde(flatten)]
-        common: OarbfCommon,
-    },
-    /// goalbabble's network: own growth, local linear outputs, moving centres, Newton queries.
-    Goalbabble {
-        /// The size budget (absent: no limit).
-        #[serde(default, skip_serializing_if = "Option::is_none")]
-        max_neurons: Option<usize>,
-        /// How its inputs are normalised and its epochs validated.
-        #[serde(flatten)]
-        common: OarbfCommon,
-    },
-}
-
-impl Default for RawOarbf {
-    fn default() -> Self {
-        RawOarbf::None {}
-    }
-}
-
-impl RawOarbf {
-    fn is_none(&self) -> bool {
-        *self == RawOarbf::None {}
-    }
-}
-
-fn default_beta_x() -> f64 {
-    5.0
-}
-
-fn default_init() -> NeuronInit {
-    NeuronInit::CopyNearest
-}
-
-/// The `[oarbf]` settings both networks have: the normalisation of their inputs and the cost of
-/// validating them every epoch.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct OarbfCommon {
-    /// The task bounds for the normalisation: the box around all targets and home positions,
-    /// widened by this much on every side (m).
-    #[serde(default = "default_margin")]
-    pub margin: f64,
-    /// The joint bounds for the normalisation: absent, the joint limits (docs/design.md §6); a
-    /// value, the box around every phase's home posture widened by this much (rad), within the
-    /// limits.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub joint_margin: Option<f64>,
-    /// The validation of every epoch queries the OARBF from every home on at most this many
-    /// training targets, evenly spaced (the final evaluation queries them all).
-    #[serde(default = "default_epoch_targets")]
-    pub epoch_targets: usize,
-}
-
-fn default_margin() -> f64 {
-    0.1
-}
-
-fn default_epoch_targets() -> usize {
-    16
-}
-
 /// A `[[phase]]` of associative goal babbling.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -533,19 +359,6 @@ pub struct Phase {
     pub restart_llm: bool,
     /// Fresh goal selector with the fresh LLM.
     pub restart_selector: bool,
-}
-
-/// The checked `[oarbf]` table.
-#[derive(Debug, Clone, PartialEq)]
-pub struct OarbfConfig {
-    /// Which network (the paper's `η` is the LLM's).
-    pub params: OarbfParams,
-    /// Margin of the task bounds (m).
-    pub margin: f64,
-    /// Margin of the joint bounds around the home postures (rad); `None`: the joint limits.
-    pub joint_margin: Option<f64>,
-    /// Most training targets of each epoch's feedback validation.
-    pub epoch_targets: usize,
 }
 
 /// How the consistency of associative goal babbling's solutions is judged (docs/design.md §6).
@@ -731,51 +544,7 @@ impl RawConfig {
         };
         self.llm.check().map_err(|e| ConfigError::Invalid(e.to_string()))?;
         self.guard.check()?;
-        let e = &self.explore;
-        if e.path_steps == 0 {
-            return invalid("explore.path_steps should be >= 1, but is 0");
-        }
-        check_nonneg("explore.step_length", e.step_length)?;
-        if e.w_eff_cap.is_nan() || e.w_eff_cap <= 0.0 {
-            return invalid(format!(
-                "explore.w_eff_cap should be > 0 (inf for no cap), but is {}",
-                e.w_eff_cap
-            ));
-        }
-        let explore = ExploreParams {
-            sigma: e.sigma,
-            sigma_delta: e.sigma_delta,
-            path: if e.step_length > 0.0 {
-                PathLength::StepLength(e.step_length)
-            } else {
-                PathLength::Fixed(e.path_steps)
-            },
-            p_home: e.p_home,
-            home_steps: e.home_steps,
-            w_eff_cap: if e.w_eff_cap.is_finite() {
-                Some(e.w_eff_cap)
-            } else {
-                None
-            },
-            max_consecutive_refusals: e.max_consecutive_refusals,
-            noise_at_goal: e.noise_at_goal,
-            probe: e.probe,
-            reference_error: e.reference_error,
-        };
-        if let Some(f) = e.noise_floor.filter(|f| *f != ExploreParams::NOISE_FLOOR) {
-            return invalid(format!(
-                "explore.noise_floor = {f} is no longer a setting: competence-adaptive noise never goes below {} of the full noise (docs/design.md §12); remove the line",
-                ExploreParams::NOISE_FLOOR
-            ));
-        }
-        explore.check()?;
-        let explore = explore.scaled(scale);
-        check_nonneg("explore.plausible_distance", e.plausible_distance)?;
-        let plausible_distance = if e.plausible_distance > 0.0 {
-            e.plausible_distance
-        } else {
-            10.0 * workspace.reach.max(0.1)
-        };
+        let (explore, plausible_distance) = self.explore.check(scale, workspace.reach)?;
         if !(1..=MAX_EPOCHS).contains(&self.schedule.epochs) {
             return invalid(format!(
                 "schedule.epochs should be between 1 and {MAX_EPOCHS}, but is {}",
@@ -788,42 +557,7 @@ impl RawConfig {
                 self.schedule.samples_per_epoch
             ));
         }
-        let (selector, home_goal) = match self.selector {
-            RawSelector::Random {} => (SelectorParams::Random, false),
-            RawSelector::Interest {
-                window,
-                lambda,
-                gamma,
-                min_trials,
-                rule,
-                p_random,
-                include_home,
-            } => (
-                SelectorParams::Interest(InterestParams {
-                    window,
-                    lambda,
-                    gamma,
-                    min_trials,
-                    rule,
-                    p_random,
-                }),
-                include_home,
-            ),
-            RawSelector::Competence {
-                window,
-                p_random,
-                min_trials,
-                include_home,
-            } => (
-                SelectorParams::Competence(CompetenceParams {
-                    window,
-                    p_random,
-                    min_trials,
-                }),
-                include_home,
-            ),
-        };
-        selector.check()?;
+        let (selector, home_goal) = self.selector.check()?;
         let train = self
             .train_targets
             .check("train_targets", body.model.as_ref(), &workspace, base_dir)?;
@@ -854,32 +588,7 @@ impl RawConfig {
         } else {
             None
         };
-        let oarbf = match &self.oarbf {
-            RawOarbf::None {} => None,
-            RawOarbf::Paper { beta_x, init, common } => {
-                Some((OarbfParams::paper(self.llm.eta, *beta_x, *init), common))
-            }
-            RawOarbf::Goalbabble { max_neurons, common } => Some((OarbfParams::goalbabble(*max_neurons), common)),
-        };
-        let oarbf = match oarbf {
-            None => None,
-            Some((params, c)) => {
-                params.check().map_err(|e| ConfigError::Invalid(e.to_string()))?;
-                if c.epoch_targets == 0 {
-                    return invalid("oarbf.epoch_targets should be at least 1, but is 0");
-                }
-                check_nonneg("oarbf.margin", c.margin)?;
-                if let Some(jm) = c.joint_margin {
-                    check_pos("oarbf.joint_margin", jm)?;
-                }
-                Some(OarbfConfig {
-                    params,
-                    margin: c.margin,
-                    joint_margin: c.joint_margin,
-                    epoch_targets: c.epoch_targets,
-                })
-            }
-        };
+        let oarbf = self.oarbf.check(self.llm.eta)?;
         let phases = if self.phase.is_empty() {
             vec![Phase {
                 q_home: q_home.clone(),
@@ -1021,285 +730,4 @@ fn locate(e: ConfigError, file: Option<(&str, &str)>, overrides: &[String], pres
     }
     let at = layers::Origin::find(file, overrides, preset, &field, "");
     ConfigError::Invalid(at.describe("", &message))
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-    use goalbabble::goal::Region;
-
-    fn err(text: &str) -> String {
-        match parse(Some(text), None, &[]).and_then(|r| r.check(Path::new("."))) {
-            Ok(_) => panic!("config should have been rejected:\n{text}"),
-            Err(e) => e.to_string(),
-        }
-    }
-
-    /// Every dotted key path of a table (array elements by index).
-    fn paths(t: &toml::Table, prefix: &str, out: &mut Vec<String>) {
-        for (k, v) in t {
-            let p = if prefix.is_empty() {
-                k.clone()
-            } else {
-                format!("{prefix}.{k}")
-            };
-            match v {
-                toml::Value::Table(sub) => paths(sub, &p, out),
-                toml::Value::Array(items) if items.iter().all(|i| i.is_table()) && !items.is_empty() => {
-                    for (j, item) in items.iter().enumerate() {
-                        if let toml::Value::Table(sub) = item {
-                            paths(sub, &format!("{p}.{j}"), out);
-                        }
-                    }
-                }
-                _ => out.push(p),
-            }
-        }
-    }
-
-    #[test]
-    fn config_preset_prints_every_field() {
-        for p in PRESETS {
-            let printed: toml::Table = preset_toml(p.name).unwrap().parse().unwrap();
-            let full = toml::Table::try_from(parse(None, Some(p.name), &[]).unwrap()).unwrap();
-            let (mut want, mut got) = (Vec::new(), Vec::new());
-            paths(&full, "", &mut want);
-            paths(&printed, "", &mut got);
-            for w in want.iter().filter(|w| *w != "preset") {
-                assert!(got.contains(w), "`config --preset {}` leaves out {w}", p.name);
-            }
-            // And it reads back as the same config.
-            let again = parse(Some(&preset_toml(p.name).unwrap()), None, &[]).unwrap();
-            let mut want_raw = parse(None, Some(p.name), &[]).unwrap();
-            want_raw.preset = again.preset.clone();
-            assert_eq!(again, want_raw, "{}", p.name);
-        }
-    }
-
-    #[test]
-    fn layering_keeps_what_the_new_variant_has_and_says_so() {
-        // A URDF body over Baxter's keeps its observation noise, and says so.
-        let file = "preset = \"baxter\"\n[body]\nkind = \"urdf\"\npath = \"arm.urdf\"\nend_link = \"tool0\"\n";
-        let parsed = parse_file(Some((file, "mine.toml")), None, &[]).unwrap();
-        match &parsed.raw.body {
-            RawBody::Urdf { noise_sigma, .. } => assert_eq!(*noise_sigma, 0.0025),
-            other => panic!("{other:?}"),
-        }
-        assert_eq!(
-            parsed.notes,
-            vec!["body.kind changes from \"baxter_left\" to \"urdf\": kept noise_sigma = 0.0025 from the base"]
-        );
-        // The paper's figures belong to the preset, not to a user's arm.
-        assert!(parsed.raw.paper.is_none());
-        assert!(parse(None, Some("baxter"), &[]).unwrap().paper.is_some());
-        assert!(parse(
-            Some("preset = \"baxter\"\n[paper]\nvalidation_rmse_mm = 1.0\n"),
-            None,
-            &[]
-        )
-        .unwrap()
-        .paper
-        .is_some());
-        // --set of another kind drops the fields the new variant does not have.
-        let p = parse_file(None, Some("planar10-interest"), &["selector.kind=\"random\"".into()]).unwrap();
-        assert_eq!(p.raw.selector, RawSelector::Random {});
-        // Unknown keys are errors in every table, and name the line of the user's file.
-        let e = parse_file(
-            Some(("[selector]\nkind = \"random\"\nwindwo = 12\n", "a.toml")),
-            None,
-            &[],
-        )
-        .unwrap_err()
-        .to_string();
-        assert!(
-            e.contains("a.toml, line 3, column 1: selector: unknown field `windwo`"),
-            "{e}"
-        );
-        let e = parse_file(Some(("name = \"x\"\n\n[llm]\neta = \"fast\"\n", "b.toml")), None, &[])
-            .unwrap_err()
-            .to_string();
-        assert!(
-            e.contains("b.toml, line 4, column 1: llm.eta: invalid type: string \"fast\""),
-            "{e}"
-        );
-        let e = check_source(
-            Some(("[explore]\n\np_home = 1.5\n", "c.toml")),
-            Path::new("."),
-            None,
-            &[],
-        )
-        .unwrap_err()
-        .to_string();
-        assert!(
-            e.contains("c.toml, line 3, column 1: explore.p_home should be in [0, 1], but is 1.5"),
-            "{e}"
-        );
-        let e = check_source(None, Path::new("."), None, &["llm.eta=-1".into()])
-            .unwrap_err()
-            .to_string();
-        assert!(e.ends_with("(from --set llm.eta=-1)"), "{e}");
-        let e = parse(None, None, &["preset=\"nonexistent\"".into()])
-            .unwrap_err()
-            .to_string();
-        assert!(e.contains("use --preset NAME"), "{e}");
-        assert!(parse(Some("preset = \"nonexistent\"\n"), None, &[]).is_err());
-        // Lengths without a scale over planar10 (whose scale is "auto"): a note says in what unit.
-        let notes = |text: &str, ov: &[String]| parse_file(Some((text, "old.toml")), None, ov).unwrap().notes;
-        let n = notes("[llm]\nradius = 0.05\n", &[]);
-        assert!(
-            n.iter()
-                .any(|m| m.starts_with("scale = \"auto\" comes from the preset planar10")),
-            "{n:?}"
-        );
-        assert!(notes("scale = 1.0\n[llm]\nradius = 0.05\n", &[]).is_empty());
-        assert!(notes("[llm]\nradius = 0.05\n", &["scale=1.0".into()]).is_empty());
-        assert!(notes("preset = \"planar10-paper\"\n[llm]\nradius = 0.05\n", &[]).is_empty());
-        assert!(notes("[llm]\neta = 0.5\n", &[]).is_empty());
-    }
-
-    #[test]
-    fn presets_parse_and_check() {
-        for p in PRESETS {
-            let raw = parse(None, Some(p.name), &[]).unwrap();
-            assert_eq!(raw.name, p.name);
-            raw.check(Path::new(".")).unwrap();
-        }
-        assert!(matches!(preset("nope"), Err(ConfigError::UnknownPreset { .. })));
-    }
-
-    #[test]
-    fn a_partial_file_takes_the_rest_from_the_preset() {
-        let raw = parse(Some("[llm]\neta = 0.5\n"), None, &[]).unwrap();
-        assert_eq!(raw.llm.eta, 0.5);
-        assert_eq!(raw.llm.radius, 0.1);
-        assert_eq!(raw.name, "planar10");
-        let raw = parse(Some("preset = \"explauto50\"\nseed = 3\n"), None, &[]).unwrap();
-        assert_eq!(raw.seed, 3);
-        assert!(matches!(raw.body, RawBody::Planar { joints: 50, .. }));
-    }
-
-    #[test]
-    fn overrides_reach_into_arrays_of_tables() {
-        let ov = vec![
-            "phase.1.epochs=3".to_string(),
-            "phase.0.epochs=4".into(),
-            "schedule.epochs=7".into(),
-        ];
-        let raw = parse(None, Some("planar10-agb"), &ov).unwrap();
-        assert_eq!((raw.phase[0].epochs, raw.phase[1].epochs), (4, 3));
-        let bad = |k: &str| {
-            parse(None, Some("planar10-agb"), &[k.to_string()])
-                .unwrap_err()
-                .to_string()
-        };
-        assert!(bad("phase.2.epochs=1").contains("phase has 2 elements, so index 2 is out of range"));
-        assert!(bad("phase.x.epochs=1").contains("should be an index"));
-    }
-
-    #[test]
-    fn overrides_set_any_field() {
-        let ov = vec![
-            "llm.eta=0.25".to_string(),
-            "schedule.epochs=7".into(),
-            "test_targets.region.r_max=0.8".into(),
-            "name=quick".into(),
-        ];
-        let raw = parse(None, None, &ov).unwrap();
-        assert_eq!(raw.llm.eta, 0.25);
-        assert_eq!(raw.schedule.epochs, 7);
-        assert_eq!(raw.name, "quick");
-        match raw.test_targets {
-            RawTargets::Random {
-                region: Region::Annulus { r_max, .. },
-                ..
-            } => assert_eq!(r_max, 0.8),
-            other => panic!("{other:?}"),
-        }
-        assert!(matches!(
-            parse(None, None, &["llm.eta".into()]),
-            Err(ConfigError::Override(_))
-        ));
-        assert!(parse(None, None, &["llm.bogus=1".into()])
-            .unwrap_err()
-            .to_string()
-            .contains("unknown field `bogus`"));
-    }
-
-    #[test]
-    fn a_changed_variant_replaces_the_table() {
-        let raw = parse(
-            Some("[train_targets]\nkind = \"list\"\npoints = [[0.0, 0.6]]\nreachable_only = false\n"),
-            None,
-            &[],
-        )
-        .unwrap();
-        assert_eq!(
-            raw.train_targets,
-            RawTargets::List {
-                points: vec![vec![0.0, 0.6]],
-                reachable_only: false
-            }
-        );
-    }
-
-    #[test]
-    fn errors_name_the_field_the_value_and_the_expectation() {
-        assert!(err("[llm]\nradius = -0.1\n").contains("llm.radius should be finite and > 0, but is -0.1"));
-        assert!(err("[llm]\neta = nan\n").contains("llm.eta should be finite and > 0, but is NaN"));
-        assert!(err("[llm]\nspeed = 1\n").contains("unknown field `speed`"));
-        assert!(err("[oarbf]\nkind = \"paper\"\nbeta_x = -1.0\n")
-            .contains("oarbf.beta_x should be finite and > 0, but is -1"));
-        assert!(err("[selector]\nkind = \"interest\"\np_random = 1.5\n")
-            .contains("selector.p_random should be in [0, 1], but is 1.5"));
-        assert!(err("[oarbf]\nkind = \"paper\"\njoint_margin = 0.0\n")
-            .contains("oarbf.joint_margin should be finite and > 0, but is 0"));
-        assert!(err("[oarbf]\nkind = \"goalbabble\"\nmax_neurons = 0\n")
-            .contains("oarbf.max_neurons should be at least 1, but is 0"));
-        assert!(err("[oarbf]\nkind = \"goalbabble\"\nepoch_targets = 0\n")
-            .contains("oarbf.epoch_targets should be at least 1, but is 0"));
-        // A setting of the other network, or one that is not a setting, is named.
-        assert!(err("[oarbf]\nkind = \"goalbabble\"\nbeta_x = 5.0\n").contains("unknown field `beta_x`"));
-        assert!(err("[oarbf]\nkind = \"paper\"\nmax_neurons = 5\n").contains("unknown field `max_neurons`"));
-        assert!(err("[oarbf]\nkind = \"rls\"\n").contains("unknown variant `rls`"));
-        assert!(err("[replay]\nenabled = true\npasses = 0\n")
-            .contains("replay.passes should be between 1 and 1000, but is 0"));
-        assert!(err("[[phase]]\nq_home = 0.0\nepochs = 500\n").contains("phase[0].q_home should equal home.q"));
-        assert!(err("[replay]\nspeed = 1\n").contains("unknown field `speed`"));
-        let demo = |extra: &str| format!("[train_targets]\nkind = \"demonstration\"\nreachable_only = true\n{extra}\n");
-        let one = "postures = [[0.0,0.0,0.0,0.0,0.0,0.0,0.0,0.0,0.0,0.0]]";
-        let two = "postures = [[0.0,0.0,0.0,0.0,0.0,0.0,0.0,0.0,0.0,0.0], [0.5,0.0,0.0,0.0,0.0,0.0,0.0,0.0,0.0,0.0]]";
-        assert!(err(&demo(&format!("fill = \"grid\"\n{one}"))).contains("span no volume"));
-        assert!(err(&demo(&format!("fill = \"random\"\ncount = 0\n{two}")))
-            .contains("train_targets.count should be between 1 and 1000000, but is 0"));
-        assert!(err(&demo(&format!("fill = \"grid\"\nspacing = -1.0\n{two}")))
-            .contains("train_targets.spacing should be finite and > 0"));
-        assert!(err(&demo("fill = \"random\"\npostures = [[0.0]]"))
-            .contains("train_targets.postures[0]: the command has 1 joint values, but the body has 10 joints"));
-        assert!(
-            err("[body]\nkind = \"urdf\"\npath = \"nope.urdf\"\nend_link = \"tip\"\n")
-                .contains("body.path: cannot read")
-        );
-        assert!(err("[explore]\np_home = 1.5\n").contains("explore.p_home should be in [0, 1], but is 1.5"));
-        assert!(err("[home]\nq = [0.0, 0.0]\n").contains("home.q should have 10 values (one per joint), but has 2"));
-        assert!(err("[home]\nq = 2.0\n").contains("home.q[0] should be within the joint limits"));
-        assert!(err("[schedule]\nepochs = 0\n").contains("schedule.epochs should be between 1 and 10000000, but is 0"));
-        assert!(
-            err("[train_targets]\nkind = \"list\"\npoints = [[0.1, 0.2, 0.3]]\nreachable_only = true\n")
-                .contains("train_targets point 0 should have 2 coordinates (the body's task space), but has 3")
-        );
-        assert!(
-            err("[train_targets]\nkind = \"list\"\npoints = []\nreachable_only = true\n")
-                .contains("train_targets is empty")
-        );
-        assert!(err("[train_targets]\nkind = \"sphere\"\n").contains("unknown variant `sphere`"));
-        assert!(err("[body]\njoint_min = [0.0]\n").contains("body.joint_min should have 10 values"));
-        assert!(err("[body]\nlink_length = -1.0\n").contains("body.link_length[0] should be > 0, but is -1"));
-        assert!(err("[test_targets.region]\nr_min = 0.95\n")
-            .contains("test_targets.region.r_max should be > r_min (0.95), but is 0.9"));
-        assert!(err("[llm\n").contains("config file"));
-        assert!(
-            err("[train_targets]\nkind = \"csv\"\npath = \"does/not/exist.csv\"\nreachable_only = true\n")
-                .contains("train_targets.path")
-        );
-    }
 }
