@@ -12,12 +12,17 @@
 //! evaluation in [`crate::eval`] takes one. No I/O here; the state is data
 //! ([`GoalBabbler::state`], [`GoalBabbler::from_state`]).
 
+mod answer;
 mod build;
+mod epoch;
+mod error;
 mod guard;
 mod state;
 
+pub use answer::Model;
+pub use error::BabblerError;
+
 use serde::{Deserialize, Serialize};
-use thiserror::Error;
 
 pub use build::{
     BuildError, GoalBabblerBuilder, GoalBabblerParams, Home, OarbfSetup, Phase, MAX_REPLAY_PASSES,
@@ -87,94 +92,6 @@ pub struct Observation {
     pub trial: Option<Trial>,
     /// Whether this sample ended an epoch (its replay is done).
     pub epoch_ended: bool,
-}
-
-/// Why a command could not be observed or executed. What was learned stays.
-#[derive(Debug, Clone, PartialEq, Error)]
-pub enum BabblerError {
-    /// [`GoalBabbler::observe`] without a command from [`GoalBabbler::next_command`].
-    #[error("observe was called without a command: call next_command first")]
-    NoCommand,
-    /// An observed position of the wrong length; the command stays pending.
-    #[error("the observed position should have {expected} coordinates, but has {got}")]
-    ObservedDimension {
-        /// Task dimensions `n`.
-        expected: usize,
-        /// Values given.
-        got: usize,
-    },
-    /// An observed position with NaN or an infinite value; the command stays pending.
-    #[error("coordinate {coordinate} of the observed position is {value}, but positions must be finite")]
-    ObservedNonFinite {
-        /// The coordinate.
-        coordinate: usize,
-        /// Its value.
-        value: f64,
-    },
-    /// Too many commands in a row were refused or failed.
-    #[error("the body refused or failed {count} commands in a row; the last reason: {reason}")]
-    TooManyRefusals {
-        /// Refusals in a row.
-        count: usize,
-        /// The last one's reason.
-        reason: String,
-    },
-    /// A body error that is not a plain refusal; the command stays pending.
-    #[error("the body failed: {0}")]
-    Body(BodyError),
-    /// A body of other dimensions than the babbler's.
-    #[error("the body has m = {body_m} joints and n = {body_n} task dimensions, but the babbler has m = {m}, n = {n}")]
-    BodyShape {
-        /// The body's joints.
-        body_m: usize,
-        /// The body's task dimensions.
-        body_n: usize,
-        /// The babbler's joints.
-        m: usize,
-        /// The babbler's task dimensions.
-        n: usize,
-    },
-    /// A query of the wrong size or with a non-finite value.
-    #[error("{what} should have {expected} finite values, but is {got:?}")]
-    Query {
-        /// Which argument.
-        what: &'static str,
-        /// Its expected length.
-        expected: usize,
-        /// What was given.
-        got: Vec<f64>,
-    },
-    /// A learner diverged (too large a learning rate); the model stays finite.
-    #[error("at sample {sample}, {reason}")]
-    Diverged {
-        /// The sample (1-based) at which it was detected.
-        sample: u64,
-        /// Which learner: "LLM", "OARBF", or "replay".
-        learner: &'static str,
-        /// What was seen.
-        reason: String,
-    },
-    /// An observed position farther from home than is plausible for the arm.
-    #[error("the observed position is {distance} m from the home position, beyond the plausible {limit} m: a wrong unit or a bad reading?")]
-    ObservedImplausible {
-        /// Its distance from the first home's hand position (m).
-        distance: f64,
-        /// The plausible distance (m).
-        limit: f64,
-    },
-    /// [`GoalBabbler::inverse_from`] without an OARBF.
-    #[error("inverse_from needs the OARBF, but this babbler learns none (enable it with the builder's oarbf)")]
-    NoOarbf,
-}
-
-impl BabblerError {
-    fn diverged(sample: u64, learner: &'static str, reason: String) -> Self {
-        BabblerError::Diverged {
-            sample,
-            learner,
-            reason,
-        }
-    }
 }
 
 /// Where the robot is and what it is doing.
@@ -863,146 +780,6 @@ impl GoalBabbler {
             _ => None,
         }
     }
-
-    /// Ends the epoch in progress now (it ends by itself after `samples_per_epoch` samples):
-    /// replays its samples through the LLM and the OARBF (OEMR, docs/design.md §7) and counts it.
-    /// A learner that diverges in the replay stops it ([`BabblerError::Diverged`]).
-    pub fn end_epoch(&mut self) -> Result<(), BabblerError> {
-        let mut replayed = if self.params.replay_passes > 0 {
-            self.replay
-                .replay(&mut self.llm, self.oarbf.as_mut(), self.params.replay_passes)
-                .map(|_| ())
-                .map_err(|e| BabblerError::diverged(self.progress.samples, "replay", e.to_string()))
-        } else {
-            Ok(())
-        };
-        let g = self.params.guard;
-        let floor = Guard::floor(self.params.scale, self.home_noise.noise());
-        let verdict = self.progress.guard.end_epoch(floor);
-        if g.recover {
-            if replayed.is_err() && self.healthy.is_some() {
-                self.progress.guard.collapses += 1;
-                self.recover(0.5);
-                replayed = Ok(());
-            } else {
-                match verdict {
-                    Verdict::Accept { revert: true } => {
-                        if self.healthy.is_some() {
-                            self.recover(1.0);
-                        }
-                        self.best.iter_mut().for_each(|e| *e = -1.0);
-                    }
-                    Verdict::Accept { revert: false } => {
-                        self.best.copy_from_slice(&self.competence);
-                        self.healthy = Some(self.snapshot());
-                    }
-                    Verdict::Healthy => self.healthy = Some(self.snapshot()),
-                    Verdict::Collapse if self.healthy.is_some() => self.recover(GuardParams::DAMPING),
-                    _ => {}
-                }
-            }
-        }
-        self.progress.epochs += 1;
-        self.progress.in_epoch = 0;
-        self.progress.started = false;
-        replayed
-    }
-
-    /// The learners as they are, for the guard to come back to.
-    fn snapshot(&self) -> Box<Healthy> {
-        Box::new(Healthy {
-            llm: self.llm.clone(),
-            oarbf: self.oarbf.clone(),
-        })
-    }
-
-    /// Recovers from a collapse: the learners as at the last healthy epoch's end, the learning
-    /// rate multiplied by `damping`, the goals' competences forgotten, and a return home
-    /// (docs/design.md §13).
-    fn recover(&mut self, damping: f64) {
-        if let Some(h) = &self.healthy {
-            self.llm = h.llm.clone();
-            self.oarbf = h.oarbf.clone();
-        }
-        self.progress.guard.recovered(damping);
-        self.competence.iter_mut().for_each(|e| *e = -1.0);
-        if self.pending.is_none() {
-            self.motion.start_q.copy_from_slice(&self.motion.prev_q);
-            self.motion.movement = Movement::Home {
-                steps: self.params.explore.home_steps.max(1),
-                i: 0,
-                transfer: false,
-            };
-        }
-    }
-
-    /// `clip(g(x))`: the inverse estimate's joint vector for target `x` (the memory's if it has
-    /// one, else the LLM's), clipped to the joint limits.
-    pub fn inverse(&self, x: &[f64]) -> Result<Vec<f64>, BabblerError> {
-        let bad = || BabblerError::Query {
-            what: "the target",
-            expected: self.n(),
-            got: x.to_vec(),
-        };
-        let mut q = match &self.memory {
-            Some(mem) => mem.query(x).map_err(|_| bad())?,
-            None => self.llm.query(x).map_err(|_| bad())?,
-        };
-        self.params.limits.clip(&mut q);
-        Ok(q)
-    }
-
-    /// The OARBF's solution for target `x` by output feedback from `q_start` (Fig. 2b): the
-    /// attractor reached, hence which of several redundant solutions, depends on the start. The
-    /// posture is clipped to the joint limits.
-    pub fn inverse_from(&mut self, x: &[f64], q_start: &[f64]) -> Result<Feedback, BabblerError> {
-        let (n, m) = (self.n(), self.m());
-        let bad = |what, expected, v: &[f64]| BabblerError::Query {
-            what,
-            expected,
-            got: v.to_vec(),
-        };
-        if x.len() != n || x.iter().any(|v| !v.is_finite()) {
-            return Err(bad("the target", n, x));
-        }
-        if q_start.len() != m || q_start.iter().any(|v| !v.is_finite()) {
-            return Err(bad("the start posture", m, q_start));
-        }
-        let (tol, iters) = match &self.params.oarbf {
-            Some(o) => (o.params.tolerance(), o.params.max_iterations()),
-            None => return Err(BabblerError::NoOarbf),
-        };
-        let net = self.oarbf.as_mut().ok_or(BabblerError::NoOarbf)?;
-        let mut fb = net.inverse(x, q_start, tol, iters);
-        self.params.limits.clip(&mut fb.value);
-        Ok(fb)
-    }
-
-    /// The learned inverse as plain data, for saving.
-    pub fn to_model(&self) -> Model {
-        Model {
-            q_home: self.params.phases[0].home.q.clone(),
-            llm: self.llm.to_model(),
-            oarbf: self.oarbf.as_ref().map(Oarbf::to_model),
-            memory: self.memory.as_ref().map(Memory::to_model),
-        }
-    }
-}
-
-/// The learned inverse estimate as data: the first home posture, the LLM, the OARBF and the
-/// memory (what `model.json` holds besides the body).
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct Model {
-    /// The (first) home posture.
-    pub q_home: Vec<f64>,
-    /// The LLM.
-    pub llm: LlmModel,
-    /// The OARBF, when it learned alongside.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub oarbf: Option<OarbfModel>,
-    /// The sample memory, when it replaced the LLM.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub memory: Option<MemoryModel>,
 }
 
 #[cfg(test)]
