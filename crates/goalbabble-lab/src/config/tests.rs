@@ -237,6 +237,15 @@ fn errors_name_the_field_the_value_and_the_expectation() {
     assert!(err("[oarbf]\nkind = \"goalbabble\"\nbeta_x = 5.0\n").contains("unknown field `beta_x`"));
     assert!(err("[oarbf]\nkind = \"paper\"\nmax_neurons = 5\n").contains("unknown field `max_neurons`"));
     assert!(err("[oarbf]\nkind = \"rls\"\n").contains("unknown variant `rls`"));
+    // Settings that became constants: their value is still read, another one is refused.
+    assert!(err("[explore]\nnoise_floor = 0.5\n").contains("explore.noise_floor = 0.5 is no longer a setting"));
+    assert!(err("[guard]\nfactor = 2.0\n").contains("guard.factor = 2 is no longer a setting"));
+    assert!(load(
+        None,
+        Some("planar10"),
+        &["explore.noise_floor=0.2".into(), "guard.damping=0.8".into()]
+    )
+    .is_ok());
     assert!(
         err("[replay]\nenabled = true\npasses = 0\n").contains("replay.passes should be between 1 and 1000, but is 0")
     );
