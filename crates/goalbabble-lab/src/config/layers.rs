@@ -299,6 +299,7 @@ pub fn parse_file(
 /// rewritten as the network those rules are; a note says what it was read as. Rules that are
 /// neither network's are an error that says what to write.
 pub fn migrate_oarbf(table: &mut toml::Table) -> Result<Option<String>, ConfigError> {
+    use goalbabble::learner::{GoalbabbleOarbf as G, NeuronInit, OarbfParams};
     let Some(toml::Value::Table(o)) = table.get("oarbf") else {
         return Ok(None);
     };
@@ -325,9 +326,10 @@ pub fn migrate_oarbf(table: &mut toml::Table) -> Result<Option<String>, ConfigEr
             && o.get("eta").is_none()
             && num("forgetting", 1.0) == 1.0
             && num("anchor", 0.0) == 0.0
-            && num("recycle_age", 5000.0) == 5000.0;
-        let tolerance = num("tolerance", 1e-6);
-        let iterations = num("max_iterations", 200.0);
+            && num("recycle_age", G::RECYCLE_AGE as f64) == G::RECYCLE_AGE as f64;
+        let paper = OarbfParams::paper(1.0, 1.0, NeuronInit::CopyNearest);
+        let tolerance = num("tolerance", paper.tolerance());
+        let iterations = num("max_iterations", paper.max_iterations() as f64);
         let (update, query) = (word("update", "gradient"), word("query", "fixed_point"));
         if common
             && update == "gradient"
@@ -337,7 +339,7 @@ pub fn migrate_oarbf(table: &mut toml::Table) -> Result<Option<String>, ConfigEr
             && num("center_rate", 0.0) == 0.0
             && num("recycle", 0.0) == 0.0
             && num("global_error", 0.0) == 0.0
-            && (tolerance, iterations) == (1e-6, 200.0)
+            && (tolerance, iterations) == (paper.tolerance(), paper.max_iterations() as f64)
         {
             new.insert("beta_x".into(), toml::Value::Float(num("beta_x", 5.0)));
             new.insert("init".into(), toml::Value::String(word("init", "copy_nearest")));
@@ -345,13 +347,13 @@ pub fn migrate_oarbf(table: &mut toml::Table) -> Result<Option<String>, ConfigEr
         } else if common
             && update == "local_linear"
             && query == "newton"
-            && num("beta_x", 0.0) == 48.0
-            && num("min_activation", 0.0) == 0.008
-            && num("prior", 1.0) == 100.0
-            && num("center_rate", 0.0) == 0.01
-            && num("recycle", 0.0) == 20.0
-            && num("global_error", 0.0) == 0.3
-            && (tolerance, iterations) == (1e-4, 50.0)
+            && num("beta_x", 0.0) == G::BETA_X
+            && num("min_activation", 0.0) == G::MIN_ACTIVATION
+            && num("prior", 1.0) == G::PRIOR
+            && num("center_rate", 0.0) == G::CENTER_RATE
+            && num("recycle", 0.0) == G::RECYCLE
+            && num("global_error", 0.0) == G::GLOBAL_ERROR
+            && (tolerance, iterations) == (G::TOLERANCE, G::MAX_ITERATIONS as f64)
         {
             if let Some(h) = o.get("max_neurons") {
                 new.insert("max_neurons".into(), h.clone());
