@@ -50,15 +50,19 @@ fn benches(c: &mut Criterion) {
     c.bench_function(&format!("babble step, 10R, paper's scheme, {k} prototypes"), |b| {
         b.iter(|| rig.step())
     });
-    let mut rig = Rig::new("baxter", &["selector.kind=\"random\"", "replay.enabled=false"], 5000);
+    let mut rig = Rig::new(
+        "baxter-paper",
+        &["selector.kind=\"random\"", "replay.enabled=false"],
+        5000,
+    );
     let k = rig.babbler.llm().prototypes();
     c.bench_function(
         &format!("babble step, baxter-left, random goals, {k} prototypes"),
         |b| b.iter(|| rig.step()),
     );
-    let mut rig = Rig::new("baxter-default", &[], 5000);
+    let mut rig = Rig::new("baxter", &[], 5000);
     let k = rig.babbler.llm().prototypes();
-    c.bench_function(&format!("babble step, baxter-default, {k} prototypes"), |b| {
+    c.bench_function(&format!("babble step, baxter, {k} prototypes"), |b| {
         b.iter(|| rig.step())
     });
     for (label, overrides) in [
@@ -80,10 +84,10 @@ fn benches(c: &mut Criterion) {
         });
     }
     // The OARBF: one output-feedback query from the home posture on a network grown by a whole AGB
-    // run — the paper's network (planar10-agb, fixed-point iteration) and goalbabble's
-    // (planar10-agb-default: local linear outputs, Newton queries of 50 iterations) — and babbling
+    // run — the paper's network (planar10-agb-paper, fixed-point iteration) and goalbabble's
+    // (planar10-agb: local linear outputs, Newton queries of 50 iterations) — and babbling
     // steps with the network learning alongside (parameter sharing).
-    for (preset, label) in [("planar10-agb", "feedback"), ("planar10-agb-default", "newton")] {
+    for (preset, label) in [("planar10-agb-paper", "feedback"), ("planar10-agb", "newton")] {
         let agb = prepared(preset, &[]);
         let mut babbler = run(&agb, 1, 0, &mut |_| {}).expect("run").babbler;
         let q_home = agb.config.q_home.clone();
@@ -98,7 +102,7 @@ fn benches(c: &mut Criterion) {
             b.iter(|| babbler.inverse_from(black_box(&target), &q_home).expect("query"))
         });
     }
-    let mut rig = Rig::new("planar10-agb", &[], 50_000);
+    let mut rig = Rig::new("planar10-agb-paper", &[], 50_000);
     let neurons = rig.babbler.oarbf().map_or(0, |o| o.neurons());
     c.bench_function(&format!("babble step with the oarbf, 10R, {neurons} neurons"), |b| {
         b.iter(|| rig.step())
@@ -111,9 +115,9 @@ fn benches(c: &mut Criterion) {
         b.iter(|| goalbabble::body::Kinematics::fk_unchecked(&baxter, black_box(&q7), &mut x3))
     });
     // The preset as it is (interest-driven goals, home as a goal, replay at every epoch's end).
-    let mut brig = Rig::new("baxter", &[], 5000);
+    let mut brig = Rig::new("baxter-paper", &[], 5000);
     let k = brig.babbler.llm().prototypes();
-    c.bench_function(&format!("babble step, baxter preset, {k} prototypes"), |b| {
+    c.bench_function(&format!("babble step, baxter-paper preset, {k} prototypes"), |b| {
         b.iter(|| brig.step())
     });
     let p = prepared("planar10", &[]);
@@ -123,7 +127,7 @@ fn benches(c: &mut Criterion) {
         b.iter(|| run(&p, 1, 0, &mut |_| {}).expect("run"))
     });
     // explauto's arm: 10 000 samples learned, no evaluation (explauto's own loop takes 1.9 s).
-    for preset in ["explauto50", "explauto50-memory"] {
+    for preset in ["explauto50-paper", "explauto50"] {
         let p = prepared(preset, &[]);
         group.bench_function(format!("{preset}, 10 000 samples learned"), |b| {
             b.iter(|| {
@@ -139,7 +143,7 @@ fn benches(c: &mut Criterion) {
         });
     }
     group.finish();
-    let mut rig = Rig::new("explauto50-memory", &[], 10_000);
+    let mut rig = Rig::new("explauto50", &[], 10_000);
     let memory = rig.babbler.memory().expect("a memory").clone();
     let mut scratch = goalbabble::learner::MemoryScratch::default();
     let mut q = vec![0.0; memory.m()];

@@ -23,7 +23,7 @@ fn prepared(preset: &str) -> Prepared {
 
 fn benches(c: &mut Criterion) {
     // A served Baxter on a loopback port, in a thread.
-    let p = prepared("baxter");
+    let p = prepared("baxter-paper");
     let listener = TcpListener::bind("127.0.0.1:0").expect("bind");
     let addr = listener.local_addr().expect("addr").to_string();
     let model = p.config.body.model.clone();

@@ -65,6 +65,9 @@ enum Command {
         /// Override a config field (repeatable).
         #[arg(long = "set", value_name = "KEY=VALUE")]
         set: Vec<String>,
+        /// Print the reference of every config field instead (the table in docs/config.md).
+        #[arg(long, conflicts_with_all = ["file", "preset", "set"])]
+        reference: bool,
     },
     /// List the embedded presets.
     Presets,
@@ -109,14 +112,23 @@ fn main() {
         Some(Command::Bench(args)) => cmd::bench::bench(args),
         Some(Command::Compare(args)) => cmd::compare::compare(args),
         Some(Command::Init(args)) => cmd::init::init(args),
+        Some(Command::Config { reference: true, .. }) => {
+            print!("{}", config::reference());
+            Ok(())
+        }
         Some(Command::Config {
             file: None,
             preset,
             set,
-        }) if set.is_empty() => config::preset_toml(preset.as_deref().unwrap_or("planar10"))
-            .map(|t| print!("{t}"))
-            .map_err(Into::into),
-        Some(Command::Config { file, preset, set }) => config::load(file.as_deref(), preset.as_deref(), &set)
+            ..
+        }) if set.is_empty() => {
+            let name = preset.as_deref().unwrap_or("planar10");
+            if let Some(note) = config::rename_note(name, false) {
+                eprintln!("note: {note}");
+            }
+            config::preset_toml(name).map(|t| print!("{t}")).map_err(Into::into)
+        }
+        Some(Command::Config { file, preset, set, .. }) => config::load(file.as_deref(), preset.as_deref(), &set)
             .map_err(anyhow::Error::from)
             .and_then(|cfg| {
                 for note in &cfg.notes {

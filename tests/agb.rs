@@ -1,4 +1,4 @@
-//! Associative goal babbling on the 10R arm (preset planar10-agb) on fixed seeds: after babbling
+//! Associative goal babbling on the 10R arm (preset planar10-agb-paper) on fixed seeds: after babbling
 //! from the curvature-up home and then from the mirrored curvature-down home, the OARBF, queried by
 //! output feedback from each home, reaches the test targets in that home's solution branch.
 
@@ -9,7 +9,7 @@ use goalbabble_lab::{config, run, run_reps, stats, Prepared};
 #[test]
 #[ignore = "learning tier: ./tools/test runs it with cargo test -- --ignored"]
 fn agb_reaches_the_test_targets_from_both_homes_consistently() {
-    let cfg = config::load(None, Some("planar10-agb"), &[]).unwrap();
+    let cfg = config::load(None, Some("planar10-agb-paper"), &[]).unwrap();
     let p = Prepared::new(cfg).unwrap();
     let homes: Vec<Vec<f64>> = p.config.phases.iter().map(|ph| ph.q_home.clone()).collect();
     assert_eq!(curvature_sign(&homes[0]), 1.0);
@@ -86,10 +86,10 @@ fn baxter_agb_tuned_beats_the_paper_parameters() {
         }
         (stats::median(&rmse), consistency)
     };
-    let (paper_rmse, paper_cons) = stats("baxter-agb");
-    let (tuned_rmse, tuned_cons) = stats("baxter-agb-tuned");
+    let (paper_rmse, paper_cons) = stats("baxter-agb-paper");
+    let (tuned_rmse, tuned_cons) = stats("baxter-agb-tuned-paper");
     eprintln!(
-        "baxter-agb: {:.1} mm, {:.1} % consistent; tuned: {:.1} mm, {:.1} %",
+        "baxter-agb-paper: {:.1} mm, {:.1} % consistent; tuned: {:.1} mm, {:.1} %",
         paper_rmse * 1e3,
         paper_cons * 100.0,
         tuned_rmse * 1e3,
@@ -104,7 +104,7 @@ fn baxter_agb_tuned_beats_the_paper_parameters() {
     assert!(tuned_cons > paper_cons + 0.1, "{tuned_cons} vs {paper_cons}");
 }
 
-/// goalbabble's associative network (preset planar10-agb-default: local linear outputs,
+/// goalbabble's associative network (preset planar10-agb: local linear outputs,
 /// its own growth, centres that follow the samples, at most 100 neurons, Newton queries, one
 /// replay pass, recycling at the full budget, a share of the network's error in the local fits,
 /// under goalbabble's LLM and exploration) on the 10R arm, repetitions 0–7 of seed 1, against
@@ -112,14 +112,14 @@ fn baxter_agb_tuned_beats_the_paper_parameters() {
 /// consistent (measured 8.4 ± 1.7 mm, 7.0–12.2, 100 neurons each, 99.97 % consistent, lowest
 /// 99.8 %; the paper's network on the same runs: 18 mm with about 500 neurons). The comparisons
 /// below run repetitions 0–3 (measured 9.1 mm there). Under the paper's LLM and exploration
-/// (planar10-agb's) the same network is worse (measured 10.7 mm, 7.8–15.2). Also: such a run is
+/// (planar10-agb-paper's) the same network is worse (measured 10.7 mm, 7.8–15.2). Also: such a run is
 /// judged by its OARBF every epoch.
 #[test]
 #[ignore = "learning tier: ./tools/test runs it with cargo test -- --ignored"]
 fn goalbabbles_network_is_accurate_with_a_hundred_neurons_and_judged_every_epoch() {
     let summary_of = |set: &[&str], reps: &[u64]| {
         let set: Vec<String> = set.iter().map(|s| s.to_string()).collect();
-        let p = Prepared::new(config::load(None, Some("planar10-agb-default"), &set).unwrap()).unwrap();
+        let p = Prepared::new(config::load(None, Some("planar10-agb"), &set).unwrap()).unwrap();
         let out = run_reps(&p, 1, reps, &|_, _| {}).unwrap();
         let vals: Vec<f64> = out.iter().map(|o| o.result.validation_rmse()).collect();
         let neurons: Vec<usize> = out.iter().map(|o| o.result.oarbf.as_ref().unwrap().neurons).collect();
@@ -129,7 +129,7 @@ fn goalbabbles_network_is_accurate_with_a_hundred_neurons_and_judged_every_epoch
     let mean = |v: &[f64]| v.iter().sum::<f64>() / v.len() as f64;
     let (p, out, all_vals, neurons) = summary_of(&[], &(0..8).collect::<Vec<u64>>());
     let vals = all_vals[..4].to_vec();
-    // The paper's LLM and exploration (planar10-agb's) under the same network.
+    // The paper's LLM and exploration (planar10-agb-paper's) under the same network.
     let (_, _, paper_vals, _) = summary(&[
         "scale=1",
         "llm.radius=0.0675",
@@ -142,7 +142,7 @@ fn goalbabbles_network_is_accurate_with_a_hundred_neurons_and_judged_every_epoch
         "explore.reference_error=0",
         "guard.recover=false",
     ]);
-    eprintln!("planar10-agb-default: validation {all_vals:?}, neurons {neurons:?}; the paper's LLM {paper_vals:?}");
+    eprintln!("planar10-agb: validation {all_vals:?}, neurons {neurons:?}; the paper's LLM {paper_vals:?}");
     // The target on repetitions 0–7.
     let m = mean(&all_vals);
     let std = (all_vals.iter().map(|v| (v - m) * (v - m)).sum::<f64>() / (all_vals.len() - 1) as f64).sqrt();
@@ -201,7 +201,7 @@ fn goalbabbles_network_is_accurate_with_a_hundred_neurons_and_judged_every_epoch
 
 /// Baxter AGB from the paper's two homes with its budget (5 epochs of 1 000 samples per
 /// phase, replay), goalbabble's network and goal choice exactly as the 10R interest row's
-/// (baxter-agb-default: planar10-agb-interest-default's `[oarbf]` and selector, without the size
+/// (baxter-agb: planar10-agb-interest's `[oarbf]` and selector, without the size
 /// budget), 8 repetitions on seed 11: every query of every repetition in its home's branch (20
 /// repetitions each of seeds 1, 11, 42, 2001, 3001, 5555 and 7777: all of them) and a mean test
 /// RMSE over both homes of about 3 mm (measured 3.3, 2.8–4.5 mm; the paper's network: about
@@ -210,7 +210,7 @@ fn goalbabbles_network_is_accurate_with_a_hundred_neurons_and_judged_every_epoch
 #[test]
 #[ignore = "learning tier: ./tools/test runs it with cargo test -- --ignored"]
 fn baxter_agb_default_reaches_the_papers_accuracy_from_both_homes() {
-    let p = Prepared::new(config::load(None, Some("baxter-agb-default"), &[]).unwrap()).unwrap();
+    let p = Prepared::new(config::load(None, Some("baxter-agb"), &[]).unwrap()).unwrap();
     let out = run_reps(&p, 11, &(0..8).collect::<Vec<_>>(), &|_, _| {}).unwrap();
     let tests: Vec<f64> = out.iter().map(|o| o.result.test_rmse()).collect();
     let mean = tests.iter().sum::<f64>() / tests.len() as f64;
@@ -218,7 +218,7 @@ fn baxter_agb_default_reaches_the_papers_accuracy_from_both_homes() {
         .iter()
         .map(|o| o.result.oarbf.as_ref().unwrap().consistency())
         .fold(1.0, f64::min);
-    eprintln!("baxter-agb-default: test {tests:?}, lowest consistency {lowest}");
+    eprintln!("baxter-agb: test {tests:?}, lowest consistency {lowest}");
     assert!(
         mean < 0.0086,
         "mean test RMSE {mean} m (the paper's worst targets: 8.6 mm)"
@@ -226,14 +226,14 @@ fn baxter_agb_default_reaches_the_papers_accuracy_from_both_homes() {
     assert_eq!(lowest, 1.0, "lowest consistency {lowest}: an inconsistent query");
 
     let set = ["oarbf.max_neurons=60".to_string()];
-    let p = Prepared::new(config::load(None, Some("baxter-agb-default"), &set).unwrap()).unwrap();
+    let p = Prepared::new(config::load(None, Some("baxter-agb"), &set).unwrap()).unwrap();
     for o in run_reps(&p, 11, &[0, 1], &|_, _| {}).unwrap() {
         let neurons = o.result.oarbf.as_ref().unwrap().neurons;
         assert_eq!(neurons, 60, "a budget of 60, full after the first home's phase");
     }
 }
 
-/// Interest-driven AGB (planar10-agb-interest-default) no longer stalls at the second
+/// Interest-driven AGB (planar10-agb-interest) no longer stalls at the second
 /// home, with or without the uniformly random goals it mixes in (`selector.p_random = 0.5`; 0 is
 /// the paper's pure interest). Repetitions 0–6 of seed 11. While the fresh LLM there still learned
 /// the move from the first phase's branch (until 2026-12-19), the pure interest's second LLM
@@ -245,7 +245,7 @@ fn baxter_agb_default_reaches_the_papers_accuracy_from_both_homes() {
 #[ignore = "learning tier: ./tools/test runs it with cargo test -- --ignored"]
 fn interest_driven_agb_does_not_stall_at_the_second_home() {
     let rmses = |set: &[String]| {
-        let p = Prepared::new(config::load(None, Some("planar10-agb-interest-default"), set).unwrap()).unwrap();
+        let p = Prepared::new(config::load(None, Some("planar10-agb-interest"), set).unwrap()).unwrap();
         let out = run_reps(&p, 11, &(0..7).collect::<Vec<_>>(), &|_, _| {}).unwrap();
         out.iter().map(|o| o.result.validation_rmse()).collect::<Vec<f64>>()
     };
@@ -263,7 +263,7 @@ fn interest_driven_agb_does_not_stall_at_the_second_home() {
 }
 
 /// The same network on two more arms, each from two homes a shoulder flip apart
-/// (`init`'s config with the paper's Baxter setup and baxter-agb-default's `[oarbf]` and goal
+/// (`init`'s config with the paper's Baxter setup and baxter-agb's `[oarbf]` and goal
 /// choice, w_eff capped at 2 as on Baxter): the KUKA iiwa (tests/urdf/real/kuka_iiwa-agb.toml) and
 /// the Franka Panda (panda-agb.toml), 4 repetitions of seed 7 each: every query in its home's
 /// branch, test RMSE well under the paper's 8.6 mm (measured: iiwa 2.4–3.2 mm, mean 2.8; Panda
@@ -272,20 +272,13 @@ fn interest_driven_agb_does_not_stall_at_the_second_home() {
 #[test]
 #[ignore = "learning tier: ./tools/test runs it with cargo test -- --ignored"]
 fn the_same_network_learns_two_more_arms_from_two_homes() {
-    let baxter = config::load(None, Some("baxter-agb-default"), &[])
-        .unwrap()
-        .oarbf
-        .unwrap();
+    let baxter = config::load(None, Some("baxter-agb"), &[]).unwrap().oarbf.unwrap();
     for file in ["kuka_iiwa-agb.toml", "panda-agb.toml"] {
         let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
             .join("tests/urdf/real")
             .join(file);
         let cfg = config::load(Some(&path), None, &[]).unwrap();
-        assert_eq!(
-            cfg.oarbf,
-            Some(baxter.clone()),
-            "{file} carries baxter-agb-default's network"
-        );
+        assert_eq!(cfg.oarbf, Some(baxter.clone()), "{file} carries baxter-agb's network");
         let p = Prepared::new(cfg).unwrap();
         let out = run_reps(&p, 7, &(0..4).collect::<Vec<_>>(), &|_, _| {}).unwrap();
         let tests: Vec<f64> = out.iter().map(|o| o.result.test_rmse()).collect();

@@ -57,14 +57,14 @@ fn assert_same(p: &Prepared, seed: u64, stops: &[u64]) {
 #[test]
 fn interest_driven_run_with_replay_and_noise_resumes_exactly() {
     // Baxter: observation noise, interest selector, replay; stops mid-epoch and at epoch ends.
-    let p = prepared("baxter", &["schedule.epochs=3"]);
+    let p = prepared("baxter-paper", &["schedule.epochs=3"]);
     assert_same(&p, 5, &[1, 999, 1000, 1, 1500]);
 }
 
 #[test]
 fn associative_run_resumes_exactly_across_the_phase_change() {
     let p = prepared(
-        "planar10-agb",
+        "planar10-agb-paper",
         &["schedule.epochs=6", "phase.0.epochs=3", "phase.1.epochs=3"],
     );
     assert_same(&p, 2, &[250, 50, 1, 0, 0, 99]);
@@ -72,7 +72,7 @@ fn associative_run_resumes_exactly_across_the_phase_change() {
 
 #[test]
 fn a_checkpoint_for_another_config_is_refused() {
-    let p = prepared("baxter", &["schedule.epochs=2"]);
+    let p = prepared("baxter-paper", &["schedule.epochs=2"]);
     let mut b = body(&p, 1);
     let mut s = Run::new(&p, 1, 0, b.limits()).unwrap();
     let _ = s.next_epoch(&mut b, &|| false);

@@ -415,7 +415,7 @@ fn reach_queries_an_oarbf_from_start_postures() {
         &[
             "run",
             "--preset",
-            "planar10-agb",
+            "planar10-agb-paper",
             "--set",
             "schedule.epochs=120",
             "--set",
@@ -512,7 +512,7 @@ fn reach_queries_an_oarbf_from_start_postures() {
     assert!(e.contains("needs a model with an OARBF"), "{e}");
     let e = fails(
         tmp.path(),
-        &["run", "--preset", "planar10-agb", "--set", "schedule.epochs=100"],
+        &["run", "--preset", "planar10-agb-paper", "--set", "schedule.epochs=100"],
     );
     assert!(
         e.contains("schedule.epochs should be the phases' total (500), but is 100"),
@@ -652,7 +652,11 @@ fn compare_prints_each_preset_beside_the_reference_figures() {
         ],
     );
     assert!(out.contains(goalbabble_lab::compare::HEADER), "{out}");
-    for preset in ["| explauto50 | 2 |", "| baxter-agb | 2 |", "| baxter-agb-default | 2 |"] {
+    for preset in [
+        "| explauto50-paper | 2 |",
+        "| baxter-agb-paper | 2 |",
+        "| baxter-agb | 2 |",
+    ] {
         assert!(out.contains(preset), "{preset} in {out}");
     }
     assert!(out.contains("explauto 1.4 (nearest neighbour"), "{out}");

@@ -85,13 +85,13 @@ fn a_noisy_body_reports_observed_errors_too() {
     assert!(quiet.test.observed_rmse().is_none());
 }
 
-/// The paper's Sec. IV-B.1 in simulation (preset baxter: Baxter's left arm with ±5 mm noise,
+/// The paper's Sec. IV-B.1 in simulation (preset baxter-paper: Baxter's left arm with ±5 mm noise,
 /// interest-driven GB with replay and home returns, 5 epochs of 1000 samples). Over 20
 /// repetitions the median validation RMSE after 5 epochs was 6.8 mm and the worst 10.5 mm (paper:
 /// 6.7 mm after 4 on the real arm); the median of 8 here measured 7.6 mm, and every run < 15 mm.
 #[test]
 fn baxter_learns_its_workspace_in_five_epochs_of_replayed_goal_babbling() {
-    let p = Prepared::new(config::load(None, Some("baxter"), &[]).unwrap()).unwrap();
+    let p = Prepared::new(config::load(None, Some("baxter-paper"), &[]).unwrap()).unwrap();
     assert!((40..=60).contains(&p.train.len()), "{} grid targets", p.train.len());
     assert_eq!(p.test.len(), 93);
     let reps: Vec<u64> = (0..8).collect();

@@ -20,8 +20,8 @@ fn mean(v: &[f64]) -> f64 {
 
 #[test]
 fn the_memory_beats_explauto_on_its_own_arm() {
-    let p = prepared("explauto50-memory", &[]);
-    let llm = prepared("explauto50", &[]);
+    let p = prepared("explauto50", &[]);
+    let llm = prepared("explauto50-paper", &[]);
     assert_eq!(p.test.len(), 100);
     let seed = 11;
     let mut errors = vec![];
@@ -47,7 +47,7 @@ fn the_memory_beats_explauto_on_its_own_arm() {
 
 #[test]
 fn a_saved_memory_answers_as_the_babbler_did() {
-    let p = prepared("explauto50-memory", &["schedule.epochs=20"]);
+    let p = prepared("explauto50", &["schedule.epochs=20"]);
     let res = run(&p, 3, 0, &mut |_| {}).unwrap();
     let file = ModelFile::new(p.config.raw.body.clone(), res.model());
     let json = file.to_json();
@@ -69,7 +69,7 @@ fn a_saved_memory_answers_as_the_babbler_did() {
 
 #[test]
 fn a_restored_memory_babbler_continues_exactly() {
-    let p = prepared("explauto50-memory", &["schedule.samples_per_epoch=50"]);
+    let p = prepared("explauto50", &["schedule.samples_per_epoch=50"]);
     let mut body: SimBody = sim_body(&p, 5, 0).unwrap();
     let limits = p.config.body.model.limits().clone();
     let mut a = p.babbler(5, 0, &limits).unwrap();
@@ -96,9 +96,7 @@ fn a_restored_memory_babbler_continues_exactly() {
 fn memory_configs_are_checked() {
     let err = |sets: &[&str]| {
         let ov: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
-        config::load(None, Some("explauto50-memory"), &ov)
-            .unwrap_err()
-            .to_string()
+        config::load(None, Some("explauto50"), &ov).unwrap_err().to_string()
     };
     assert!(err(&["memory.neighbours=0"]).contains("memory.neighbours should be at least 1, but is 0"));
     assert!(err(&["memory.ridge=-0.1"]).contains("memory.ridge should be finite and > 0, but is -0.1"));

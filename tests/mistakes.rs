@@ -23,7 +23,7 @@ fn result_folders_never_mix_runs() {
         &[
             "run",
             "--preset",
-            "planar10-interest",
+            "planar10-interest-paper",
             "--set",
             "schedule.epochs=3",
             "--out",
@@ -34,7 +34,7 @@ fn result_folders_never_mix_runs() {
     assert!(p.join("r/interest.csv").exists());
     let e = fails(p, &["run", "--set", "schedule.epochs=3", "--out", "r", "-q"]);
     assert!(
-        e.contains("r holds the results of the run \"planar10-interest\"; use --force"),
+        e.contains("r holds the results of the run \"planar10-interest-paper\"; use --force"),
         "{e}"
     );
     quick(p, "r", &["--force"]);
@@ -317,7 +317,7 @@ fn config_mistakes_are_located_in_the_users_file() {
     let src = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/urdf/arm6.urdf");
     std::fs::copy(src, p.join("arm6.urdf")).unwrap();
     ok(p, &["init", "--robot", "urdf:arm6.urdf#arm6/tool0", "-q"]);
-    let mine = read(p.join("arm6.toml")).replace("name = \"arm6\"", "preset = \"baxter\"\nname = \"arm6\"");
+    let mine = read(p.join("arm6.toml")).replace("name = \"arm6\"", "preset = \"baxter-paper\"\nname = \"arm6\"");
     write("over.toml", &mine);
     let run = goalbabble(
         p,
@@ -341,7 +341,7 @@ fn config_mistakes_are_located_in_the_users_file() {
     assert!(!summary.contains("\"paper\""), "{summary}");
     write(
         "kind.toml",
-        "preset = \"baxter\"\n[body]\nkind = \"planar\"\njoints = 7\nlink_length = 0.1\n",
+        "preset = \"baxter-paper\"\n[body]\nkind = \"planar\"\njoints = 7\nlink_length = 0.1\n",
     );
     let run = goalbabble(p, &["config", "kind.toml"]);
     let err = String::from_utf8_lossy(&run.stderr);

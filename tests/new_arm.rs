@@ -282,7 +282,7 @@ fn one_robot_spelling_for_every_command() {
         &[
             "run",
             "--preset",
-            "baxter",
+            "baxter-paper",
             "--robot",
             "baxter-left",
             "--set",
@@ -443,7 +443,7 @@ fn init_then_run_learns_a_scara_with_continuous_and_prismatic_joints() {
 
 /// `init --agb`: associative goal babbling on the user's own arm. The second home is found by
 /// IK on another solution branch for the first home's hand position (on the wall arm: the elbow
-/// flipped), and the config takes `baxter-agb-default`'s network and goal choice; the run answers
+/// flipped), and the config takes `baxter-agb`'s network and goal choice; the run answers
 /// from both homes, each on its own branch. Measured: seed 1, 2.2 mm test RMSE over both homes,
 /// 99.75 % consistent (8 repetitions of seeds 1 / 2001: docs/results.md).
 #[test]

@@ -62,7 +62,7 @@ fn a_run_draws_its_figures_and_page() {
         &[
             "run",
             "--preset",
-            "planar10-interest",
+            "planar10-interest-paper",
             "--set",
             "schedule.epochs=30",
             "--out",
@@ -103,7 +103,7 @@ fn associative_baxter_runs_draw_projections_and_both_solutions() {
     let args = [
         "run",
         "--preset",
-        "baxter-agb",
+        "baxter-agb-paper",
         "--set",
         "schedule.epochs=2",
         "--set",

@@ -112,7 +112,7 @@ fn the_readme_shows_what_the_main_job_prints() {
     assert_eq!(mask(shown), mask(&out), "the README's main-job output has drifted");
 }
 
-/// The README's Baxter row is what `run --preset baxter --reps 20` prints (mean validation RMSE,
+/// The README's Baxter row is what `run --preset baxter-paper --reps 20` prints (mean validation RMSE,
 /// as observed and noise-free).
 #[test]
 fn the_readme_baxter_row_is_what_the_run_prints() {
@@ -120,12 +120,21 @@ fn the_readme_baxter_row_is_what_the_run_prints() {
     let readme = std::fs::read_to_string(root.join("README.md")).unwrap();
     let row = readme
         .lines()
-        .find(|l| l.starts_with("| Baxter (`run --preset baxter --reps 20`)"))
+        .find(|l| l.starts_with("| Baxter (`run --preset baxter-paper --reps 20`)"))
         .expect("the README's Baxter row");
     let tmp = tempfile::tempdir().unwrap();
     let out = common::ok(
         tmp.path(),
-        &["run", "--preset", "baxter", "--reps", "20", "--out", "b", "--no-plots"],
+        &[
+            "run",
+            "--preset",
+            "baxter-paper",
+            "--reps",
+            "20",
+            "--out",
+            "b",
+            "--no-plots",
+        ],
     );
     let line = out
         .lines()
@@ -184,4 +193,47 @@ fn every_file_the_docs_name_exists() {
         missing.is_empty(),
         "the docs name files that do not exist: {missing:#?}"
     );
+}
+
+/// docs/config.md's field table is what `goalbabble config --reference` prints from the config
+/// types (regenerate: replace the table between the markers with the command's output).
+#[test]
+fn the_config_reference_in_the_docs_is_generated_from_the_config_types() {
+    let docs = std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("docs/config.md")).unwrap();
+    let begin = docs
+        .find("<!-- generated: `goalbabble config --reference`")
+        .expect("the begin marker");
+    let body = &docs[begin..];
+    let body = &body[body.find('\n').unwrap() + 1..];
+    let end = body.find("<!-- end of generated table -->").expect("the end marker");
+    let printed = common::ok(Path::new(env!("CARGO_MANIFEST_DIR")), &["config", "--reference"]);
+    assert!(
+        body[..end] == printed,
+        "docs/config.md's field table is stale: replace it with `goalbabble config --reference`"
+    );
+    // Every field a preset writes is in the table.
+    for p in goalbabble_lab::config::PRESETS {
+        let raw = goalbabble_lab::config::parse(None, Some(p.name), &[]).unwrap();
+        let table: toml::Table = toml::from_str(&toml::to_string(&raw).unwrap()).unwrap();
+        for (key, value) in &table {
+            // A table described as "like" another is described under the other's name.
+            let like = format!("| `{key}` | a table like `");
+            let name = match printed.find(&like) {
+                Some(i) => printed[i + like.len()..].split('`').next().unwrap().to_string(),
+                None => key.clone(),
+            };
+            let keys: Vec<String> = match value {
+                toml::Value::Table(t) => t.keys().map(|k| format!("`{name}.{k}")).collect(),
+                toml::Value::Array(items) if items.iter().all(toml::Value::is_table) => items
+                    .iter()
+                    .filter_map(toml::Value::as_table)
+                    .flat_map(|t| t.keys().map(|k| format!("`{name}.{k}")))
+                    .collect(),
+                _ => vec![format!("`{key}`")],
+            };
+            for k in keys {
+                assert!(printed.contains(&k), "{}: {k} is not in the config reference", p.name);
+            }
+        }
+    }
 }

@@ -78,7 +78,7 @@ fn a_run_against_serve_sim_learns_what_the_in_process_body_learns() {
     let stdout = ok(&[
         "run",
         "--preset",
-        "baxter",
+        "baxter-paper",
         "--robot",
         &server.url(),
         "--out",
@@ -94,7 +94,7 @@ fn a_run_against_serve_sim_learns_what_the_in_process_body_learns() {
     ok(&[
         "run",
         "--preset",
-        "baxter",
+        "baxter-paper",
         "--robot",
         "model",
         "--out",
@@ -123,7 +123,7 @@ fn refusals_and_a_dropped_connection_do_not_stop_learning() {
     let run = goalbabble(&[
         "run",
         "--preset",
-        "baxter",
+        "baxter-paper",
         "--robot",
         &server.url(),
         "--out",

@@ -282,10 +282,7 @@ fn a_start_from_the_model_reaches_the_robot_sooner_than_a_start_from_the_home() 
         model < 13.0 && model < 0.6 * home,
         "from the model {model} mm, from the home {home} mm"
     );
-    let e = fails(
-        p,
-        &["run", "--preset", "explauto50-memory", "--set", "start=\"model\"", "-q"],
-    );
+    let e = fails(p, &["run", "--preset", "explauto50", "--set", "start=\"model\"", "-q"]);
     assert!(e.contains("a start LLM needs the LLM, not the sample memory"), "{e}");
     let e = fails(p, &["run", "--set", "start=\"urdf\"", "-q"]);
     assert!(e.contains("start") && e.contains("home") && e.contains("model"), "{e}");

@@ -1,11 +1,11 @@
 //! The paper's qualitative Table I result on fixed seeds: interest-driven goal selection against
-//! original goal babbling's random selection (planar10-random; all rows tuned alike), identical
+//! original goal babbling's random selection (planar10-tuned-paper; all rows tuned alike), identical
 //! seeds and targets, 20 repetitions of the full 500 epochs (a few seconds each in release).
 //!
-//! What holds here, and is asserted: with all three terms (RE + Prog + REg, planar10-interest)
+//! What holds here, and is asserted: with all three terms (RE + Prog + REg, planar10-interest-paper)
 //! interest-driven selection ends with a lower mean validation RMSE, a much smaller spread across
 //! repetitions and fewer missed targets than random selection, as the paper claims; with RE + Prog
-//! (planar10-interest-prog) the typical (median) run is clearly better than the typical random
+//! (planar10-interest-prog-paper) the typical (median) run is clearly better than the typical random
 //! run, but one repetition in 20 still ends far off, so only the median is asserted there (docs/results.md,
 //! "Table I").
 
@@ -48,9 +48,9 @@ fn show(name: &str, o: &Outcome) {
 #[test]
 #[ignore = "learning tier: ./tools/test runs it with cargo test -- --ignored"]
 fn interest_driven_selection_beats_random_selection() {
-    let random = outcome("planar10-random", EPOCHS, REPS);
-    let prog = outcome("planar10-interest-prog", EPOCHS, REPS);
-    let full = outcome("planar10-interest", EPOCHS, REPS);
+    let random = outcome("planar10-tuned-paper", EPOCHS, REPS);
+    let prog = outcome("planar10-interest-prog-paper", EPOCHS, REPS);
+    let full = outcome("planar10-interest-paper", EPOCHS, REPS);
     show("random", &random);
     show("RE + Prog", &prog);
     show("RE + Prog + REg", &full);

@@ -36,7 +36,7 @@ __all__ = [
     "RobotError",
 ]
 
-__version__ = "0.2.0"
+__version__ = "0.3.0"
 
 PathLike = Union[str, "os.PathLike[str]"]
 
@@ -166,7 +166,7 @@ class GoalBabbler:
     """The goal-babbling learner of a config (docs/design.md §1): it proposes joint commands and
     learns from where the hand went.
 
-    Build it from a preset name (``"planar10"``, ``"baxter-default"``, … see :func:`presets`), a
+    Build it from a preset name (``"planar10"``, ``"baxter"``, … see :func:`presets`), a
     TOML config file, and overrides of any config field as a dict (``{"llm.eta": 0.5}`` or nested
     ``{"llm": {"eta": 0.5}}``) or keywords with ``__`` for the dot (``schedule__epochs=10``); the
     same fields and checks as ``goalbabble run`` (a bad value raises :class:`ConfigError` with the

@@ -170,7 +170,7 @@ def test_inverse_from_needs_an_oarbf_and_answers_with_one():
     b, _ = trained(epochs=1)
     with pytest.raises(gb.InputError, match="OARBF"):
         b.inverse_from([0.2, 0.5], np.zeros(10))
-    agb = gb.GoalBabbler("planar10-agb", schedule__epochs=4, phase=[])
+    agb = gb.GoalBabbler("planar10-agb-paper", schedule__epochs=4, phase=[])
     arm = PlanarArm(agb.config["body"])
     agb.babble(arm, 400)
     home = np.array(agb.config["home"]["q"] if isinstance(agb.config["home"]["q"], list) else [agb.config["home"]["q"]] * 10)

@@ -8,16 +8,16 @@ use anyhow::{bail, Context, Result};
 use clap::Args;
 
 use goalbabble_lab::bench::{recorded_reps, robot_row, robot_table, row, table};
-use goalbabble_lab::config::{self, PRESETS};
+use goalbabble_lab::config;
 use goalbabble_lab::{run_reps, Prepared};
 
 /// The cases `bench` runs when none is given.
-pub const DEFAULT_CASES: &[&str] = &["planar10", "planar10-paper", "baxter-default", "baxter"];
+pub const DEFAULT_CASES: &[&str] = &["planar10", "planar10-paper", "baxter", "baxter-paper"];
 
 /// Flags of `goalbabble bench`.
 #[derive(Args)]
 pub struct BenchArgs {
-    /// Presets or config files (default: planar10, planar10-paper, baxter-default, baxter).
+    /// Presets or config files (default: planar10, planar10-paper, baxter, baxter-paper).
     pub cases: Vec<String>,
     /// Learn every case on a simulated robot that differs from its model, `model?KEY=VALUE&…`
     /// or another body (as `run --robot`), and print the truth on it beside what the runs report.
@@ -48,7 +48,7 @@ pub fn bench(args: BenchArgs) -> Result<()> {
     let mut rows = Vec::new();
     let mut robot_rows = Vec::new();
     for case in &cases {
-        let is_preset = PRESETS.iter().any(|p| p.name == case);
+        let is_preset = config::preset(case).is_ok();
         let cfg = if is_preset {
             config::load(None, Some(case), &set)?
         } else {

@@ -43,7 +43,7 @@ pub struct TableArgs {
     pub force: bool,
     /// The learner of every row: `paper` (the rows' presets, the paper's scheme) or `goalbabble`
     /// (goalbabble's defaults, those of the preset planar10, under each row's goal selection; the
-    /// AGB rows run their `-default` presets, goalbabble's LLM and network).
+    /// AGB rows run goalbabble's presets of the same name without `-paper`, goalbabble's LLM and network).
     #[arg(long, default_value = "paper", value_parser = ["paper", "goalbabble"])]
     pub learner: String,
     #[command(flatten)]

@@ -16,7 +16,7 @@ if [ ! -x "$venv/bin/python" ]; then
 fi
 out=target/explauto-targets
 rm -rf "$out"
-cargo run --release -q -- run --preset explauto50-memory --set schedule.epochs=1 --out "$out" -q
+cargo run --release -q -- run --preset explauto50 --set schedule.epochs=1 --out "$out" -q
 seeds=("$@")
 [ ${#seeds[@]} -gt 0 ] || seeds=(1 2 3 4 5)
 for seed in "${seeds[@]}"; do

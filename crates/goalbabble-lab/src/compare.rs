@@ -25,25 +25,25 @@ pub const EXPERIMENTS: &[Experiment] = &[
     Experiment {
         key: "agb-random",
         label: "10R AGB, random goals",
-        presets: &["planar10-agb", "planar10-agb-default"],
+        presets: &["planar10-agb-paper", "planar10-agb"],
         reference: "paper, Table I: 10 / 9 mm, 66 neurons",
     },
     Experiment {
         key: "agb-interest",
         label: "10R AGB, interest-driven goals",
-        presets: &["planar10-agb-interest", "planar10-agb-interest-default"],
+        presets: &["planar10-agb-interest-paper", "planar10-agb-interest"],
         reference: "paper, Table I: 9.7 ± 2.5 / 8 mm, 66 neurons",
     },
     Experiment {
         key: "baxter-agb",
         label: "Baxter AGB, the paper's homes and budget (simulated, ±5 mm)",
-        presets: &["baxter-agb", "baxter-agb-default"],
+        presets: &["baxter-agb-paper", "baxter-agb"],
         reference: "paper, Sec. IV-B.2 (real Baxter): 22 of 27 test targets at 6.4 mm, 5 at 8.6 mm, no inconsistency",
     },
     Experiment {
         key: "explauto50",
         label: "explauto's 50-joint arm, 10 000 samples, goals in the unit disc",
-        presets: &["explauto50", "explauto50-memory"],
+        presets: &["explauto50-paper", "explauto50"],
         reference:
             "explauto 1.4 (nearest neighbour, random goals): mean error 84 / 44 / 42 mm after 1k / 5k / 10k samples",
     },
@@ -164,7 +164,7 @@ mod tests {
     fn baxters_agb_row_shares_the_10r_interest_rows_network_and_goal_choice() {
         use goalbabble::goal::SelectorParams;
         let load = |p| crate::config::load(None, Some(p), &[]).unwrap();
-        let (ten, bax) = (load("planar10-agb-interest-default"), load("baxter-agb-default"));
+        let (ten, bax) = (load("planar10-agb-interest"), load("baxter-agb"));
         let (mut a, b) = (ten.oarbf.clone().unwrap(), bax.oarbf.clone().unwrap());
         use goalbabble::learner::OarbfParams;
         assert_eq!(a.params, OarbfParams::goalbabble(Some(100)));
@@ -199,7 +199,7 @@ mod tests {
     fn the_table_prints_every_column() {
         let r = CompareRow {
             experiment: "10R AGB, random goals".into(),
-            preset: "planar10-agb-default".into(),
+            preset: "planar10-agb".into(),
             reps: 2,
             val: (0.0123, 0.002),
             test_rmse: 0.011,

@@ -375,7 +375,7 @@ pub fn init(opts: &InitOptions, dir: &Path) -> Result<Init, InitError> {
     let lo: Vec<f64> = (0..n).map(|i| round((x_home[i] - half).max(ws.lo[i]))).collect();
     let hi: Vec<f64> = (0..n).map(|i| round((x_home[i] + half).min(ws.hi[i]))).collect();
     // Associative goal babbling: the second home, and the network and goal choice of the preset
-    // baxter-agb-default (the same as planar10-agb-interest-default's).
+    // baxter-agb (the same as planar10-agb-interest's).
     let agb = if opts.agb || opts.second_home.is_some() {
         let (q2, how2) = match &opts.second_home {
             Some(q) => {
@@ -420,7 +420,7 @@ pub fn init(opts: &InitOptions, dir: &Path) -> Result<Init, InitError> {
                 near.join(", ")
             )
         };
-        Some((q2, how2, config::parse(None, Some("baxter-agb-default"), &[])?))
+        Some((q2, how2, config::parse(None, Some("baxter-agb"), &[])?))
     } else {
         None
     };
@@ -672,7 +672,7 @@ fn compose(c: &Compose) -> String {
     if let Some((_, _, agb)) = c.agb {
         let _ = writeln!(
             w,
-            "# Associative goal babbling (docs/design.md §14): the network and goal choice of the preset\n# baxter-agb-default, which the 10R arm's planar10-agb-interest-default shares."
+            "# Associative goal babbling (docs/design.md §14): the network and goal choice of the preset\n# baxter-agb, which the 10R arm's planar10-agb-interest shares."
         );
         let _ = writeln!(w, "{}", section_toml("selector", &agb.selector).trim_end());
         let _ = writeln!(w);

@@ -45,7 +45,7 @@ pub struct Method {
     /// The preset run for it.
     pub preset: &'static str,
     /// The preset that runs it with goalbabble's learner as a whole ([`Learner::Goalbabble`]; the
-    /// AGB rows' `-default` presets); `None`: `preset` with [`learner_overrides`].
+    /// AGB rows' presets without `-paper`); `None`: `preset` with [`learner_overrides`].
     pub goalbabble_preset: Option<&'static str>,
     /// The paper's figures.
     pub paper: PaperRow,
@@ -67,7 +67,7 @@ pub const METHODS: &[Method] = &[
     Method {
         key: "random",
         label: "Original GB (random selection)",
-        preset: "planar10-random",
+        preset: "planar10-tuned-paper",
         goalbabble_preset: None,
         paper: PaperRow {
             val_mm: 7.4,
@@ -78,7 +78,7 @@ pub const METHODS: &[Method] = &[
     Method {
         key: "re-prog",
         label: "Interest: RE + Prog",
-        preset: "planar10-interest-prog",
+        preset: "planar10-interest-prog-paper",
         goalbabble_preset: None,
         paper: PaperRow {
             val_mm: 2.7,
@@ -89,7 +89,7 @@ pub const METHODS: &[Method] = &[
     Method {
         key: "re-reg",
         label: "Interest: RE + REg",
-        preset: "planar10-interest-reg",
+        preset: "planar10-interest-reg-paper",
         goalbabble_preset: None,
         paper: PaperRow {
             val_mm: 4.7,
@@ -100,7 +100,7 @@ pub const METHODS: &[Method] = &[
     Method {
         key: "re-prog-reg",
         label: "Interest: RE + Prog + REg",
-        preset: "planar10-interest",
+        preset: "planar10-interest-paper",
         goalbabble_preset: None,
         paper: PaperRow {
             val_mm: 4.3,
@@ -111,7 +111,7 @@ pub const METHODS: &[Method] = &[
     Method {
         key: "competence",
         label: "Competence progress",
-        preset: "planar10-competence",
+        preset: "planar10-competence-paper",
         goalbabble_preset: None,
         paper: PaperRow {
             val_mm: 5.5,
@@ -122,8 +122,8 @@ pub const METHODS: &[Method] = &[
     Method {
         key: "agb-random",
         label: "AGB (random selection)",
-        preset: "planar10-agb",
-        goalbabble_preset: Some("planar10-agb-default"),
+        preset: "planar10-agb-paper",
+        goalbabble_preset: Some("planar10-agb"),
         paper: PaperRow {
             val_mm: 10.0,
             test_mm: 9.0,
@@ -133,8 +133,8 @@ pub const METHODS: &[Method] = &[
     Method {
         key: "agb-interest",
         label: "AGB (interest-based)",
-        preset: "planar10-agb-interest",
-        goalbabble_preset: Some("planar10-agb-interest-default"),
+        preset: "planar10-agb-interest-paper",
+        goalbabble_preset: Some("planar10-agb-interest"),
         paper: PaperRow {
             val_mm: 9.7,
             test_mm: 8.0,
@@ -156,15 +156,15 @@ pub enum Learner {
     /// goalbabble's defaults (the `[llm]`, `[explore]`, `[replay]`, `[guard]` tables and `scale`
     /// of the preset planar10) under the row's goal selection; interest rows draw goals in
     /// proportion to interest (with one-step trials the `max` rule spends whole epochs on one goal
-    /// and the estimate drifts elsewhere: docs/results.md, "Faster learning"). AGB rows run their
-    /// `-default` presets (planar10-agb-default, planar10-agb-interest-default: the rows' homes and
+    /// and the estimate drifts elsewhere: docs/results.md, "Faster learning"). AGB rows run goalbabble's
+    /// presets of the same name (planar10-agb, planar10-agb-interest: the rows' homes and
     /// goals with goalbabble's LLM and associative network, docs/design.md §14).
     Goalbabble,
 }
 
 /// The `--set` overrides that make `method`'s preset ([`Method::preset_for`]) run with `learner`.
 pub fn learner_overrides(method: &Method, learner: Learner) -> Result<Vec<String>, crate::ConfigError> {
-    // The AGB rows run their `-default` presets as they are (Method::preset_for).
+    // The AGB rows run goalbabble's presets of the same name as they are (Method::preset_for).
     if learner == Learner::Paper || method.goalbabble_preset.is_some() {
         return Ok(Vec::new());
     }
@@ -369,14 +369,14 @@ mod tests {
         }
         let cfg = crate::config::load(None, Some(re.preset), &ov).unwrap();
         assert_eq!(cfg.llm.map_rate, 30.0 / (cfg.scale * cfg.scale));
-        // The random row keeps its rule-free selector; AGB rows run their -default presets as they
-        // are: the rows' LLM and phases with goalbabble's network.
+        // The random row keeps its rule-free selector; AGB rows run goalbabble's presets of the
+        // same name as they are: the rows' LLM and phases with goalbabble's network.
         let random = learner_overrides(method("random").unwrap(), Learner::Goalbabble).unwrap();
         assert!(!random.iter().any(|o| o.starts_with("selector.")));
         assert_eq!(re.preset_for(Learner::Goalbabble), re.preset);
         for (key, preset) in [
-            ("agb-random", "planar10-agb-default"),
-            ("agb-interest", "planar10-agb-interest-default"),
+            ("agb-random", "planar10-agb"),
+            ("agb-interest", "planar10-agb-interest"),
         ] {
             let m = method(key).unwrap();
             assert_eq!(m.preset_for(Learner::Paper), m.preset);

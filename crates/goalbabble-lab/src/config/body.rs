@@ -13,12 +13,12 @@ use goalbabble::body::{
 use super::{check_nonneg, invalid, parse, ConfigError, PerJoint};
 
 /// The `[body]` table: which robot, as data.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
 pub enum RawBody {
     /// A planar N-R arm.
     Planar {
-        /// Number of joints `m`.
+        /// Number of joints `m` (1 to 10 000).
         joints: usize,
         /// Link lengths (m).
         link_length: PerJoint,
@@ -35,7 +35,10 @@ pub enum RawBody {
         #[serde(default)]
         noise_sigma: f64,
     },
-    /// A serial chain from a URDF file (relative to the config file's folder).
+    /// A serial chain from a URDF file (relative to the config file's folder). Joint limits come
+    /// from the file (continuous joints: ±π); every joint's transform is `T(xyz) · R(rpy) ·
+    /// motion(axis, q)`, `R = Rz(yaw) Ry(pitch) Rx(roll)`. A `<mimic>` joint follows its master and
+    /// is not commanded. xacro content is refused: expand it first. At most 10 000 joints and 64 MiB.
     Urdf {
         /// The URDF file (plain URDF; expand xacro first).
         path: PathBuf,
@@ -62,7 +65,7 @@ pub enum RawBody {
 }
 
 /// One coordinate of the hand's position in the URDF's root frame.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(rename_all = "lowercase")]
 pub enum TaskAxis {
     /// The root frame's x.
@@ -108,7 +111,7 @@ pub struct BodySpec {
 /// The `[robot]` table: the simulated arm the samples come from when it is not the model
 /// (`[body]`): another body, or the model with a seeded [`Perturbation`] (docs/design.md §2).
 /// Evaluation then executes on it, as on a real robot.
-#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct RawRobot {
     /// Another body (default: `[body]` itself).

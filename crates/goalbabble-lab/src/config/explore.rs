@@ -7,7 +7,7 @@ use goalbabble::explore::{ExploreParams, PathLength};
 use super::{check_nonneg, invalid, is_zero, ConfigError};
 
 /// The `[explore]` table (docs/design.md §4).
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct RawExplore {
     /// `σ` of the exploratory noise.
@@ -22,7 +22,10 @@ pub struct RawExplore {
     pub p_home: f64,
     /// Samples of a home return.
     pub home_steps: usize,
-    /// Cap on `w_eff` (`inf`: none; written `"inf"` in JSON).
+    /// Cap on `w_eff` in units of the arm's size per rad (`inf`: none, the paper's presets; written
+    /// `"inf"` in JSON). 2 in goalbabble's defaults: a real step has `w_eff ≲ 1`, so the cap clips
+    /// only noise-dominated steps at joint limits, where uncapped runs diverged (docs/results.md).
+    #[schemars(with = "f64")]
     #[serde(with = "goalbabble::nonfinite")]
     pub w_eff_cap: f64,
     /// Refused commands in a row after which the run stops.
@@ -35,14 +38,17 @@ pub struct RawExplore {
     #[serde(default)]
     pub plausible_distance: f64,
     /// Probability of a noise-free probe trial, whose error is the goal's competence (0: none).
+    #[schemars(extend("default" = 0.0))]
     #[serde(default, skip_serializing_if = "is_zero")]
     pub probe: f64,
     /// Competence-adaptive noise: a trial's noise is scaled by `clamp(ε_i / reference_error,
     /// 0.2, 1)` (in units of `scale`; 0: off; `ExploreParams::NOISE_FLOOR`).
+    #[schemars(extend("default" = 0.0))]
     #[serde(default, skip_serializing_if = "is_zero")]
     pub reference_error: f64,
     /// No longer a setting (the floor is `ExploreParams::NOISE_FLOOR`): read only to accept
     /// configs that write that value.
+    #[schemars(skip)]
     #[serde(default, skip_serializing)]
     pub noise_floor: Option<f64>,
 }

@@ -11,7 +11,7 @@
 
 use serde::de::DeserializeOwned;
 
-use super::presets::preset;
+use super::presets::{preset, rename_note};
 
 use super::{ConfigError, RawBody, RawConfig, RawOarbf, RawSelector, RawTargets, PRESETS};
 use goalbabble::goal::Region;
@@ -261,11 +261,13 @@ pub fn parse_file(
         }
         None => base_preset.unwrap_or(PRESETS[0].name).to_string(),
     };
+    let mut notes = Vec::new();
+    notes.extend(rename_note(&base_name, user.contains_key("preset")));
+    let base_name = preset(&base_name)?.name.to_string();
     let mut table = preset_table(&base_name, 0)?;
     if file.is_some() && !user.contains_key("paper") {
         table.remove("paper");
     }
-    let mut notes = Vec::new();
     // Lengths written without a `scale` are read in the base's unit: say so when that is the
     // arm's size, not metres (a config written before `scale` existed).
     let sets_length = [("llm", "radius"), ("llm", "width"), ("explore", "step_length")]
@@ -545,7 +547,7 @@ mod tests {
 
     #[test]
     fn an_oarbf_table_that_spells_out_its_rules_reads_as_its_network() {
-        let read = |text: &str| parse(Some(text), Some("planar10-agb"), &[]);
+        let read = |text: &str| parse(Some(text), Some("planar10-agb-paper"), &[]);
         let gb = "[oarbf]\nenabled = true\nupdate = \"local_linear\"\nprior = 100.0\nmin_activation = 0.008\n\
                   beta_x = 48.0\ncenter_rate = 0.01\nmax_neurons = 100\nrecycle = 20.0\nglobal_error = 0.3\n\
                   query = \"newton\"\nmax_iterations = 50\ntolerance = 1e-4\njoint_margin = 1.2\n";

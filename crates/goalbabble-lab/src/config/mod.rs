@@ -8,6 +8,7 @@ mod explore;
 mod layers;
 mod oarbf;
 mod presets;
+mod reference;
 mod selector;
 mod targets;
 #[cfg(test)]
@@ -20,7 +21,8 @@ pub use body::{
 pub use explore::RawExplore;
 pub use layers::{apply_overrides, migrate_oarbf, parse, parse_file, preset_toml, Parsed};
 pub use oarbf::{OarbfCommon, OarbfConfig, RawOarbf};
-pub use presets::{preset, Preset, PRESETS};
+pub use presets::{preset, rename_note, Preset, PRESETS, RENAMED, REUSED};
+pub use reference::reference;
 pub use selector::RawSelector;
 pub use targets::{Fill, RawTargets, TargetSource};
 
@@ -83,7 +85,7 @@ pub(crate) fn invalid<T>(msg: impl Into<String>) -> Result<T, ConfigError> {
 }
 
 /// A number for every joint, or an array with one per joint.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(untagged, expecting = "a number, or an array with one number per joint")]
 pub enum PerJoint {
     /// The same value for every joint.
@@ -113,7 +115,7 @@ impl PerJoint {
 }
 
 /// The `[home]` table.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct RawHome {
     /// Home posture `q_home` (rad).
@@ -126,7 +128,7 @@ fn is_zero(v: &f64) -> bool {
 
 /// The `scale` key: the arm's size `S` in metres, or `"auto"` (half the largest side of its
 /// workspace). Every length in `[llm]` and `[explore]` is in units of `S` (docs/config.md).
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(untagged, expecting = "a size in metres, or \"auto\"")]
 pub enum RawScale {
     /// A size in metres.
@@ -150,7 +152,7 @@ fn is_default_guard(g: &GuardParams) -> bool {
 }
 
 /// The `[schedule]` table.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct RawSchedule {
     /// Number of epochs.
@@ -163,7 +165,7 @@ fn default_true() -> bool {
     true
 }
 /// A whole config as written in TOML. Every field is required after merging over the base preset.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct RawConfig {
     /// The base preset this config was merged over (absent: the default, `planar10`).
@@ -179,11 +181,14 @@ pub struct RawConfig {
     pub target_seed: u64,
     /// The robot's model (and, without `[robot]`, the simulated robot itself).
     pub body: RawBody,
-    /// The simulated robot the samples come from when it is not the model (docs/design.md §2).
+    /// The simulated robot the samples come from when it is not the model: another body and how
+    /// it differs from it (docs/robot.md; as a `--robot` spec `model?origin=0.01&…`). The run then
+    /// evaluates on the robot; the robot's noise is its body's `noise_sigma`.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub robot: Option<RawRobot>,
     /// Where the inverse estimate starts: `"home"` (the paper's: one prototype at the home) or
     /// `"model"` (prototypes at the goals from the model's IK and Jacobian; docs/design.md §3).
+    #[schemars(extend("default" = "home"))]
     #[serde(default, skip_serializing_if = "Start::is_home")]
     pub start: Start,
     /// The home posture.
@@ -204,23 +209,32 @@ pub struct RawConfig {
     /// points all over a region, as explauto draws them).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub goal_targets: Option<RawTargets>,
-    /// The sample memory that replaces the LLM (off by default; docs/design.md §15).
+    /// The sample memory that replaces the LLM (off by default): every sample kept, each command
+    /// and every evaluation answered by a local fit on the nearest sample's branch (docs/design.md
+    /// §15). With it there is no `[oarbf]`, and `replay.enabled` and `guard.recover` are false.
     #[serde(default, skip_serializing_if = "RawMemory::is_default")]
     pub memory: RawMemory,
-    /// The associative network learning alongside the LLM (`kind = "none"` by default).
+    /// The associative RBF network that learns alongside the LLM in associative goal babbling
+    /// (`kind = "none"` by default; docs/design.md §6, §14).
     #[serde(default)]
     pub oarbf: RawOarbf,
-    /// Phases of associative goal babbling, each from its own home posture (none: one phase from
-    /// `home.q` for `schedule.epochs`).
+    /// Phases of associative goal babbling, each from its own home posture for its epochs (none:
+    /// one phase from `home.q` for `schedule.epochs`). Their epochs add up to `schedule.epochs`
+    /// and the first `q_home` is `home.q`. The robot moves to a new home along a joint-space line;
+    /// with `restart_llm` no learner learns that move (docs/design.md §6, §14).
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub phase: Vec<RawPhase>,
     /// Online episodic mental replay (off by default).
     #[serde(default)]
     pub replay: RawReplay,
-    /// The arm's size: the unit of every length in `[llm]` and `[explore]` (default 1 m).
+    /// The arm's size `S`: a number (m; 1 is the paper's absolute units) or `"auto"` (half the
+    /// largest side of its workspace). Every length in `[llm]` and `[explore]` is in units of `S`
+    /// (docs/design.md §11).
+    #[schemars(extend("default" = 1.0))]
     #[serde(default, skip_serializing_if = "is_metre")]
     pub scale: RawScale,
     /// The collapse guard (default: count collapses, do not recover).
+    #[schemars(extend("default" = {"recover": false}))]
     #[serde(default, skip_serializing_if = "is_default_guard")]
     pub guard: GuardParams,
     /// The paper's figures for this experiment, printed beside ours (informative only).
@@ -229,7 +243,7 @@ pub struct RawConfig {
 }
 
 /// Where the inverse estimate starts (the config's `start`).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(rename_all = "snake_case")]
 pub enum Start {
     /// One prototype at the home posture (the paper's).
@@ -247,7 +261,7 @@ impl Start {
 }
 
 /// The `[paper]` table: what the paper reports for the experiment a config reproduces.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct PaperFigures {
     /// The paper's validation (training-target) RMSE (mm); `nan` for "not given" (to override a
@@ -269,7 +283,7 @@ fn nan_is_none<'de, D: serde::Deserializer<'de>>(d: D) -> Result<Option<f64>, D:
 
 /// The `[replay]` table: online episodic mental replay (docs/design.md §7). Missing fields take their
 /// defaults.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields, default)]
 pub struct RawReplay {
     /// Replay each epoch's samples at its end.
@@ -289,7 +303,7 @@ impl Default for RawReplay {
 
 /// The `[memory]` table: the sample memory that replaces the LLM as the inverse estimate
 /// (docs/design.md §15). Missing fields take their defaults.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields, default)]
 pub struct RawMemory {
     /// Learn a sample memory instead of the LLM.
@@ -332,7 +346,7 @@ pub const MAX_EPOCHS: usize = 10_000_000;
 pub use goalbabble::babbler::MAX_SAMPLES_PER_EPOCH;
 
 /// A `[[phase]]` of associative goal babbling.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct RawPhase {
     /// The home posture of this phase (rad).
@@ -344,6 +358,7 @@ pub struct RawPhase {
     #[serde(default = "default_true")]
     pub restart_llm: bool,
     /// With `restart_llm`, start a fresh goal selector too (docs/design.md §14); default false.
+    #[schemars(extend("default" = false))]
     #[serde(default, skip_serializing_if = "std::ops::Not::not")]
     pub restart_selector: bool,
 }

@@ -8,12 +8,14 @@ use super::{check_nonneg, check_pos, invalid, ConfigError};
 
 /// The `[oarbf]` table: which OARBF learns alongside the LLM (docs/design.md §6, §14), by its
 /// `kind`; without the table (or with `kind = "none"`), none.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
 pub enum RawOarbf {
     /// No OARBF.
     None {},
-    /// The paper's network (eqs. 8–10): a neuron with every LLM prototype, the LLM's `η`.
+    /// The paper's network (eqs. 8–10): a neuron with every LLM prototype, constant outputs
+    /// learned by the gradient step with the LLM's `η`, fixed-point queries (tolerance 1e-6, 200
+    /// iterations).
     Paper {
         /// `β_x` of the activations in normalised units (`β_q = (n/m) β_x`).
         #[serde(default = "default_beta_x")]
@@ -25,9 +27,14 @@ pub enum RawOarbf {
         #[serde(flatten)]
         common: OarbfCommon,
     },
-    /// goalbabble's network: own growth, local linear outputs, moving centres, Newton queries.
+    /// goalbabble's network: its own growth, local linear outputs each fitted by its own RLS,
+    /// centres that follow the samples, recycling of unused neurons at a full budget, damped
+    /// Gauss–Newton queries (tolerance 1e-4, 50 steps); its constants and their reasons are in
+    /// docs/design.md §14.
     Goalbabble {
-        /// The size budget (absent: no limit).
+        /// The size budget: no neuron is grown beyond this many, not even at a new phase's home;
+        /// the existing ones go on learning and moving, and a novel sample takes over the least
+        /// used one (at least 1; absent: no limit; 100 in `planar10-agb` and `planar10-agb-interest`).
         #[serde(default, skip_serializing_if = "Option::is_none")]
         max_neurons: Option<usize>,
         /// How its inputs are normalised and its epochs validated.
@@ -58,7 +65,7 @@ fn default_init() -> NeuronInit {
 
 /// The `[oarbf]` settings both networks have: the normalisation of their inputs and the cost of
 /// validating them every epoch.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 pub struct OarbfCommon {
     /// The task bounds for the normalisation: the box around all targets and home positions,
     /// widened by this much on every side (m).

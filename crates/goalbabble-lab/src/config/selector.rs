@@ -7,7 +7,7 @@ use goalbabble::goal::{ChoiceRule, CompetenceParams, InterestParams, SelectorPar
 use super::{default_true, is_zero, ConfigError};
 
 /// The `[selector]` table: how goals are chosen.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
 pub enum RawSelector {
     /// Uniform random goals, never the same twice in a row (original goal babbling).
@@ -31,6 +31,7 @@ pub enum RawSelector {
         rule: ChoiceRule,
         /// Probability of a uniformly random goal instead of the interest's choice (0: the
         /// paper's rule).
+        #[schemars(extend("default" = 0.0))]
         #[serde(default, skip_serializing_if = "is_zero")]
         p_random: f64,
         /// Add `x_home` to the goals (the paper's scheme).

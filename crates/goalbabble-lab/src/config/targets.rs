@@ -12,7 +12,7 @@ use super::{check_pos, invalid, ConfigError};
 use crate::points;
 
 /// A target set table (`[train_targets]`, `[test_targets]`).
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
 pub enum RawTargets {
     /// Explicit points.
@@ -68,7 +68,7 @@ pub enum RawTargets {
 }
 
 /// How a demonstrated workspace is filled with targets.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(rename_all = "snake_case")]
 pub enum Fill {
     /// A grid of `spacing`.

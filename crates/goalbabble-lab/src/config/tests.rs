@@ -54,7 +54,7 @@ fn config_preset_prints_every_field() {
 #[test]
 fn layering_keeps_what_the_new_variant_has_and_says_so() {
     // A URDF body over Baxter's keeps its observation noise, and says so.
-    let file = "preset = \"baxter\"\n[body]\nkind = \"urdf\"\npath = \"arm.urdf\"\nend_link = \"tool0\"\n";
+    let file = "preset = \"baxter-paper\"\n[body]\nkind = \"urdf\"\npath = \"arm.urdf\"\nend_link = \"tool0\"\n";
     let parsed = parse_file(Some((file, "mine.toml")), None, &[]).unwrap();
     match &parsed.raw.body {
         RawBody::Urdf { noise_sigma, .. } => assert_eq!(*noise_sigma, 0.0025),
@@ -66,9 +66,9 @@ fn layering_keeps_what_the_new_variant_has_and_says_so() {
     );
     // The paper's figures belong to the preset, not to a user's arm.
     assert!(parsed.raw.paper.is_none());
-    assert!(parse(None, Some("baxter"), &[]).unwrap().paper.is_some());
+    assert!(parse(None, Some("baxter-paper"), &[]).unwrap().paper.is_some());
     assert!(parse(
-        Some("preset = \"baxter\"\n[paper]\nvalidation_rmse_mm = 1.0\n"),
+        Some("preset = \"baxter-paper\"\n[paper]\nvalidation_rmse_mm = 1.0\n"),
         None,
         &[]
     )
@@ -76,7 +76,12 @@ fn layering_keeps_what_the_new_variant_has_and_says_so() {
     .paper
     .is_some());
     // --set of another kind drops the fields the new variant does not have.
-    let p = parse_file(None, Some("planar10-interest"), &["selector.kind=\"random\"".into()]).unwrap();
+    let p = parse_file(
+        None,
+        Some("planar10-interest-paper"),
+        &["selector.kind=\"random\"".into()],
+    )
+    .unwrap();
     assert_eq!(p.raw.selector, RawSelector::Random {});
     // Unknown keys are errors in every table, and name the line of the user's file.
     let e = parse_file(
@@ -148,7 +153,7 @@ fn a_partial_file_takes_the_rest_from_the_preset() {
     assert_eq!(raw.llm.eta, 0.5);
     assert_eq!(raw.llm.radius, 0.1);
     assert_eq!(raw.name, "planar10");
-    let raw = parse(Some("preset = \"explauto50\"\nseed = 3\n"), None, &[]).unwrap();
+    let raw = parse(Some("preset = \"explauto50-paper\"\nseed = 3\n"), None, &[]).unwrap();
     assert_eq!(raw.seed, 3);
     assert!(matches!(raw.body, RawBody::Planar { joints: 50, .. }));
 }
@@ -160,10 +165,10 @@ fn overrides_reach_into_arrays_of_tables() {
         "phase.0.epochs=4".into(),
         "schedule.epochs=7".into(),
     ];
-    let raw = parse(None, Some("planar10-agb"), &ov).unwrap();
+    let raw = parse(None, Some("planar10-agb-paper"), &ov).unwrap();
     assert_eq!((raw.phase[0].epochs, raw.phase[1].epochs), (4, 3));
     let bad = |k: &str| {
-        parse(None, Some("planar10-agb"), &[k.to_string()])
+        parse(None, Some("planar10-agb-paper"), &[k.to_string()])
             .unwrap_err()
             .to_string()
     };
@@ -286,4 +291,48 @@ fn errors_name_the_field_the_value_and_the_expectation() {
         err("[train_targets]\nkind = \"csv\"\npath = \"does/not/exist.csv\"\nreachable_only = true\n")
             .contains("train_targets.path")
     );
+}
+
+#[test]
+fn renamed_presets_read_as_their_new_name_with_a_note() {
+    for (old, new) in RENAMED {
+        assert!(
+            PRESETS.iter().all(|p| p.name != *old),
+            "{old} is both renamed and a preset"
+        );
+        assert_eq!(preset(old).unwrap().name, *new);
+        let p = parse_file(None, Some(old), &[]).unwrap();
+        assert_eq!(p.raw.preset.as_deref(), Some(*new));
+        assert!(
+            p.notes.iter().any(|n| n.contains(&format!("now called {new}"))),
+            "{:?}",
+            p.notes
+        );
+    }
+    for (name, paper) in REUSED {
+        assert!(preset(name).is_ok() && preset(paper).is_ok());
+        // A file that names it as its base is told; --preset NAME (typed today) is not.
+        let file = format!("preset = \"{name}\"\n");
+        let p = parse_file(Some((&file, "f.toml")), None, &[]).unwrap();
+        assert!(p.notes.iter().any(|n| n.contains(paper)), "{:?}", p.notes);
+        assert!(parse_file(None, Some(name), &[]).unwrap().notes.is_empty());
+    }
+    // Each preset `NAME` beside a `NAME-paper` is goalbabble's learner (scale-free lengths, the
+    // sample memory or goalbabble's network), the `-paper` one none of these.
+    let goalbabble = |name: &str| {
+        let c = parse(None, Some(name), &[]).unwrap().check(Path::new(".")).unwrap();
+        let raw = &c.raw;
+        matches!(raw.scale, RawScale::Word(_)) || c.memory.is_some() || matches!(raw.oarbf, RawOarbf::Goalbabble { .. })
+    };
+    let mut pairs = 0;
+    for p in PRESETS {
+        if let Some(base) = p.name.strip_suffix("-paper") {
+            assert!(!goalbabble(p.name), "{}", p.name);
+            if let Some(own) = PRESETS.iter().find(|q| q.name == base) {
+                assert!(goalbabble(own.name), "{}", own.name);
+                pairs += 1;
+            }
+        }
+    }
+    assert_eq!(pairs, 6);
 }

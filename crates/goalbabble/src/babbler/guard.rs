@@ -14,6 +14,7 @@ use crate::params::ParamError;
 /// ([`GuardParams::FACTOR`], [`GuardParams::FLOOR`], [`GuardParams::DAMPING`]: one value in every
 /// preset, `init`'s configs and the builder's recommendation).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
 #[serde(try_from = "GuardFile")]
 pub struct GuardParams {
     /// Recover from a collapse (revert to the last healthy estimate, damp the learning rate,
@@ -47,11 +48,19 @@ impl GuardParams {
 /// [`GuardParams`] as files may hold it: `factor`, `floor` and `damping` were settings, and a file
 /// that writes them is read if they are the values the guard uses.
 #[derive(Default, Deserialize)]
+#[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
 #[serde(deny_unknown_fields, default)]
 struct GuardFile {
+    /// On a collapse (an epoch's mean trial error, or a goal's noise-free error, above 3 ×
+    /// max(best, 1 % of the arm's size)), revert to the last healthy estimate, multiply the
+    /// learning rate by 0.8 and return home; `false` (the paper's behaviour): only count
+    /// (docs/design.md §13).
     recover: bool,
+    #[cfg_attr(feature = "schema", schemars(skip))]
     factor: Option<f64>,
+    #[cfg_attr(feature = "schema", schemars(skip))]
     floor: Option<f64>,
+    #[cfg_attr(feature = "schema", schemars(skip))]
     damping: Option<f64>,
 }
 

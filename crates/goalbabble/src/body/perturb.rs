@@ -19,6 +19,7 @@ use crate::rng::{stream, Rng, Stream};
 /// How a simulated robot differs from its model. Every amplitude is the half-width of a uniform
 /// draw per joint (or per coordinate) from the stream of `seed`; all zero is the model itself.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
 #[serde(default, deny_unknown_fields)]
 pub struct Perturbation {
     /// Seed of the draws (the same seed gives the same robot).

@@ -57,6 +57,7 @@ impl InterestParams {
 
 /// How an interest picks the next goal among those allowed (never the previous one).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
 #[serde(rename_all = "snake_case")]
 pub enum ChoiceRule {
     /// The goal of highest interest (ties at random): docs/design.md §5's rule.

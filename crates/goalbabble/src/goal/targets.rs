@@ -41,6 +41,7 @@ pub enum TargetError {
 
 /// A region of the task space to generate targets in.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
 #[serde(tag = "shape", rename_all = "snake_case", deny_unknown_fields)]
 pub enum Region {
     /// An axis-aligned box `[min, max]` (any `n`).

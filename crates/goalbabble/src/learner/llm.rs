@@ -72,6 +72,7 @@ fn is_one(v: &f64) -> bool {
 
 /// The LLM's hyperparameters (plain data; [`LlmParams::check`] validates them).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
 #[serde(deny_unknown_fields)]
 pub struct LlmParams {
     /// Learning rate `η` of the weighted gradient step.
@@ -85,6 +86,7 @@ pub struct LlmParams {
     /// Gradient step: the maps' learning rate relative to the offsets' (`W_k += η · map_rate · w ψ_k e
     /// dᵀ`; 1 in the paper). The maps see the sample through `d = x − c_k`, which is small within a
     /// prototype's reach, so they learn `|d|²` times slower than the offsets at `map_rate = 1`.
+    #[cfg_attr(feature = "schema", schemars(extend("default" = 1.0)))]
     #[serde(default = "one", skip_serializing_if = "is_one")]
     pub map_rate: f64,
 }

@@ -60,6 +60,7 @@ pub enum OarbfError {
 
 /// How a new neuron's output weights start.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
 #[serde(rename_all = "snake_case")]
 pub enum NeuronInit {
     /// Copied from the closest existing neuron (the paper's rule).

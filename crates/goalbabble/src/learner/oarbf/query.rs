@@ -71,7 +71,7 @@ impl Oarbf {
     /// goalbabble's Gauss–Newton query from the loaded `z`, the coordinates `free` unclamped.
     /// Allocation-free but for the answer, once a query has sized the scratch.
     pub(super) fn newton(&mut self, free: std::ops::Range<usize>, tol: f64, max_iter: usize) -> Feedback {
-        // Chosen on seed 2001 of planar10-agb: 1e-2 lost accuracy (13.6 against 10.0 mm), 1e-1
+        // Chosen on seed 2001 of planar10-agb-paper: 1e-2 lost accuracy (13.6 against 10.0 mm), 1e-1
         // most of it; a step cap of 0.02 slowed the queries for no gain (docs/results.md).
         const EPS: f64 = 1e-3;
         const MAX_STEP: f64 = 0.1;
