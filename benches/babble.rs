@@ -4,7 +4,7 @@
 //! included), and learning explauto's 50-joint arm from 10 000 samples with the LLM and with the
 //! sample memory (learning only, as explauto is timed), plus one memory query.
 //!
-//! `cargo bench --bench babble`; figures are recorded in docs/results.md ("Speed").
+//! `cargo bench --bench babble`; figures are recorded in docs/speed.md.
 
 use std::hint::black_box;
 
@@ -89,17 +89,21 @@ fn benches(c: &mut Criterion) {
     // steps with the network learning alongside (parameter sharing).
     for (preset, label) in [("planar10-agb-paper", "feedback"), ("planar10-agb", "newton")] {
         let agb = prepared(preset, &[]);
-        let mut babbler = run(&agb, 1, 0, &mut |_| {}).expect("run").babbler;
+        let babbler = run(&agb, 1, 0, &mut |_| {}).expect("run").babbler;
         let q_home = agb.config.q_home.clone();
         let target = agb.train.get(0).to_vec();
-        let fb = babbler.inverse_from(&target, &q_home).expect("query");
-        let neurons = babbler.oarbf().map_or(0, |o| o.neurons());
+        let net = babbler.oarbf().expect("an OARBF");
+        let (tol, iters) = (net.params().tolerance(), net.params().max_iterations());
+        // One scratch for every query, as an evaluation keeps it.
+        let mut scratch = goalbabble::learner::OarbfScratch::default();
+        let fb = net.inverse(&target, &q_home, tol, iters, &mut scratch);
+        let neurons = net.neurons();
         eprintln!(
             "{label} query: {neurons} neurons, {} iterations, converged: {}",
             fb.iterations, fb.converged
         );
         c.bench_function(&format!("oarbf {label} query, 10R, {neurons} neurons"), |b| {
-            b.iter(|| babbler.inverse_from(black_box(&target), &q_home).expect("query"))
+            b.iter(|| net.inverse(black_box(&target), &q_home, tol, iters, &mut scratch))
         });
     }
     let mut rig = Rig::new("planar10-agb-paper", &[], 50_000);

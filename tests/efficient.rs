@@ -1,7 +1,7 @@
 //! The learning outcomes of goalbabble's defaults on fixed seeds (none of them the tuning seed 7): goalbabble's
 //! defaults (preset planar10) on the 10R arm; the same arm scaled by 0.3 and 3 learns to the same
 //! error relative to its size; a URDF arm from `init`; a run whose sensor goes wrong for a while is
-//! caught by the collapse guard and recovers. docs/results.md, "Faster learning", has the figures.
+//! caught by the collapse guard and recovers. docs/results.md, "goalbabble's learner and the paper's scheme", has the figures.
 
 use goalbabble_lab::stats::{mean_std, median};
 use goalbabble_lab::{config, run_reps, Prepared};
@@ -84,7 +84,7 @@ fn an_arm_scaled_by_03_and_by_3_learns_to_the_same_relative_error() {
 
 /// `init` on the 6-DoF URDF arm of tests/urdf, 2.5 mm observation noise, the config as written:
 /// 20 repetitions on seed 1 measured a median test RMSE of 3.5 mm after 20 000 samples and
-/// 5.2 mm after 5 000 (docs/results.md, "Benchmark").
+/// 5.2 mm after 5 000 (docs/results.md, "goalbabble's learner and the paper's scheme").
 #[test]
 #[ignore = "learning tier: ./tools/test runs it with cargo test -- --ignored"]
 fn an_init_config_learns_a_urdf_arm_to_its_targets() {

@@ -445,7 +445,7 @@ fn init_then_run_learns_a_scara_with_continuous_and_prismatic_joints() {
 /// IK on another solution branch for the first home's hand position (on the wall arm: the elbow
 /// flipped), and the config takes `baxter-agb`'s network and goal choice; the run answers
 /// from both homes, each on its own branch. Measured: seed 1, 2.2 mm test RMSE over both homes,
-/// 99.75 % consistent (8 repetitions of seeds 1 / 2001: docs/results.md).
+/// 99.75 % consistent (8 repetitions of seeds 1 / 2001: CHANGELOG.md, "Measurements up to 0.2.0").
 #[test]
 fn init_agb_finds_a_second_home_on_another_branch_and_learns_both() {
     let tmp = tempfile::tempdir().unwrap();

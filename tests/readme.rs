@@ -196,7 +196,7 @@ fn every_file_the_docs_name_exists() {
 }
 
 /// docs/config.md's field table is what `goalbabble config --reference` prints from the config
-/// types (regenerate: replace the table between the markers with the command's output).
+/// types (regenerate it with tools/config-reference).
 #[test]
 fn the_config_reference_in_the_docs_is_generated_from_the_config_types() {
     let docs = std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("docs/config.md")).unwrap();
@@ -209,7 +209,7 @@ fn the_config_reference_in_the_docs_is_generated_from_the_config_types() {
     let printed = common::ok(Path::new(env!("CARGO_MANIFEST_DIR")), &["config", "--reference"]);
     assert!(
         body[..end] == printed,
-        "docs/config.md's field table is stale: replace it with `goalbabble config --reference`"
+        "docs/config.md's field table is stale: run tools/config-reference"
     );
     // Every field a preset writes is in the table.
     for p in goalbabble_lab::config::PRESETS {
@@ -236,4 +236,47 @@ fn the_config_reference_in_the_docs_is_generated_from_the_config_types() {
             }
         }
     }
+}
+
+/// docs/results.md is what `tools/results` writes: its sections in the script's order, each the
+/// commands that ran and the tables they printed, nothing else between them.
+#[test]
+fn the_results_are_the_tables_tools_results_writes() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let script = std::fs::read_to_string(root.join("tools/results")).unwrap();
+    let list = script
+        .lines()
+        .find_map(|l| l.strip_prefix("sections=("))
+        .expect("tools/results lists its sections");
+    let names: Vec<&str> = list.trim_end_matches(')').split_whitespace().collect();
+    let doc = std::fs::read_to_string(root.join("docs/results.md")).unwrap();
+    let mut at = 0;
+    for name in &names {
+        let marker = format!("<!-- section {name} -->\n");
+        let i = doc[at..]
+            .find(&marker)
+            .map(|i| i + at)
+            .unwrap_or_else(|| panic!("no section {name}"));
+        let body = &doc[i + marker.len()..];
+        let body = &body[..body.find("<!-- ").unwrap_or(body.len())];
+        assert!(body.starts_with("## "), "{name}: a heading first");
+        let sh = body.find("```sh\n").unwrap_or_else(|| panic!("{name}: its commands"));
+        let commands = &body[sh + 6..sh + 6 + body[sh + 6..].find("```").unwrap()];
+        assert!(
+            commands.lines().all(|c| c.starts_with("goalbabble ")),
+            "{name}: every command is goalbabble's: {commands}"
+        );
+        let after = &body[sh..];
+        assert!(
+            after.contains("\n|---|") || after.contains("\n| --- |"),
+            "{name}: a table"
+        );
+        // Every goalbabble command there names a subcommand the binary has.
+        for c in commands.lines() {
+            let sub = c.split_whitespace().nth(1).unwrap();
+            common::ok(root, &[sub, "--help"]);
+        }
+        at = i + marker.len();
+    }
+    assert!(doc[at..].contains("<!-- definitions -->"), "the definitions last");
 }

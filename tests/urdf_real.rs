@@ -57,7 +57,7 @@ fn fk_agrees_with_pybullet_on_real_arms() {
 fn init_and_run_learn_the_real_arms_unedited() {
     let tmp = tempfile::tempdir().unwrap();
     let p = tmp.path();
-    // Single runs of seed 1 reach 9.4 mm (iiwa) and 5.1 mm (xArm 6); docs/results.md, "New arms".
+    // Single runs of seed 1 reach 9.4 mm (iiwa) and 5.1 mm (xArm 6); docs/results.md, "New arms from their URDF".
     for (file, end, limit_mm) in [
         ("kuka_iiwa", "lbr_iiwa_link_7", 12.0),
         ("xarm6_with_gripper", "link6", 8.0),

@@ -1,4 +1,4 @@
-//! `goalbabble bench`: the learning benchmark of docs/results.md ("Benchmark"). Runs each case —
+//! `goalbabble bench`: the learning benchmark of docs/results.md ("goalbabble's learner and the paper's scheme"). Runs each case —
 //! the default presets, or the presets and config files given — for `--reps` repetitions on
 //! `--seed` (keep it apart from tuning seeds) and prints one Markdown row per case.
 

@@ -95,7 +95,7 @@ pub fn reach(model_file: &Path, targets_file: &Path, robot: Option<&str>, start:
             .filter(|names| names.len() == m)
             .unwrap_or_else(|| (1..=m).map(|j| format!("q{j}")).collect()),
     };
-    let mut oarbf = match start {
+    let oarbf = match start {
         Some(path) => {
             let net = loaded.oarbf.with_context(|| {
                 format!(
@@ -132,12 +132,15 @@ pub fn reach(model_file: &Path, targets_file: &Path, robot: Option<&str>, start:
     let mut q = vec![0.0; m];
     let mut x = vec![0.0; n];
     let mut scratch = Default::default();
+    let mut oarbf_scratch = goalbabble::learner::OarbfScratch::default();
     for (i, t) in targets.iter().enumerate() {
         let mut tail: Vec<String> = Vec::new();
-        match oarbf.as_mut() {
+        match oarbf.as_ref() {
             Some((net, starts)) => {
-                let (tol, iters) = (1e-6, 200);
-                let fb = net.inverse(t, &starts[if starts.len() == 1 { 0 } else { i }], tol, iters);
+                // The network's own query settings (the paper's fixed point, or goalbabble's Newton).
+                let (tol, iters) = (net.params().tolerance(), net.params().max_iterations());
+                let start = &starts[if starts.len() == 1 { 0 } else { i }];
+                let fb = net.inverse(t, start, tol, iters, &mut oarbf_scratch);
                 q.copy_from_slice(&fb.value);
                 tail.push(fb.converged.to_string());
                 tail.push(fb.iterations.to_string());

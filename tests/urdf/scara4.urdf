@@ -1,5 +1,5 @@
 <?xml version="1.0"?>
-<!-- A 4-DoF SCARA (tests/new_arm.rs, docs/results.md "New arms"): a continuous base joint, a
+<!-- A 4-DoF SCARA (tests/new_arm.rs, docs/results.md "New arms from their URDF"): a continuous base joint, a
      revolute elbow, a prismatic quill and a continuous wrist; links 0.35 and 0.3 m, the quill
      0.2 m. -->
 <robot name="scara4">

@@ -1,4 +1,4 @@
-//! The learning benchmark (`goalbabble bench`, docs/results.md "Benchmark"): each case (a preset
+//! The learning benchmark (`goalbabble bench`, docs/results.md "goalbabble's learner and the paper's scheme"): each case (a preset
 //! or a config file) run for several repetitions on seeds apart from the tuning seeds, reduced to
 //! one [`BenchRow`]: the mean validation RMSE after 1 000 / 3 500 / 10 000 / 20 000 / 50 000
 //! samples, the samples until the mean falls below 10 and 5 mm, the test RMSE's median and worst

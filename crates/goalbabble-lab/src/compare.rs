@@ -191,7 +191,7 @@ mod tests {
         assert_eq!(restarts(&ten), [(true, true)]);
         assert_eq!(restarts(&bax), [(true, true)]);
         // Both replay every epoch once (OEMR; the paper's Baxter setup, and the 10R interest row
-        // under goalbabble's LLM since 2026-12-21; docs/results.md).
+        // under goalbabble's LLM; docs/results.md).
         assert_eq!((ten.replay_passes, bax.replay_passes), (1, 1));
     }
 

@@ -404,7 +404,7 @@ pub fn init(opts: &InitOptions, dir: &Path) -> Result<Init, InitError> {
             }
         };
         // A second home near a limit clips the exploration around it (the xArm 6's other
-        // branch has its elbow there: docs/results.md, "Associative goal babbling on a new arm").
+        // branch has its elbow there: CHANGELOG.md, "Measurements up to 0.2.0: Associative goal babbling on a new arm").
         let (lo_q, hi_q) = (model.limits().min(), model.limits().max());
         let near: Vec<String> = (0..m)
             .filter_map(|j| {
@@ -448,7 +448,7 @@ pub fn init(opts: &InitOptions, dir: &Path) -> Result<Init, InitError> {
     let side = (0..n).map(|i| hi[i] - lo[i]).fold(0.0, f64::max);
     // Goals ~0.15 of the box's side apart in 3D (0.1 in 2D): with one-step trials the samples
     // gather at the goals, and a finer grid than 1/4 of the side lowered the test error by
-    // 10–40 % on four arms (docs/results.md, "Faster learning").
+    // 10–40 % on four arms (docs/results.md, "goalbabble's learner and the paper's scheme").
     let mut spacing = round(side / if n == 3 { 6.5 } else { 10.0 });
     let demo = opts.demonstration.as_ref();
     if let Some(postures) = demo {
@@ -686,7 +686,7 @@ fn compose(c: &Compose) -> String {
         );
         let _ = writeln!(
             w,
-            "# (docs/results.md, \"New arms\"); for that, write kind = \"interest\" with window = 12,"
+            "# (docs/results.md, \"New arms from their URDF\"); for that, write kind = \"interest\" with window = 12,"
         );
         let _ = writeln!(
             w,

@@ -458,7 +458,7 @@ impl<'p> Run<'p> {
                         )
                     }
                 };
-                let mut queries = |targets: &Targets| -> Vec<FeedbackEval> {
+                let queries = |targets: &Targets| -> Vec<FeedbackEval> {
                     let criterion = criterion(targets);
                     prepared
                         .homes

@@ -1,4 +1,4 @@
-//! Statistics over repetitions (docs/results.md, "How the figures are computed"): means, sample
+//! Statistics over repetitions (docs/results.md, "What the figures are"): means, sample
 //! standard deviations and medians, per-epoch means and spreads, convergence, samples to a bound.
 
 use crate::files::epochs::EpochRow;

@@ -156,7 +156,7 @@ pub enum Learner {
     /// goalbabble's defaults (the `[llm]`, `[explore]`, `[replay]`, `[guard]` tables and `scale`
     /// of the preset planar10) under the row's goal selection; interest rows draw goals in
     /// proportion to interest (with one-step trials the `max` rule spends whole epochs on one goal
-    /// and the estimate drifts elsewhere: docs/results.md, "Faster learning"). AGB rows run goalbabble's
+    /// and the estimate drifts elsewhere: docs/results.md, "goalbabble's learner and the paper's scheme"). AGB rows run goalbabble's
     /// presets of the same name (planar10-agb, planar10-agb-interest: the rows' homes and
     /// goals with goalbabble's LLM and associative network, docs/design.md §14).
     Goalbabble,

@@ -4,7 +4,7 @@
 //! `run --reps` or `table1` wrote into a folder, through the typed file schemas of
 //! [`goalbabble_lab::files`]; [`figures`] draws the paper's kinds of figure as PNG and SVG;
 //! [`html`] writes an `index.html` showing the summary and every figure. [`plot`] does all three.
-//! The figures are described in the repository's `docs/results.md`.
+//! The figures are described in the repository's `docs/figures.md`.
 #![warn(missing_docs)]
 
 pub mod figures;

@@ -7,7 +7,7 @@ use rand_distr::{Distribution, Normal};
 use crate::body::Kinematics;
 use crate::distance;
 use crate::goal::Targets;
-use crate::learner::{EstimateScratch, InverseEstimate, Oarbf};
+use crate::learner::{EstimateScratch, InverseEstimate, Oarbf, OarbfScratch};
 use crate::rng::Rng;
 
 /// Per-target results of one evaluation.
@@ -227,7 +227,7 @@ impl FeedbackEval {
 /// feedback, `tol`, `max_iter`), scores the postures with the noise-free model and judges their
 /// branch by `criterion`.
 pub fn evaluate_feedback(
-    net: &mut Oarbf,
+    net: &Oarbf,
     kin: &dyn Kinematics,
     targets: &Targets,
     (start, q_start): (usize, &[f64]),
@@ -248,8 +248,9 @@ pub fn evaluate_feedback(
         observed_errors: None,
         distances: vec![],
     };
+    let mut scratch = OarbfScratch::default();
     for (i, t) in targets.iter().enumerate() {
-        let fb = net.inverse(t, q_start, tol, max_iter);
+        let fb = net.inverse(t, q_start, tol, max_iter, &mut scratch);
         let mut q = fb.value;
         kin.limits().clip(&mut q);
         kin.fk_unchecked(&q, &mut x);

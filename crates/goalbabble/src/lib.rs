@@ -53,8 +53,8 @@ pub mod replay;
 pub mod rng;
 
 pub use babbler::{
-    BabblerError, BuildError, GoalBabbler, GoalBabblerBuilder, GoalBabblerParams, GoalBabblerState, GuardParams, Home,
-    Model, OarbfSetup, Observation, Outcome, Phase, StepKind, Trial,
+    BabblerError, BuildError, EstimateParams, GoalBabbler, GoalBabblerBuilder, GoalBabblerParams, GoalBabblerState,
+    GuardParams, Home, Model, OarbfSetup, Observation, Outcome, Phase, StepKind, Trial,
 };
 pub use body::{Body, BodyError, JointLimits, Kinematics, PlanarArm, SimBody};
 pub use params::ParamError;

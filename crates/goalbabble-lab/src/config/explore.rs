@@ -24,7 +24,7 @@ pub struct RawExplore {
     pub home_steps: usize,
     /// Cap on `w_eff` in units of the arm's size per rad (`inf`: none, the paper's presets; written
     /// `"inf"` in JSON). 2 in goalbabble's defaults: a real step has `w_eff ≲ 1`, so the cap clips
-    /// only noise-dominated steps at joint limits, where uncapped runs diverged (docs/results.md).
+    /// only noise-dominated steps at joint limits, where uncapped runs diverged (CHANGELOG.md, "Measurements up to 0.2.0").
     #[schemars(with = "f64")]
     #[serde(with = "goalbabble::nonfinite")]
     pub w_eff_cap: f64,

@@ -103,7 +103,7 @@ pub struct RobotRecord {
 impl RobotRecord {
     /// Observations of every evaluated posture: they estimate the noise and divide its share of
     /// the squared error by 3. Five instead brought the worst repetition's report error on three
-    /// mismatched arms from 13 / 12 / 12 % to 7 / 12 / 10 % of the truth (docs/results.md, "A
+    /// mismatched arms from 13 / 12 / 12 % to 7 / 12 / 10 % of the truth (CHANGELOG.md, "Measurements up to 0.2.0: A
     /// robot that is not its model"), for two more commands per posture: the rest is the sampling
     /// of 100 targets.
     pub const REPEATS: usize = 3;

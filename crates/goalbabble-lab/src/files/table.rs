@@ -5,7 +5,7 @@ use serde::{Deserialize, Serialize};
 
 use super::{csv_of, opt, rows_of, CsvRow, FileError};
 
-/// One row of `table1.csv` (definitions in docs/results.md, "How the figures are computed").
+/// One row of `table1.csv` (definitions in docs/results.md, "What the figures are").
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Table1Row {
     /// The row's key (its folder).

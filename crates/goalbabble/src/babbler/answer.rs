@@ -2,6 +2,7 @@
 //! as plain data.
 
 use super::*;
+use crate::learner::OarbfScratch;
 
 impl GoalBabbler {
     /// `clip(g(x))`: the inverse estimate's joint vector for target `x` (the memory's if it has
@@ -23,7 +24,7 @@ impl GoalBabbler {
     /// The OARBF's solution for target `x` by output feedback from `q_start` (Fig. 2b): the
     /// attractor reached, hence which of several redundant solutions, depends on the start. The
     /// posture is clipped to the joint limits.
-    pub fn inverse_from(&mut self, x: &[f64], q_start: &[f64]) -> Result<Feedback, BabblerError> {
+    pub fn inverse_from(&self, x: &[f64], q_start: &[f64]) -> Result<Feedback, BabblerError> {
         let (n, m) = (self.n(), self.m());
         let bad = |what, expected, v: &[f64]| BabblerError::Query {
             what,
@@ -36,12 +37,12 @@ impl GoalBabbler {
         if q_start.len() != m || q_start.iter().any(|v| !v.is_finite()) {
             return Err(bad("the start posture", m, q_start));
         }
-        let (tol, iters) = match &self.params.oarbf {
+        let (tol, iters) = match self.params.estimate.oarbf() {
             Some(o) => (o.params.tolerance(), o.params.max_iterations()),
             None => return Err(BabblerError::NoOarbf),
         };
-        let net = self.oarbf.as_mut().ok_or(BabblerError::NoOarbf)?;
-        let mut fb = net.inverse(x, q_start, tol, iters);
+        let net = self.oarbf.as_ref().ok_or(BabblerError::NoOarbf)?;
+        let mut fb = net.inverse(x, q_start, tol, iters, &mut OarbfScratch::default());
         self.params.limits.clip(&mut fb.value);
         Ok(fb)
     }

@@ -49,8 +49,62 @@ pub struct OarbfSetup {
     pub normaliser: Normaliser,
 }
 
+/// Which inverse estimate proposes every goal command and answers [`GoalBabbler::inverse`], with
+/// its settings: three that exclude each other (docs/design.md §3, §6, §15).
+#[derive(Debug, Clone, PartialEq)]
+#[non_exhaustive]
+pub enum EstimateParams {
+    /// The LLM (the paper's Sec. II-B, eqs. 4–7).
+    Llm(LlmParams),
+    /// The LLM with an OARBF learning alongside it, sharing its clustering (associative goal
+    /// babbling, Sec. II-C, eqs. 8–10).
+    Associative {
+        /// The LLM's hyperparameters.
+        llm: LlmParams,
+        /// The OARBF and its normalisation.
+        oarbf: OarbfSetup,
+    },
+    /// The sample memory instead of the LLM: every sample kept, each command a local fit on the
+    /// nearest sample's branch (docs/design.md §15).
+    Memory(MemoryParams),
+}
+
+impl EstimateParams {
+    /// The LLM's hyperparameters, unless the memory replaces the LLM.
+    pub fn llm(&self) -> Option<&LlmParams> {
+        match self {
+            Self::Llm(llm) | Self::Associative { llm, .. } => Some(llm),
+            Self::Memory(_) => None,
+        }
+    }
+
+    /// The OARBF, in associative goal babbling.
+    pub fn oarbf(&self) -> Option<&OarbfSetup> {
+        match self {
+            Self::Associative { oarbf, .. } => Some(oarbf),
+            _ => None,
+        }
+    }
+
+    /// The sample memory's parameters, when it replaces the LLM.
+    pub fn memory(&self) -> Option<&MemoryParams> {
+        match self {
+            Self::Memory(m) => Some(m),
+            _ => None,
+        }
+    }
+
+    /// The parameters of the LLM the babbler holds: the estimate's, or with the memory the
+    /// defaults (an LLM that stays at its start and answers nothing).
+    pub(crate) fn held_llm(&self) -> LlmParams {
+        self.llm().copied().unwrap_or_default()
+    }
+}
+
 /// Everything fixed about a goal babbler (plain data; [`GoalBabblerParams::check`] validates it).
+/// Written as [`ParamsFile`] (the estimate's parts as optional fields), as files always held it.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(from = "ParamsFile", into = "ParamsFile")]
 pub struct GoalBabblerParams {
     /// The joint limits commands are clipped to (those of the robot that executes them).
     pub limits: JointLimits,
@@ -58,36 +112,94 @@ pub struct GoalBabblerParams {
     pub goals: Targets,
     /// The phases, the first from epoch 0 at the home posture.
     pub phases: Vec<Phase>,
-    /// The LLM's hyperparameters.
-    pub llm: LlmParams,
+    /// The inverse estimate: the LLM, the LLM with an OARBF, or the sample memory.
+    pub estimate: EstimateParams,
     /// Exploration.
     pub explore: ExploreParams,
     /// Goal selection.
     pub selector: SelectorParams,
-    /// The OARBF, when it learns alongside.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub oarbf: Option<OarbfSetup>,
-    /// The sample memory, when it replaces the LLM as the inverse estimate that proposes every
-    /// goal command (docs/design.md §15).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub memory: Option<MemoryParams>,
     /// OEMR passes over each epoch's samples at its end (0: no replay).
     pub replay_passes: usize,
     /// Executed samples per epoch `M`.
     pub samples_per_epoch: usize,
     /// Observed positions farther than this from the first home's hand position (m) are refused
     /// as implausible, like a non-finite reading (`inf`: only those at a non-finite distance).
-    #[serde(with = "crate::nonfinite")]
     pub plausible_distance: f64,
     /// The arm's size `S` (m): the exploratory noise's input is `x / S` (so `σ` of `A_t` is in rad
     /// per `S`), `w_eff` is measured in `S` per rad (so `η · w` and `w_eff_cap` do not change
     /// meaning with the arm's size), and the guard's floor and `explore.reference_error` are in
     /// units of `S` (docs/design.md §11). 1: metres, the paper.
-    #[serde(default = "one", skip_serializing_if = "is_one")]
     pub scale: f64,
     /// The collapse guard.
-    #[serde(default, skip_serializing_if = "is_default_guard")]
     pub guard: GuardParams,
+}
+
+/// [`GoalBabblerParams`] as files hold it: the estimate's parts as optional fields (`llm` always,
+/// `oarbf` or `memory` when there is one). Files written when the memory came with LLM
+/// parameters it did not use are read as the memory.
+#[derive(Serialize, Deserialize)]
+struct ParamsFile {
+    limits: JointLimits,
+    goals: Targets,
+    phases: Vec<Phase>,
+    llm: LlmParams,
+    explore: ExploreParams,
+    selector: SelectorParams,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    oarbf: Option<OarbfSetup>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    memory: Option<MemoryParams>,
+    replay_passes: usize,
+    samples_per_epoch: usize,
+    #[serde(with = "crate::nonfinite")]
+    plausible_distance: f64,
+    #[serde(default = "one", skip_serializing_if = "is_one")]
+    scale: f64,
+    #[serde(default, skip_serializing_if = "is_default_guard")]
+    guard: GuardParams,
+}
+
+impl From<ParamsFile> for GoalBabblerParams {
+    fn from(f: ParamsFile) -> Self {
+        let estimate = match (f.memory, f.oarbf) {
+            (Some(memory), _) => EstimateParams::Memory(memory),
+            (None, Some(oarbf)) => EstimateParams::Associative { llm: f.llm, oarbf },
+            (None, None) => EstimateParams::Llm(f.llm),
+        };
+        Self {
+            limits: f.limits,
+            goals: f.goals,
+            phases: f.phases,
+            estimate,
+            explore: f.explore,
+            selector: f.selector,
+            replay_passes: f.replay_passes,
+            samples_per_epoch: f.samples_per_epoch,
+            plausible_distance: f.plausible_distance,
+            scale: f.scale,
+            guard: f.guard,
+        }
+    }
+}
+
+impl From<GoalBabblerParams> for ParamsFile {
+    fn from(p: GoalBabblerParams) -> Self {
+        Self {
+            llm: p.estimate.held_llm(),
+            oarbf: p.estimate.oarbf().cloned(),
+            memory: p.estimate.memory().copied(),
+            limits: p.limits,
+            goals: p.goals,
+            phases: p.phases,
+            explore: p.explore,
+            selector: p.selector,
+            replay_passes: p.replay_passes,
+            samples_per_epoch: p.samples_per_epoch,
+            plausible_distance: p.plausible_distance,
+            scale: p.scale,
+            guard: p.guard,
+        }
+    }
 }
 
 fn one() -> f64 {
@@ -101,6 +213,10 @@ fn is_one(v: &f64) -> bool {
 fn is_default_guard(g: &GuardParams) -> bool {
     *g == GuardParams::default()
 }
+
+const MEMORY_AND_OARBF: &str =
+    "the memory replaces the LLM, whose growth an OARBF shares: learn one of a memory and an OARBF";
+const MEMORY_AND_LLM: &str = "the memory replaces the LLM: LLM parameters given after it would not be used";
 
 /// Most OEMR passes per epoch.
 pub const MAX_REPLAY_PASSES: usize = 1000;
@@ -216,7 +332,9 @@ impl GoalBabblerParams {
             return Err(BuildError::Shape("the goals should be at least one finite point"));
         }
         let (n, m) = (self.n(), self.m());
-        self.llm.check()?;
+        if let Some(llm) = self.estimate.llm() {
+            llm.check()?;
+        }
         self.explore.check()?;
         self.selector.check()?;
         self.guard.check()?;
@@ -264,11 +382,9 @@ impl GoalBabblerParams {
                 });
             }
         }
-        if let Some(mem) = &self.memory {
+        if let Some(mem) = self.estimate.memory() {
             mem.check()?;
-            let conflict = if self.oarbf.is_some() {
-                Some("the memory replaces the LLM, whose growth an OARBF shares: enable one of memory and oarbf")
-            } else if self.replay_passes > 0 {
+            let conflict = if self.replay_passes > 0 {
                 Some("the memory keeps every sample already: replay (OEMR) has nothing to add; disable replay")
             } else if self.guard.recover {
                 Some("the collapse guard recovers an LLM, which the memory replaces: set guard.recover = false")
@@ -279,7 +395,7 @@ impl GoalBabblerParams {
                 return Err(BuildError::Incompatible(why));
             }
         }
-        if let Some(o) = &self.oarbf {
+        if let Some(o) = self.estimate.oarbf() {
             o.params.check()?;
             if o.normaliser.len() != n + m {
                 return Err(BuildError::Dimension {
@@ -301,6 +417,8 @@ impl GoalBabblerParams {
 #[derive(Debug, Clone)]
 pub struct GoalBabblerBuilder {
     params: GoalBabblerParams,
+    /// A call that mixed estimates (an OARBF or LLM parameters with the memory), for `build`.
+    conflict: Option<&'static str>,
     start_llm: Option<Llm>,
     home_as_goal: bool,
     plausible_set: bool,
@@ -321,17 +439,16 @@ impl GoalBabbler {
                     restart_llm: false,
                     restart_selector: false,
                 }],
-                llm: LlmParams::default(),
+                estimate: EstimateParams::Llm(LlmParams::default()),
                 explore: ExploreParams::default(),
                 selector: SelectorParams::Random,
-                oarbf: None,
-                memory: None,
                 replay_passes: 0,
                 samples_per_epoch: 100,
                 plausible_distance: f64::INFINITY,
                 scale: 1.0,
                 guard: GuardParams::default(),
             },
+            conflict: None,
             start_llm: None,
             home_as_goal: false,
             plausible_set: false,
@@ -342,9 +459,13 @@ impl GoalBabbler {
 }
 
 impl GoalBabblerBuilder {
-    /// The LLM's hyperparameters `η`, `r`, `s`, cutoff.
+    /// The LLM's hyperparameters `η`, `r`, `s`, cutoff (not with [`GoalBabblerBuilder::memory`],
+    /// which replaces the LLM).
     pub fn llm(mut self, params: LlmParams) -> Self {
-        self.params.llm = params;
+        match &mut self.params.estimate {
+            EstimateParams::Llm(llm) | EstimateParams::Associative { llm, .. } => *llm = params,
+            EstimateParams::Memory(_) => self.conflict = Some(MEMORY_AND_LLM),
+        }
         self
     }
 
@@ -366,17 +487,31 @@ impl GoalBabblerBuilder {
         self
     }
 
-    /// Learns an OARBF alongside the LLM, sharing its clustering.
+    /// Learns an OARBF alongside the LLM, sharing its clustering (not with
+    /// [`GoalBabblerBuilder::memory`]).
     pub fn oarbf(mut self, setup: OarbfSetup) -> Self {
-        self.params.oarbf = Some(setup);
+        self.params.estimate =
+            match std::mem::replace(&mut self.params.estimate, EstimateParams::Llm(LlmParams::default())) {
+                EstimateParams::Llm(llm) | EstimateParams::Associative { llm, .. } => {
+                    EstimateParams::Associative { llm, oarbf: setup }
+                }
+                memory @ EstimateParams::Memory(_) => {
+                    self.conflict = Some(MEMORY_AND_OARBF);
+                    memory
+                }
+            };
         self
     }
 
     /// Learns a sample memory instead of the LLM: it proposes every goal command and answers
     /// [`GoalBabbler::inverse`] (docs/design.md §15; explauto's nearest-neighbour goal babbling
-    /// with `neighbours = 1`).
+    /// with `neighbours = 1`). It replaces the LLM, whatever its parameters: no
+    /// [`GoalBabblerBuilder::llm`] after it, no [`GoalBabblerBuilder::oarbf`] with it.
     pub fn memory(mut self, params: MemoryParams) -> Self {
-        self.params.memory = Some(params);
+        if self.params.estimate.oarbf().is_some() {
+            self.conflict = Some(MEMORY_AND_OARBF);
+        }
+        self.params.estimate = EstimateParams::Memory(params);
         self
     }
 
@@ -474,6 +609,9 @@ impl GoalBabblerBuilder {
 
     /// Checks the parameters and makes the babbler, resting at its home.
     pub fn build(self) -> Result<GoalBabbler, BuildError> {
+        if let Some(why) = self.conflict {
+            return Err(BuildError::Incompatible(why));
+        }
         let mut params = self.params;
         if self.home_as_goal {
             let x = &params.phases[0].home.x;
@@ -496,20 +634,20 @@ impl GoalBabblerBuilder {
         params.check()?;
         // Every phase's fresh LLM must start; checked here so that a phase change cannot fail.
         for ph in &params.phases {
-            Llm::new(params.llm, &ph.home.x, &ph.home.q)?;
-            if let Some(mem) = params.memory {
-                Memory::new(mem, &ph.home.x, &ph.home.q)?;
+            Llm::new(params.estimate.held_llm(), &ph.home.x, &ph.home.q)?;
+            if let Some(mem) = params.estimate.memory() {
+                Memory::new(*mem, &ph.home.x, &ph.home.q)?;
             }
         }
         if let Some(llm) = &self.start_llm {
-            if llm.params() != &params.llm || llm.n() != params.n() || llm.m() != params.m() {
-                return Err(BuildError::Incompatible(
-                    "the LLM to start from should have the builder's LLM parameters and dimensions",
-                ));
-            }
-            if params.memory.is_some() {
+            let Some(own) = params.estimate.llm() else {
                 return Err(BuildError::Incompatible(
                     "a start LLM needs the LLM, not the sample memory",
+                ));
+            };
+            if llm.params() != own || llm.n() != params.n() || llm.m() != params.m() {
+                return Err(BuildError::Incompatible(
+                    "the LLM to start from should have the builder's LLM parameters and dimensions",
                 ));
             }
         }

@@ -25,7 +25,7 @@ pub use error::BabblerError;
 use serde::{Deserialize, Serialize};
 
 pub use build::{
-    BuildError, GoalBabblerBuilder, GoalBabblerParams, Home, OarbfSetup, Phase, MAX_REPLAY_PASSES,
+    BuildError, EstimateParams, GoalBabblerBuilder, GoalBabblerParams, Home, OarbfSetup, Phase, MAX_REPLAY_PASSES,
     MAX_SAMPLES_PER_EPOCH,
 };
 pub use guard::{GuardParams, MIN_DAMPING};
@@ -226,14 +226,14 @@ impl GoalBabbler {
         let home = params.phases[0].home.clone();
         let llm = match llm {
             Some(l) => l,
-            None => Llm::new(params.llm, &home.x, &home.q)?,
+            None => Llm::new(params.estimate.held_llm(), &home.x, &home.q)?,
         };
-        let oarbf = match &params.oarbf {
+        let oarbf = match params.estimate.oarbf() {
             Some(o) => Some(Oarbf::new(o.params, o.normaliser.clone(), &home.x, &home.q)?),
             None => None,
         };
-        let memory = match params.memory {
-            Some(p) => Some(Memory::new(p, &home.x, &home.q)?),
+        let memory = match params.estimate.memory() {
+            Some(p) => Some(Memory::new(*p, &home.x, &home.q)?),
             None => None,
         };
         // With recovery on, the start is the first healthy estimate: a learning rate too large
@@ -523,7 +523,7 @@ impl GoalBabbler {
             self.competence.iter_mut().for_each(|e| *e = -1.0);
             self.best.iter_mut().for_each(|e| *e = -1.0);
             // Cannot fail: `build` started an LLM at every phase's home with these parameters.
-            if let Ok(llm) = Llm::new(self.params.llm, &ph.home.x, &ph.home.q) {
+            if let Ok(llm) = Llm::new(self.params.estimate.held_llm(), &ph.home.x, &ph.home.q) {
                 self.llm = llm;
             }
             if let Some(net) = self.oarbf.as_mut() {

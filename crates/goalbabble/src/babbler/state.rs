@@ -107,7 +107,9 @@ impl GoalBabbler {
         let (n, m) = (p.n(), p.m());
         let llm_of = |model: &LlmModel| -> Result<Llm, BuildError> {
             let llm = Llm::from_model(model)?;
-            if llm.n() != n || llm.m() != m || *llm.params() != p.llm {
+            // With the memory the LLM is unused: files hold the parameters it was made with.
+            let params_differ = p.estimate.llm().is_some_and(|own| llm.params() != own);
+            if llm.n() != n || llm.m() != m || params_differ {
                 return Err(bad(
                     "LLM",
                     format!("it maps {} to {} dimensions with {:?}", llm.n(), llm.m(), llm.params()),
@@ -118,7 +120,7 @@ impl GoalBabbler {
         let llm = llm_of(&state.llm)?;
         let healthy = match &state.healthy_llm {
             Some(model) => {
-                let oarbf = match (&state.healthy_oarbf, &p.oarbf) {
+                let oarbf = match (&state.healthy_oarbf, p.estimate.oarbf()) {
                     (Some(model), Some(setup)) => {
                         let net = Oarbf::from_model(model)?;
                         if net.n() != n || net.m() != m || *net.params() != setup.params {
@@ -155,7 +157,7 @@ impl GoalBabbler {
             return Err(bad("collapse guard", "its values are out of range"));
         }
         let phase_llms = state.phase_llms.iter().map(llm_of).collect::<Result<Vec<_>, _>>()?;
-        let oarbf = match (&state.oarbf, &p.oarbf) {
+        let oarbf = match (&state.oarbf, p.estimate.oarbf()) {
             (Some(model), Some(setup)) => {
                 let net = Oarbf::from_model(model)?;
                 if net.n() != n || net.m() != m || *net.params() != setup.params {
@@ -167,7 +169,7 @@ impl GoalBabbler {
             (Some(_), None) => return Err(bad("OARBF", "there is one, but the parameters have none")),
             (None, Some(_)) => return Err(bad("OARBF", "the parameters have one, but there is none")),
         };
-        let memory = match (&state.memory, &p.memory) {
+        let memory = match (&state.memory, p.estimate.memory()) {
             (Some(model), Some(params)) => {
                 let mem = Memory::from_model(model)?;
                 if mem.n() != n || mem.m() != m || mem.params() != params {

@@ -604,7 +604,14 @@ fn a_memory_replaces_the_llm_and_refuses_what_acts_on_the_llm() {
     );
     assert_eq!(q.to_vec(), mem.query(b.params().goals.get(0)).unwrap());
     // What acts on the LLM is refused with the memory, naming what to change.
+    let setup = || OarbfSetup {
+        params: crate::learner::OarbfParams::goalbabble(None),
+        normaliser: crate::learner::Normaliser::new(vec![-1.0, -1.0, -2.0, -2.0], vec![1.0, 1.0, 2.0, 2.0]).unwrap(),
+    };
     for (b, what) in [
+        (builder().memory(params).oarbf(setup()), "an OARBF"),
+        (builder().oarbf(setup()).memory(params), "an OARBF"),
+        (builder().memory(params).llm(LlmParams::default()), "LLM parameters"),
         (builder().memory(params).replay(1), "replay"),
         (
             builder().memory(params).guard(GuardParams { recover: true }),
@@ -616,4 +623,33 @@ fn a_memory_replaces_the_llm_and_refuses_what_acts_on_the_llm() {
             other => panic!("{what}: {other:?}"),
         }
     }
+}
+
+/// The parameters are written as files always held them (the estimate's parts as optional
+/// fields) and read back as the same estimate.
+#[test]
+fn the_estimate_round_trips_through_its_file_form() {
+    let setup = OarbfSetup {
+        params: crate::learner::OarbfParams::goalbabble(Some(50)),
+        normaliser: crate::learner::Normaliser::new(vec![-1.0, -1.0, -2.0, -2.0], vec![1.0, 1.0, 2.0, 2.0]).unwrap(),
+    };
+    for b in [
+        builder(),
+        builder().oarbf(setup),
+        builder().memory(crate::learner::MemoryParams::default()),
+    ] {
+        let p = b.params().clone();
+        let text = serde_json::to_string(&p).unwrap();
+        let v: serde_json::Value = serde_json::from_str(&text).unwrap();
+        assert!(v.get("llm").is_some() && v.get("estimate").is_none(), "{text}");
+        assert_eq!(v.get("oarbf").is_some(), p.estimate.oarbf().is_some());
+        assert_eq!(v.get("memory").is_some(), p.estimate.memory().is_some());
+        let back: GoalBabblerParams = serde_json::from_str(&text).unwrap();
+        assert_eq!(back, p);
+    }
+    // A file that held LLM parameters beside the memory (which never used them) is the memory.
+    let mut v = serde_json::to_value(builder().params()).unwrap();
+    v["memory"] = serde_json::to_value(crate::learner::MemoryParams::default()).unwrap();
+    let p: GoalBabblerParams = serde_json::from_value(v).unwrap();
+    assert!(matches!(p.estimate, EstimateParams::Memory(_)));
 }

@@ -10,7 +10,9 @@ pub mod prior;
 pub use memory::{Memory, MemoryError, MemoryModel, MemoryParams, MemoryScratch};
 
 pub use llm::{Llm, LlmError, LlmModel, LlmParams, LlmScratch};
-pub use oarbf::{Feedback, GoalbabbleOarbf, NeuronInit, Normaliser, Oarbf, OarbfError, OarbfModel, OarbfParams};
+pub use oarbf::{
+    Feedback, GoalbabbleOarbf, NeuronInit, Normaliser, Oarbf, OarbfError, OarbfModel, OarbfParams, OarbfScratch,
+};
 pub use prior::llm_from_model;
 
 /// An inverse estimate `g(x) ≈ q` that evaluation queries: the [`Llm`] or the [`Memory`].

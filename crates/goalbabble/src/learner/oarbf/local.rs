@@ -1,7 +1,7 @@
 //! goalbabble's OARBF outputs: local linear models `b_i + A_i (z − c_i)`, each fitted by its own
 //! weighted RLS, and centres that follow the samples (docs/design.md §14).
 
-use super::Oarbf;
+use super::{Oarbf, OarbfScratch};
 
 /// Activations below this are skipped by the local linear outputs and their update.
 pub(super) const TINY: f64 = 1e-9;
@@ -30,11 +30,12 @@ impl Oarbf {
     /// row-major), `Σ_i h_i A_i[:, free]`, the output's Jacobian in the free coordinates with the
     /// activations held fixed (docs/design.md §14), in one pass over the neurons (`free` empty:
     /// the output only).
-    pub(super) fn output_and_jacobian(&mut self, free: std::ops::Range<usize>, g: &mut [f64]) {
+    pub(super) fn output_and_jacobian(&self, s: &mut OarbfScratch, free: std::ops::Range<usize>, g: &mut [f64]) {
         let d = self.n + self.m;
         let k = free.len();
-        self.out.iter_mut().for_each(|v| *v = 0.0);
-        for (i, h) in self.h.iter().enumerate() {
+        let OarbfScratch { z, out, h, u, .. } = s;
+        out.iter_mut().for_each(|v| *v = 0.0);
+        for (i, h) in h.iter().enumerate() {
             if *h < TINY {
                 continue;
             }
@@ -42,11 +43,11 @@ impl Oarbf {
             let b = &self.weights[i * d..(i + 1) * d];
             let a = &self.slopes[i * d * d..(i + 1) * d * d];
             // `z − c_i` once per neuron (the local input, as `local_step`'s `u[1..]`).
-            for ((u, z), c) in self.u[1..].iter_mut().zip(&self.z).zip(c) {
+            for ((u, z), c) in u[1..].iter_mut().zip(z.iter()).zip(c) {
                 *u = z - c;
             }
-            for (r, ((o, row), bk)) in self.out.iter_mut().zip(a.chunks_exact(d)).zip(b).enumerate() {
-                let lin: f64 = row.iter().zip(&self.u[1..]).map(|(a, u)| a * u).sum();
+            for (r, ((o, row), bk)) in out.iter_mut().zip(a.chunks_exact(d)).zip(b).enumerate() {
+                let lin: f64 = row.iter().zip(&u[1..]).map(|(a, u)| a * u).sum();
                 *o += h * (bk + lin);
                 if k > 0 {
                     for (gv, av) in g[r * k..(r + 1) * k].iter_mut().zip(&row[free.clone()]) {
@@ -61,33 +62,34 @@ impl Oarbf {
     /// `output`: input `u = [1; z − c_i]`, target `z`, weight `a = w h_i`; each
     /// model's error is `(1 − κ)(z − ŷ_i) + κ (z − ẑ)` ([`OarbfParams::global_error`]), its own
     /// prediction `ŷ_i`'s and the blend `ẑ`'s. Allocation-free.
-    pub(super) fn local_step(&mut self, w: f64) {
+    pub(super) fn local_step(&mut self, s: &mut OarbfScratch, w: f64) {
         let d = self.n + self.m;
         let du = d + 1;
         let kappa = self.rules.global_error;
-        for i in 0..self.h.len() {
-            let a = w * self.h[i];
+        let OarbfScratch { z, out, h, u, .. } = s;
+        for (i, hi) in h.iter().enumerate() {
+            let a = w * hi;
             if a < TINY {
                 continue;
             }
-            self.u[0] = 1.0;
+            u[0] = 1.0;
             for k in 0..d {
-                self.u[k + 1] = self.z[k] - self.centers[i * d + k];
+                u[k + 1] = z[k] - self.centers[i * d + k];
             }
             let p = &mut self.local_cov[i * du * du..(i + 1) * du * du];
             self.ph.clear();
             for r in 0..du {
                 self.ph
-                    .push(p[r * du..(r + 1) * du].iter().zip(&self.u).map(|(p, u)| p * u).sum());
+                    .push(p[r * du..(r + 1) * du].iter().zip(u.iter()).map(|(p, u)| p * u).sum());
             }
-            let s: f64 = self.ph.iter().zip(&self.u).map(|(v, u)| v * u).sum();
+            let s: f64 = self.ph.iter().zip(u.iter()).map(|(v, u)| v * u).sum();
             let g = a / (1.0 + a * s);
             let b = &mut self.weights[i * d..(i + 1) * d];
             let sl = &mut self.slopes[i * d * d..(i + 1) * d * d];
             for k in 0..d {
                 let row = &mut sl[k * d..(k + 1) * d];
-                let pred = b[k] + row.iter().zip(&self.u[1..]).map(|(r, u)| r * u).sum::<f64>();
-                let e = self.z[k] - pred + kappa * (pred - self.out[k]);
+                let pred = b[k] + row.iter().zip(&u[1..]).map(|(r, u)| r * u).sum::<f64>();
+                let e = z[k] - pred + kappa * (pred - out[k]);
                 b[k] += g * self.ph[0] * e;
                 for (r, v) in row.iter_mut().zip(&self.ph[1..]) {
                     *r += g * v * e;
@@ -103,25 +105,26 @@ impl Oarbf {
     /// the new coordinates `u' = [1; z − c − Δ]` (`P ← S P Sᵀ`, `S = [[1, Δᵀ], [0, I]]`), so the
     /// neuron's own answer and its next fit are those it would have had (docs/design.md §14).
     /// Allocation-free.
-    pub(super) fn follow(&mut self, w: f64) {
+    pub(super) fn follow(&mut self, s: &mut OarbfScratch, w: f64) {
         let d = self.n + self.m;
         let du = d + 1;
         let local = self.rules.local;
-        for i in 0..self.h.len() {
-            if w * self.h[i] < TINY {
+        let OarbfScratch { z, h, u, .. } = s;
+        for (i, hi) in h.iter().enumerate() {
+            if w * hi < TINY {
                 continue;
             }
-            let f = (self.rules.center_rate * w * self.h[i]).min(1.0);
+            let f = (self.rules.center_rate * w * hi).min(1.0);
             // `Δ` into `u[1..]` (free after the output update).
             let c = &mut self.centers[i * d..(i + 1) * d];
-            for ((u, c), z) in self.u[1..].iter_mut().zip(c.iter_mut()).zip(&self.z) {
+            for ((u, c), z) in u[1..].iter_mut().zip(c.iter_mut()).zip(z.iter()) {
                 *u = f * (z - *c);
                 *c += *u;
             }
             if !local {
                 continue;
             }
-            let delta = &self.u[1..];
+            let delta = &u[1..];
             let b = &mut self.weights[i * d..(i + 1) * d];
             for (bk, row) in b
                 .iter_mut()

@@ -16,7 +16,7 @@
 //! `b_i + A_i (z − c_i)` fitted by each neuron's own RLS (`local.rs`), growth of its own
 //! ([`Oarbf::grow`]), centres that follow the samples and Gauss–Newton feedback queries
 //! (`query.rs`): on the 10R arm about 11 mm with about 90 neurons, where the
-//! paper's network reaches 18 mm with 500 (docs/results.md).
+//! paper's network reaches 18 mm with 500 (CHANGELOG.md, "Measurements up to 0.2.0").
 
 use serde::{Deserialize, Serialize};
 use thiserror::Error;
@@ -31,8 +31,7 @@ mod tests;
 pub(crate) use model::params_or_rules;
 pub use model::OarbfModel;
 pub use normaliser::Normaliser;
-pub use query::Feedback;
-use query::NewtonScratch;
+pub use query::{Feedback, OarbfScratch};
 
 /// Errors of the OARBF.
 #[derive(Debug, Clone, PartialEq, Error)]
@@ -98,7 +97,7 @@ pub enum OarbfParams {
 }
 
 /// The constants of goalbabble's network ([`OarbfParams::Goalbabble`]), each chosen on the 10R
-/// arm's AGB rows (20 repetitions of seeds 2001 and 3001; docs/results.md, "goalbabble's OARBF")
+/// arm's AGB rows (20 repetitions of seeds 2001 and 3001; CHANGELOG.md, "Measurements up to 0.2.0: goalbabble's OARBF")
 /// and kept on Baxter.
 pub struct GoalbabbleOarbf;
 
@@ -266,21 +265,14 @@ pub struct Oarbf {
     centers: Vec<f64>,
     /// Output weights, `n + m` per neuron (column `i` of `W_out`).
     weights: Vec<f64>,
-    z: Vec<f64>,
-    out: Vec<f64>,
-    h: Vec<f64>,
     /// Local linear outputs: `A_i`, `d × d` row-major per neuron (empty otherwise).
     slopes: Vec<f64>,
     /// Local linear outputs: each neuron's RLS covariance, `(d+1) × (d+1)` row-major.
     local_cov: Vec<f64>,
     /// Local RLS scratch: `P u`.
     ph: Vec<f64>,
-    /// Local RLS scratch: the local input `[1; z − c]`.
-    u: Vec<f64>,
-    /// `min_i β‖z − c_i‖²` of the last activation.
-    lowest: f64,
-    /// Newton queries' scratch.
-    newton: NewtonScratch,
+    /// The learning steps' buffers (queries take their own, [`OarbfScratch`]).
+    work: OarbfScratch,
     /// Each neuron's usage `Σ w h_i` over the samples it has learned since it was placed.
     usage: Vec<f64>,
     /// The learned-sample count at which each neuron was placed.
@@ -324,20 +316,17 @@ impl Oarbf {
             weights: Vec::new(),
             slopes: Vec::new(),
             local_cov: Vec::new(),
-            z: vec![0.0; n + m],
-            out: vec![0.0; n + m],
-            h: Vec::new(),
             ph: Vec::new(),
-            u: vec![0.0; n + m + 1],
-            lowest: 0.0,
-            newton: NewtonScratch::default(),
+            work: OarbfScratch::default(),
             usage: Vec::new(),
             born: Vec::new(),
             seen: 0,
         };
-        net.load(x_home, q_home);
-        let c = net.z.clone();
+        let mut s = OarbfScratch::default();
+        net.load(&mut s, x_home, q_home);
+        let c = s.z.clone();
         net.push_neuron(&c, &c);
+        net.work = s;
         Ok(net)
     }
 
@@ -366,64 +355,67 @@ impl Oarbf {
         &self.params
     }
 
-    /// Normalises `[x; q]` into the internal `z` (allocation-free).
-    fn load(&mut self, x: &[f64], q: &[f64]) {
+    /// Normalises `[x; q]` into the scratch's `z` (allocation-free once it is sized).
+    fn load(&self, s: &mut OarbfScratch, x: &[f64], q: &[f64]) {
         let n = self.n;
-        self.norm.forward_at(0, x, &mut self.z[..n]);
-        self.norm.forward_at(n, q, &mut self.z[n..]);
+        s.fit(n + self.m);
+        self.norm.forward_at(0, x, &mut s.z[..n]);
+        self.norm.forward_at(n, q, &mut s.z[n..]);
     }
 
-    /// `h(z)` (eq. 9) for the normalised `z` into `self.h`.
-    fn activate(&mut self) {
+    /// `h(z)` (eq. 9) for the scratch's normalised `z` into its `h`.
+    fn activate(&self, s: &mut OarbfScratch) {
         let d = self.n + self.m;
-        self.h.clear();
+        s.h.clear();
         let mut lowest = f64::INFINITY;
         for c in self.centers.chunks_exact(d) {
             let (cx, cq) = c.split_at(self.n);
-            let (zx, zq) = self.z.split_at(self.n);
+            let (zx, zq) = s.z.split_at(self.n);
             let sq = |a: &[f64], b: &[f64]| a.iter().zip(b).map(|(u, v)| (u - v) * (u - v)).sum::<f64>();
             let e = self.rules.beta_x * sq(zx, cx) + self.beta_q * sq(zq, cq);
             lowest = lowest.min(e);
-            self.h.push(e);
+            s.h.push(e);
         }
-        self.lowest = lowest;
+        s.lowest = lowest;
         let mut total = 0.0;
-        for v in self.h.iter_mut() {
+        for v in s.h.iter_mut() {
             *v = (-(*v - lowest)).exp();
             total += *v;
         }
-        self.h.iter_mut().for_each(|v| *v /= total);
+        s.h.iter_mut().for_each(|v| *v /= total);
     }
 
-    /// `ẑ = W_out h` (eq. 10) into `self.out` (normalised).
-    fn output(&mut self) {
+    /// `ẑ = W_out h` (eq. 10) into the scratch's `out` (normalised).
+    fn output(&self, s: &mut OarbfScratch) {
         let d = self.n + self.m;
-        self.out.iter_mut().for_each(|v| *v = 0.0);
+        s.out.iter_mut().for_each(|v| *v = 0.0);
         if self.rules.local {
-            self.output_and_jacobian(0..0, &mut []);
+            self.output_and_jacobian(s, 0..0, &mut []);
             return;
         }
-        for (w, h) in self.weights.chunks_exact(d).zip(&self.h) {
-            for (o, wk) in self.out.iter_mut().zip(w) {
+        for (w, h) in self.weights.chunks_exact(d).zip(&s.h) {
+            for (o, wk) in s.out.iter_mut().zip(w) {
                 *o += h * wk;
             }
         }
     }
 
     /// The normalised activations `h` at `(x, q)` (they sum to one).
-    pub fn activations(&mut self, x: &[f64], q: &[f64]) -> Vec<f64> {
-        self.load(x, q);
-        self.activate();
-        self.h.clone()
+    pub fn activations(&self, x: &[f64], q: &[f64]) -> Vec<f64> {
+        let mut s = OarbfScratch::default();
+        self.load(&mut s, x, q);
+        self.activate(&mut s);
+        s.h
     }
 
     /// The network's output `ẑ(x, q)` de-normalised: `(x̂, q̂)`.
-    pub fn recall(&mut self, x: &[f64], q: &[f64]) -> (Vec<f64>, Vec<f64>) {
-        self.load(x, q);
-        self.activate();
-        self.output();
+    pub fn recall(&self, x: &[f64], q: &[f64]) -> (Vec<f64>, Vec<f64>) {
+        let mut s = OarbfScratch::default();
+        self.load(&mut s, x, q);
+        self.activate(&mut s);
+        self.output(&mut s);
         let mut raw = vec![0.0; self.n + self.m];
-        self.norm.backward(&self.out, &mut raw);
+        self.norm.backward(&s.out, &mut raw);
         let q_hat = raw.split_off(self.n);
         (raw, q_hat)
     }
@@ -433,39 +425,45 @@ impl Oarbf {
     /// diverged (an error of more than [`crate::learner::llm::DIVERGED`] in normalised units, or
     /// not finite) learns nothing and gives [`OarbfError::Diverged`].
     pub fn learn(&mut self, x: &[f64], q: &[f64], w: f64) -> Result<(), OarbfError> {
-        self.load(x, q);
-        self.activate();
-        self.output();
-        let worst = self
-            .z
-            .iter()
-            .zip(&self.out)
-            .map(|(a, b)| (a - b).abs())
-            .fold(
-                0.0,
-                |m: f64, v| if v.is_nan() || m.is_nan() { f64::NAN } else { m.max(v) },
-            );
+        let mut s = std::mem::take(&mut self.work);
+        let learned = self.learn_with(&mut s, x, q, w);
+        self.work = s;
+        learned
+    }
+
+    fn learn_with(&mut self, s: &mut OarbfScratch, x: &[f64], q: &[f64], w: f64) -> Result<(), OarbfError> {
+        self.load(s, x, q);
+        self.activate(s);
+        self.output(s);
+        let worst =
+            s.z.iter()
+                .zip(&s.out)
+                .map(|(a, b)| (a - b).abs())
+                .fold(
+                    0.0,
+                    |m: f64, v| if v.is_nan() || m.is_nan() { f64::NAN } else { m.max(v) },
+                );
         if worst.is_nan() || worst > super::llm::DIVERGED {
             return Err(OarbfError::Diverged { error: worst });
         }
         let d = self.n + self.m;
         self.seen += 1;
-        for (u, h) in self.usage.iter_mut().zip(&self.h) {
+        for (u, h) in self.usage.iter_mut().zip(&s.h) {
             *u += w * h;
         }
         if self.rules.local {
-            self.local_step(w);
+            self.local_step(s, w);
         } else {
             let rate = self.rules.eta * w;
-            for (wi, h) in self.weights.chunks_exact_mut(d).zip(&self.h) {
+            for (wi, h) in self.weights.chunks_exact_mut(d).zip(&s.h) {
                 let a = rate * h;
-                for ((wk, z), o) in wi.iter_mut().zip(&self.z).zip(&self.out) {
+                for ((wk, z), o) in wi.iter_mut().zip(&s.z).zip(&s.out) {
                     *wk += a * (z - o);
                 }
             }
         }
         if self.rules.center_rate > 0.0 && w > 0.0 {
-            self.follow(w);
+            self.follow(s, w);
         }
         Ok(())
     }
@@ -492,19 +490,26 @@ impl Oarbf {
     /// [`OarbfParams::recycle`] such a sample takes over the least used neuron instead. Returns
     /// whether it grew or recycled.
     pub fn grow(&mut self, x: &[f64], q: &[f64], llm_grew: bool) -> bool {
+        let mut s = std::mem::take(&mut self.work);
+        let grew = self.grow_with(&mut s, x, q, llm_grew);
+        self.work = s;
+        grew
+    }
+
+    fn grow_with(&mut self, s: &mut OarbfScratch, x: &[f64], q: &[f64], llm_grew: bool) -> bool {
         if self.rules.max_neurons.is_some_and(|h| self.neurons() >= h) {
-            return self.recycle(x, q);
+            return self.recycle(s, x, q);
         }
         let add = match self.rules.min_activation {
             None => llm_grew,
             Some(a) => {
-                self.load(x, q);
-                self.activate();
-                (-self.lowest).exp() < a
+                self.load(s, x, q);
+                self.activate(s);
+                (-s.lowest).exp() < a
             }
         };
         if add {
-            self.add_neuron(x, q);
+            self.add_neuron_with(s, x, q);
         }
         add
     }
@@ -514,7 +519,7 @@ impl Oarbf {
     /// [`GoalbabbleOarbf::RECYCLE_AGE`] samples, if its usage is below [`GoalbabbleOarbf::RECYCLE`], starts
     /// afresh there as a new neuron would (centre and output at the sample, `A = 0`, prior
     /// covariance). Returns whether it did.
-    fn recycle(&mut self, x: &[f64], q: &[f64]) -> bool {
+    fn recycle(&mut self, s: &mut OarbfScratch, x: &[f64], q: &[f64]) -> bool {
         let threshold = self.rules.recycle;
         let Some(a) = self.rules.min_activation else {
             return false;
@@ -522,9 +527,9 @@ impl Oarbf {
         if threshold <= 0.0 || !self.rules.local {
             return false;
         }
-        self.load(x, q);
-        self.activate();
-        if (-self.lowest).exp() >= a {
+        self.load(s, x, q);
+        self.activate(s);
+        if (-s.lowest).exp() >= a {
             return false;
         }
         let mut least: Option<usize> = None;
@@ -538,8 +543,8 @@ impl Oarbf {
             return false;
         };
         let d = self.n + self.m;
-        self.centers[i * d..(i + 1) * d].copy_from_slice(&self.z);
-        self.weights[i * d..(i + 1) * d].copy_from_slice(&self.z);
+        self.centers[i * d..(i + 1) * d].copy_from_slice(&s.z);
+        self.weights[i * d..(i + 1) * d].copy_from_slice(&s.z);
         self.reset_local(i);
         self.usage[i] = 0.0;
         self.born[i] = self.seen;
@@ -552,35 +557,45 @@ impl Oarbf {
     /// [`OarbfParams::recycle`] allows it (else the network keeps its neurons). Returns whether a
     /// neuron was placed there.
     pub fn add_home(&mut self, x: &[f64], q: &[f64]) -> bool {
-        if self.rules.max_neurons.is_some_and(|h| self.neurons() >= h) {
-            return self.recycle(x, q);
-        }
-        self.add_neuron(x, q);
-        true
+        let mut s = std::mem::take(&mut self.work);
+        let placed = if self.rules.max_neurons.is_some_and(|h| self.neurons() >= h) {
+            self.recycle(&mut s, x, q)
+        } else {
+            self.add_neuron_with(&mut s, x, q);
+            true
+        };
+        self.work = s;
+        placed
     }
 
     /// Adds a neuron centred on the sample `(x, q)`, its output weights copied from the closest
     /// neuron (or set to the sample, per [`NeuronInit`]), whatever the budget.
     pub fn add_neuron(&mut self, x: &[f64], q: &[f64]) {
-        self.load(x, q);
+        let mut s = std::mem::take(&mut self.work);
+        self.add_neuron_with(&mut s, x, q);
+        self.work = s;
+    }
+
+    fn add_neuron_with(&mut self, s: &mut OarbfScratch, x: &[f64], q: &[f64]) {
+        self.load(s, x, q);
         let d = self.n + self.m;
         let init: Vec<f64> = match self.rules.init {
             // A local linear neuron starts as the sample (a point of the data's manifold) with
-            // `A = 0`: copying a neighbour's local model measured far worse (docs/results.md).
-            _ if self.rules.local => self.z.clone(),
-            NeuronInit::Sample => self.z.clone(),
+            // `A = 0`: copying a neighbour's local model measured far worse (CHANGELOG.md, "Measurements up to 0.2.0").
+            _ if self.rules.local => s.z.clone(),
+            NeuronInit::Sample => s.z.clone(),
             NeuronInit::CopyNearest => {
                 let nearest = self
                     .centers
                     .chunks_exact(d)
                     .enumerate()
-                    .map(|(i, c)| (i, c.iter().zip(&self.z).map(|(a, b)| (a - b) * (a - b)).sum::<f64>()))
+                    .map(|(i, c)| (i, c.iter().zip(&s.z).map(|(a, b)| (a - b) * (a - b)).sum::<f64>()))
                     .fold((0, f64::INFINITY), |best, cur| if cur.1 < best.1 { cur } else { best })
                     .0;
                 self.weights[nearest * d..(nearest + 1) * d].to_vec()
             }
         };
-        let z = self.z.clone();
+        let z = s.z.clone();
         self.push_neuron(&z, &init);
     }
 }

@@ -22,34 +22,51 @@ pub struct Feedback {
 impl Oarbf {
     /// Inverse query by output feedback: clamps `x*`, starts at `q_start` and iterates
     /// `q ← [ẑ(x*, q)]_q` until a step moves less than `tol` (normalised units, max norm) or after
-    /// `max_iter` iterations.
-    pub fn inverse(&mut self, x_target: &[f64], q_start: &[f64], tol: f64, max_iter: usize) -> Feedback {
-        self.iterate(x_target, q_start, true, tol, max_iter)
+    /// `max_iter` iterations (with goalbabble's network: damped Gauss–Newton steps on the
+    /// association's residual). `s` holds the query's buffers: one per thread, reused, and the
+    /// query allocates nothing but its answer.
+    pub fn inverse(
+        &self,
+        x_target: &[f64],
+        q_start: &[f64],
+        tol: f64,
+        max_iter: usize,
+        s: &mut OarbfScratch,
+    ) -> Feedback {
+        self.iterate(s, x_target, q_start, true, tol, max_iter)
     }
 
     /// Forward query by output feedback: clamps `q` and iterates `x ← [ẑ(x, q)]_x` from `x_start`.
-    pub fn forward(&mut self, q: &[f64], x_start: &[f64], tol: f64, max_iter: usize) -> Feedback {
-        self.iterate(x_start, q, false, tol, max_iter)
+    pub fn forward(&self, q: &[f64], x_start: &[f64], tol: f64, max_iter: usize, s: &mut OarbfScratch) -> Feedback {
+        self.iterate(s, x_start, q, false, tol, max_iter)
     }
 
-    pub(super) fn iterate(&mut self, x: &[f64], q: &[f64], inverse: bool, tol: f64, max_iter: usize) -> Feedback {
+    fn iterate(
+        &self,
+        s: &mut OarbfScratch,
+        x: &[f64],
+        q: &[f64],
+        inverse: bool,
+        tol: f64,
+        max_iter: usize,
+    ) -> Feedback {
         let n = self.n;
-        self.load(x, q);
+        self.load(s, x, q);
         let free = if inverse { n..n + self.m } else { 0..n };
         if self.rules.newton {
-            return self.newton(free, tol, max_iter);
+            return self.newton(s, free, tol, max_iter);
         }
         let mut iterations = 0;
         let mut converged = false;
         let mut residual = f64::INFINITY;
         while iterations < max_iter {
-            self.activate();
-            self.output();
+            self.activate(s);
+            self.output(s);
             iterations += 1;
             let mut step: f64 = 0.0;
             for k in free.clone() {
-                step = step.max((self.out[k] - self.z[k]).abs());
-                self.z[k] = self.out[k];
+                step = step.max((s.out[k] - s.z[k]).abs());
+                s.z[k] = s.out[k];
             }
             residual = step;
             if step < tol {
@@ -58,7 +75,7 @@ impl Oarbf {
             }
         }
         let mut raw = vec![0.0; n + self.m];
-        self.norm.backward(&self.z, &mut raw);
+        self.norm.backward(&s.z, &mut raw);
         let value = raw[free].to_vec();
         Feedback {
             value,
@@ -70,14 +87,14 @@ impl Oarbf {
 
     /// goalbabble's Gauss–Newton query from the loaded `z`, the coordinates `free` unclamped.
     /// Allocation-free but for the answer, once a query has sized the scratch.
-    pub(super) fn newton(&mut self, free: std::ops::Range<usize>, tol: f64, max_iter: usize) -> Feedback {
+    fn newton(&self, sc: &mut OarbfScratch, free: std::ops::Range<usize>, tol: f64, max_iter: usize) -> Feedback {
         // Chosen on seed 2001 of planar10-agb-paper: 1e-2 lost accuracy (13.6 against 10.0 mm), 1e-1
-        // most of it; a step cap of 0.02 slowed the queries for no gain (docs/results.md).
+        // most of it; a step cap of 0.02 slowed the queries for no gain (CHANGELOG.md, "Measurements up to 0.2.0").
         const EPS: f64 = 1e-3;
         const MAX_STEP: f64 = 0.1;
         let d = self.n + self.m;
         let k = free.len();
-        let mut s = std::mem::take(&mut self.newton);
+        let mut s = std::mem::take(&mut sc.newton);
         // `g` (d × k, row-major): the residual's Jacobian `∂(ẑ(z) − z)/∂z_free` of the whole
         // association, clamped coordinates included; `f` the residual `ẑ(z) − z`.
         s.g.resize(d * k, 0.0);
@@ -85,23 +102,23 @@ impl Oarbf {
         s.mtm.resize(k * k, 0.0);
         s.rhs.resize(k, 0.0);
         s.best.clear();
-        s.best.extend_from_slice(&self.z);
+        s.best.extend_from_slice(&sc.z);
         let (mut iterations, mut converged) = (0, false);
         // The iterate with the smallest residual `max |F|` so far: a query that does not settle
         // answers with it.
         let mut best = f64::INFINITY;
         let mut last = f64::INFINITY;
         while iterations < max_iter {
-            self.activate();
+            self.activate(sc);
             iterations += 1;
             s.g.iter_mut().for_each(|v| *v = 0.0);
             if self.rules.local {
-                self.output_and_jacobian(free.clone(), &mut s.g);
+                self.output_and_jacobian(sc, free.clone(), &mut s.g);
             } else {
-                self.output();
+                self.output(sc);
             }
             for row in 0..d {
-                s.f[row] = self.out[row] - self.z[row];
+                s.f[row] = sc.out[row] - sc.z[row];
             }
             for c in 0..k {
                 s.g[(free.start + c) * k + c] -= 1.0;
@@ -110,7 +127,7 @@ impl Oarbf {
             last = residual;
             if residual < best {
                 best = residual;
-                s.best.copy_from_slice(&self.z);
+                s.best.copy_from_slice(&sc.z);
             }
             damped_step(&s.g, &s.f, EPS, &mut s.mtm, &mut s.rhs);
             let big = s.rhs.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
@@ -119,7 +136,7 @@ impl Oarbf {
             }
             let scale = if big > MAX_STEP { MAX_STEP / big } else { 1.0 };
             for (r, row) in free.clone().enumerate() {
-                self.z[row] += scale * s.rhs[r];
+                sc.z[row] += scale * s.rhs[r];
             }
             if big * scale < tol {
                 converged = true;
@@ -127,12 +144,12 @@ impl Oarbf {
             }
         }
         if !converged {
-            self.z.copy_from_slice(&s.best);
+            sc.z.copy_from_slice(&s.best);
             last = best;
         }
-        self.newton = s;
+        sc.newton = s;
         let mut raw = vec![0.0; d];
-        self.norm.backward(&self.z, &mut raw);
+        self.norm.backward(&sc.z, &mut raw);
         Feedback {
             value: raw[free].to_vec(),
             iterations,
@@ -157,9 +174,35 @@ fn damped_step(g: &[f64], f: &[f64], eps: f64, mtm: &mut [f64], delta: &mut [f64
     crate::linalg::cholesky_solve(mtm, delta, k);
 }
 
+/// Reusable buffers of the OARBF's queries (and of its learning steps, which keep their own): the
+/// normalised iterate `z = [x; q]`, the output `ẑ`, the activations `h`, the local input and the
+/// Newton step's matrices. Sized by its first use; one per thread, like the LLM's `LlmScratch`.
+#[derive(Debug, Clone, Default)]
+pub struct OarbfScratch {
+    pub(super) z: Vec<f64>,
+    pub(super) out: Vec<f64>,
+    pub(super) h: Vec<f64>,
+    /// The local input `[1; z − c]`.
+    pub(super) u: Vec<f64>,
+    /// `min_i β‖z − c_i‖²` of the last activation.
+    pub(super) lowest: f64,
+    newton: NewtonScratch,
+}
+
+impl OarbfScratch {
+    /// Sizes the buffers for a network of `d = n + m` coordinates.
+    pub(super) fn fit(&mut self, d: usize) {
+        if self.z.len() != d {
+            self.z.resize(d, 0.0);
+            self.out.resize(d, 0.0);
+            self.u.resize(d + 1, 0.0);
+        }
+    }
+}
+
 /// Reusable buffers of a Newton query (sized by the first one).
 #[derive(Debug, Clone, Default)]
-pub(super) struct NewtonScratch {
+struct NewtonScratch {
     g: Vec<f64>,
     f: Vec<f64>,
     mtm: Vec<f64>,

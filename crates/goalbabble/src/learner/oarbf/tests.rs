@@ -58,9 +58,9 @@ fn starts_at_home_and_activations_sum_to_one() {
 
 #[test]
 fn model_round_trips() {
-    let (_, mut net, data) = trained_2r();
+    let (_, net, data) = trained_2r();
     let json = serde_json::to_string(&net.to_model()).unwrap();
-    let mut back = Oarbf::from_model(&serde_json::from_str(&json).unwrap()).unwrap();
+    let back = Oarbf::from_model(&serde_json::from_str(&json).unwrap()).unwrap();
     let (x, up, _) = data[3];
     assert_eq!(net.recall(&x, &up), back.recall(&x, &up));
     let mut bad = net.to_model();
@@ -129,7 +129,7 @@ fn trained_2r() -> (PlanarArm, Oarbf, Vec<TwoSolutions>) {
 
 #[test]
 fn a_trained_network_reproduces_its_training_pairs() {
-    let (_, mut net, data) = trained_2r();
+    let (_, net, data) = trained_2r();
     let mut worst: f64 = 0.0;
     for (x, up, down) in &data {
         for q in [up, down] {
@@ -142,13 +142,13 @@ fn a_trained_network_reproduces_its_training_pairs() {
 
 #[test]
 fn feedback_converges_to_the_solution_of_the_start_posture() {
-    let (arm, mut net, data) = trained_2r();
+    let (arm, net, data) = trained_2r();
     let mut x = [0.0; 2];
     for (target, up, down) in data.iter().skip(2).step_by(3) {
         for (want, sign) in [(up, 1.0), (down, -1.0)] {
             // Start near the branch: the right elbow sign, 0.3 rad off.
             let start = [want[0] + 0.3, want[1] - sign * 0.3];
-            let fb = net.inverse(target, &start, 1e-6, 500);
+            let fb = net.inverse(target, &start, 1e-6, 500, &mut OarbfScratch::default());
             assert!(fb.converged, "no fixed point from {start:?}");
             assert!(
                 fb.value[1].signum() == sign,
@@ -161,7 +161,7 @@ fn feedback_converges_to_the_solution_of_the_start_posture() {
     }
     // Forward query: clamp q, iterate x.
     let (target, up, _) = data[10];
-    let fb = net.forward(&up, &[0.0, 0.0], 1e-6, 500);
+    let fb = net.forward(&up, &[0.0, 0.0], 1e-6, 500, &mut OarbfScratch::default());
     assert!(
         crate::distance(&fb.value, &target) < 0.03,
         "{:?} vs {target:?}",
@@ -230,7 +230,7 @@ fn queries(arm: &PlanarArm, net: &mut Oarbf, data: &[Pair], max_iter: usize) -> 
     let mut x = [0.0; 2];
     for (target, q) in data.iter().step_by(37).take(40) {
         let start = [q[0] + 0.3, q[1] - 0.3 * q[1].signum()];
-        let fb = net.inverse(target, &start, 1e-6, max_iter);
+        let fb = net.inverse(target, &start, 1e-6, max_iter, &mut OarbfScratch::default());
         arm.fk_unchecked(&fb.value, &mut x);
         err += crate::distance(&x, target);
         kept += f64::from(u8::from(fb.value[1].signum() == q[1].signum()));
@@ -309,14 +309,20 @@ fn newton_queries_converge_in_fewer_steps_than_the_fixed_point_iteration() {
 #[test]
 fn the_residual_tells_learned_targets_from_unlearned_ones() {
     let (arm, data) = patch_2r(3000);
-    let mut net = grown(local(0.05), &data, 2);
+    let net = grown(local(0.05), &data, 2);
     let mut learned: Vec<f64> = data
         .iter()
         .step_by(37)
         .take(40)
         .map(|(t, q)| {
-            net.inverse(t, &[q[0] + 0.3, q[1] - 0.3 * q[1].signum()], 1e-6, 50)
-                .residual
+            net.inverse(
+                t,
+                &[q[0] + 0.3, q[1] - 0.3 * q[1].signum()],
+                1e-6,
+                50,
+                &mut OarbfScratch::default(),
+            )
+            .residual
         })
         .collect();
     learned.sort_by(f64::total_cmp);
@@ -326,7 +332,8 @@ fn the_residual_tells_learned_targets_from_unlearned_ones() {
         .map(|i| {
             let q = [2.6 + 0.04 * i as f64, 1.2];
             arm.fk_unchecked(&q, &mut x);
-            net.inverse(&x, &data[0].1, 1e-6, 50).residual
+            net.inverse(&x, &data[0].1, 1e-6, 50, &mut OarbfScratch::default())
+                .residual
         })
         .collect();
     unlearned.sort_by(f64::total_cmp);
@@ -505,12 +512,13 @@ fn a_followed_centre_leaves_its_neurons_answer_and_fit_unchanged() {
     let mut moved = fixed.clone();
     moved.rules.center_rate = 0.5;
     let (x, q) = data[3];
-    moved.load(&x, &q);
-    moved.activate();
-    moved.follow(1.0);
+    let mut s = OarbfScratch::default();
+    moved.load(&mut s, &x, &q);
+    moved.activate(&mut s);
+    moved.follow(&mut s, 1.0);
     // Half the way to the sample (rate 0.5, weight 1, the lone neuron's activation 1).
-    let before = distance_sq(&fixed.centers, &moved.z);
-    let after = distance_sq(&moved.centers, &moved.z);
+    let before = distance_sq(&fixed.centers, &s.z);
+    let after = distance_sq(&moved.centers, &s.z);
     assert!(before > 1e-4, "the sample sits on the centre");
     assert!(
         (after - 0.25 * before).abs() < 1e-12 * before,
