@@ -64,6 +64,15 @@ pub enum ConfigError {
     /// A parameter out of its range (the learning core's own check).
     #[error("config: {0}")]
     Param(ParamError),
+    /// The LLM's parameters (the core's check, as it reports it).
+    #[error("config: {0}")]
+    Llm(#[from] goalbabble::learner::LlmError),
+    /// The sample memory's parameters (the core's check).
+    #[error("config: {0}")]
+    Memory(#[from] goalbabble::learner::MemoryError),
+    /// The OARBF's parameters (the core's check).
+    #[error("config: {0}")]
+    Oarbf(#[from] goalbabble::learner::OarbfError),
     /// A file named in the config could not be read.
     #[error("config: {field}: {message}")]
     File {
@@ -557,7 +566,7 @@ impl RawConfig {
             RawScale::Word(w) if w == "auto" => workspace.size(),
             RawScale::Word(w) => return invalid(format!("scale should be a size in metres or \"auto\", but is {w:?}")),
         };
-        self.llm.check().map_err(|e| ConfigError::Invalid(e.to_string()))?;
+        self.llm.check()?;
         self.guard.check()?;
         let (explore, plausible_distance) = self.explore.check(scale, workspace.reach)?;
         if !(1..=MAX_EPOCHS).contains(&self.schedule.epochs) {
@@ -592,7 +601,7 @@ impl RawConfig {
                 sigma: mm.sigma,
                 cell: mm.cell,
             };
-            params.check().map_err(|e| ConfigError::Invalid(e.to_string()))?;
+            params.check()?;
             if !self.oarbf.is_none() || self.replay.enabled || self.guard.recover {
                 return invalid(
                     "memory.enabled: the memory replaces the LLM and keeps every sample; \
@@ -731,6 +740,9 @@ fn locate(e: ConfigError, file: Option<(&str, &str)>, overrides: &[String], pres
     let message = match &e {
         ConfigError::Invalid(m) => m.clone(),
         ConfigError::Param(p) => p.to_string(),
+        ConfigError::Llm(p) => p.to_string(),
+        ConfigError::Memory(p) => p.to_string(),
+        ConfigError::Oarbf(p) => p.to_string(),
         _ => return e,
     };
     let field: String = message

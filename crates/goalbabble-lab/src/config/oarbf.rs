@@ -114,7 +114,7 @@ impl RawOarbf {
         Ok(match oarbf {
             None => None,
             Some((params, c)) => {
-                params.check().map_err(|e| ConfigError::Invalid(e.to_string()))?;
+                params.check()?;
                 if c.epoch_targets == 0 {
                     return invalid("oarbf.epoch_targets should be at least 1, but is 0");
                 }
