@@ -2,19 +2,18 @@
 //! it, `--set` overrides over both, then deserialised strictly into a [`RawConfig`].
 //!
 //! - Tables merge key by key. When a table's variant changes (`kind` or `shape`), the fields of
-//!   the base that the new variant also has are kept, and a note says so (`Parsed::notes`); the
-//!   others are dropped.
+//!   the base that the new variant also has (the config types' schema says which:
+//!   `reference::variant_has`) are kept, and a note says so (`Parsed::notes`); the others are
+//!   dropped.
 //! - The `[paper]` figures belong to the presets: a user's file that does not write its own
 //!   `[paper]` table drops the base preset's.
 //! - Unknown keys are errors in every table, and every error names where the offending value was
 //!   written: the user's file with line and column, a `--set` flag, or the preset.
 
-use serde::de::DeserializeOwned;
-
 use super::presets::{preset, rename_note};
+use super::reference::variant_has;
 
-use super::{ConfigError, RawBody, RawConfig, RawOarbf, RawSelector, RawTargets, PRESETS};
-use goalbabble::goal::Region;
+use super::{ConfigError, RawConfig, PRESETS};
 
 /// A config as read, with what the reader should be told about how it was put together.
 #[derive(Debug, Clone)]
@@ -28,29 +27,6 @@ pub struct Parsed {
 /// The tag that selects a table's variant.
 const TAGS: [&str; 2] = ["kind", "shape"];
 
-/// Whether the variant `tag = value` of the table at `path` has a field `key`: the table with just
-/// the tag and that key is deserialised, and only "unknown field" counts against it.
-fn variant_has(path: &str, tag: &str, value: &toml::Value, key: &str, v: &toml::Value) -> bool {
-    let mut t = toml::Table::new();
-    t.insert(tag.into(), value.clone());
-    t.insert(key.into(), v.clone());
-    fn unknown<T: DeserializeOwned>(t: toml::Table, key: &str) -> bool {
-        match toml::Value::Table(t).try_into::<T>() {
-            Ok(_) => false,
-            Err(e) => e.message().contains(&format!("unknown field `{key}`")),
-        }
-    }
-    let last = path.rsplit('.').next().unwrap_or(path);
-    !match last {
-        "body" => unknown::<RawBody>(t, key),
-        "oarbf" => unknown::<RawOarbf>(t, key),
-        "selector" => unknown::<RawSelector>(t, key),
-        "train_targets" | "test_targets" => unknown::<RawTargets>(t, key),
-        "region" => unknown::<Region>(t, key),
-        _ => false,
-    }
-}
-
 /// `base` becomes the variant of `over` (their tags differ): keeps the base's fields the new
 /// variant has, drops the others, then merges `over` in.
 fn change_variant(path: &str, tag: &str, base: &mut toml::Table, over: toml::Table, notes: &mut Vec<String>) {
@@ -60,7 +36,7 @@ fn change_variant(path: &str, tag: &str, base: &mut toml::Table, over: toml::Tab
     );
     let mut kept = Vec::new();
     base.retain(|k, v| {
-        let keep = k != tag && !over.contains_key(k) && variant_has(path, tag, &new, k, v);
+        let keep = k != tag && !over.contains_key(k) && new.as_str().is_none_or(|n| variant_has(path, tag, n, k));
         if keep {
             kept.push(format!("{k} = {v}"));
         }
@@ -544,6 +520,7 @@ pub fn preset_toml(name: &str) -> Result<String, ConfigError> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::config::RawOarbf;
 
     #[test]
     fn an_oarbf_table_that_spells_out_its_rules_reads_as_its_network() {

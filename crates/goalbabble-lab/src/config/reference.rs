@@ -46,9 +46,12 @@ struct Walker<'a> {
     seen: std::cell::RefCell<std::collections::BTreeMap<String, String>>,
 }
 
-impl Walker<'_> {
+impl<'a> Walker<'a> {
     /// `s` with its `$ref` followed.
-    fn resolve<'s>(&'s self, s: &'s Value) -> &'s Value {
+    fn resolve<'s>(&self, s: &'s Value) -> &'s Value
+    where
+        'a: 's,
+    {
         match s.get("$ref").and_then(Value::as_str) {
             Some(r) => r
                 .strip_prefix("#/$defs/")
@@ -59,7 +62,10 @@ impl Walker<'_> {
     }
 
     /// The variants of a `oneOf` / `anyOf` schema, `null` left out (an `Option`).
-    fn variants<'s>(&'s self, s: &'s Value) -> Vec<&'s Value> {
+    fn variants<'s>(&self, s: &'s Value) -> Vec<&'s Value>
+    where
+        'a: 's,
+    {
         let list = s.get("oneOf").or_else(|| s.get("anyOf")).and_then(Value::as_array);
         list.map(|l| {
             l.iter()
@@ -71,7 +77,10 @@ impl Walker<'_> {
     }
 
     /// `s` as a table: an object with properties (an `Option` of one included).
-    fn as_table<'s>(&'s self, s: &'s Value) -> Option<&'s Value> {
+    fn as_table<'s>(&self, s: &'s Value) -> Option<&'s Value>
+    where
+        'a: 's,
+    {
         let s = self.resolve(s);
         if s.get("properties").is_some() {
             return Some(s);
@@ -94,7 +103,10 @@ impl Walker<'_> {
     }
 
     /// The tag's name and the variants of `s` when it is a table tagged by one of its keys.
-    fn tagged<'s>(&'s self, s: &'s Value) -> Option<(String, Vec<(String, &'s Value)>)> {
+    fn tagged<'s>(&self, s: &'s Value) -> Option<(String, Vec<(String, &'s Value)>)>
+    where
+        'a: 's,
+    {
         let s = self.resolve(s);
         let mut vs = self.variants(s);
         if let [one] = vs.as_slice() {
@@ -205,7 +217,10 @@ impl Walker<'_> {
     }
 
     /// The item schema of an array of tables.
-    fn array_of_tables<'s>(&'s self, s: &'s Value) -> Option<&'s Value> {
+    fn array_of_tables<'s>(&self, s: &'s Value) -> Option<&'s Value>
+    where
+        'a: 's,
+    {
         let s = self.resolve(s);
         let items = s.get("items")?;
         self.as_table(items)
@@ -280,5 +295,59 @@ fn show(v: &Value) -> String {
             Ok(t) => format!("`{t}`"),
             Err(_) => format!("`{other}`"),
         },
+    }
+}
+
+/// The JSON schema of [`RawConfig`], made once.
+fn schema() -> &'static (Value, Map<String, Value>) {
+    static SCHEMA: std::sync::OnceLock<(Value, Map<String, Value>)> = std::sync::OnceLock::new();
+    SCHEMA.get_or_init(|| {
+        let schema = serde_json::to_value(schemars::schema_for!(RawConfig)).unwrap_or(Value::Null);
+        let defs = schema
+            .get("$defs")
+            .and_then(Value::as_object)
+            .cloned()
+            .unwrap_or_default();
+        (schema, defs)
+    })
+}
+
+/// Whether the variant `tag = value` of the tagged table at the dotted `path` (e.g. `body`,
+/// `train_targets.region`, `robot.body`) has a field `key`, read from the config types' schema;
+/// `true` where the schema does not say (a table that is no tagged one).
+pub(super) fn variant_has(path: &str, tag: &str, value: &str, key: &str) -> bool {
+    let (root, defs) = schema();
+    let walker = Walker {
+        defs,
+        seen: Default::default(),
+    };
+    // Down the path: a tagged table's segment is looked up in whichever variant has it.
+    let mut node = root;
+    for segment in path.split('.') {
+        let table = |n: &'static Value| -> Vec<&'static Value> {
+            let n = walker.resolve(n);
+            let mut out: Vec<&Value> = walker.variants(n);
+            if let [one] = out.as_slice() {
+                if one.get("properties").is_none() {
+                    out = walker.variants(one);
+                }
+            }
+            if n.get("properties").is_some() {
+                out.push(n);
+            }
+            out
+        };
+        let next = table(node).into_iter().find_map(|t| t.get("properties")?.get(segment));
+        match next {
+            Some(n) => node = n,
+            None => return true,
+        }
+    }
+    match walker.tagged(node) {
+        Some((t, variants)) if t == tag => variants
+            .iter()
+            .find(|(v, _)| v == value)
+            .is_none_or(|(_, v)| v.get("properties").is_some_and(|p| p.get(key).is_some())),
+        _ => true,
     }
 }

@@ -336,3 +336,43 @@ fn renamed_presets_read_as_their_new_name_with_a_note() {
     }
     assert_eq!(pairs, 6);
 }
+
+#[test]
+fn a_variants_fields_are_read_from_the_schema() {
+    use super::reference::variant_has;
+    for (path, tag, value, key, has) in [
+        ("body", "kind", "urdf", "noise_sigma", true),
+        ("body", "kind", "urdf", "joints", false),
+        ("body", "kind", "baxter_left", "path", false),
+        ("robot.body", "kind", "planar", "joints", true),
+        ("train_targets.region", "shape", "ball", "r_min", true),
+        ("train_targets.region", "shape", "box", "r_min", false),
+        ("goal_targets", "kind", "grid", "spacing", true),
+        ("goal_targets", "kind", "list", "spacing", false),
+        ("selector", "kind", "competence", "p_random", true),
+        ("selector", "kind", "random", "window", false),
+        ("oarbf", "kind", "goalbabble", "beta_x", false),
+        ("oarbf", "kind", "paper", "margin", true),
+    ] {
+        assert_eq!(
+            variant_has(path, tag, value, key),
+            has,
+            "{path}.{tag} = {value:?}: {key}"
+        );
+    }
+    // A goal set that changes kind keeps only what the new kind has (and says so).
+    let p = parse_file(
+        Some(("[goal_targets]\nkind = \"grid\"\nspacing = 0.1\n", "f.toml")),
+        Some("explauto50"),
+        &[],
+    )
+    .unwrap();
+    // The base's random goals had a region and `count`: the grid keeps the region, not the count.
+    let note = p
+        .notes
+        .iter()
+        .find(|n| n.contains("goal_targets.kind changes"))
+        .expect("a note");
+    assert!(note.contains("region") && !note.contains("count"), "{note}");
+    assert!(matches!(p.raw.goal_targets, Some(RawTargets::Grid { .. })));
+}
