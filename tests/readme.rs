@@ -280,3 +280,41 @@ fn the_results_are_the_tables_tools_results_writes() {
     }
     assert!(doc[at..].contains("<!-- definitions -->"), "the definitions last");
 }
+
+/// Every figure of the README's headline table is one of the tables `tools/results` writes
+/// (docs/results.md) or the recorded benches (docs/speed.md); the Baxter `run` row has its own
+/// test above.
+#[test]
+fn the_readme_headline_figures_are_in_the_generated_tables() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let readme = std::fs::read_to_string(root.join("README.md")).unwrap();
+    let tables = std::fs::read_to_string(root.join("docs/results.md")).unwrap()
+        + &std::fs::read_to_string(root.join("docs/speed.md")).unwrap();
+    let head = readme.find("## Headline figures").expect("the headline table");
+    let mut rows = 0;
+    for line in readme[head..]
+        .lines()
+        .skip_while(|l| !l.starts_with("| experiment"))
+        .skip(2)
+    {
+        if !line.starts_with('|') {
+            break;
+        }
+        if line.starts_with("| Baxter (`run --preset baxter-paper --reps 20`)") {
+            continue;
+        }
+        let ours = line.split('|').nth(2).unwrap();
+        let mut number = String::new();
+        for c in ours.chars().chain(std::iter::once(' ')) {
+            if c.is_ascii_digit() || (c == '.' && !number.is_empty()) {
+                number.push(c);
+            } else if !number.is_empty() {
+                let n = number.trim_end_matches('.');
+                assert!(tables.contains(n), "the README's {n} ({line}) is in no generated table");
+                number.clear();
+            }
+        }
+        rows += 1;
+    }
+    assert!(rows >= 10, "{rows} headline rows");
+}
