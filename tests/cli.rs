@@ -1,6 +1,6 @@
 //! The real `goalbabble` binary, run in temporary folders.
 
-mod common;
+use crate::common;
 use common::{fails, ok, read};
 
 #[test]

@@ -7,7 +7,7 @@
 #[allow(dead_code)]
 mod pull_loop;
 
-mod common;
+use crate::common;
 
 use std::sync::Arc;
 

@@ -4,7 +4,7 @@
 
 use std::path::Path;
 
-mod common;
+use crate::common;
 use common::{fails, goalbabble, ok, read};
 
 fn quick(p: &Path, out: &str, extra: &[&str]) -> String {

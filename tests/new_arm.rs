@@ -4,7 +4,7 @@
 
 use std::path::Path;
 
-mod common;
+use crate::common;
 use common::{fails, ok, read};
 
 /// Copies the URDF `tests/urdf/NAME` into `dir`.

@@ -3,7 +3,7 @@
 
 use std::path::Path;
 
-mod common;
+use crate::common;
 use common::{goalbabble, ok};
 
 /// Width and height from a PNG's IHDR chunk, after checking the signature.

@@ -6,7 +6,7 @@
 
 use std::path::Path;
 
-mod common;
+use crate::common;
 use common::goalbabble;
 
 /// The command lines of the README's `sh` blocks (comments after `#` removed).

@@ -6,7 +6,7 @@
 
 use std::path::{Path, PathBuf};
 
-mod common;
+use crate::common;
 use common::{fails, ok, read};
 
 const ARM6: &str = "tests/urdf/arm6.urdf";

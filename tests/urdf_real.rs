@@ -5,7 +5,7 @@
 
 use std::path::Path;
 
-mod common;
+use crate::common;
 use common::{ok, read};
 
 const REAL: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/urdf/real");
