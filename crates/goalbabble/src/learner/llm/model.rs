@@ -1,0 +1,109 @@
+//! The LLM as plain data ([`LlmModel`]), for `model.json` and checkpoints.
+
+use serde::{Deserialize, Serialize};
+
+use super::{check_vec, Llm, LlmError, LlmParams};
+use crate::learner::grid::Grid;
+
+impl Llm {
+    /// The model as plain data, for saving.
+    pub fn to_model(&self) -> LlmModel {
+        let (m, n) = (self.m, self.n);
+        let k = self.prototypes();
+        let maps = (0..k)
+            .map(|p| {
+                let w = self.map(p);
+                // Row-major in the file: W[r][c].
+                (0..m).flat_map(|r| (0..n).map(move |c| w[c * m + r])).collect()
+            })
+            .collect();
+        LlmModel {
+            format: LlmModel::FORMAT.into(),
+            version: LlmModel::VERSION,
+            n,
+            m,
+            params: self.params,
+            centers: self.centers.chunks_exact(n).map(<[f64]>::to_vec).collect(),
+            offsets: self.offsets.chunks_exact(m).map(<[f64]>::to_vec).collect(),
+            maps,
+        }
+    }
+
+    /// Rebuilds an LLM from saved data, checking every size and value.
+    pub fn from_model(model: &LlmModel) -> Result<Self, LlmError> {
+        if model.format != LlmModel::FORMAT {
+            return Err(LlmError::Format(format!(
+                "format is {:?}, expected {:?}",
+                model.format,
+                LlmModel::FORMAT
+            )));
+        }
+        if model.version != LlmModel::VERSION {
+            return Err(LlmError::Format(format!(
+                "version {} is not supported (this build reads version {})",
+                model.version,
+                LlmModel::VERSION
+            )));
+        }
+        let (m, n) = (model.m, model.n);
+        if model.centers.is_empty()
+            || model.centers.len() != model.offsets.len()
+            || model.centers.len() != model.maps.len()
+        {
+            return Err(LlmError::Format(format!(
+                "{} centres, {} offsets and {} maps: expected the same number, at least one",
+                model.centers.len(),
+                model.offsets.len(),
+                model.maps.len()
+            )));
+        }
+        let mut llm = Self::new(model.params, &model.centers[0], &model.offsets[0])?;
+        if llm.n != n || llm.m != m {
+            return Err(LlmError::Format(format!(
+                "declared n = {n}, m = {m}, but the first prototype has n = {}, m = {}",
+                llm.n, llm.m
+            )));
+        }
+        llm.centers.clear();
+        llm.offsets.clear();
+        llm.maps.clear();
+        llm.grid = Grid::new(n, model.params.query_radius());
+        for ((c, o), w) in model.centers.iter().zip(&model.offsets).zip(&model.maps) {
+            check_vec("model centre", c, n)?;
+            check_vec("model offset", o, m)?;
+            check_vec("model map", w, m * n)?;
+            let col: Vec<f64> = (0..n).flat_map(|c| (0..m).map(move |r| w[r * n + c])).collect();
+            llm.push(c, o, &col);
+        }
+        Ok(llm)
+    }
+}
+
+/// An [`Llm`] as saved in `model.json`: `maps[k]` is `W_k` row-major (`m` rows of `n`).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct LlmModel {
+    /// Always `"goalbabble-llm"`.
+    pub format: String,
+    /// Format version.
+    pub version: u32,
+    /// Task dimensions.
+    pub n: usize,
+    /// Joints.
+    pub m: usize,
+    /// Hyperparameters.
+    pub params: LlmParams,
+    /// Centres `c_k`.
+    pub centers: Vec<Vec<f64>>,
+    /// Offsets `o_k`.
+    pub offsets: Vec<Vec<f64>>,
+    /// Maps `W_k`, row-major.
+    pub maps: Vec<Vec<f64>>,
+}
+
+impl LlmModel {
+    /// The `format` tag.
+    pub const FORMAT: &'static str = "goalbabble-llm";
+    /// The version this build writes and reads.
+    pub const VERSION: u32 = 1;
+}

@@ -1,0 +1,207 @@
+//! Tests of the LLM: fitting, insertion, the Jacobian, the gradient step, model files, bad input.
+
+use super::*;
+use rand::Rng as _;
+
+fn params(eta: f64, r: f64) -> LlmParams {
+    LlmParams {
+        eta,
+        radius: r,
+        width: r,
+        cutoff: 4.0,
+        ..LlmParams::default()
+    }
+}
+
+fn rng() -> crate::rng::Rng {
+    crate::rng::stream(42, 0, crate::rng::Stream::Targets)
+}
+
+#[test]
+fn starts_at_the_home_posture() {
+    let llm = Llm::new(params(0.5, 0.1), &[0.2, 0.3], &[1.0, -1.0, 0.5]).unwrap();
+    assert_eq!(llm.prototypes(), 1);
+    for x in [[0.2, 0.3], [5.0, -3.0], [0.0, 0.0]] {
+        assert_eq!(llm.query(&x).unwrap(), vec![1.0, -1.0, 0.5]);
+    }
+}
+
+#[test]
+fn fits_a_linear_map() {
+    // q = A x + b with A 3×2: every local model can represent it exactly, so the error must
+    // shrink towards zero (slowly: overlapping kernels make the problem ill-conditioned).
+    let f = |x: &[f64]| vec![0.5 * x[0] - 0.2 * x[1] + 0.1, 1.5 * x[1] - 0.3, -x[0] + 0.7 * x[1]];
+    let mut llm = Llm::new(params(0.5, 0.25), &[0.0, 0.0], &f(&[0.0, 0.0])).unwrap();
+    let mut r = rng();
+    let rmse_after = |llm: &mut Llm, samples: usize, r: &mut crate::rng::Rng| {
+        for _ in 0..samples {
+            let x = [r.random_range(-1.0..1.0), r.random_range(-1.0..1.0)];
+            llm.learn(&x, &f(&x), 1.0, true).unwrap();
+        }
+        let mut se = 0.0;
+        for _ in 0..400 {
+            let x = [r.random_range(-0.9..0.9), r.random_range(-0.9..0.9)];
+            let g = llm.query(&x).unwrap();
+            se += g.iter().zip(f(&x)).map(|(a, b)| (a - b).powi(2)).sum::<f64>();
+        }
+        (se / 400.0).sqrt()
+    };
+    let early = rmse_after(&mut llm, 5_000, &mut r);
+    let late = rmse_after(&mut llm, 45_000, &mut r);
+    // The outputs span about ±2; g ≡ q_home would be off by ~1.
+    assert!(late < 1e-2, "rmse {late}");
+    assert!(late < 0.5 * early, "rmse {early} → {late}");
+    assert!(llm.prototypes() > 10);
+}
+
+#[test]
+fn fits_a_smooth_nonlinear_map() {
+    let f = |x: &[f64]| vec![(2.0 * x[0]).sin() * x[1], (x[0] * x[0] + x[1]).cos()];
+    let mut llm = Llm::new(params(0.7, 0.15), &[0.0, 0.0], &f(&[0.0, 0.0])).unwrap();
+    let mut r = rng();
+    for _ in 0..60_000 {
+        let x = [r.random_range(-1.0..1.0), r.random_range(-1.0..1.0)];
+        llm.learn(&x, &f(&x), 1.0, true).unwrap();
+    }
+    let mut se = 0.0;
+    let k = 400;
+    for _ in 0..k {
+        let x = [r.random_range(-0.9..0.9), r.random_range(-0.9..0.9)];
+        let g = llm.query(&x).unwrap();
+        se += g.iter().zip(f(&x)).map(|(a, b)| (a - b).powi(2)).sum::<f64>();
+    }
+    let rmse = (se / k as f64).sqrt();
+    // The output range is about ±1; a constant fit would be off by ~0.6.
+    assert!(rmse < 0.02, "rmse {rmse}");
+}
+
+/// A model with a few random prototypes and maps, for the exactness tests.
+fn random_llm() -> Llm {
+    let mut llm = Llm::new(params(0.3, 0.2), &[0.0, 0.0], &[0.1, 0.2, 0.3]).unwrap();
+    let mut r = rng();
+    for _ in 0..3000 {
+        let x: [f64; 2] = [r.random_range(-1.0..1.0), r.random_range(-1.0..1.0)];
+        let q = [
+            x[0].sin() + r.random_range(-0.1..0.1),
+            x[1] * x[0],
+            r.random_range(-1.0..1.0),
+        ];
+        llm.learn(&x, &q, r.random_range(0.0..1.0), true).unwrap();
+    }
+    llm
+}
+
+#[test]
+fn inserting_a_prototype_leaves_g_unchanged_there() {
+    let mut llm = random_llm();
+    let mut r = rng();
+    let mut checked = 0;
+    for _ in 0..50 {
+        let x = [r.random_range(-1.5..1.5), r.random_range(-1.5..1.5)];
+        let before = llm.query(&x).unwrap();
+        let k = llm.prototypes();
+        // Weight 0: growth only, no gradient step.
+        if llm.learn(&x, &[0.0; 3], 0.0, true).unwrap() {
+            assert_eq!(llm.prototypes(), k + 1);
+            let after = llm.query(&x).unwrap();
+            for (a, b) in before.iter().zip(&after) {
+                assert!((a - b).abs() < 1e-9, "{before:?} vs {after:?}");
+            }
+            checked += 1;
+        }
+    }
+    assert!(checked > 5, "only {checked} insertions exercised");
+}
+
+#[test]
+fn jacobian_matches_finite_differences() {
+    let llm = random_llm();
+    let mut r = rng();
+    let h = 1e-6;
+    for _ in 0..20 {
+        let x = [r.random_range(-0.8..0.8), r.random_range(-0.8..0.8)];
+        let jac = llm.jacobian(&x).unwrap();
+        for c in 0..2 {
+            let mut xp = x;
+            let mut xm = x;
+            xp[c] += h;
+            xm[c] -= h;
+            let (gp, gm) = (llm.query(&xp).unwrap(), llm.query(&xm).unwrap());
+            for row in 0..3 {
+                let fd = (gp[row] - gm[row]) / (2.0 * h);
+                let an = jac[c * 3 + row];
+                assert!(
+                    (fd - an).abs() < 1e-5 * (1.0 + an.abs()),
+                    "J[{row},{c}] fd {fd} vs {an}"
+                );
+            }
+        }
+    }
+}
+
+#[test]
+fn gradient_step_matches_the_formula() {
+    // Two prototypes far apart in width units: check o_k and W_k after one step by hand.
+    let p = LlmParams {
+        eta: 0.5,
+        radius: 1.0,
+        width: 1.0,
+        cutoff: 4.0,
+        ..LlmParams::default()
+    };
+    let mut llm = Llm::new(p, &[0.0], &[1.0]).unwrap();
+    // Second prototype at x = 2 (farther than r): o = g(2) = 1, W = J_g(2) = 0.
+    assert!(llm.learn(&[2.0], &[1.0], 0.0, true).unwrap());
+    let x = 0.5;
+    let b0 = (-(x * x) / 2.0f64).exp();
+    let b1 = (-((x - 2.0) * (x - 2.0)) / 2.0f64).exp();
+    let (p0, p1) = (b0 / (b0 + b1), b1 / (b0 + b1));
+    let w = 0.8;
+    llm.learn(&[x], &[3.0], w, false).unwrap();
+    let e = 3.0 - 1.0;
+    assert!((llm.offset(0)[0] - (1.0 + 0.5 * w * p0 * e)).abs() < 1e-12);
+    assert!((llm.offset(1)[0] - (1.0 + 0.5 * w * p1 * e)).abs() < 1e-12);
+    assert!((llm.map(0)[0] - 0.5 * w * p0 * e * x).abs() < 1e-12);
+    assert!((llm.map(1)[0] - 0.5 * w * p1 * e * (x - 2.0)).abs() < 1e-12);
+}
+
+#[test]
+fn model_round_trips_and_rejects_bad_files() {
+    let llm = random_llm();
+    let model = llm.to_model();
+    let json = serde_json::to_string(&model).unwrap();
+    let back = Llm::from_model(&serde_json::from_str(&json).unwrap()).unwrap();
+    for x in [[0.1, 0.2], [-0.7, 0.4]] {
+        assert_eq!(llm.query(&x).unwrap(), back.query(&x).unwrap());
+    }
+    let mut bad = model.clone();
+    bad.version = 99;
+    assert!(Llm::from_model(&bad).unwrap_err().to_string().contains("version 99"));
+    let mut bad = model.clone();
+    bad.maps[3].pop();
+    assert!(Llm::from_model(&bad)
+        .unwrap_err()
+        .to_string()
+        .contains("model map should have 6 values, but has 5"));
+}
+
+#[test]
+fn rejects_bad_input_without_changing_the_model() {
+    let mut llm = random_llm();
+    let before = llm.to_model();
+    assert!(llm.learn(&[f64::NAN, 0.0], &[0.0; 3], 1.0, true).is_err());
+    assert!(llm.learn(&[0.0], &[0.0; 3], 1.0, true).is_err());
+    assert!(llm.learn(&[0.0, 0.0], &[0.0; 3], f64::INFINITY, true).is_err());
+    assert_eq!(before, llm.to_model());
+    assert!(LlmParams {
+        eta: 0.1,
+        radius: -0.1,
+        width: 0.1,
+        cutoff: 4.0,
+        ..LlmParams::default()
+    }
+    .check()
+    .unwrap_err()
+    .to_string()
+    .contains("llm.radius should be finite and > 0, but is -0.1"));
+}
