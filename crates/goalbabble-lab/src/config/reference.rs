@@ -10,18 +10,13 @@ use super::RawConfig;
 /// The markdown table of every config field: its dotted path, the values it takes, its default
 /// and its description (the doc comment of its definition).
 pub fn reference() -> String {
-    let schema = serde_json::to_value(schemars::schema_for!(RawConfig)).unwrap_or(Value::Null);
-    let defs = schema
-        .get("$defs")
-        .and_then(Value::as_object)
-        .cloned()
-        .unwrap_or_default();
+    let (schema, defs) = self::schema();
     let walker = Walker {
-        defs: &defs,
+        defs,
         seen: Default::default(),
     };
     let mut rows = Vec::new();
-    walker.table(&schema, "", None, &mut rows);
+    walker.table(schema, "", None, &mut rows);
     let mut out = String::from("| field | value | default | meaning |\n|---|---|---|---|\n");
     for r in rows {
         out.push_str(&format!(
