@@ -129,13 +129,17 @@ def test_config_errors_are_the_clis():
 
 
 def test_refusals_are_counted_not_learned():
-    b, arm = trained(epochs=1, explore__max_consecutive_refusals=3)
+    b, arm = trained(epochs=1)
     n = b.samples
     b.next_command()
     b.refused("collision")
     b.next_command()
     b.failed("timeout")
     assert b.samples == n and b.refusals == 2
+    # The 100th refusal in a row stops the run.
+    for _ in range(97):
+        b.next_command()
+        b.refused("collision")
     b.next_command()
     with pytest.raises(gb.RobotError, match="collision ahead"):
         b.refused("collision ahead")

@@ -649,11 +649,7 @@ fn compose(c: &Compose) -> String {
     let _ = writeln!(w, "p_home = {}\nhome_steps = {}", e.p_home, e.home_steps);
     let _ = writeln!(w, "# A cap on w_eff = |Δx|/|Δq| (size per rad; inf: none).");
     let _ = writeln!(w, "w_eff_cap = {}", e.w_eff_cap);
-    let _ = writeln!(
-        w,
-        "max_consecutive_refusals = {}\nnoise_at_goal = {}",
-        e.max_consecutive_refusals, e.noise_at_goal
-    );
+    let _ = writeln!(w, "noise_at_goal = {}", e.noise_at_goal);
     let _ = writeln!(
         w,
         "# Noise-free probe trials measure each goal's competence; the noise shrinks with it."
@@ -686,12 +682,9 @@ fn compose(c: &Compose) -> String {
         );
         let _ = writeln!(
             w,
-            "# (docs/results.md, \"New arms from their URDF\"); for that, write kind = \"interest\" with window = 12,"
+            "# (docs/results.md, \"New arms from their URDF\"); for that, write kind = \"interest\" with"
         );
-        let _ = writeln!(
-            w,
-            "# lambda = 0.5, gamma = 0.5, min_trials = 1, rule = \"max\", include_home = true."
-        );
+        let _ = writeln!(w, "# lambda = 0.5, gamma = 0.5, rule = \"max\", include_home = true.");
         let _ = writeln!(w, "kind = \"random\"\n");
         let _ = writeln!(
             w,

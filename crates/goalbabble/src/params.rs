@@ -39,3 +39,19 @@ pub(crate) fn non_negative(name: &'static str, value: f64) -> Result<(), ParamEr
 pub(crate) fn unit(name: &'static str, value: f64) -> Result<(), ParamError> {
     require(name, value, (0.0..=1.0).contains(&value), "in [0, 1]")
 }
+
+/// A setting that is now a constant: a file may still write it, as long as it writes the
+/// constant's value (`Err` names the line to remove, for serde's `try_from`).
+pub fn retired<T: PartialEq + std::fmt::Display>(
+    name: &str,
+    value: Option<T>,
+    fixed: T,
+    reason: &str,
+) -> Result<(), String> {
+    match value {
+        Some(v) if v != fixed => Err(format!(
+            "{name} = {v} is no longer a setting: {reason} ({fixed}); remove the line"
+        )),
+        _ => Ok(()),
+    }
+}

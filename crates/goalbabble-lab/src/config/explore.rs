@@ -28,8 +28,11 @@ pub struct RawExplore {
     #[schemars(with = "f64")]
     #[serde(with = "goalbabble::nonfinite")]
     pub w_eff_cap: f64,
-    /// Refused commands in a row after which the run stops.
-    pub max_consecutive_refusals: usize,
+    /// No longer a setting (`ExploreParams::MAX_CONSECUTIVE_REFUSALS`): read only to accept
+    /// configs that write that value.
+    #[schemars(skip)]
+    #[serde(default, skip_serializing)]
+    pub max_consecutive_refusals: Option<usize>,
     /// Perturb the last step of a path (at the goal) too; `false` makes the trial's error the
     /// estimate's own error at the goal.
     pub noise_at_goal: bool,
@@ -83,7 +86,6 @@ impl RawExplore {
             } else {
                 None
             },
-            max_consecutive_refusals: e.max_consecutive_refusals,
             noise_at_goal: e.noise_at_goal,
             probe: e.probe,
             reference_error: e.reference_error,
@@ -94,6 +96,13 @@ impl RawExplore {
                     ExploreParams::NOISE_FLOOR
                 ));
         }
+        goalbabble::params::retired(
+            "explore.max_consecutive_refusals",
+            e.max_consecutive_refusals,
+            ExploreParams::MAX_CONSECUTIVE_REFUSALS,
+            "a run stops after this many refused commands in a row",
+        )
+        .map_err(ConfigError::Invalid)?;
         explore.check()?;
         let explore = explore.scaled(scale);
         check_nonneg("explore.plausible_distance", e.plausible_distance)?;

@@ -325,8 +325,11 @@ pub struct RawMemory {
     pub ridge: f64,
     /// Gaussian exploration noise on every joint of a goal command (rad).
     pub sigma: f64,
-    /// Edge of the neighbour search's grid cells (m; speed only).
-    pub cell: f64,
+    /// No longer a setting (`Memory::CELL`; the grid's cells change the speed, never an
+    /// answer): read and left unused.
+    #[schemars(skip)]
+    #[serde(skip_serializing)]
+    pub cell: Option<f64>,
 }
 
 impl Default for RawMemory {
@@ -338,7 +341,7 @@ impl Default for RawMemory {
             joint_width: p.joint_width,
             ridge: p.ridge,
             sigma: p.sigma,
-            cell: p.cell,
+            cell: None,
         }
     }
 }
@@ -599,7 +602,6 @@ impl RawConfig {
                 joint_width: mm.joint_width,
                 ridge: mm.ridge,
                 sigma: mm.sigma,
-                cell: mm.cell,
             };
             params.check()?;
             if !self.oarbf.is_none() || self.replay.enabled || self.guard.recover {

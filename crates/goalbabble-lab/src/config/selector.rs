@@ -2,7 +2,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use goalbabble::goal::{ChoiceRule, CompetenceParams, InterestParams, SelectorParams};
+use goalbabble::goal::{check_retired, ChoiceRule, CompetenceParams, InterestParams, SelectorParams};
 
 use super::{default_true, is_zero, ConfigError};
 
@@ -14,18 +14,12 @@ pub enum RawSelector {
     Random {},
     /// The paper's interest measure (Sec. II-A).
     Interest {
-        /// Sliding window `n` of trials per goal (even).
-        #[serde(default = "default_window")]
-        window: usize,
         /// `λ`: weight of RE against the forgetting factor.
         #[serde(default = "default_half")]
         lambda: f64,
         /// `γ`: weight of Prog against REg in the forgetting factor.
         #[serde(default = "default_half")]
         gamma: f64,
-        /// Random trials every goal gets before the interest decides.
-        #[serde(default = "default_min_trials")]
-        min_trials: usize,
         /// `"max"`: the most interesting goal; `"proportional"`: drawn in proportion to interest.
         #[serde(default = "default_rule")]
         rule: ChoiceRule,
@@ -37,32 +31,40 @@ pub enum RawSelector {
         /// Add `x_home` to the goals (the paper's scheme).
         #[serde(default = "default_true")]
         include_home: bool,
+        /// No longer a setting (`goalbabble::goal::WINDOW`): read only to accept configs that
+        /// write that value.
+        #[schemars(skip)]
+        #[serde(default, skip_serializing)]
+        window: Option<usize>,
+        /// No longer a setting (every goal is tried once first): read only to accept configs
+        /// that write 1.
+        #[schemars(skip)]
+        #[serde(default, skip_serializing)]
+        min_trials: Option<usize>,
     },
     /// Competence progress mixed with random choice (the paper's \[12\]).
     Competence {
-        /// Window `ζ` of competences per goal.
-        #[serde(default = "default_window")]
-        window: usize,
         /// Probability of a uniformly random goal.
         #[serde(default = "default_p_random")]
         p_random: f64,
-        /// Random trials every goal gets before the competence progress decides.
-        #[serde(default = "default_min_trials")]
-        min_trials: usize,
         /// Add `x_home` to the goals.
         #[serde(default)]
         include_home: bool,
+        /// No longer a setting (`goalbabble::goal::WINDOW`): read only to accept configs that
+        /// write that value.
+        #[schemars(skip)]
+        #[serde(default, skip_serializing)]
+        window: Option<usize>,
+        /// No longer a setting (every goal is tried once first): read only to accept configs
+        /// that write 1.
+        #[schemars(skip)]
+        #[serde(default, skip_serializing)]
+        min_trials: Option<usize>,
     },
 }
 
-fn default_window() -> usize {
-    12
-}
 fn default_half() -> f64 {
     0.5
-}
-fn default_min_trials() -> usize {
-    1
 }
 fn default_rule() -> ChoiceRule {
     ChoiceRule::Max
@@ -78,37 +80,34 @@ impl RawSelector {
         let (selector, home_goal) = match *self {
             RawSelector::Random {} => (SelectorParams::Random, false),
             RawSelector::Interest {
-                window,
                 lambda,
                 gamma,
-                min_trials,
                 rule,
                 p_random,
                 include_home,
-            } => (
-                SelectorParams::Interest(InterestParams {
-                    window,
-                    lambda,
-                    gamma,
-                    min_trials,
-                    rule,
-                    p_random,
-                }),
-                include_home,
-            ),
-            RawSelector::Competence {
                 window,
-                p_random,
                 min_trials,
+            } => {
+                check_retired(window, min_trials).map_err(ConfigError::Invalid)?;
+                (
+                    SelectorParams::Interest(InterestParams {
+                        lambda,
+                        gamma,
+                        rule,
+                        p_random,
+                    }),
+                    include_home,
+                )
+            }
+            RawSelector::Competence {
+                p_random,
                 include_home,
-            } => (
-                SelectorParams::Competence(CompetenceParams {
-                    window,
-                    p_random,
-                    min_trials,
-                }),
-                include_home,
-            ),
+                window,
+                min_trials,
+            } => {
+                check_retired(window, min_trials).map_err(ConfigError::Invalid)?;
+                (SelectorParams::Competence(CompetenceParams { p_random }), include_home)
+            }
         };
         selector.check()?;
         Ok((selector, home_goal))

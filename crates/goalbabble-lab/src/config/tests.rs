@@ -245,12 +245,41 @@ fn errors_name_the_field_the_value_and_the_expectation() {
     // Settings that became constants: their value is still read, another one is refused.
     assert!(err("[explore]\nnoise_floor = 0.5\n").contains("explore.noise_floor = 0.5 is no longer a setting"));
     assert!(err("[guard]\nfactor = 2.0\n").contains("guard.factor = 2 is no longer a setting"));
+    assert!(err("[explore]\nmax_consecutive_refusals = 3\n")
+        .contains("explore.max_consecutive_refusals = 3 is no longer a setting"));
+    let interest = "[selector]\nkind = \"interest\"\n";
+    assert!(err(&format!("{interest}window = 8\n")).contains("selector.window = 8 is no longer a setting"));
+    assert!(err(&format!("{interest}min_trials = 0\n")).contains("selector.min_trials = 0 is no longer a setting"));
+    assert!(err("[selector]\nkind = \"competence\"\nwindow = 4\n").contains("selector.window = 4"));
     assert!(load(
         None,
         Some("planar10"),
-        &["explore.noise_floor=0.2".into(), "guard.damping=0.8".into()]
+        &[
+            "explore.noise_floor=0.2".into(),
+            "guard.damping=0.8".into(),
+            "explore.max_consecutive_refusals=100".into(),
+        ]
     )
     .is_ok());
+    for kind in ["interest", "competence"] {
+        let cfg = format!("[selector]\nkind = \"{kind}\"\nwindow = 12\nmin_trials = 1\n");
+        assert!(
+            parse(Some(&cfg), None, &[])
+                .and_then(|r| r.check(Path::new(".")))
+                .is_ok(),
+            "{kind}"
+        );
+    }
+    // The memory's grid cell changes only the speed: any value a config holds is read, unused.
+    let explauto = |text: &str| {
+        let cfg = parse(Some(text), Some("explauto50"), &[])
+            .unwrap()
+            .check(Path::new("."))
+            .unwrap();
+        cfg.memory
+    };
+    assert!(explauto("").is_some());
+    assert_eq!(explauto("[memory]\nenabled = true\ncell = 0.3\n"), explauto(""));
     assert!(
         err("[replay]\nenabled = true\npasses = 0\n").contains("replay.passes should be between 1 and 1000, but is 0")
     );

@@ -569,7 +569,7 @@ impl GoalBabbler {
     /// Learns from what became of the command [`GoalBabbler::next_command`] gave. An observed
     /// position of the wrong size or with non-finite values is an error and changes nothing (the
     /// command stays pending); refusals are counted, not learned, and after
-    /// `max_consecutive_refusals` in a row give [`BabblerError::TooManyRefusals`].
+    /// [`crate::explore::ExploreParams::MAX_CONSECUTIVE_REFUSALS`] in a row give [`BabblerError::TooManyRefusals`].
     pub fn observe(&mut self, outcome: Outcome<'_>) -> Result<Observation, BabblerError> {
         let Some(p) = self.pending else {
             return Err(BabblerError::NoCommand);
@@ -742,7 +742,7 @@ impl GoalBabbler {
         // The trial still ends, scored from the last observed position.
         let trial = self.finish_trial(p);
         let count = self.progress.consecutive_refusals;
-        if count >= self.params.explore.max_consecutive_refusals {
+        if count >= crate::explore::ExploreParams::MAX_CONSECUTIVE_REFUSALS {
             self.progress.consecutive_refusals = 0;
             return Err(BabblerError::TooManyRefusals {
                 count,

@@ -77,22 +77,14 @@ fn builder() -> GoalBabblerBuilder {
             p_home: 0.2,
             home_steps: 3,
             w_eff_cap: None,
-            max_consecutive_refusals: 3,
             noise_at_goal: true,
             ..ExploreParams::default()
         })
 }
 
-/// The interest selector of the phase tests: window 4, λ = γ = 0.5, the `max` rule.
-fn interest4() -> SelectorParams {
-    SelectorParams::Interest(InterestParams {
-        window: 4,
-        lambda: 0.5,
-        gamma: 0.5,
-        min_trials: 1,
-        rule: crate::goal::ChoiceRule::Max,
-        p_random: 0.0,
-    })
+/// The interest selector of the phase tests: λ = γ = 0.5, the `max` rule.
+fn interest() -> SelectorParams {
+    SelectorParams::Interest(InterestParams::paper(0.5, 0.5))
 }
 
 fn body(every: u64) -> Refuser {
@@ -145,14 +137,14 @@ fn refusals_are_skipped_and_too_many_stop_cleanly() {
     assert_eq!(b.samples(), 300);
     // 399 commands: every 4th refused (99), 300 executed.
     assert_eq!(b.refused(), 99);
-    // A body that refuses everything: the step gives up after 3 and the model stays usable.
+    // A body that refuses everything: the step gives up after 100 and the model stays usable.
     body.every = 1;
     let before = b.llm().prototypes();
     let err = b.step(&mut body).unwrap_err();
     assert_eq!(
         err,
         BabblerError::TooManyRefusals {
-            count: 3,
+            count: ExploreParams::MAX_CONSECUTIVE_REFUSALS,
             reason: "self-collision".into()
         }
     );
@@ -353,7 +345,7 @@ fn a_saved_and_restored_babbler_continues_identically() {
     let arm = arm();
     let make = || {
         builder()
-            .selector(interest4())
+            .selector(interest())
             .home_as_goal(true)
             .replay(2)
             .samples_per_epoch(37)
@@ -458,7 +450,7 @@ fn a_phase_can_restart_the_goal_selector_with_the_llm() {
     let second = home(&arm, &[-0.3, -0.8]);
     let interest = |restart_selector: bool| {
         let mut b = builder()
-            .selector(interest4())
+            .selector(interest())
             .samples_per_epoch(50)
             .phase_with(Phase {
                 start_epoch: 2,
@@ -509,19 +501,7 @@ fn the_builder_checks_every_parameter() {
         e(builder().samples_per_epoch(0)),
         "schedule.samples_per_epoch should be between 1 and 1000000000, but is 0"
     );
-    let mut ip = InterestParams {
-        window: 3,
-        lambda: 0.5,
-        gamma: 0.5,
-        min_trials: 1,
-        rule: crate::goal::ChoiceRule::Max,
-        p_random: 0.0,
-    };
-    assert_eq!(
-        e(builder().selector(SelectorParams::Interest(ip))),
-        "selector.window should be even and between 2 and 10000, but is 3"
-    );
-    ip.window = 4;
+    let mut ip = InterestParams::paper(0.5, 0.5);
     ip.lambda = 2.0;
     assert_eq!(
         e(builder().selector(SelectorParams::Interest(ip))),

@@ -14,7 +14,7 @@ pub use path::PathLength;
 
 /// Exploration parameters (plain data; [`ExploreParams::check`] validates them).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
+#[serde(try_from = "ExploreFile")]
 pub struct ExploreParams {
     /// `σ`: standard deviation of every entry of `A_t`, `b_t` (rad per m, rad).
     pub sigma: f64,
@@ -29,9 +29,6 @@ pub struct ExploreParams {
     /// Cap on `w_eff` (`None`: no cap).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub w_eff_cap: Option<f64>,
-    /// Consecutive refused or failed commands after which the babbler reports
-    /// [`crate::BabblerError::TooManyRefusals`].
-    pub max_consecutive_refusals: usize,
     /// Whether the last step of a path (the goal itself) is perturbed too. Without noise there,
     /// the trial's error `‖x⁺ − g_i‖` is the inverse estimate's own error at the goal, which the
     /// goal selectors learn from; the step is still executed, learned and counted.
@@ -52,6 +49,50 @@ fn is_zero(v: &f64) -> bool {
     *v == 0.0
 }
 
+/// [`ExploreParams`] as files may hold it: `max_consecutive_refusals` was a setting.
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct ExploreFile {
+    sigma: f64,
+    sigma_delta: f64,
+    path: PathLength,
+    p_home: f64,
+    home_steps: usize,
+    #[serde(default)]
+    w_eff_cap: Option<f64>,
+    #[serde(default)]
+    max_consecutive_refusals: Option<usize>,
+    noise_at_goal: bool,
+    #[serde(default)]
+    probe: f64,
+    #[serde(default)]
+    reference_error: f64,
+}
+
+impl TryFrom<ExploreFile> for ExploreParams {
+    type Error = String;
+
+    fn try_from(f: ExploreFile) -> Result<Self, String> {
+        crate::params::retired(
+            "explore.max_consecutive_refusals",
+            f.max_consecutive_refusals,
+            ExploreParams::MAX_CONSECUTIVE_REFUSALS,
+            "a run stops after this many refused commands in a row",
+        )?;
+        Ok(Self {
+            sigma: f.sigma,
+            sigma_delta: f.sigma_delta,
+            path: f.path,
+            p_home: f.p_home,
+            home_steps: f.home_steps,
+            w_eff_cap: f.w_eff_cap,
+            noise_at_goal: f.noise_at_goal,
+            probe: f.probe,
+            reference_error: f.reference_error,
+        })
+    }
+}
+
 impl Default for ExploreParams {
     /// docs/design.md §10's calibration on the paper's 10R arm (a ~1 m arm): `σ = 0.1`,
     /// `σ_Δ = 0.06`, paths of 10 steps, home returns after 10 % of the trials (10 steps), no
@@ -64,7 +105,6 @@ impl Default for ExploreParams {
             p_home: 0.1,
             home_steps: 10,
             w_eff_cap: None,
-            max_consecutive_refusals: 100,
             noise_at_goal: true,
             probe: 0.0,
             reference_error: 0.0,
@@ -77,6 +117,11 @@ impl ExploreParams {
     /// where the estimate is good, so that exploration never stops (one value in every preset and
     /// `init`'s configs).
     pub const NOISE_FLOOR: f64 = 0.2;
+
+    /// Refused or failed commands in a row after which the babbler stops with
+    /// [`crate::BabblerError::TooManyRefusals`]: a robot that refuses this many in a row is not
+    /// going to be learned from (one value in every preset and `init`'s configs).
+    pub const MAX_CONSECUTIVE_REFUSALS: usize = 100;
 
     /// goalbabble's defaults (those of the preset `planar10`, docs/design.md §12): `σ = 0.1` (rad
     /// per unit of size), `σ_Δ = 0.2`, one-step trials, home returns after 10 % of the trials (5
@@ -123,12 +168,26 @@ impl ExploreParams {
             positive("explore.w_eff_cap", cap)?;
         }
         unit("explore.probe", self.probe)?;
-        non_negative("explore.reference_error", self.reference_error)?;
-        require(
-            "explore.max_consecutive_refusals",
-            self.max_consecutive_refusals as f64,
-            self.max_consecutive_refusals >= 1,
-            ">= 1",
-        )
+        non_negative("explore.reference_error", self.reference_error)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn files_that_write_the_retired_refusal_limit_are_read_with_its_value_only() {
+        let json = serde_json::to_string(&ExploreParams::recommended()).unwrap();
+        assert!(!json.contains("max_consecutive_refusals"), "{json}");
+        let with = |n: usize| json.replacen('{', &format!("{{\"max_consecutive_refusals\": {n}, "), 1);
+        let back: ExploreParams = serde_json::from_str(&with(100)).unwrap();
+        assert_eq!(back, ExploreParams::recommended());
+        let e = serde_json::from_str::<ExploreParams>(&with(3)).unwrap_err().to_string();
+        assert!(
+            e.contains("explore.max_consecutive_refusals = 3 is no longer a setting"),
+            "{e}"
+        );
+        assert!(serde_json::from_str::<ExploreParams>(&json.replacen('{', "{\"typo\": 1, ", 1)).is_err());
     }
 }

@@ -1,9 +1,9 @@
 //! Competence-progress goal selection (the paper's \[12\], after Baranes & Oudeyer's SAGG-RIAC,
 //! adapted to a finite goal set; docs/design.md §5): the competence of a trial is `c = −‖x⁺ − g_i‖`; the
-//! interest of a goal is `|mean(newer half) − mean(older half)|` of its last `ζ` competences, so it
+//! interest of a goal is `|mean(newer half) − mean(older half)|` of its last `ζ` ([`WINDOW`]) competences, so it
 //! rewards progress in either direction. With probability `p_random` the next goal is uniform at
 //! random, else drawn in proportion to the interests (uniform when all are zero). Like the interest
-//! selector it first gives every goal `min_trials` random trials; never the same goal twice running.
+//! selector it first tries every goal once, at random; never the same goal twice running.
 
 use std::collections::VecDeque;
 
@@ -11,24 +11,40 @@ use rand::Rng as _;
 
 use super::interest::draw_proportional;
 use super::GoalSelector;
+use super::WINDOW;
 use crate::params::{unit, ParamError};
 use crate::rng::Rng;
 
 /// Parameters of competence-progress selection ([`CompetenceParams::check`] validates them).
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(try_from = "CompetenceFile")]
 pub struct CompetenceParams {
-    /// Window `ζ` of competences per goal (≥ 2).
-    pub window: usize,
     /// Probability of a uniformly random goal.
     pub p_random: f64,
-    /// Trials every goal gets (at random) before the interest decides.
-    pub min_trials: usize,
+}
+
+/// [`CompetenceParams`] as files may hold it: `window` and `min_trials` were settings.
+#[derive(serde::Deserialize)]
+struct CompetenceFile {
+    #[serde(default)]
+    window: Option<usize>,
+    p_random: f64,
+    #[serde(default)]
+    min_trials: Option<usize>,
+}
+
+impl TryFrom<CompetenceFile> for CompetenceParams {
+    type Error = String;
+
+    fn try_from(f: CompetenceFile) -> Result<Self, String> {
+        super::check_retired(f.window, f.min_trials)?;
+        Ok(Self { p_random: f.p_random })
+    }
 }
 
 impl CompetenceParams {
-    /// Checks the window (even, 2 to 10 000) and `p_random` in [0, 1].
+    /// Checks `p_random` in [0, 1].
     pub fn check(&self) -> Result<(), ParamError> {
-        super::check_window(self.window)?;
         unit("selector.p_random", self.p_random)
     }
 }
@@ -64,7 +80,7 @@ impl CompetenceSelector {
         assert!(count > 0, "a goal selector needs at least one goal");
         Self {
             params,
-            windows: vec![VecDeque::with_capacity(params.window + 1); count],
+            windows: vec![VecDeque::with_capacity(WINDOW + 1); count],
             trials: vec![0; count],
             previous: None,
             buf: Vec::new(),
@@ -85,7 +101,7 @@ impl CompetenceSelector {
             && self
                 .windows
                 .iter()
-                .all(|w| w.len() <= self.params.window && w.iter().all(|c| c.is_finite()))
+                .all(|w| w.len() <= WINDOW && w.iter().all(|c| c.is_finite()))
     }
 
     /// The interest (competence progress) of every goal.
@@ -109,11 +125,7 @@ impl GoalSelector for CompetenceSelector {
         let count = self.windows.len();
         let prev = self.previous;
         let allowed: Vec<usize> = (0..count).filter(|&i| count == 1 || Some(i) != prev).collect();
-        let filling: Vec<usize> = allowed
-            .iter()
-            .copied()
-            .filter(|&i| self.trials[i] < self.params.min_trials as u64)
-            .collect();
+        let filling: Vec<usize> = allowed.iter().copied().filter(|&i| self.trials[i] == 0).collect();
         let choice = if !filling.is_empty() {
             filling[rng.random_range(0..filling.len())]
         } else if rng.random::<f64>() < self.params.p_random {
@@ -129,7 +141,7 @@ impl GoalSelector for CompetenceSelector {
     fn record(&mut self, goal: usize, error: f64) {
         let w = &mut self.windows[goal];
         w.push_back(-error);
-        while w.len() > self.params.window {
+        while w.len() > WINDOW {
             w.pop_front();
         }
         self.trials[goal] += 1;
@@ -162,14 +174,7 @@ mod tests {
 
     #[test]
     fn selection_follows_progress() {
-        let mut s = CompetenceSelector::new(
-            3,
-            CompetenceParams {
-                window: 4,
-                p_random: 0.0,
-                min_trials: 0,
-            },
-        );
+        let mut s = CompetenceSelector::new(3, CompetenceParams { p_random: 0.0 });
         // Goal 0 improves, goals 1 and 2 are stuck.
         for e in [0.4, 0.3, 0.2, 0.1] {
             s.record(0, e);
@@ -187,14 +192,7 @@ mod tests {
         // Goal 0 whenever it is allowed (never twice running): about every second trial.
         assert!(counts[0] >= 45, "{counts:?}");
         // With p_random = 1 the choice is uniform.
-        let mut u = CompetenceSelector::new(
-            3,
-            CompetenceParams {
-                window: 4,
-                p_random: 1.0,
-                min_trials: 0,
-            },
-        );
+        let mut u = CompetenceSelector::new(3, CompetenceParams { p_random: 1.0 });
         let mut c = [0; 3];
         for _ in 0..3000 {
             c[u.select(&mut rng)] += 1;

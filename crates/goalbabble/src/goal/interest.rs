@@ -9,7 +9,7 @@
 //! - `FF = γ·Prog + (1−γ)·REg` (eq. 4), `interest = λ·RE + (1−λ)·FF` (eq. 5).
 //!
 //! Every normalisation with a zero range gives 0. A goal never tried has interest 1 (everything is
-//! interesting at first). Selection: while some goal has fewer than `min_trials` trials, a random
+//! interesting at first). Selection: while some goal is untried, a random
 //! one of those (not the previous goal); then the goal of highest interest other than the previous
 //! one (ties broken at random) — or, with probability `p_random`, a uniformly random goal other
 //! than the previous one.
@@ -18,21 +18,18 @@ use std::collections::VecDeque;
 
 use rand::Rng as _;
 
-use super::GoalSelector;
+use super::{GoalSelector, WINDOW};
 use crate::params::{unit, ParamError};
 use crate::rng::Rng;
 
 /// Parameters of the interest measure ([`InterestParams::check`] validates them).
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(try_from = "InterestFile")]
 pub struct InterestParams {
-    /// Sliding-window length `n` (even, ≥ 2).
-    pub window: usize,
     /// `λ`: weight of RE against FF.
     pub lambda: f64,
     /// `γ`: weight of Prog against REg inside FF.
     pub gamma: f64,
-    /// Trials every goal gets (at random) before the interest decides.
-    pub min_trials: usize,
     /// How the interest picks the next goal.
     pub rule: ChoiceRule,
     /// Probability of a uniformly random goal instead of the interest's choice (0: the paper's
@@ -45,10 +42,47 @@ fn is_zero(v: &f64) -> bool {
     *v == 0.0
 }
 
+/// [`InterestParams`] as files may hold it: `window` and `min_trials` were settings.
+#[derive(serde::Deserialize)]
+struct InterestFile {
+    #[serde(default)]
+    window: Option<usize>,
+    lambda: f64,
+    gamma: f64,
+    #[serde(default)]
+    min_trials: Option<usize>,
+    rule: ChoiceRule,
+    #[serde(default)]
+    p_random: f64,
+}
+
+impl TryFrom<InterestFile> for InterestParams {
+    type Error = String;
+
+    fn try_from(f: InterestFile) -> Result<Self, String> {
+        super::check_retired(f.window, f.min_trials)?;
+        Ok(Self {
+            lambda: f.lambda,
+            gamma: f.gamma,
+            rule: f.rule,
+            p_random: f.p_random,
+        })
+    }
+}
+
 impl InterestParams {
-    /// Checks the window (even, 2 to 10 000) and `λ`, `γ`, `p_random` in [0, 1].
+    /// The paper's interest with weights `λ` and `γ`: the `max` rule, no random goals.
+    pub fn paper(lambda: f64, gamma: f64) -> Self {
+        Self {
+            lambda,
+            gamma,
+            rule: ChoiceRule::Max,
+            p_random: 0.0,
+        }
+    }
+
+    /// Checks `λ`, `γ`, `p_random` in [0, 1].
     pub fn check(&self) -> Result<(), ParamError> {
-        super::check_window(self.window)?;
         unit("selector.lambda", self.lambda)?;
         unit("selector.gamma", self.gamma)?;
         unit("selector.p_random", self.p_random)
@@ -163,7 +197,7 @@ impl InterestSelector {
         assert!(count > 0, "a goal selector needs at least one goal");
         let stats = GoalStats {
             latest: None,
-            window: VecDeque::with_capacity(params.window + 1),
+            window: VecDeque::with_capacity(WINDOW + 1),
             trials: 0,
             hist_min: f64::INFINITY,
             hist_max: 0.0,
@@ -187,7 +221,7 @@ impl InterestSelector {
         !self.goals.is_empty()
             && self.previous.is_none_or(|p| p < self.goals.len())
             && self.goals.iter().all(|g| {
-                g.window.len() <= self.params.window
+                g.window.len() <= WINDOW
                     && g.window.iter().chain(&g.latest).all(|e| e.is_finite())
                     && !g.hist_min.is_nan()
                     && g.hist_max.is_finite()
@@ -250,7 +284,7 @@ impl GoalSelector for InterestSelector {
         let prev = self.previous;
         let allowed = |i: usize| count == 1 || Some(i) != prev;
         let filling: Vec<usize> = (0..count)
-            .filter(|&i| allowed(i) && self.goals[i].trials < self.params.min_trials as u64)
+            .filter(|&i| allowed(i) && self.goals[i].trials == 0)
             .collect();
         let choice = if !filling.is_empty() {
             pick(&filling, rng)
@@ -276,11 +310,10 @@ impl GoalSelector for InterestSelector {
     }
 
     fn record(&mut self, goal: usize, error: f64) {
-        let n = self.params.window;
         let g = &mut self.goals[goal];
         g.latest = Some(error);
         g.window.push_back(error);
-        while g.window.len() > n {
+        while g.window.len() > WINDOW {
             g.window.pop_front();
         }
         g.trials += 1;
@@ -303,14 +336,7 @@ mod tests {
     use crate::rng::{stream, Stream};
 
     fn params(lambda: f64, gamma: f64) -> InterestParams {
-        InterestParams {
-            window: 4,
-            lambda,
-            gamma,
-            min_trials: 0,
-            rule: ChoiceRule::Max,
-            p_random: 0.0,
-        }
+        InterestParams::paper(lambda, gamma)
     }
 
     #[test]
@@ -361,12 +387,14 @@ mod tests {
     #[test]
     fn the_window_slides() {
         let mut s = InterestSelector::new(2, params(0.0, 1.0));
-        for e in [10.0, 10.0, 10.0, 10.0, 1.0, 1.0, 2.0, 2.0] {
-            s.record(0, e);
+        let errors = [[10.0; 8], [1.0; 8], [2.0; 8]];
+        for e in errors.iter().flatten().skip(2) {
+            s.record(0, *e);
         }
         s.record(1, 5.0);
         s.record(1, 5.0);
-        // Goal 0's window is [1, 1, 2, 2]: raw Prog (4 − 2)/4 = ½; goal 1: 0. Normalised 1 and 0.
+        // Goal 0's window of 12 is [1 × 6, 2 × 6]: raw Prog (12 − 6)/12 = ½; goal 1: 0.
+        // Normalised 1 and 0.
         let c = s.components();
         assert_eq!(c[0].unwrap().1, 1.0);
         assert_eq!(c[1].unwrap().1, 0.0);
@@ -376,22 +404,12 @@ mod tests {
 
     #[test]
     fn selection_fills_windows_then_follows_interest_and_never_repeats() {
-        let mut s = InterestSelector::new(
-            4,
-            InterestParams {
-                window: 2,
-                lambda: 1.0,
-                gamma: 0.5,
-                min_trials: 2,
-                rule: ChoiceRule::Max,
-                p_random: 0.0,
-            },
-        );
+        let mut s = InterestSelector::new(4, InterestParams::paper(1.0, 0.5));
         let mut rng = stream(3, 0, Stream::Goals);
         let mut prev = None;
-        // Filling: random goals until each has 2 trials (a goal whose turn would repeat waits).
+        // Filling: random goals until each has been tried once.
         let mut steps = 0;
-        while s.trials().iter().any(|&t| t < 2) {
+        while s.trials().contains(&0) {
             let g = s.select(&mut rng);
             assert_ne!(Some(g), prev);
             prev = Some(g);
@@ -413,12 +431,8 @@ mod tests {
             let mut s = InterestSelector::new(
                 4,
                 InterestParams {
-                    window: 2,
-                    lambda: 1.0,
-                    gamma: 0.5,
-                    min_trials: 1,
-                    rule: ChoiceRule::Max,
                     p_random,
+                    ..InterestParams::paper(1.0, 0.5)
                 },
             );
             let mut rng = stream(4, 0, Stream::Goals);
@@ -443,12 +457,8 @@ mod tests {
             assert!((share - 1.0 / 6.0).abs() < 0.03, "goal {g}: {share} ({mixed:?})");
         }
         let bad = InterestParams {
-            window: 2,
-            lambda: 0.5,
-            gamma: 0.5,
-            min_trials: 1,
-            rule: ChoiceRule::Max,
             p_random: 1.5,
+            ..InterestParams::paper(0.5, 0.5)
         };
         assert!(bad.check().is_err());
     }

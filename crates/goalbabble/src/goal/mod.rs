@@ -53,13 +53,25 @@ impl SelectorParams {
     }
 }
 
-/// Checks a sliding window's length: even, 2 to 10 000.
-pub(crate) fn check_window(window: usize) -> Result<(), ParamError> {
-    crate::params::require(
+/// Length of every goal's sliding window of trials: `n` of the interest's `Prog` (eq. 2) and `ζ`
+/// of competence progress. One value in every preset and `init`'s configs; the paper does not
+/// give its `n`.
+pub const WINDOW: usize = 12;
+
+/// `selector.window` and `selector.min_trials` as files may still write them: with the values
+/// the selectors use ([`WINDOW`]; every goal tried once before its interest counts).
+pub fn check_retired(window: Option<usize>, min_trials: Option<usize>) -> Result<(), String> {
+    crate::params::retired(
         "selector.window",
-        window as f64,
-        (2..=10_000).contains(&window) && window.is_multiple_of(2),
-        "even and between 2 and 10000",
+        window,
+        WINDOW,
+        "every goal's window holds its last trials",
+    )?;
+    crate::params::retired(
+        "selector.min_trials",
+        min_trials,
+        1,
+        "every goal is tried once, at random, before the selector decides",
     )
 }
 
@@ -207,5 +219,25 @@ mod tests {
         let mut one = RandomSelector::new(1);
         assert_eq!(one.select(&mut rng), 0);
         assert_eq!(one.select(&mut rng), 0);
+    }
+
+    #[test]
+    fn files_that_write_the_retired_window_and_min_trials_are_read_with_their_values_only() {
+        let read = |json: &str| serde_json::from_str::<SelectorParams>(json).map_err(|e| e.to_string());
+        let interest = r#"{"kind": "interest", "lambda": 0.5, "gamma": 0.5, "rule": "max""#;
+        let want = SelectorParams::Interest(InterestParams::paper(0.5, 0.5));
+        assert_eq!(read(&format!("{interest}}}")).unwrap(), want);
+        assert_eq!(
+            read(&format!("{interest}, \"window\": 12, \"min_trials\": 1}}")).unwrap(),
+            want
+        );
+        let e = read(&format!("{interest}, \"window\": 4}}")).unwrap_err();
+        assert!(e.contains("selector.window = 4 is no longer a setting"), "{e}");
+        let e = read(r#"{"kind": "competence", "p_random": 0.3, "window": 12, "min_trials": 2}"#).unwrap_err();
+        assert!(e.contains("selector.min_trials = 2 is no longer a setting"), "{e}");
+        assert_eq!(
+            read(r#"{"kind": "competence", "p_random": 0.3, "window": 12, "min_trials": 1}"#).unwrap(),
+            SelectorParams::Competence(CompetenceParams { p_random: 0.3 })
+        );
     }
 }

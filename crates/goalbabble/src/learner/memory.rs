@@ -55,7 +55,7 @@ pub enum MemoryError {
 
 /// The memory's hyperparameters (plain data; [`MemoryParams::check`] validates them).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
+#[serde(try_from = "MemoryFile")]
 pub struct MemoryParams {
     /// Neighbours `k` of a query (1: the nearest sample's posture, explauto's nearest neighbour).
     pub neighbours: usize,
@@ -69,26 +69,49 @@ pub struct MemoryParams {
     /// Standard deviation (rad) of the Gaussian exploration noise added to every joint of a goal
     /// command (explauto's motor noise; 0: none).
     pub sigma: f64,
-    /// Edge (m) of the neighbour search's grid cells: changes the speed, never the answer.
-    pub cell: f64,
+}
+
+/// [`MemoryParams`] as files may hold it: `cell`, the grid's edge, was a setting. It changes the
+/// speed, never an answer, so any value a file holds is read and left unused.
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct MemoryFile {
+    neighbours: usize,
+    joint_width: f64,
+    ridge: f64,
+    sigma: f64,
+    #[serde(default, rename = "cell")]
+    _cell: Option<f64>,
+}
+
+impl TryFrom<MemoryFile> for MemoryParams {
+    type Error = String;
+
+    fn try_from(f: MemoryFile) -> Result<Self, String> {
+        Ok(Self {
+            neighbours: f.neighbours,
+            joint_width: f.joint_width,
+            ridge: f.ridge,
+            sigma: f.sigma,
+        })
+    }
 }
 
 impl Default for MemoryParams {
     /// docs/design.md §15's choice (tuned on explauto's arm, seeds 2–5): `k = 30`, `ρ = 0.4` rad,
-    /// `λ = 0.02` m, `σ = 0.05` rad (explauto's 10 % of a ±π/12 range), 0.05 m cells.
+    /// `λ = 0.02` m, `σ = 0.05` rad (explauto's 10 % of a ±π/12 range).
     fn default() -> Self {
         Self {
             neighbours: 30,
             joint_width: 0.4,
             ridge: 0.02,
             sigma: 0.05,
-            cell: 0.05,
         }
     }
 }
 
 impl MemoryParams {
-    /// Checks every parameter: `k ≥ 1`, `ρ`, `λ`, cell finite and > 0, `σ` finite and ≥ 0.
+    /// Checks every parameter: `k ≥ 1`, `ρ`, `λ` finite and > 0, `σ` finite and ≥ 0.
     pub fn check(&self) -> Result<(), MemoryError> {
         if self.neighbours == 0 {
             return Err(MemoryError::Param {
@@ -97,11 +120,7 @@ impl MemoryParams {
                 expected: "at least 1",
             });
         }
-        for (name, value) in [
-            ("joint_width", self.joint_width),
-            ("ridge", self.ridge),
-            ("cell", self.cell),
-        ] {
+        for (name, value) in [("joint_width", self.joint_width), ("ridge", self.ridge)] {
             if !(value.is_finite() && value > 0.0) {
                 return Err(MemoryError::Param {
                     name,
@@ -161,9 +180,25 @@ fn check_vec(what: &'static str, v: &[f64], len: usize) -> Result<(), MemoryErro
 }
 
 impl Memory {
+    /// Edge (m) of the neighbour search's grid cells. It changes the speed of a query, never its
+    /// answer (a query visits rings of cells until the `k` nearest are certain).
+    pub const CELL: f64 = 0.05;
+
     /// The start: one sample, the home `(x_home, q_home)`, so that `g ≡ q_home`.
     pub fn new(params: MemoryParams, x_home: &[f64], q_home: &[f64]) -> Result<Self, MemoryError> {
+        Self::with_cell(params, Self::CELL, x_home, q_home)
+    }
+
+    /// [`Memory::new`] with grid cells of edge `cell` (finite and > 0).
+    fn with_cell(params: MemoryParams, cell: f64, x_home: &[f64], q_home: &[f64]) -> Result<Self, MemoryError> {
         params.check()?;
+        if !(cell.is_finite() && cell > 0.0) {
+            return Err(MemoryError::Param {
+                name: "cell",
+                value: cell,
+                expected: "finite and > 0",
+            });
+        }
         let (n, m) = (x_home.len(), q_home.len());
         if n == 0 || m == 0 {
             return Err(MemoryError::Dimension {
@@ -178,7 +213,7 @@ impl Memory {
             params,
             xs: Vec::new(),
             qs: Vec::new(),
-            grid: Grid::new(n, params.cell),
+            grid: Grid::new(n, cell),
         };
         memory.learn(x_home, q_home)?;
         Ok(memory)
@@ -503,10 +538,13 @@ mod tests {
     fn the_grid_search_finds_the_exact_nearest_samples() {
         let params = MemoryParams {
             neighbours: 7,
-            cell: 0.03,
             ..MemoryParams::default()
         };
-        let mem = filled(params, &lattice(0.25, -1.0, 1.0));
+        let points = lattice(0.25, -1.0, 1.0);
+        let mut mem = Memory::with_cell(params, 0.03, &fk(&points[0]), &points[0]).unwrap();
+        for q in &points[1..] {
+            mem.learn(&fk(q), q).unwrap();
+        }
         let mut s = MemoryScratch::default();
         for x in [[0.5, 0.2], [-0.3, 0.6], [0.0, 0.0], [0.89, 0.0], [3.0, -2.0]] {
             mem.nearest(&x, &mut s);
@@ -535,8 +573,8 @@ mod tests {
             // Coordinates on a 0.05 lattice: many exact ties between distances.
             let points: Vec<Vec<f64>> = raw.chunks_exact(n).map(|c| c.iter().map(|&v| v as f64 * 0.05).collect()).collect();
             proptest::prop_assume!(!points.is_empty());
-            let params = MemoryParams { neighbours: k, cell, ..MemoryParams::default() };
-            let mut mem = Memory::new(params, &points[0], &[0.0]).unwrap();
+            let params = MemoryParams { neighbours: k, ..MemoryParams::default() };
+            let mut mem = Memory::with_cell(params, cell, &points[0], &[0.0]).unwrap();
             for p in &points[1..] {
                 mem.learn(p, &[0.0]).unwrap();
             }
@@ -693,10 +731,6 @@ mod tests {
             },
             MemoryParams {
                 sigma: -1.0,
-                ..MemoryParams::default()
-            },
-            MemoryParams {
-                cell: f64::NAN,
                 ..MemoryParams::default()
             },
         ] {
