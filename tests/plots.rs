@@ -74,9 +74,8 @@ fn a_run_draws_its_figures_and_page() {
         &p.join("one"),
         &[
             ("rmse", (1200, 750)),
-            ("rmse_log", (1200, 750)),
             ("growth", (1200, 750)),
-            ("targets", (560, 580)),
+            ("targets", (710, 580)),
             ("interest", (1200, 750)),
             ("interest_goals", (760, 640)),
             ("arm", (640, 640)),
@@ -84,15 +83,15 @@ fn a_run_draws_its_figures_and_page() {
     );
     // Drawn again from the files alone: the same set.
     let out = ok(p, &["plot", "one"]);
-    assert!(out.contains("7 figures"), "{out}");
+    assert!(out.contains("6 figures"), "{out}");
     // A single run: no spread claimed; the summary in readable rows with units.
     let html = std::fs::read_to_string(p.join("one/index.html")).unwrap();
     assert!(!html.contains("mean ± std") && !html.contains("repetitions"), "{html}");
     assert!(html.contains("<tr><td>test RMSE [mm]</td><td>"), "{html}");
     let arm = std::fs::read_to_string(p.join("one/arm.svg")).unwrap();
     assert!(
-        arm.contains("its training target") && arm.contains("learned posture"),
-        "a legend for the marks"
+        arm.contains("the posture&apos;s training target") && arm.contains("posture for ("),
+        "a legend for the marks, a colour per posture"
     );
 }
 
@@ -119,11 +118,10 @@ fn associative_baxter_runs_draw_projections_and_both_solutions() {
         &p.join("agb"),
         &[
             ("rmse", (1200, 750)),
-            ("targets", (1500, 480)),
+            ("targets", (1650, 480)),
             ("interest", (1200, 750)),
             ("interest_goals", (1500, 520)),
             ("postures", (1200, 750)),
-            ("rmse_log", (1200, 750)),
             ("growth", (1200, 750)),
         ],
     );
@@ -153,9 +151,8 @@ fn a_table_draws_one_line_per_method_and_no_plots_draws_none() {
         &t,
         &[
             ("rmse", (1200, 750)),
-            ("rmse_log", (1200, 750)),
             ("growth", (1200, 750)),
-            ("targets", (1120, 580)),
+            ("targets", (1270, 580)),
             ("arm_random", (640, 640)),
             ("interest_competence", (1200, 750)),
             ("interest_goals_competence", (760, 640)),
@@ -165,11 +162,11 @@ fn a_table_draws_one_line_per_method_and_no_plots_draws_none() {
     // The summary reads like the paper's table: readable headers with units, the paper beside us.
     let html = std::fs::read_to_string(t.join("index.html")).unwrap();
     assert!(
-        html.contains("<th>goal selection</th><th>reps</th><th>validation RMSE [mm]</th><th>paper [mm]</th><th>test RMSE [mm]</th><th>paper [mm]</th>"),
+        html.contains("<th>goal selection</th><th>reps</th><th>samples</th><th>validation RMSE [mm]</th><th>paper [mm]</th><th>test RMSE [mm]</th><th>paper [mm]</th>"),
         "{html}"
     );
     assert!(
-        html.contains("<tr><td>Original GB (random selection)</td><td>2</td>"),
+        html.contains("<tr><td>Original GB (random selection)</td><td>2</td><td>1000</td>"),
         "{html}"
     );
     assert!(
@@ -184,9 +181,20 @@ fn a_table_draws_one_line_per_method_and_no_plots_draws_none() {
         "a legend entry per method"
     );
     assert!(
-        svg.contains("validation RMSE [mm]") && svg.contains("executed samples"),
+        svg.contains("validation RMSE [mm], log axis") && svg.contains("executed samples"),
         "axes with units"
     );
+    // Each target coloured by its error, with the scale beside; a cut budget is said.
+    let targets = std::fs::read_to_string(t.join("targets.svg")).unwrap();
+    assert!(
+        targets.contains("error [mm]") && targets.contains("training target (colour: its error)"),
+        "the targets' errors and their scale"
+    );
+    assert!(
+        html.contains("A cut budget: these rows ran 1000 samples each"),
+        "{html}"
+    );
+    assert!(html.contains("<th>samples</th>"), "{html}");
     ok(
         p,
         &["run", "--set", "schedule.epochs=3", "--out", "bare", "-q", "--no-plots"],
@@ -195,4 +203,28 @@ fn a_table_draws_one_line_per_method_and_no_plots_draws_none() {
     let err = goalbabble(p, &["plot", "nowhere"]);
     assert!(!err.status.success());
     assert!(String::from_utf8_lossy(&err.stderr).contains("holds no results"));
+}
+
+#[test]
+fn a_planar_urdf_arm_is_drawn_in_its_plane() {
+    let tmp = tempfile::tempdir().unwrap();
+    let p = tmp.path();
+    let urdf = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/urdf/wall3.urdf");
+    std::fs::copy(&urdf, p.join("wall3.urdf")).unwrap();
+    ok(p, &["init", "--robot", "urdf:wall3.urdf#tool", "-q"]);
+    ok(
+        p,
+        &["run", "wall3.toml", "--set", "schedule.epochs=10", "--out", "w", "-q"],
+    );
+    let w = p.join("w");
+    assert_eq!(png_size(&w.join("arm.png")), (640, 640));
+    let svg = std::fs::read_to_string(w.join("arm.svg")).unwrap();
+    // The wall arm moves in the root frame's x–z plane: those are its axes.
+    assert!(
+        svg.contains("x [m]") && svg.contains("z [m]") && svg.contains("posture for ("),
+        "{svg:.300}"
+    );
+    // Drawn again from the files alone, from the folder the config named the URDF from.
+    let out = ok(p, &["plot", "w"]);
+    assert!(out.contains("4 figures"), "{out}");
 }

@@ -4,6 +4,8 @@
 
 #[path = "../agb.rs"]
 mod agb;
+#[path = "../browser.rs"]
+mod browser;
 #[path = "../checkpoint.rs"]
 mod checkpoint;
 #[path = "../cli.rs"]

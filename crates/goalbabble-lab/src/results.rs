@@ -82,6 +82,7 @@ pub fn summary(prepared: &Prepared, seed: u64, rep: u64, res: &RunResult, wall_s
         recoveries: res.babbler.recoveries(),
         oarbf: res.oarbf.as_ref().map(oarbf_figures),
         robot: res.robot.as_ref().map(|r| Box::new(RobotFigures::of(r, res.samples))),
+        base_dir: Some(cfg.base_dir.clone()),
         config: cfg.raw.clone(),
     }
 }

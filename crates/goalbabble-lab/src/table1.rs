@@ -213,6 +213,7 @@ pub fn row(method: &Method, reps: &[Rep]) -> Table1Row {
         paper_val_rmse_mm: method.paper.val_mm,
         paper_test_rmse_mm: method.paper.test_mm,
         paper_std_mm: method.paper.std_mm,
+        samples: reps.iter().map(|r| r.summary.samples).max(),
     }
 }
 
@@ -229,9 +230,10 @@ pub fn csv(rows: &[Table1Row]) -> String {
 
 /// Column headers of the table as people read it (`table1.md`, `index.html`): units in brackets,
 /// each of our RMSE figures followed by the paper's.
-pub const DISPLAY_HEADER: [&str; 14] = [
+pub const DISPLAY_HEADER: [&str; 15] = [
     "goal selection",
     "reps",
+    "samples",
     "validation RMSE [mm]",
     "paper [mm]",
     "test RMSE [mm]",
@@ -253,6 +255,7 @@ pub fn display_row(r: &Table1Row) -> Vec<String> {
     vec![
         r.label.clone(),
         r.reps.to_string(),
+        r.samples.map_or_else(|| "–".into(), |n| n.to_string()),
         mm(r.val_rmse_mm),
         paper(r.paper_val_rmse_mm),
         mm(r.test_rmse_mm),
@@ -269,12 +272,31 @@ pub fn display_row(r: &Table1Row) -> Vec<String> {
     ]
 }
 
-/// The sentence under the table: what the figures are.
-pub fn display_note(targets: (usize, usize)) -> String {
-    format!(
-        "{} training and {} test targets; RMSE of the final epoch, mean over repetitions; the paper's figures from its Table I; definitions in docs/results.md (\"How the figures are computed\").",
+/// The samples behind each of the paper's Table I figures: 500 epochs of 100 (Sec. IV-A).
+pub const PAPER_SAMPLES: u64 = 50_000;
+
+/// The sentences under the table: what the figures are, and, when some row ran fewer samples than
+/// the paper's figures had (`table1 --epochs`), that the two are not comparable.
+pub fn display_note(targets: (usize, usize), rows: &[Table1Row]) -> String {
+    let mut note = format!(
+        "{} training and {} test targets; RMSE of the final epoch, mean over repetitions; the paper's figures from its Table I, after {PAPER_SAMPLES} samples each; definitions in docs/results.md (\"How the figures are computed\").",
         targets.0, targets.1
-    )
+    );
+    let ran: Vec<u64> = rows.iter().filter_map(|r| r.samples).collect();
+    let (fewest, most) = (ran.iter().min(), ran.iter().max());
+    if let (Some(&lo), Some(&hi)) = (fewest, most) {
+        if lo < PAPER_SAMPLES {
+            let budget = if lo == hi {
+                format!("{lo} samples each")
+            } else {
+                format!("{lo} to {hi} samples")
+            };
+            note.push_str(&format!(
+                " A cut budget: these rows ran {budget}, not the paper's {PAPER_SAMPLES}, so their figures do not compare with the paper's."
+            ));
+        }
+    }
+    note
 }
 
 /// `table1.md`: [`DISPLAY_HEADER`] and [`display_row`] as a Markdown table, then [`display_note`].
@@ -287,7 +309,7 @@ pub fn markdown(rows: &[Table1Row], targets: (usize, usize)) -> String {
         s.push_str(&line(&display_row(r)));
     }
     s.push('\n');
-    s.push_str(&display_note(targets));
+    s.push_str(&display_note(targets, rows));
     s.push('\n');
     s
 }
@@ -335,6 +357,7 @@ mod tests {
                 repetition: 0,
                 wall_s: wall,
                 samples: 200,
+                base_dir: None,
                 refused: 0,
                 trials: 20,
                 prototypes: 10,
@@ -406,14 +429,24 @@ mod tests {
         assert!(c.contains("\nrandom,Original GB (random selection),2,"), "{c}");
         let back = crate::files::table::parse(&c, "t.csv").unwrap();
         assert_eq!(back[0], r);
-        let md = markdown(&[r], (120, 100));
+        let md = markdown(std::slice::from_ref(&r), (120, 100));
         assert!(
-            md.contains("| 2 | 5.0 | 7.4 | 4.0 | 3.6 | 1.4 | 5 | 5.0 | 2 | 3.0 / 0.0 | – | – | 3.0 |"),
+            md.contains("| 2 | 200 | 5.0 | 7.4 | 4.0 | 3.6 | 1.4 | 5 | 5.0 | 2 | 3.0 / 0.0 | – | – | 3.0 |"),
             "{md}"
         );
         assert!(
-            md.starts_with("| goal selection | reps | validation RMSE [mm] | paper [mm] |"),
+            md.starts_with("| goal selection | reps | samples | validation RMSE [mm] | paper [mm] |"),
             "{md}"
         );
+        // 200 samples against the paper's 50 000: the note says the two do not compare.
+        assert!(
+            md.contains("A cut budget: these rows ran 200 samples each, not the paper's 50000"),
+            "{md}"
+        );
+        let full = Table1Row {
+            samples: Some(PAPER_SAMPLES),
+            ..r
+        };
+        assert!(!markdown(&[full], (120, 100)).contains("cut budget"));
     }
 }

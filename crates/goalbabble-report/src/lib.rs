@@ -12,6 +12,7 @@ pub mod html;
 
 use std::path::{Path, PathBuf};
 
+use goalbabble::body::chain::SerialChain;
 use goalbabble_lab::config::PerJoint;
 use goalbabble_lab::config::RawBody;
 use goalbabble_lab::files::epochs::{self, EpochRow};
@@ -61,6 +62,9 @@ pub struct RunFiles {
     pub body: Option<RawBody>,
     /// The home postures of the phases (the config's `q_home` first).
     pub homes: Vec<Vec<f64>>,
+    /// A URDF arm's chain and the two root-frame coordinates of its plane, when its task space
+    /// is planar and its file is found: the arm figure draws it.
+    pub planar_chain: Option<(SerialChain, [usize; 2])>,
 }
 
 impl RunFiles {
@@ -119,6 +123,16 @@ fn read_run(dir: &Path) -> Result<RunFiles, ReportError> {
     if !config.phase.is_empty() {
         homes = config.phase.iter().map(|p| per_joint(&p.q_home, m)).collect();
     }
+    let base_dir = match &summary {
+        SummaryFile::Run(s) => s.base_dir.clone(),
+        SummaryFile::Repetitions(_) => None,
+    };
+    let planar_chain = base_dir
+        .and_then(|b| config.body.urdf_chain(&b))
+        .and_then(|(c, kept)| match kept[..] {
+            [a, b] if n == 2 => Some((c, [a, b])),
+            _ => None,
+        });
     let ipath = dir.join("interest.csv");
     let interest = if ipath.exists() {
         Some(interest::parse(&read_text(&ipath)?, &ipath.display().to_string())?)
@@ -139,6 +153,7 @@ fn read_run(dir: &Path) -> Result<RunFiles, ReportError> {
         queries,
         body: Some(config.body.clone()),
         homes,
+        planar_chain,
     })
 }
 
@@ -207,7 +222,7 @@ pub fn load(dir: &Path) -> Result<Report, ReportError> {
             title: "Table I".into(),
             series: all,
             table: cells,
-            note: targets.map(table1::display_note),
+            note: targets.map(|t| table1::display_note(t, &rows)),
         });
     }
     if !dir.join("summary.json").exists() || !dir.join("epochs.csv").exists() {

@@ -149,24 +149,39 @@ impl RawBody {
     /// calibration ([`crate::calibrate`]); `None` for other bodies or an unreadable file.
     pub fn chain(&self, base_dir: &Path) -> Option<goalbabble::body::chain::SerialChain> {
         match self {
-            RawBody::Urdf {
-                path,
-                end_link,
-                tool,
-                axes: None,
-                ..
-            } => {
-                let full = if path.is_absolute() {
-                    path.clone()
-                } else {
-                    base_dir.join(path)
-                };
-                let text = std::fs::read_to_string(&full).ok()?;
-                goalbabble::body::urdf::chain_from_urdf(&text, &full.display().to_string(), end_link, *tool).ok()
-            }
+            RawBody::Urdf { axes: None, .. } => self.urdf_chain(base_dir).map(|(c, _)| c),
             RawBody::BaxterLeft { .. } => Some(goalbabble::body::chain::baxter_left()),
             _ => None,
         }
+    }
+
+    /// A URDF body's serial chain and the indices of the root-frame coordinates its task space
+    /// keeps (all three without `axes`), for a drawing of the arm; `None` for other bodies or an
+    /// unreadable file.
+    pub fn urdf_chain(&self, base_dir: &Path) -> Option<(goalbabble::body::chain::SerialChain, Vec<usize>)> {
+        let RawBody::Urdf {
+            path,
+            end_link,
+            tool,
+            axes,
+            ..
+        } = self
+        else {
+            return None;
+        };
+        let full = if path.is_absolute() {
+            path.clone()
+        } else {
+            base_dir.join(path)
+        };
+        let text = std::fs::read_to_string(&full).ok()?;
+        let chain =
+            goalbabble::body::urdf::chain_from_urdf(&text, &full.display().to_string(), end_link, *tool).ok()?;
+        let kept = match axes {
+            Some(a) => a.iter().map(|t| t.index()).collect(),
+            None => vec![0, 1, 2],
+        };
+        Some((chain, kept))
     }
 
     /// Checks the description and builds the model; `base_dir` resolves a relative URDF path.

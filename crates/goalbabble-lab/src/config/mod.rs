@@ -401,6 +401,8 @@ pub enum BranchRule {
 /// reads is here; [`Config::raw`] is kept only to write it into the result files.
 #[derive(Debug, Clone)]
 pub struct Config {
+    /// The folder the config's relative file names (a URDF, a CSV of targets) resolve from.
+    pub base_dir: std::path::PathBuf,
     /// The config as written (after merging): the manifest in `summary.json` and the checkpoint.
     pub raw: RawConfig,
     /// Run name (the default output folder).
@@ -667,6 +669,7 @@ impl RawConfig {
             _ => BranchRule::PhaseSolutions,
         };
         Ok(Config {
+            base_dir: std::path::absolute(base_dir).unwrap_or_else(|_| base_dir.to_path_buf()),
             name: self.name.clone(),
             seed: self.seed,
             target_seed: self.target_seed,

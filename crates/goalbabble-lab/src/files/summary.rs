@@ -112,6 +112,10 @@ pub struct RunSummary {
     /// other figure of this file is computed on the model.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub robot: Option<Box<super::robot::RobotFigures>>,
+    /// The folder the config's relative file names resolve from (the figures read a URDF arm
+    /// from it); absent in files from before it was kept.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub base_dir: Option<std::path::PathBuf>,
     /// The whole config.
     pub config: RawConfig,
 }

@@ -44,10 +44,14 @@ pub struct Table1Row {
     pub paper_test_rmse_mm: f64,
     /// The paper's RMSE std (mm).
     pub paper_std_mm: f64,
+    /// Executed samples of a repetition (the most of any; absent in files from before it was
+    /// kept).
+    #[serde(default)]
+    pub samples: Option<u64>,
 }
 
 impl CsvRow for Table1Row {
-    const HEADER: &'static str = "method,label,reps,val_rmse_mm,test_rmse_mm,std_mm,median_mm,std_epochs_mm,converge_epoch,missed_targets,missed_test,prototypes,consistency,neurons,wall_s,paper_val_rmse_mm,paper_test_rmse_mm,paper_std_mm";
+    const HEADER: &'static str = "method,label,reps,val_rmse_mm,test_rmse_mm,std_mm,median_mm,std_epochs_mm,converge_epoch,missed_targets,missed_test,prototypes,consistency,neurons,wall_s,paper_val_rmse_mm,paper_test_rmse_mm,paper_std_mm,samples";
     fn fields(&self) -> Vec<String> {
         let f = |v: f64| v.to_string();
         vec![
@@ -69,6 +73,7 @@ impl CsvRow for Table1Row {
             f(self.paper_val_rmse_mm),
             f(self.paper_test_rmse_mm),
             f(self.paper_std_mm),
+            self.samples.map_or_else(String::new, |n| n.to_string()),
         ]
     }
 }
@@ -143,6 +148,7 @@ mod tests {
             paper_val_rmse_mm: 7.4,
             paper_test_rmse_mm: 3.6,
             paper_std_mm: 5.0,
+            samples: Some(2000),
         };
         assert_eq!(super::super::serde_header(&row), Table1Row::HEADER);
         let text = write(std::slice::from_ref(&row));
@@ -150,6 +156,9 @@ mod tests {
             text.contains("\"Original GB, random\""),
             "a label with a comma is quoted"
         );
-        assert_eq!(parse(&text, "t.csv").unwrap(), vec![row]);
+        assert_eq!(parse(&text, "t.csv").unwrap(), vec![row.clone()]);
+        // A file from before the samples column reads without it.
+        let old = text.replace(",samples\n", "\n").replace(",2000\n", "\n");
+        assert_eq!(parse(&old, "t.csv").unwrap(), vec![Table1Row { samples: None, ..row }]);
     }
 }

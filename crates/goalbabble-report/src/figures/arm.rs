@@ -24,6 +24,27 @@ pub(super) fn planar_points(body: &RawBody, q: &[f64]) -> Option<Vec<(f64, f64)>
     Some(pts)
 }
 
+/// `v` rounded to two decimals (a target's coordinates in a legend).
+fn round2(v: f64) -> f64 {
+    (v * 100.0).round() / 100.0
+}
+
+/// The points of the arm in posture `q` in its task plane: a planar arm's joints, or a planar
+/// URDF arm's root, joint origins and hand projected onto its two task coordinates.
+pub(super) fn arm_points(run: &RunFiles, q: &[f64]) -> Option<Vec<(f64, f64)>> {
+    if let Some(body @ RawBody::Planar { .. }) = &run.body {
+        return planar_points(body, q);
+    }
+    let (chain, [a, b]) = run.planar_chain.as_ref()?;
+    Some(chain.joint_positions(q)?.iter().map(|p| (p[*a], p[*b])).collect())
+}
+
+/// Whether the arm figure can draw this run's arm: a planar arm, or a planar URDF arm whose file
+/// was found.
+pub(super) fn drawable(run: &RunFiles) -> bool {
+    matches!(run.body, Some(RawBody::Planar { .. })) || run.planar_chain.is_some()
+}
+
 /// Up to `k` indices spread evenly over `0..len`.
 pub(super) fn spread(len: usize, k: usize) -> Vec<usize> {
     if len == 0 {
@@ -38,7 +59,11 @@ type Posture = (usize, Vec<f64>);
 
 pub(super) fn arm<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, s: &Series, run: &RunFiles) -> Res {
     root.fill(&WHITE).map_err(e)?;
-    let Some(body) = &run.body else { return Ok(()) };
+    if !drawable(run) {
+        return Ok(());
+    }
+    let axes = run.axes();
+    let (xd, yd) = (format!("{} [m]", axes[0]), format!("{} [m]", axes[1]));
     // Postures per panel: with an OARBF, one panel per start (the same targets); else the LLM's.
     let picks = spread(run.train.len(), 6);
     let mut panels: Vec<(String, Vec<Posture>)> = Vec::new();
@@ -74,7 +99,7 @@ pub(super) fn arm<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, s: &Series,
     let mut ys = Vec::new();
     for (_, qs) in &panels {
         for (i, q) in qs {
-            for p in planar_points(body, q).unwrap_or_default() {
+            for p in arm_points(run, q).unwrap_or_default() {
                 xs.push(p.0);
                 ys.push(p.1);
             }
@@ -82,37 +107,47 @@ pub(super) fn arm<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, s: &Series,
             ys.push(run.train[*i].target[1]);
         }
     }
+    let (x0, x1) = finite_range(xs.iter().copied());
+    let (y0, y1) = finite_range(ys.iter().copied());
+    let span = (x1 - x0).max(y1 - y0);
     let areas = root.split_evenly((1, panels.len().max(1)));
     for (k, (area, (title, qs))) in areas.iter().zip(&panels).enumerate() {
         let title = format!("{}: {title}", s.label);
         let frame = xs.iter().copied().zip(ys.iter().copied());
-        let mut chart = square_chart(area, &title, frame, ("x [m]", "y [m]"))?;
-        let c = colour(k);
-        for (j, (i, q)) in qs.iter().enumerate() {
-            if let Some(pts) = planar_points(body, q) {
-                let line = chart
+        let mut chart = square_chart(area, &title, frame, (&xd, &yd))?;
+        // Each target and its posture in a colour of their own, the same in every panel.
+        for (i, q) in qs {
+            let c = colour(picks.iter().position(|p| p == i).unwrap_or(0));
+            let t = &run.train[*i].target;
+            if let Some(pts) = arm_points(run, q) {
+                chart
                     .draw_series(LineSeries::new(pts.clone(), c.stroke_width(3)))
-                    .map_err(e)?;
-                if j == 0 {
-                    line.label("learned posture (links and joints)")
-                        .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 28, y)], c.stroke_width(3)));
-                }
+                    .map_err(e)?
+                    .label(format!("posture for ({}, {})", tick(round2(t[0])), tick(round2(t[1]))))
+                    .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 28, y)], c.stroke_width(3)));
                 chart
                     .draw_series(pts.iter().map(|p| Circle::new(*p, 3, c.filled())))
                     .map_err(e)?;
             }
-            let t = &run.train[*i].target;
-            let cross = chart
-                .draw_series(std::iter::once(Cross::new((t[0], t[1]), 7, BLACK.stroke_width(2))))
+            chart
+                .draw_series(std::iter::once(Cross::new((t[0], t[1]), 8, c.stroke_width(3))))
                 .map_err(e)?;
-            if j == 0 {
-                cross
-                    .label("its training target")
-                    .legend(|(x, y)| Cross::new((x + 14, y), 7, BLACK.stroke_width(2)));
-            }
         }
-        if !qs.is_empty() {
-            legend(&mut chart, SeriesLabelPosition::LowerLeft)?;
+        // The base, and what the crosses are.
+        chart
+            .draw_series(std::iter::once(Rectangle::new(
+                [(-0.02 * span, -0.02 * span), (0.02 * span, 0.02 * span)],
+                BLACK.filled(),
+            )))
+            .map_err(e)?
+            .label("base; ×: the posture's training target")
+            .legend(|(x, y)| Rectangle::new([(x + 8, y - 5), (x + 18, y + 5)], BLACK.filled()));
+        // One legend (the colours are the same in every panel), where it hides least.
+        if k == 0 && !qs.is_empty() {
+            let (xr, yr) = (chart.x_range(), chart.y_range());
+            let marks = qs.iter().flat_map(|(_, q)| arm_points(run, q).unwrap_or_default());
+            let corner = emptiest_corner((xr.start, xr.end), (yr.start, yr.end), marks);
+            legend(&mut chart, corner)?;
         }
     }
     Ok(())

@@ -1,5 +1,5 @@
-//! The learning curves: validation and test RMSE per epoch (log or linear), and the LLM's and
-//! OARBF's growth.
+//! The learning curves: validation RMSE per epoch (logarithmic axis), and the LLM's and OARBF's
+//! growth.
 
 use super::*;
 
@@ -32,101 +32,80 @@ pub(super) fn is_agb(s: &Series) -> bool {
     s.epochs.iter().any(|e| e.neurons > 0)
 }
 
-/// The RMSE figure (Fig. 5): goal babbling and associative goal babbling rows in separate panels
-/// when a report has both (the latter judged by the OARBF's feedback queries).
-pub(super) fn rmse<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, report: &Report, log: bool) -> Res {
+/// The RMSE figure (Fig. 5) on a logarithmic axis, where an error falling from half a metre to a
+/// few millimetres stays readable at every scale: goal babbling and associative goal babbling rows
+/// in separate panels when a report has both (the latter judged by the OARBF's feedback queries).
+pub(super) fn rmse<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, report: &Report) -> Res {
     root.fill(&WHITE).map_err(e)?;
     let all: Vec<Numbered> = report.series.iter().enumerate().collect();
     let (agb, gb): (Vec<Numbered>, Vec<Numbered>) = all.iter().partition(|(_, s)| is_agb(s));
     if agb.is_empty() || gb.is_empty() {
         let caption = format!("{}: validation RMSE", report.title);
-        return rmse_panel(root, &all, log, &caption);
+        return rmse_panel(root, &all, &caption);
     }
     let (left, right) = root.split_horizontally(root.dim_in_pixel().0 / 2);
-    rmse_panel(&left, &gb, log, &format!("{}: goal babbling (LLM)", report.title))?;
-    rmse_panel(&right, &agb, log, &format!("{}: AGB (OARBF, both homes)", report.title))
+    rmse_panel(&left, &gb, &format!("{}: goal babbling (LLM)", report.title))?;
+    rmse_panel(&right, &agb, &format!("{}: AGB (OARBF, both homes)", report.title))
 }
 
-pub(super) fn rmse_panel<DB: DrawingBackend>(
-    root: &DrawingArea<DB, Shift>,
-    series: &[Numbered],
-    log: bool,
-    caption: &str,
-) -> Res {
+pub(super) fn rmse_panel<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, series: &[Numbered], caption: &str) -> Res {
     let all: Vec<(f64, f64, f64, f64)> = series.iter().flat_map(|(_, s)| rmse_points(s)).collect();
     let (_, xmax) = finite_range(all.iter().map(|p| p.0));
-    let (ymin, ymax) = finite_range(all.iter().map(|p| p.3));
+    let (_, ymax) = finite_range(all.iter().map(|p| p.3));
     let floor = all
         .iter()
         .flat_map(|p| [p.1, p.2])
         .filter(|v| *v > 0.0)
         .fold(f64::INFINITY, f64::min);
     let floor = if floor.is_finite() { floor * 0.7 } else { 0.1 };
-    let mut b = ChartBuilder::on(root);
-    b.caption(caption, (FONT, CAPTION))
+    let top = ymax.max(floor * 10.0) * 1.1;
+    // Labels at 1, 2, 5 × 10^k within the range.
+    let keys: Vec<f64> = (-3..6)
+        .flat_map(|k| [1.0, 2.0, 5.0].map(|m| m * 10f64.powi(k)))
+        .filter(|v| *v >= floor && *v <= top)
+        .collect();
+    let mut chart = ChartBuilder::on(root)
+        .caption(caption, (FONT, CAPTION))
         .margin(18)
         .x_label_area_size(60)
-        .y_label_area_size(90);
-    let x_desc = "executed samples";
-    let y_desc = "validation RMSE [mm]";
-    macro_rules! body {
-        ($chart:expr, $low:expr) => {{
-            let mut chart = $chart;
+        .y_label_area_size(90)
+        .build_cartesian_2d(0.0..xmax.max(1.0), (floor..top).log_scale().with_key_points(keys))
+        .map_err(e)?;
+    chart
+        .configure_mesh()
+        .x_desc("executed samples")
+        .y_desc("validation RMSE [mm], log axis")
+        .y_labels(12)
+        .label_style((FONT, TICK))
+        .axis_desc_style((FONT, LABEL))
+        .max_light_lines(2)
+        .light_line_style(RGBColor(238, 238, 238))
+        .x_label_formatter(&|v| tick(*v))
+        .y_label_formatter(&|v| tick(*v))
+        .draw()
+        .map_err(e)?;
+    for (i, s) in series {
+        let c = colour(*i);
+        let p = rmse_points(s);
+        if s.reps > 1 {
+            let mut band: Vec<(f64, f64)> = p.iter().map(|q| (q.0, q.3)).collect();
+            band.extend(p.iter().rev().map(|q| (q.0, q.2.max(floor))));
             chart
-                .configure_mesh()
-                .x_desc(x_desc)
-                .y_desc(y_desc)
-                .y_labels(12)
-                .label_style((FONT, TICK))
-                .axis_desc_style((FONT, LABEL))
-                .max_light_lines(2)
-                .light_line_style(RGBColor(238, 238, 238))
-                .x_label_formatter(&|v| tick(*v))
-                .y_label_formatter(&|v| tick(*v))
-                .draw()
+                .draw_series(std::iter::once(Polygon::new(band, c.mix(0.18).filled())))
                 .map_err(e)?;
-            for (i, s) in series {
-                let c = colour(*i);
-                let p = rmse_points(s);
-                if s.reps > 1 {
-                    let mut band: Vec<(f64, f64)> = p.iter().map(|q| (q.0, q.3)).collect();
-                    band.extend(p.iter().rev().map(|q| (q.0, ($low)(q.2))));
-                    chart
-                        .draw_series(std::iter::once(Polygon::new(band, c.mix(0.18).filled())))
-                        .map_err(e)?;
-                }
-                let label = if s.reps > 1 {
-                    format!("{} ({} reps)", s.label, s.reps)
-                } else {
-                    s.label.clone()
-                };
-                chart
-                    .draw_series(LineSeries::new(p.iter().map(|q| (q.0, q.1)), c.stroke_width(3)))
-                    .map_err(e)?
-                    .label(label)
-                    .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 28, y)], c.stroke_width(3)));
-            }
-            legend(&mut chart, SeriesLabelPosition::UpperRight)?;
-        }};
+        }
+        let label = if s.reps > 1 {
+            format!("{} ({} reps)", s.label, s.reps)
+        } else {
+            s.label.clone()
+        };
+        chart
+            .draw_series(LineSeries::new(p.iter().map(|q| (q.0, q.1)), c.stroke_width(3)))
+            .map_err(e)?
+            .label(label)
+            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 28, y)], c.stroke_width(3)));
     }
-    if log {
-        let top = ymax.max(floor * 10.0) * 1.1;
-        // Labels at 1, 2, 5 × 10^k within the range.
-        let keys: Vec<f64> = (-3..6)
-            .flat_map(|k| [1.0, 2.0, 5.0].map(|m| m * 10f64.powi(k)))
-            .filter(|v| *v >= floor && *v <= top)
-            .collect();
-        let chart = b
-            .build_cartesian_2d(0.0..xmax.max(1.0), (floor..top).log_scale().with_key_points(keys))
-            .map_err(e)?;
-        body!(chart, |v: f64| v.max(floor));
-    } else {
-        let chart = b
-            .build_cartesian_2d(0.0..xmax.max(1.0), 0.0f64.min(ymin)..ymax * 1.05)
-            .map_err(e)?;
-        body!(chart, |v: f64| v.max(0.0));
-    }
-    Ok(())
+    legend(&mut chart, SeriesLabelPosition::UpperRight)
 }
 
 pub(super) fn growth<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, report: &Report) -> Res {

@@ -62,27 +62,7 @@ pub(super) fn interest_map<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, s:
             })
         }))
         .map_err(e)?;
-    let mut cb = ChartBuilder::on(&bar)
-        .margin_top(70)
-        .margin_bottom(78)
-        .margin_right(20)
-        .y_label_area_size(60)
-        .build_cartesian_2d(0.0..1.0, 0.0..1.0)
-        .map_err(e)?;
-    cb.configure_mesh()
-        .disable_mesh()
-        .disable_x_axis()
-        .y_label_formatter(&|v| tick(*v))
-        .y_desc("interest")
-        .label_style((FONT, TICK))
-        .axis_desc_style((FONT, LABEL))
-        .draw()
-        .map_err(e)?;
-    cb.draw_series((0..100).map(|k| {
-        let t = k as f64 / 100.0;
-        Rectangle::new([(0.0, t), (1.0, t + 0.01)], viridis(t + 0.005).filled())
-    }))
-    .map_err(e)?;
+    colour_bar(&bar, "interest", 1.0, false)?;
     Ok(())
 }
 

@@ -45,6 +45,40 @@ fn colour(i: usize) -> RGBColor {
     PALETTE[i % PALETTE.len()]
 }
 
+/// A vertical viridis colour bar over `[0, top]` labelled `label` in `area` (about 150 px wide);
+/// `clipped`: values above `top` take its colour, and the label says so.
+fn colour_bar<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, label: &str, top: f64, clipped: bool) -> Res {
+    let label = if clipped {
+        format!("{label}, top 5 % clipped")
+    } else {
+        label.to_string()
+    };
+    let mut cb = ChartBuilder::on(area)
+        .margin_top(70)
+        .margin_bottom(78)
+        .margin_left(25)
+        .margin_right(20)
+        .y_label_area_size(60)
+        .build_cartesian_2d(0.0..1.0, 0.0..top)
+        .map_err(e)?;
+    cb.configure_mesh()
+        .disable_mesh()
+        .disable_x_axis()
+        .y_labels(6)
+        .y_label_formatter(&|v| tick(*v))
+        .y_desc(label)
+        .label_style((FONT, TICK))
+        .axis_desc_style((FONT, LABEL))
+        .draw()
+        .map_err(e)?;
+    cb.draw_series((0..100).map(|k| {
+        let t = k as f64 / 100.0;
+        Rectangle::new([(0.0, t * top), (1.0, (t + 0.01) * top)], viridis(t + 0.005).filled())
+    }))
+    .map_err(e)?;
+    Ok(())
+}
+
 /// Viridis at `t ∈ [0, 1]` (piecewise linear through nine stops).
 pub fn viridis(t: f64) -> RGBColor {
     const STOPS: [(u8, u8, u8); 9] = [
@@ -111,22 +145,21 @@ fn e<E: std::fmt::Display>(x: E) -> DrawError {
 /// Every figure kind, with its file stem's form.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Kind {
-    /// Validation RMSE over samples, the median between the quartiles per series (mean ± std for
-    /// files without quartiles), goal babbling and AGB rows in separate panels (Fig. 5).
-    Rmse {
-        /// Logarithmic RMSE axis.
-        log: bool,
-    },
+    /// Validation RMSE over samples on a logarithmic axis, the median between the quartiles per
+    /// series (mean ± std for files without quartiles), goal babbling and AGB rows in separate
+    /// panels (Fig. 5).
+    Rmse,
     /// Prototypes and neurons over samples.
     Growth,
-    /// Training and test targets and the positions reached, per series (Figs. 6, 7b; Baxter's
-    /// three projections).
+    /// Training and test targets, each coloured by its error and joined to the position reached,
+    /// per series, with the error's colour bar (Figs. 6, 7b; Baxter's three projections).
     Targets,
     /// The interest of every goal over the epochs (Fig. 7a, left).
     InterestMap,
     /// The goals coloured by their final interest (Fig. 7a, right).
     InterestGoals,
-    /// A planar arm in its learned postures; with an OARBF, both solutions (Fig. 4a).
+    /// A planar arm (or a planar URDF arm) in its learned postures, a colour per target; with an
+    /// OARBF, both solutions (Fig. 4a).
     Arm,
     /// Joint-space postures of both AGB solutions for the same targets (any arm).
     Postures,
@@ -141,12 +174,12 @@ pub fn size_of(kind: Kind, report: &Report) -> (u32, u32) {
         .unwrap_or(2);
     let with_runs = report.series.iter().filter(|s| s.run.is_some()).count().max(1) as u32;
     match kind {
-        Kind::Rmse { .. } if report.series.iter().any(is_agb) && !report.series.iter().all(is_agb) => (2000, 750),
-        Kind::Rmse { .. } | Kind::Growth | Kind::InterestMap | Kind::Postures => (1200, 750),
-        Kind::Targets if n == 3 => (1500, 480 * with_runs),
+        Kind::Rmse if report.series.iter().any(is_agb) && !report.series.iter().all(is_agb) => (2000, 750),
+        Kind::Rmse | Kind::Growth | Kind::InterestMap | Kind::Postures => (1200, 750),
+        Kind::Targets if n == 3 => (1500 + ERROR_BAR, 480 * with_runs),
         Kind::Targets => {
             let cols = with_runs.min(3);
-            (560 * cols, 580 * with_runs.div_ceil(3))
+            (560 * cols + ERROR_BAR, 580 * with_runs.div_ceil(3))
         }
         Kind::InterestGoals if n == 3 => (1500, 520),
         Kind::InterestGoals => (760, 640),
@@ -174,7 +207,7 @@ struct Figure<'a> {
 /// Draws `fig` on `root` (any backend).
 fn draw<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, report: &Report, fig: &Figure) -> Res {
     match (fig.kind, fig.series) {
-        (Kind::Rmse { log }, _) => rmse(root, report, log),
+        (Kind::Rmse, _) => rmse(root, report),
         (Kind::Growth, _) => growth(root, report),
         (Kind::Targets, _) => targets(root, report),
         (Kind::InterestMap, Some((s, run))) => interest_map(root, s, run),
@@ -227,12 +260,7 @@ pub fn draw_all(report: &Report, dir: &Path) -> Result<Vec<(String, String, Stri
         }
     };
     let mut figs = vec![
-        whole("rmse", &rmse_title, Kind::Rmse { log: false }),
-        whole(
-            "rmse_log",
-            "Validation RMSE, logarithmic axis",
-            Kind::Rmse { log: true },
-        ),
+        whole("rmse", &rmse_title, Kind::Rmse),
         whole(
             "growth",
             "LLM prototypes and OARBF neurons over executed samples",
@@ -242,7 +270,7 @@ pub fn draw_all(report: &Report, dir: &Path) -> Result<Vec<(String, String, Stri
     if report.series.iter().any(|s| s.run.is_some()) {
         figs.push(whole(
             "targets",
-            "Training targets, test targets and the positions reached",
+            "Training and test targets, each coloured by its error and joined to the position reached",
             Kind::Targets,
         ));
     }
@@ -269,7 +297,7 @@ pub fn draw_all(report: &Report, dir: &Path) -> Result<Vec<(String, String, Stri
                 Kind::InterestGoals,
             );
         }
-        if let Some(RawBody::Planar { .. }) = &run.body {
+        if drawable(run) {
             per("arm", "The arm in its learned postures", Kind::Arm);
         } else if !run.queries.is_empty() {
             per("postures", "Both solutions in joint space", Kind::Postures);

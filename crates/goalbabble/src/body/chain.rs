@@ -217,6 +217,37 @@ impl SerialChain {
         &self.names
     }
 
+    /// Where the chain is in posture `q` (one value per command joint): the root, every moving
+    /// joint's origin and the hand, in the root frame (m) — the points a drawing of the arm
+    /// joins. `None` when `q` has the wrong length or a value that is not finite.
+    pub fn joint_positions(&self, q: &[f64]) -> Option<Vec<[f64; 3]>> {
+        if q.len() != self.names.len() || q.iter().any(|v| !v.is_finite()) {
+            return None;
+        }
+        let (mut r, mut p) = (Matrix3::<f64>::identity(), Vector3::<f64>::zeros());
+        let mut out = vec![[0.0; 3]];
+        for j in &self.joints {
+            let qi = match j.source {
+                Source::Own(k) => q[k],
+                Source::Mimic {
+                    master,
+                    multiplier,
+                    offset,
+                } => multiplier * q[master] + offset,
+            };
+            p += r * j.trans;
+            r *= j.rot;
+            out.push([p[0], p[1], p[2]]);
+            match j.kind {
+                JointKind::Prismatic => p += r * j.unit * qi,
+                _ => r *= Rotation3::from_axis_angle(&Unit::new_unchecked(j.unit), qi).matrix(),
+            }
+        }
+        let hand = p + r * self.tail;
+        out.push([hand[0], hand[1], hand[2]]);
+        Some(out)
+    }
+
     /// Moving joints that follow another (URDF `<mimic>`), not part of the command.
     pub fn mimic_joints(&self) -> usize {
         self.joints.len() - self.names.len()
@@ -599,6 +630,23 @@ mod tests {
             crate::body::finite_difference_jacobian(kin, &q, &x, &mut fd);
             assert!((&exact - &fd).amax() < 1e-5, "{exact} vs {fd}");
         }
+        // The drawing's points: the root, one per moving joint (the mimic too), the hand at fk.
+        for (chain, q) in [
+            (&c, vec![0.4, 0.2, -1.1]),
+            (&bax, vec![0.1, -0.5, 0.3, 1.2, -0.4, 0.9, 0.2]),
+        ] {
+            let pts = chain.joint_positions(&q).unwrap();
+            assert_eq!(pts.len(), chain.joints.len() + 2);
+            assert_eq!(pts[0], [0.0; 3]);
+            let mut x = [0.0; 3];
+            chain.fk_unchecked(&q, &mut x);
+            let hand = pts[pts.len() - 1];
+            assert!((0..3).all(|i| (hand[i] - x[i]).abs() < 1e-12), "{hand:?} vs {x:?}");
+        }
+        // The first joint sits at its origin, whatever the posture; a joint's own angle moves
+        // only what follows it.
+        assert_eq!(c.joint_positions(&[1.0, 0.0, 0.0]).unwrap()[1], [0.0, 0.0, 0.2]);
+        assert!(c.joint_positions(&[0.0, 0.0]).is_none() && c.joint_positions(&[f64::NAN, 0.0, 0.0]).is_none());
     }
 
     #[test]
