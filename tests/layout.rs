@@ -148,8 +148,13 @@ fn imports(src: &Path) -> BTreeMap<String, BTreeSet<String>> {
 fn no_module_imports_a_module_that_imports_it_back() {
     let mut srcs = vec![root().join("src")];
     for e in std::fs::read_dir(root().join("crates")).unwrap() {
-        srcs.push(e.unwrap().path().join("src"));
+        let src = e.unwrap().path().join("src");
+        // goalbabble-bench's lib is one file of comments (its code is its benches).
+        if std::fs::read_dir(&src).unwrap().count() > 1 {
+            srcs.push(src);
+        }
     }
+    assert!(srcs.len() >= 5, "{srcs:?}");
     for src in srcs {
         let edges = imports(&src);
         assert!(!edges.is_empty(), "{}", src.display());

@@ -100,7 +100,7 @@ fn memory_configs_are_checked() {
     };
     assert!(err(&["memory.neighbours=0"]).contains("memory.neighbours should be at least 1, but is 0"));
     assert!(err(&["memory.ridge=-0.1"]).contains("memory.ridge should be finite and > 0, but is -0.1"));
-    assert!(err(&["memory.sigma=nan"]).contains("memory.sigma should be finite and ≥ 0"));
+    assert!(err(&["memory.sigma=nan"]).contains("memory.sigma should be finite and >= 0"));
     let e = err(&["oarbf.kind=goalbabble"]);
     assert!(e.contains("memory.enabled") && e.contains("[oarbf]"), "{e}");
     assert!(err(&["memory.radius=1"]).contains("radius"));

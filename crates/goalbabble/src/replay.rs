@@ -7,6 +7,7 @@ use crate::learner::{Llm, LlmError, Oarbf, OarbfError};
 
 /// A learner diverged during replay.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[non_exhaustive]
 pub enum ReplayError {
     /// The LLM.
     #[error("replay: {0}")]

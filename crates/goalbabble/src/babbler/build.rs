@@ -225,6 +225,7 @@ pub const MAX_SAMPLES_PER_EPOCH: usize = 1_000_000_000;
 
 /// Why a goal babbler could not be built or restored.
 #[derive(Debug, Clone, PartialEq, Error)]
+#[non_exhaustive]
 pub enum BuildError {
     /// A parameter out of its range.
     #[error(transparent)]

@@ -6,6 +6,7 @@ use crate::body::BodyError;
 
 /// Why a command could not be observed or executed. What was learned stays.
 #[derive(Debug, Clone, PartialEq, Error)]
+#[non_exhaustive]
 pub enum BabblerError {
     /// [`GoalBabbler::observe`] without a command from [`GoalBabbler::next_command`].
     #[error("observe was called without a command: call next_command first")]

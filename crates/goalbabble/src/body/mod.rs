@@ -27,6 +27,7 @@ pub use workspace::Workspace;
 /// Errors a body reports. [`BodyError::Refused`] is the one a learner skips and survives; the
 /// others mean the command or the body itself is wrong.
 #[derive(Debug, Clone, PartialEq, Error)]
+#[non_exhaustive]
 pub enum BodyError {
     /// The robot declined the command (a self-collision guard, a planner failure, ...).
     #[error("the robot refused the command: {0}")]

@@ -12,6 +12,7 @@ use crate::rng::Rng;
 
 /// Errors while building a target set.
 #[derive(Debug, Clone, PartialEq, Error)]
+#[non_exhaustive]
 pub enum TargetError {
     /// A target has the wrong number of coordinates.
     #[error("target {index} has {got} coordinates, but the body's task space has {expected}")]

@@ -14,22 +14,18 @@
 use serde::{Deserialize, Serialize};
 use thiserror::Error;
 
+use crate::params::ParamError;
+
 use super::grid::Grid;
 use crate::linalg::cholesky_solve;
 
 /// Errors of the memory: bad parameters, inputs of the wrong size, bad model files.
 #[derive(Debug, Clone, PartialEq, Error)]
+#[non_exhaustive]
 pub enum MemoryError {
     /// A parameter is out of its range.
-    #[error("memory.{name} should be {expected}, but is {value}")]
-    Param {
-        /// The parameter's name.
-        name: &'static str,
-        /// Its value.
-        value: f64,
-        /// What it should be.
-        expected: &'static str,
-    },
+    #[error(transparent)]
+    Param(#[from] ParamError),
     /// An input or model array has the wrong length.
     #[error("{what} should have {expected} values, but has {got}")]
     Dimension {
@@ -113,29 +109,11 @@ impl Default for MemoryParams {
 impl MemoryParams {
     /// Checks every parameter: `k ≥ 1`, `ρ`, `λ` finite and > 0, `σ` finite and ≥ 0.
     pub fn check(&self) -> Result<(), MemoryError> {
-        if self.neighbours == 0 {
-            return Err(MemoryError::Param {
-                name: "neighbours",
-                value: 0.0,
-                expected: "at least 1",
-            });
-        }
-        for (name, value) in [("joint_width", self.joint_width), ("ridge", self.ridge)] {
-            if !(value.is_finite() && value > 0.0) {
-                return Err(MemoryError::Param {
-                    name,
-                    value,
-                    expected: "finite and > 0",
-                });
-            }
-        }
-        if !(self.sigma.is_finite() && self.sigma >= 0.0) {
-            return Err(MemoryError::Param {
-                name: "sigma",
-                value: self.sigma,
-                expected: "finite and ≥ 0",
-            });
-        }
+        let k = self.neighbours;
+        crate::params::require("memory.neighbours", k as f64, k >= 1, "at least 1")?;
+        crate::params::positive("memory.joint_width", self.joint_width)?;
+        crate::params::positive("memory.ridge", self.ridge)?;
+        crate::params::non_negative("memory.sigma", self.sigma)?;
         Ok(())
     }
 }
@@ -192,13 +170,7 @@ impl Memory {
     /// [`Memory::new`] with grid cells of edge `cell` (finite and > 0).
     fn with_cell(params: MemoryParams, cell: f64, x_home: &[f64], q_home: &[f64]) -> Result<Self, MemoryError> {
         params.check()?;
-        if !(cell.is_finite() && cell > 0.0) {
-            return Err(MemoryError::Param {
-                name: "cell",
-                value: cell,
-                expected: "finite and > 0",
-            });
-        }
+        crate::params::positive("memory.cell", cell)?;
         let (n, m) = (x_home.len(), q_home.len());
         if n == 0 || m == 0 {
             return Err(MemoryError::Dimension {

@@ -12,6 +12,8 @@ use nalgebra::{DMatrixView, DMatrixViewMut, DVectorView, DVectorViewMut};
 use serde::{Deserialize, Serialize};
 use thiserror::Error;
 
+use crate::params::ParamError;
+
 use super::grid::Grid;
 
 mod model;
@@ -22,17 +24,11 @@ pub use model::LlmModel;
 
 /// Errors of the LLM: bad parameters, inputs of the wrong size, non-finite values, bad model files.
 #[derive(Debug, Clone, PartialEq, Error)]
+#[non_exhaustive]
 pub enum LlmError {
     /// A parameter is out of its range.
-    #[error("llm.{name} should be {expected}, but is {value}")]
-    Param {
-        /// The parameter's name.
-        name: &'static str,
-        /// Its value.
-        value: f64,
-        /// What it should be.
-        expected: &'static str,
-    },
+    #[error(transparent)]
+    Param(#[from] ParamError),
     /// An input or model array has the wrong length.
     #[error("{what} should have {expected} values, but has {got}")]
     Dimension {
@@ -136,19 +132,13 @@ impl LlmParams {
     /// Checks every parameter: all finite and > 0.
     pub fn check(&self) -> Result<(), LlmError> {
         for (name, value) in [
-            ("eta", self.eta),
-            ("radius", self.radius),
-            ("width", self.width),
-            ("cutoff", self.cutoff),
-            ("map_rate", self.map_rate),
+            ("llm.eta", self.eta),
+            ("llm.radius", self.radius),
+            ("llm.width", self.width),
+            ("llm.cutoff", self.cutoff),
+            ("llm.map_rate", self.map_rate),
         ] {
-            if !(value.is_finite() && value > 0.0) {
-                return Err(LlmError::Param {
-                    name,
-                    value,
-                    expected: "finite and > 0",
-                });
-            }
+            crate::params::positive(name, value)?;
         }
         Ok(())
     }

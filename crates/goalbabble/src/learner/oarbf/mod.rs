@@ -21,6 +21,8 @@
 use serde::{Deserialize, Serialize};
 use thiserror::Error;
 
+use crate::params::ParamError;
+
 mod local;
 mod model;
 mod normaliser;
@@ -35,17 +37,11 @@ pub use query::{Feedback, OarbfScratch};
 
 /// Errors of the OARBF.
 #[derive(Debug, Clone, PartialEq, Error)]
+#[non_exhaustive]
 pub enum OarbfError {
     /// A parameter out of range.
-    #[error("oarbf.{name} should be {expected}, but is {value}")]
-    Param {
-        /// The parameter.
-        name: &'static str,
-        /// Its value.
-        value: f64,
-        /// What it should be.
-        expected: &'static str,
-    },
+    #[error(transparent)]
+    Param(#[from] ParamError),
     /// Bounds or vectors of inconsistent sizes, or bounds with `lo >= hi`.
     #[error("{0}")]
     Shape(String),
@@ -164,23 +160,12 @@ impl OarbfParams {
     pub fn check(&self) -> Result<(), OarbfError> {
         match *self {
             Self::Paper { eta, beta_x, .. } => {
-                for (name, value) in [("eta", eta), ("beta_x", beta_x)] {
-                    if !(value.is_finite() && value > 0.0) {
-                        return Err(OarbfError::Param {
-                            name,
-                            value,
-                            expected: "finite and > 0",
-                        });
-                    }
-                }
+                crate::params::positive("oarbf.eta", eta)?;
+                crate::params::positive("oarbf.beta_x", beta_x)?;
             }
             Self::Goalbabble { max_neurons } => {
                 if let Some(h) = max_neurons.filter(|h| *h == 0) {
-                    return Err(OarbfError::Param {
-                        name: "max_neurons",
-                        value: h as f64,
-                        expected: "at least 1",
-                    });
+                    crate::params::require("oarbf.max_neurons", h as f64, false, "at least 1")?;
                 }
             }
         }

@@ -2,7 +2,7 @@
 //! simulated body over loopback TCP, parsing a protocol line, and writing a run's checkpoint
 //! (state → JSON) after a full 10R run.
 //!
-//! `cargo bench --bench robot`; figures are recorded in docs/speed.md.
+//! `cargo bench -p goalbabble-bench --bench robot`; figures are recorded in docs/speed.md.
 
 use std::hint::black_box;
 use std::io::BufReader;

@@ -4,7 +4,7 @@
 //! included), and learning explauto's 50-joint arm from 10 000 samples with the LLM and with the
 //! sample memory (learning only, as explauto is timed), plus one memory query.
 //!
-//! `cargo bench --bench babble`; figures are recorded in docs/speed.md.
+//! `cargo bench -p goalbabble-bench --bench babble`; figures are recorded in docs/speed.md.
 
 use std::hint::black_box;
 
