@@ -124,26 +124,111 @@ fn input(kind: &'static str) -> impl Strategy<Value = String> {
     ]
 }
 
+/// A config, parsed and checked: an error or a config, never a panic.
+fn config_case(text: &str) {
+    if let Ok(raw) = config::parse(Some(text), None, &[]) {
+        let _ = raw.check(Path::new("/nonexistent"));
+    }
+}
+
+/// A URDF, read for two end links.
+fn urdf_case(text: &str) {
+    let _ = chain_from_urdf(text, "fuzz.urdf", "tip", [0.0; 3]);
+    let _ = chain_from_urdf(text, "fuzz.urdf.xacro", &last_link(text), [0.0; 3]);
+}
+
+/// A CSV of points or of postures under joint names: finite rows, or an error that says something.
+fn csv_case(text: &str, width: Option<usize>) -> Result<(), TestCaseError> {
+    let names: Vec<String> = ["arm6/elbow_joint", "arm6/shoulder_pan_joint", "q1"]
+        .iter()
+        .map(|s| s.to_string())
+        .collect();
+    if let Ok(rows) = points::read_joints(text, &names[..width.unwrap_or(2).min(3)]) {
+        prop_assert!(rows.iter().flatten().all(|v| v.is_finite()));
+    }
+    match points::read(text.as_bytes(), width) {
+        Ok(rows) => {
+            prop_assert!(!rows.is_empty());
+            prop_assert!(rows.iter().flatten().all(|v| v.is_finite()));
+        }
+        Err(e) => prop_assert!(!e.to_string().is_empty()),
+    }
+    Ok(())
+}
+
+/// Protocol lines, parsed both ways, and read from a stream line by line.
+fn protocol_case(text: &str) -> Result<(), TestCaseError> {
+    for line in text.lines() {
+        let _ = parse_robot_line(line);
+        let _ = parse_command_line(line);
+    }
+    let mut r = std::io::BufReader::new(text.as_bytes());
+    let mut buf = Vec::new();
+    let mut lines = 0;
+    while let Ok(Some(_)) = read_line(&mut r, &mut buf) {
+        lines += 1;
+        prop_assert!(lines <= text.len() + 1);
+    }
+    Ok(())
+}
+
+// The default tier: a few hundred cases of each kind.
 proptest! {
-    #![proptest_config(ProptestConfig { cases: 3000, ..ProptestConfig::default() })]
+    #![proptest_config(ProptestConfig { cases: 500, ..ProptestConfig::default() })]
 
     #[test]
     fn configs_never_panic(text in input("config")) {
-        if let Ok(raw) = config::parse(Some(&text), None, &[]) {
-            let _ = raw.check(Path::new("/nonexistent"));
-        }
+        config_case(&text);
     }
 
+    #[test]
+    fn csvs_never_panic(text in input("csv"), width in prop::option::of(0usize..8)) {
+        csv_case(&text, width)?;
+    }
+
+    #[test]
+    fn protocol_lines_never_panic(text in input("protocol")) {
+        protocol_case(&text)?;
+    }
 }
 
 proptest! {
     // URDF parsing of multi-megabyte inputs takes ~0.3 s each: fewer cases.
-    #![proptest_config(ProptestConfig { cases: 600, ..ProptestConfig::default() })]
+    #![proptest_config(ProptestConfig { cases: 100, ..ProptestConfig::default() })]
 
     #[test]
     fn urdfs_never_panic(text in input("urdf")) {
-        let _ = chain_from_urdf(&text, "fuzz.urdf", "tip", [0.0; 3]);
-        let _ = chain_from_urdf(&text, "fuzz.urdf.xacro", &last_link(&text), [0.0; 3]);
+        urdf_case(&text);
+    }
+}
+
+// The second tier (`-- --ignored`): thousands.
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 10000, ..ProptestConfig::default() })]
+
+    #[test]
+    #[ignore = "fuzz tier: ./tools/test runs it with cargo test -- --ignored"]
+    fn thousands_of_protocol_lines_and_csvs_never_panic(
+        protocol in input("protocol"),
+        csv in input("csv"),
+        width in prop::option::of(0usize..8),
+    ) {
+        protocol_case(&protocol)?;
+        csv_case(&csv, width)?;
+    }
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 3000, ..ProptestConfig::default() })]
+
+    #[test]
+    #[ignore = "fuzz tier: ./tools/test runs it with cargo test -- --ignored"]
+    fn thousands_of_configs_and_hundreds_of_urdfs_never_panic(config in input("config"), urdf in input("urdf"), deep in 0u8..5) {
+        config_case(&config);
+        // A fifth of the cases also read a URDF (600 in all, as many as the time allows).
+        if deep == 0 {
+            urdf_case(&urdf);
+        }
     }
 }
 
@@ -194,40 +279,6 @@ fn every_corpus_file_is_read_or_refused_with_a_message() {
         for line in text.lines() {
             let _ = parse_robot_line(line);
             let _ = parse_command_line(line);
-        }
-    }
-}
-
-proptest! {
-    #![proptest_config(ProptestConfig { cases: 10000, ..ProptestConfig::default() })]
-
-    #[test]
-    fn csvs_never_panic(text in input("csv"), width in prop::option::of(0usize..8)) {
-        let names: Vec<String> = ["arm6/elbow_joint", "arm6/shoulder_pan_joint", "q1"].iter().map(|s| s.to_string()).collect();
-        if let Ok(rows) = points::read_joints(&text, &names[..width.unwrap_or(2).min(3)]) {
-            prop_assert!(rows.iter().flatten().all(|v| v.is_finite()));
-        }
-        match points::read(text.as_bytes(), width) {
-            Ok(rows) => {
-                prop_assert!(!rows.is_empty());
-                prop_assert!(rows.iter().flatten().all(|v| v.is_finite()));
-            }
-            Err(e) => prop_assert!(!e.to_string().is_empty()),
-        }
-    }
-
-    #[test]
-    fn protocol_lines_never_panic(text in input("protocol")) {
-        for line in text.lines() {
-            let _ = parse_robot_line(line);
-            let _ = parse_command_line(line);
-        }
-        let mut r = std::io::BufReader::new(text.as_bytes());
-        let mut buf = Vec::new();
-        let mut lines = 0;
-        while let Ok(Some(_)) = read_line(&mut r, &mut buf) {
-            lines += 1;
-            prop_assert!(lines <= text.len() + 1);
         }
     }
 }
