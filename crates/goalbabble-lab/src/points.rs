@@ -251,8 +251,23 @@ pub fn joint_columns(header: Option<&[String]>, names: &[String]) -> Result<Vec<
         c.strip_prefix('q')
             .is_some_and(|d| !d.is_empty() && d.chars().all(|c| c.is_ascii_digit()))
     };
+    let mut seen = std::collections::HashSet::new();
+    if let Some(twice) = h.iter().find(|c| !seen.insert(c.as_str())) {
+        return Err(format!(
+            "the header names the column {:?} twice; each joint has one column",
+            twice.chars().take(80).collect::<String>()
+        ));
+    }
     if h.iter().all(|c| generic(c)) && !names.iter().all(|n| h.contains(n)) {
-        return Ok((0..m).collect());
+        // q1 … qm in any order: column of joint j is where q{j+1} is.
+        let cols: Option<Vec<usize>> = (1..=m).map(|j| h.iter().position(|c| *c == format!("q{j}"))).collect();
+        return match cols {
+            Some(cols) if h.len() == m => Ok(cols),
+            _ => Err(format!(
+                "the header's columns should be q1 … q{m}, one per joint (or the robot's joint names), but are {}",
+                h.iter().take(20).map(String::as_str).collect::<Vec<_>>().join(", ")
+            )),
+        };
     }
     let unknown: Vec<&str> = h.iter().filter(|c| !names.contains(c)).map(String::as_str).collect();
     let missing: Vec<&str> = names.iter().filter(|n| !h.contains(n)).map(String::as_str).collect();
@@ -298,6 +313,16 @@ mod tests {
         let names = vec!["a".to_string(), "b".to_string()];
         assert_eq!(joint_columns(t.header.as_deref(), &names), Ok(vec![1, 0]));
         assert_eq!(joint_columns(None, &names), Ok(vec![0, 1]));
+        // q1 … qm in any order map by their number; a repeated or missing one is refused.
+        let h = |cols: &[&str]| cols.iter().map(|c| c.to_string()).collect::<Vec<_>>();
+        assert_eq!(joint_columns(Some(&h(&["q2", "q1"])), &names), Ok(vec![1, 0]));
+        let e = joint_columns(Some(&h(&["q1", "q1"])), &names).unwrap_err();
+        assert!(e.contains("names the column \"q1\" twice"), "{e}");
+        let e = joint_columns(Some(&h(&["q1", "q3"])), &names).unwrap_err();
+        assert!(e.contains("should be q1 … q2, one per joint"), "{e}");
+        assert!(joint_columns(Some(&h(&["a", "a"])), &names)
+            .unwrap_err()
+            .contains("twice"));
         assert_eq!(joint_columns(Some(&["q1".into(), "q2".into()]), &names), Ok(vec![0, 1]));
         let e = joint_columns(Some(&["a".into(), "c".into()]), &names).unwrap_err();
         assert!(e.contains("columns c are not the robot's joints; missing: b"), "{e}");

@@ -138,15 +138,61 @@ pub fn chain_from_urdf(text: &str, source: &str, end_link: &str, tool: [f64; 3])
     })
 }
 
+/// `s` cut to at most `max` characters (with "…" when cut), for messages that echo input.
+fn cut(s: &str, max: usize) -> String {
+    match s.char_indices().nth(max) {
+        Some((i, _)) => format!("{}…", &s[..i]),
+        None => s.to_string(),
+    }
+}
+
+/// The first `max` names joined by ", ", and how many more there are: a bounded list.
+fn listed(names: &[&str], max: usize) -> String {
+    let shown: Vec<String> = names.iter().take(max).map(|n| cut(n, 80)).collect();
+    match names.len().saturating_sub(max) {
+        0 => shown.join(", "),
+        more => format!("{}, … and {more} more", shown.join(", ")),
+    }
+}
+
 fn chain(text: &str, source: &str, end_link: &str, tool: [f64; 3]) -> Result<SerialChain, BodyError> {
     let bad = |msg: String| BodyError::Invalid(format!("{source}: {msg}"));
     let prepared = prepare(text, &bad)?;
     let robot = urdf_rs::read_from_string(&prepared).map_err(|e| bad(format!("not a valid URDF: {e}")))?;
+    // Names are unique and the joints form a tree: otherwise a column, a command or the chain
+    // would silently be another joint's.
+    for (what, names) in [
+        (
+            "joint",
+            robot.joints.iter().map(|j| j.name.as_str()).collect::<Vec<_>>(),
+        ),
+        ("link", robot.links.iter().map(|l| l.name.as_str()).collect()),
+    ] {
+        let mut seen = std::collections::HashSet::new();
+        if let Some(twice) = names.iter().find(|n| !seen.insert(**n)) {
+            return Err(bad(format!(
+                "two {what}s are named {:?}; a URDF's {what} names are unique",
+                cut(twice, 80)
+            )));
+        }
+    }
+    let mut parent_of: HashMap<&str, &str> = HashMap::new();
+    for j in &robot.joints {
+        if let Some(first) = parent_of.insert(j.child.link.as_str(), j.name.as_str()) {
+            return Err(bad(format!(
+                "link {:?} is the child of two joints ({:?} and {:?}); a URDF's joints form a tree",
+                cut(&j.child.link, 80),
+                cut(first, 80),
+                cut(&j.name, 80)
+            )));
+        }
+    }
     if !robot.links.iter().any(|l| l.name == end_link) {
         let names: Vec<&str> = robot.links.iter().map(|l| l.name.as_str()).collect();
         return Err(bad(format!(
-            "no link named {end_link:?}; the links are: {}",
-            names.join(", ")
+            "no link named {:?}; the links are: {}",
+            cut(end_link, 80),
+            listed(&names, 20)
         )));
     }
     let by_child: HashMap<&str, &urdf_rs::Joint> = robot.joints.iter().map(|j| (j.child.link.as_str(), j)).collect();
@@ -364,6 +410,16 @@ mod tests {
         let continuous = unlimited.replace("name=\"elbow\" type=\"revolute\"", "name=\"elbow\" type=\"continuous\"");
         assert!(chain_from_urdf(&continuous, "r.urdf", "tip", [0.0; 3]).is_ok());
         assert!(e("<robot name=\"x\"><link name=\"a\"></robot>", "a").contains("not a valid URDF"));
+        // Names are unique and a link has one parent.
+        let twice = TEST.replace("name=\"slide\"", "name=\"elbow\"");
+        assert!(e(&twice, "tip").contains("two joints are named \"elbow\"; a URDF's joint names are unique"));
+        let two_links = TEST.replace("<link name=\"camera\"/>", "<link name=\"camera\"/><link name=\"tip\"/>");
+        assert!(e(&two_links, "tip").contains("two links are named \"tip\""));
+        // A list of names in a message is bounded: the first 20 and how many more.
+        let many: String = (0..500).map(|i| format!("<link name=\"extra{i}\"/>")).collect();
+        let big = TEST.replace("<link name=\"camera\"/>", &format!("<link name=\"camera\"/>{many}"));
+        let msg = e(&big, "nowhere");
+        assert!(msg.contains("… and 487 more") && msg.len() < 1000, "{msg}");
         assert!(e("<robot name=\"x\"", "a").contains("not a valid URDF"));
         let two_roots = TEST.replace(
             "<link name=\"camera\"/>",
