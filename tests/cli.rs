@@ -157,7 +157,11 @@ fn fk_prints_positions_of_the_preset_arm() {
     assert!(e.contains("line 1 has 2 values, but 10 were expected"), "{e}");
     // A header that names one joint twice and leaves one out is refused, not read in order.
     let q: Vec<String> = (1..=10).map(|j| format!("q{}", if j == 2 { 1 } else { j })).collect();
-    std::fs::write(tmp.path().join("dup.csv"), format!("{}\n{}\n", q.join(","), ["0"; 10].join(","))).unwrap();
+    std::fs::write(
+        tmp.path().join("dup.csv"),
+        format!("{}\n{}\n", q.join(","), ["0"; 10].join(",")),
+    )
+    .unwrap();
     let e = fails(tmp.path(), &["fk", "--robot", "planar10", "--q", "dup.csv"]);
     assert!(e.contains("names the column \"q1\" twice"), "{e}");
     let e = fails(tmp.path(), &["fk", "--robot", "baxter9", "--q", "short.csv"]);
