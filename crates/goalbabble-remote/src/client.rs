@@ -378,10 +378,27 @@ impl RemoteBody {
         Ok(())
     }
 
-    fn exchange(&mut self, id: u64, line: &str) -> Reply {
+    /// Sends command `id` (`resend`: again, after a timeout) and waits for its reply. A reply
+    /// for a command not sent yet — already waiting before this one went out, or for a later id
+    /// — is the robot's mistake, not an answer: it is refused, never taken as this command's.
+    fn exchange(&mut self, id: u64, line: &str, resend: bool) -> Reply {
         let Some(conn) = self.conn.as_mut() else {
             return Reply::Lost("not connected".into());
         };
+        // What arrived before this command went out: late replies to earlier commands are
+        // dropped; a reply to this one counts only if it was sent before (a resend).
+        loop {
+            match conn.lines.try_recv() {
+                Ok(Ok(text)) => match reply_of(&text) {
+                    Some((r, reply)) if r == id && resend => return reply,
+                    Some((r, _)) if r >= id => return Reply::Unusable(ahead(r)),
+                    _ => {}
+                },
+                Ok(Err(e)) if e.kind() == std::io::ErrorKind::InvalidData => return Reply::Unusable(e.to_string()),
+                Ok(Err(e)) => return Reply::Lost(e.to_string()),
+                Err(_) => break,
+            }
+        }
         if let Err(e) = conn.writer.write_all(line.as_bytes()).and_then(|_| conn.writer.flush()) {
             return Reply::Lost(format!("sending: {e}"));
         }
@@ -390,13 +407,15 @@ impl RemoteBody {
         loop {
             let left = deadline.saturating_duration_since(Instant::now());
             match conn.lines.recv_timeout(left) {
-                Ok(Ok(text)) => match parse_robot_line(&text) {
-                    Ok(RobotMessage::Observed { id: r, x }) if r == id => return Reply::Observed(x),
-                    Ok(RobotMessage::Refused { id: r, reason }) if r == id => return Reply::Refused(reason),
-                    Ok(RobotMessage::Failed { id: r, reason }) if r == id => return Reply::Failed(reason),
+                Ok(Ok(text)) => match reply_of(&text) {
+                    Some((r, reply)) if r == id => return reply,
+                    Some((r, _)) if r > id => return Reply::Unusable(ahead(r)),
                     // A late reply to an earlier command, or a stray hello: not ours.
-                    Ok(_) => continue,
-                    Err(e) => return Reply::Unusable(e.to_string()),
+                    Some(_) => continue,
+                    None => match parse_robot_line(&text) {
+                        Ok(_) => continue,
+                        Err(e) => return Reply::Unusable(e.to_string()),
+                    },
                 },
                 Ok(Err(e)) if e.kind() == std::io::ErrorKind::InvalidData => return Reply::Unusable(e.to_string()),
                 Ok(Err(e)) => return Reply::Lost(e.to_string()),
@@ -405,6 +424,21 @@ impl RemoteBody {
             }
         }
     }
+}
+
+/// A robot line that answers a command: its id and the reply; `None` for anything else.
+fn reply_of(text: &str) -> Option<(u64, Reply)> {
+    match parse_robot_line(text) {
+        Ok(RobotMessage::Observed { id, x }) => Some((id, Reply::Observed(x))),
+        Ok(RobotMessage::Refused { id, reason }) => Some((id, Reply::Refused(reason))),
+        Ok(RobotMessage::Failed { id, reason }) => Some((id, Reply::Failed(reason))),
+        _ => None,
+    }
+}
+
+/// The message for a reply to command `r` that was not sent yet.
+fn ahead(r: u64) -> String {
+    format!("the robot answered command {r} before it was sent (replies must answer commands already sent)")
 }
 
 impl Drop for RemoteBody {
@@ -463,7 +497,8 @@ impl Body for RemoteBody {
                     }
                 }
             }
-            match self.exchange(id, &line) {
+            let resend = timeouts > 0;
+            match self.exchange(id, &line, resend) {
                 Reply::Observed(v) => {
                     if let Err(e) = check_observed(&v, self.n()) {
                         self.stats.failed += 1;
@@ -593,6 +628,31 @@ mod tests {
             observation_noise: 0.0,
         };
         RemoteBody::connect(Endpoint::Tcp(addr.into()), opts, Box::new(|_| {})).unwrap()
+    }
+
+    #[test]
+    fn a_reply_to_a_command_not_sent_yet_is_refused_not_taken() {
+        // The robot answers each command and at once sends an answer for the next one, which
+        // was not sent: that answer must not become the next command's.
+        let addr = robot(|k, id| {
+            let next = id + 1;
+            let x = if k == 1 { 0.25 } else { 0.75 };
+            (
+                0,
+                Some(format!(
+                    "{{\"type\":\"observed\",\"id\":{id},\"x\":[{x},0.5]}}\n{{\"type\":\"observed\",\"id\":{next},\"x\":[9,9]}}"
+                )),
+            )
+        });
+        let mut b = body(&addr);
+        let mut x = [0.0; 2];
+        b.execute(&[0.1, 0.1], &mut x).unwrap();
+        assert_eq!(x, [0.25, 0.5]);
+        // Give the premature line time to arrive before the next command goes out.
+        std::thread::sleep(Duration::from_millis(50));
+        let e = b.execute(&[0.2, 0.2], &mut x).unwrap_err().to_string();
+        assert!(e.contains("answered command 2 before it was sent"), "{e}");
+        assert_eq!(x, [0.25, 0.5], "nothing observed for the refused reply");
     }
 
     #[test]
