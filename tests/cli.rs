@@ -164,6 +164,10 @@ fn fk_prints_positions_of_the_preset_arm() {
     .unwrap();
     let e = fails(tmp.path(), &["fk", "--robot", "planar10", "--q", "dup.csv"]);
     assert!(e.contains("names the column \"q1\" twice"), "{e}");
+    // A posture too large to compute with is refused, not printed as NaN.
+    std::fs::write(tmp.path().join("huge.csv"), format!("{}\n", ["1e308"; 10].join(","))).unwrap();
+    let e = fails(tmp.path(), &["fk", "--robot", "planar10", "--q", "huge.csv"]);
+    assert!(e.contains("--q row 1: the posture gives no finite position"), "{e}");
     let e = fails(tmp.path(), &["fk", "--robot", "baxter9", "--q", "short.csv"]);
     assert!(e.contains("unknown robot \"baxter9\""), "{e}");
     assert!(e.contains("urdf:PATH#END_LINK or a preset's name (planar10"), "{e}");

@@ -40,6 +40,14 @@ pub fn fk(robot: &str, q_file: &Path) -> Result<()> {
             }
         }
         model.fk(&q, &mut x)?;
+        if x.iter().any(|v| !v.is_finite()) {
+            bail!(
+                "--q row {}: the posture gives no finite position (a joint value too large to compute with, such as {:e}); \
+                 joint values are radians (metres for a prismatic joint) within the joint limits",
+                i + 1,
+                q.iter().map(|v| v.abs()).fold(0.0, f64::max)
+            );
+        }
         writeln!(out, "{}", x.iter().map(f64::to_string).collect::<Vec<_>>().join(","))?;
     }
     if outside > SHOWN {
