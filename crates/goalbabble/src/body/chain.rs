@@ -79,6 +79,20 @@ struct MovingJoint {
     source: Source,
 }
 
+impl MovingJoint {
+    /// The joint's value in posture `q`: its own command, or its master's through the mimic.
+    fn value(&self, q: &[f64]) -> f64 {
+        match self.source {
+            Source::Own(k) => q[k],
+            Source::Mimic {
+                master,
+                multiplier,
+                offset,
+            } => multiplier * q[master] + offset,
+        }
+    }
+}
+
 /// The most joints a body may have (planar arms and chains alike).
 pub const MAX_JOINTS: usize = 10_000;
 
@@ -227,14 +241,7 @@ impl SerialChain {
         let (mut r, mut p) = (Matrix3::<f64>::identity(), Vector3::<f64>::zeros());
         let mut out = vec![[0.0; 3]];
         for j in &self.joints {
-            let qi = match j.source {
-                Source::Own(k) => q[k],
-                Source::Mimic {
-                    master,
-                    multiplier,
-                    offset,
-                } => multiplier * q[master] + offset,
-            };
+            let qi = j.value(q);
             p += r * j.trans;
             r *= j.rot;
             out.push([p[0], p[1], p[2]]);
@@ -330,14 +337,7 @@ impl Kinematics for SerialChain {
     fn fk_unchecked(&self, q: &[f64], x: &mut [f64]) {
         let mut v = self.tail;
         for j in self.joints.iter().rev() {
-            let qi = match j.source {
-                Source::Own(k) => q[k],
-                Source::Mimic {
-                    master,
-                    multiplier,
-                    offset,
-                } => multiplier * q[master] + offset,
-            };
+            let qi = j.value(q);
             match j.kind {
                 JointKind::Prismatic => v += j.unit * qi,
                 _ => {
