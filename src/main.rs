@@ -98,7 +98,20 @@ enum Command {
     },
 }
 
+/// A file size limit (`ulimit -f`) kills a process with SIGXFSZ by default, silently: ignored, a
+/// write past the limit fails with "File too large" instead, and the run says where and stops
+/// (what it saved before stays; `resume` continues).
+fn ignore_file_size_signal() {
+    #[cfg(unix)]
+    // SAFETY: setting a signal's disposition to SIG_IGN at start-up, before any other thread
+    // exists; no handler runs.
+    unsafe {
+        libc::signal(libc::SIGXFSZ, libc::SIG_IGN);
+    }
+}
+
 fn main() {
+    ignore_file_size_signal();
     let cli = Cli::parse();
     let result = match cli.command {
         None => RunArgs::defaults().map_err(Into::into).and_then(cmd::run::run),

@@ -91,6 +91,160 @@ fn result_folders_never_mix_runs() {
 }
 
 #[test]
+fn only_files_goalbabble_wrote_are_deleted() {
+    let tmp = tempfile::tempdir().unwrap();
+    let p = tmp.path();
+    let reps = ["--reps", "2", "--set", "schedule.epochs=2"];
+    quick(p, "uf", &reps);
+    assert!(p.join("uf/rep-001/model.json").exists() && p.join("uf/.goalbabble-files").exists());
+    // A user's files among the results, named like goalbabble's.
+    let users = [
+        "holiday_photo.png",
+        "rep-042/thesis.tex",
+        "rep-000/notes.svg",
+        ".thesis.tex.tmp99",
+    ];
+    let put = || {
+        for f in users {
+            let path = p.join("uf").join(f);
+            std::fs::create_dir_all(path.parent().unwrap()).unwrap();
+            std::fs::write(path, "mine").unwrap();
+        }
+    };
+    put();
+    // The same run again, then another with --force: goalbabble's files are replaced, the user's stay.
+    quick(p, "uf", &reps);
+    quick(p, "uf", &["--force"]);
+    for f in users {
+        assert_eq!(read(p.join("uf").join(f)), "mine", "{f} was touched");
+    }
+    assert!(
+        !p.join("uf/rep-001").exists(),
+        "the earlier run's repetition folder goes"
+    );
+    assert!(!p.join("uf/rep-000/model.json").exists(), "and its files");
+    assert!(p.join("uf/model.json").exists());
+    // resume, even one it refuses, leaves a user's temporary-looking file.
+    let e = fails(p, &["resume", "uf", "-q"]);
+    assert!(e.contains("finished"), "{e}");
+    assert_eq!(read(p.join("uf/.thesis.tex.tmp99")), "mine");
+    // Through a symbolic link nothing is deleted.
+    #[cfg(unix)]
+    {
+        std::os::unix::fs::symlink(p.join("uf"), p.join("link")).unwrap();
+        let e = fails(
+            p,
+            &["run", "--set", "schedule.epochs=2", "--out", "link", "-q", "--force"],
+        );
+        assert!(
+            e.contains("link is a symbolic link; goalbabble does not delete through links"),
+            "{e}"
+        );
+        assert!(p.join("uf/model.json").exists());
+    }
+    // A folder of results without a manifest (an older version's) is not deleted, even with --force.
+    std::fs::remove_file(p.join("uf/.goalbabble-files")).unwrap();
+    let e = fails(
+        p,
+        &["run", "--set", "schedule.epochs=2", "--out", "uf", "-q", "--force"],
+    );
+    assert!(e.contains("but no list of the files goalbabble wrote there"), "{e}");
+    assert!(p.join("uf/model.json").exists());
+}
+
+#[test]
+#[cfg(unix)]
+fn a_file_size_limit_fails_a_write_with_a_message_and_resume_continues() {
+    let tmp = tempfile::tempdir().unwrap();
+    let p = tmp.path();
+    // `ulimit -f 60` (30 kB): the checkpoint outgrows it within the first epochs.
+    let limited = std::process::Command::new("sh")
+        .arg("-c")
+        .arg("ulimit -f 60; exec \"$0\" \"$@\"")
+        .arg(env!("CARGO_BIN_EXE_goalbabble"))
+        .args(["run", "--set", "schedule.epochs=3", "--out", "uf", "-q", "--no-plots"])
+        .current_dir(p)
+        .output()
+        .unwrap();
+    let e = String::from_utf8_lossy(&limited.stderr);
+    assert_eq!(limited.status.code(), Some(1), "killed instead of failing: {e}");
+    assert!(e.contains("File too large"), "{e}");
+    // No half-written file stays; without the limit the run is resumed to its end.
+    let names: Vec<String> = std::fs::read_dir(p.join("uf"))
+        .unwrap()
+        .map(|f| f.unwrap().file_name().to_string_lossy().to_string())
+        .collect();
+    assert!(!names.iter().any(|n| n.contains("-tmp")), "{names:?}");
+    ok(p, &["resume", "uf", "-q", "--no-plots"]);
+    assert!(p.join("uf/model.json").exists());
+}
+
+#[test]
+fn resume_runs_no_command_from_a_checkpoint_without_the_users_say() {
+    let tmp = tempfile::tempdir().unwrap();
+    let p = tmp.path();
+    ok(
+        p,
+        &[
+            "run",
+            "--set",
+            "schedule.epochs=3",
+            "--max-samples",
+            "40",
+            "--out",
+            "r",
+            "-q",
+            "--no-plots",
+        ],
+    );
+    // A results folder from someone else whose checkpoint names a command as its robot.
+    let path = p.join("r/checkpoint.json");
+    let mut cp: serde_json::Value = serde_json::from_str(&read(&path)).unwrap();
+    cp["robot"] = serde_json::Value::String("exec:touch PWNED".into());
+    std::fs::write(&path, serde_json::to_string(&cp).unwrap()).unwrap();
+    let e = fails(p, &["resume", "r", "-q"]);
+    assert!(
+        e.contains("learned on the robot `exec:touch PWNED`, a command goalbabble would run; resume runs only a command you give")
+            && e.contains("goalbabble resume r --robot 'exec:touch PWNED'"),
+        "{e}"
+    );
+    assert!(!p.join("PWNED").exists(), "the stored command was run");
+    // A simulated robot is the run's config, not a resume flag.
+    let e = fails(p, &["resume", "r", "-q", "--robot", "model"]);
+    assert!(e.contains("resume --robot takes a remote robot"), "{e}");
+    // The user's own --robot is what runs.
+    let robot = format!(
+        "exec:{} serve-sim --robot planar10 --stdio",
+        env!("CARGO_BIN_EXE_goalbabble")
+    );
+    ok(p, &["resume", "r", "-q", "--no-plots", "--robot", &robot]);
+    assert!(p.join("r/model.json").exists());
+    assert!(!p.join("PWNED").exists());
+}
+
+#[test]
+fn a_checkpoint_edited_to_say_finished_is_continued_not_written_up() {
+    let tmp = tempfile::tempdir().unwrap();
+    let p = tmp.path();
+    let args = ["run", "--set", "schedule.epochs=3", "-q", "--no-plots"];
+    ok(p, &[&args[..], &["--out", "straight"]].concat());
+    ok(p, &[&args[..], &["--out", "r", "--max-samples", "40"]].concat());
+    let path = p.join("r/checkpoint.json");
+    let mut cp: serde_json::Value = serde_json::from_str(&read(&path)).unwrap();
+    assert_eq!(cp["finished"], false);
+    cp["finished"] = serde_json::Value::Bool(true);
+    std::fs::write(&path, serde_json::to_string(&cp).unwrap()).unwrap();
+    let out = goalbabble(p, &["resume", "r", "--no-plots"]);
+    let e = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success(), "{e}");
+    assert!(
+        e.contains("says the run finished, but it holds 0 of its 3 epochs; continuing it"),
+        "{e}"
+    );
+    assert_eq!(read(p.join("r/model.json")), read(p.join("straight/model.json")));
+}
+
+#[test]
 fn table1_folders_hold_one_table() {
     let tmp = tempfile::tempdir().unwrap();
     let p = tmp.path();
@@ -167,7 +321,7 @@ fn every_crash_window_is_recovered_by_plain_resume() {
     // Finished, its model missing and its epochs cut short, a temp file of a dead writer left.
     std::fs::remove_file(p.join("f/model.json")).unwrap();
     std::fs::write(p.join("f/epochs.csv"), &epochs[..epochs.len() / 2]).unwrap();
-    std::fs::write(p.join("f/.summary.json.tmp4294967"), "{").unwrap();
+    std::fs::write(p.join("f/.goalbabble-tmp4294967.summary.json"), "{").unwrap();
     let out = ok(p, &["resume", "f", "--no-plots"]);
     assert!(
         out.contains("its result files were missing or incomplete: written again from the checkpoint"),
@@ -176,7 +330,7 @@ fn every_crash_window_is_recovered_by_plain_resume() {
     assert_eq!(read(p.join("f/model.json")), model);
     assert_eq!(read(p.join("f/epochs.csv")), epochs);
     assert!(
-        !p.join("f/.summary.json.tmp4294967").exists(),
+        !p.join("f/.goalbabble-tmp4294967.summary.json").exists(),
         "stray temp files are removed"
     );
     let e = fails(p, &["resume", "f"]);

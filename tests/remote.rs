@@ -174,6 +174,25 @@ fn an_unreachable_robot_stops_the_run_cleanly_with_everything_saved() {
     assert_eq!(evaluated, 70, "the home 10 times, 20 validation targets 3 times");
     assert_eq!(s["samples"], 230, "everything before the loss is learned and saved");
     assert!(out.join("model.json").exists() && out.join("checkpoint.json").exists());
+    // Resumed on a robot that stays: the epoch the loss cut short is learned to its end, so the
+    // run learns all of its 10 × 100 samples.
+    let server = Server::start(&["--robot", "planar10"]);
+    ok(&[
+        "resume",
+        out.to_str().unwrap(),
+        "--robot",
+        &server.url(),
+        "-q",
+        "--no-plots",
+    ]);
+    let s = summary(&out);
+    assert_eq!(s["samples"], 1000, "{s}");
+    let epochs = read(out.join("epochs.csv"));
+    assert_eq!(
+        epochs.lines().count(),
+        1 + 11,
+        "epochs 0..=10, none cut short: {epochs}"
+    );
 }
 
 /// Waits until `dir/checkpoint.json` holds at least `epochs` finished epochs.

@@ -297,10 +297,16 @@ class GoalBabbler:
         p = os.fspath(path)
         text = self._b.model_json()
         try:
-            tmp = p + ".tmp"
-            with open(tmp, "w", encoding="utf-8") as f:
-                f.write(text)
-            os.replace(tmp, p)
+            # goalbabble's temporary name (never a user's file), renamed over the target.
+            head, tail = os.path.split(p)
+            tmp = os.path.join(head, f".goalbabble-tmp{os.getpid()}.{tail}")
+            try:
+                with open(tmp, "w", encoding="utf-8") as f:
+                    f.write(text)
+                os.replace(tmp, p)
+            finally:
+                if os.path.exists(tmp):
+                    os.remove(tmp)
         except OSError as e:
             raise FileError(f"cannot write {p}: {e.strerror or e}") from None
 

@@ -606,15 +606,12 @@ fn run(
         let (res, wall, interrupted) = py
             .detach(|| one_run(&prepared, seed, rep))
             .map_err(|e| run_error(py, e))?;
-        let dir = out
-            .as_ref()
-            .map(|d| if reps > 1 { results::rep_dir(d, rep) } else { d.clone() });
+        let dir = match &out {
+            Some(d) if reps > 1 => Some(results::rep_folder(d, rep).map_err(|e| file_error(py, e))?),
+            other => other.clone(),
+        };
         let summary = match &dir {
-            Some(d) => {
-                std::fs::create_dir_all(d)
-                    .map_err(|e| file_error(py, format!("cannot create {}: {e}", d.display())))?;
-                results::write_run(d, &prepared, seed, rep, &res, wall).map_err(|e| file_error(py, e))?
-            }
+            Some(d) => results::write_run(d, &prepared, seed, rep, &res, wall).map_err(|e| file_error(py, e))?,
             None => results::summary(&prepared, seed, rep, &res, wall),
         };
         let epochs = serde_json::to_string(&res.epochs).map_err(|e| input_error(py, e))?;

@@ -16,7 +16,7 @@ use goalbabble_lab::files::checkpoint::CheckpointFile;
 use goalbabble_lab::files::epochs::EpochRow;
 use goalbabble_lab::files::robot::{RobotFigures, RobotRecord};
 use goalbabble_lab::files::summary::RepsSummary;
-use goalbabble_lab::results::{self, rep_dir, Rep};
+use goalbabble_lab::results::{self, Rep};
 use goalbabble_lab::run::{self, drive, Ended, Observer, Run, RunError, RunResult};
 use goalbabble_lab::{config, folders, stats, Prepared};
 use goalbabble_remote::{Endpoint, RemoteBody, RemoteOptions};
@@ -185,7 +185,8 @@ pub fn run(mut args: RunArgs) -> Result<()> {
     let writing = || format!("writing results to {}", out.display());
     let mut records = Vec::with_capacity(outcomes.len());
     for o in &outcomes {
-        results::write_run(&rep_dir(&out, o.rep), &prepared, seed, o.rep, &o.result, o.wall_s).with_context(writing)?;
+        let dir = results::rep_folder(&out, o.rep).with_context(writing)?;
+        results::write_run(&dir, &prepared, seed, o.rep, &o.result, o.wall_s).with_context(writing)?;
         records.push(Rep::of(&prepared, seed, o.rep, &o.result, o.wall_s));
     }
     let summary = results::write_reps(&out, &cfg.name, &cfg.raw, seed, &records).with_context(writing)?;
@@ -412,7 +413,7 @@ pub fn resume(args: ResumeArgs) -> Result<()> {
         );
     }
     let lock = take_folder(&args.dir, args.show.quiet)?;
-    let (cp, note) = resume_point(&args.dir, args.checkpoint.as_deref())?;
+    let (mut cp, note) = resume_point(&args.dir, args.checkpoint.as_deref())?;
     if let Some(note) = note {
         eprintln!("{note}");
     }
@@ -422,6 +423,16 @@ pub fn resume(args: ResumeArgs) -> Result<()> {
         .raw_config(&source)?
         .check(&base_dir)
         .context("the checkpoint's config")?;
+    // "finished" is believed only of a state that has finished: every epoch, or an early stop.
+    let complete = cp.run.epochs.len() > config.epochs || cp.run.stopped.is_some();
+    if cp.finished && !complete {
+        eprintln!(
+            "note: {source} says the run finished, but it holds {} of its {} epochs; continuing it",
+            cp.run.epochs.len().saturating_sub(1),
+            config.epochs
+        );
+        cp.finished = false;
+    }
     if cp.finished && results_complete(&args.dir) {
         bail!(
             "the run in {} has finished and its results are written; nothing to resume",
@@ -457,7 +468,30 @@ pub fn resume(args: ResumeArgs) -> Result<()> {
         drop(lock);
         return Ok(());
     }
-    let robot = args.robot.robot.clone().or(cp.robot.clone());
+    if let Some(given) = &args.robot.robot {
+        if config::robot_spec(given)?.is_some() {
+            bail!(
+                "resume --robot takes a remote robot (tcp://HOST:PORT or 'exec:COMMAND ARGS'), not {}: a simulated robot is part of the run's config, and the run resumes on the one it learned on",
+                shown(given)
+            );
+        }
+    }
+    let robot = match (&args.robot.robot, &cp.robot) {
+        (Some(given), _) => Some(given.clone()),
+        (None, Some(stored)) if stored.starts_with("exec:") => bail!(
+            "the run in {} learned on the robot `{}`, a command goalbabble would run; resume runs only a command you give: check it, then `goalbabble resume {} --robot '{}'`",
+            args.dir.display(),
+            shown(stored),
+            args.dir.display(),
+            shown(stored)
+        ),
+        (None, stored) => {
+            if let (Some(s), false) = (stored, args.show.quiet) {
+                eprintln!("robot: resuming on the run's robot {}", shown(s));
+            }
+            stored.clone()
+        }
+    };
     single(
         &prepared,
         &args.dir,
@@ -468,6 +502,11 @@ pub fn resume(args: ResumeArgs) -> Result<()> {
         Some(cp),
         lock,
     )
+}
+
+/// A robot spec from a file, cut to a length a message can show.
+fn shown(spec: &str) -> String {
+    goalbabble::echo::echo(spec)
 }
 
 fn connect(spec: &str, prepared: &Prepared, flags: &RobotArgs) -> Result<RemoteBody> {

@@ -10,8 +10,8 @@ use rayon::prelude::*;
 
 use goalbabble_lab::config::RawConfig;
 use goalbabble_lab::files::table::TableMark;
-use goalbabble_lab::files::write_atomic;
-use goalbabble_lab::results::{self, rep_dir, Rep};
+use goalbabble_lab::files::{manifest, write_result};
+use goalbabble_lab::results::{self, Rep};
 use goalbabble_lab::table1::{self, Method, METHODS};
 use goalbabble_lab::{config, folders, run, Prepared};
 
@@ -126,7 +126,7 @@ pub fn table1(args: TableArgs) -> Result<()> {
     if TableMark::read(&out).as_ref() != Some(&mark) {
         folders::claim(&out, args.force)?;
     }
-    write_atomic(&out.join(folders::TABLE_MARK), mark.to_json().as_bytes())?;
+    write_result(&out, folders::TABLE_MARK, mark.to_json().as_bytes())?;
     let mut prepared: Vec<(&Method, Prepared)> = Vec::new();
     for m in &rows {
         let preset = m.preset_for(learner);
@@ -161,7 +161,8 @@ pub fn table1(args: TableArgs) -> Result<()> {
                 bar.inc(1);
             }
         })?;
-        let dir = rep_dir(&out.join(m.key), rep);
+        let row = manifest::record_folder(&out, m.key)?;
+        let dir = results::rep_folder(&row, rep)?;
         results::write_run(&dir, p, seed, rep, &res, t.elapsed().as_secs_f64())
             .map(|_| ())
             .with_context(|| format!("writing {}", dir.display()))
@@ -289,7 +290,7 @@ fn merge_dirs(dirs: &[PathBuf], out: &Path, quiet: bool) -> Result<()> {
             first.summary.config.clone(),
         );
         let records: Vec<Rep> = recs.into_iter().map(|(r, _)| r).collect();
-        let dir = out.join(m.key);
+        let dir = manifest::record_folder(out, m.key)?;
         results::write_reps(&dir, &name, &config, seed, &records)
             .with_context(|| format!("writing {}", dir.display()))?;
         rows.push(table1::row(m, &records));
@@ -304,8 +305,8 @@ fn merge_dirs(dirs: &[PathBuf], out: &Path, quiet: bool) -> Result<()> {
         );
     }
     let md = table1::markdown(&rows, targets);
-    write_atomic(&out.join("table1.md"), md.as_bytes())?;
-    write_atomic(&out.join("table1.csv"), table1::csv(&rows).as_bytes())?;
+    write_result(out, "table1.md", md.as_bytes())?;
+    write_result(out, "table1.csv", table1::csv(&rows).as_bytes())?;
     if !quiet {
         print!("{md}");
     }

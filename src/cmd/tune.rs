@@ -9,7 +9,7 @@ use std::path::PathBuf;
 use anyhow::{bail, Context, Result};
 use clap::Args;
 
-use goalbabble_lab::files::{tune as tune_file, write_atomic};
+use goalbabble_lab::files::{tune as tune_file, write_result};
 use goalbabble_lab::tune::{tune as search, ConfigSource, Objective, PatternSearch, TuneParam};
 
 use super::progress;
@@ -128,7 +128,7 @@ pub fn tune(args: TuneArgs) -> Result<()> {
         .unwrap_or_else(|| PathBuf::from("results").join(format!("tune-{}", tuned.name)));
     let keys: Vec<String> = params.iter().map(|p| p.key.clone()).collect();
     let rows: Vec<_> = tuned.trace.iter().map(|t| t.row()).collect();
-    write_atomic(&out.join("tune.csv"), tune_file::write(&keys, &rows).as_bytes())?;
+    write_result(&out, "tune.csv", tune_file::write(&keys, &rows).as_bytes())?;
     if !args.quiet {
         let seeds = args.seeds.iter().map(|s| s.to_string()).collect::<Vec<_>>().join(",");
         let first = tuned.trace.first().map_or(f64::NAN, |t| t.value);

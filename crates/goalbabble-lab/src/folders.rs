@@ -1,6 +1,7 @@
 //! Result folders never mix runs: a folder is written by one goalbabble at a time ([`lock`]), a
 //! fresh run or table refuses a folder that holds other results unless told to replace them
 //! ([`claim`]), and the stray temporary files of a crash are removed ([`clean_temp_files`]).
+//! goalbabble deletes only files its manifests list (`files::manifest`), never through a link.
 
 use std::io::Write;
 use std::path::{Path, PathBuf};
@@ -9,6 +10,7 @@ use thiserror::Error;
 
 use crate::config::RawConfig;
 use crate::files::checkpoint::{CHECKPOINT, CHECKPOINT_PREV};
+use crate::files::manifest;
 use crate::files::summary::SummaryFile;
 
 /// The lock file's name in a result folder.
@@ -52,6 +54,20 @@ pub enum FolderError {
         dir: String,
         /// What it holds.
         what: String,
+    },
+    /// It holds results, but no manifest says which files goalbabble wrote.
+    #[error("{dir} holds {what}, but no list of the files goalbabble wrote there ({}, written since version 0.3); goalbabble deletes only files it can show it wrote: move them away yourself, or use --out for another folder", manifest::MANIFEST)]
+    Unlisted {
+        /// The folder.
+        dir: String,
+        /// What it holds.
+        what: String,
+    },
+    /// The folder is a symbolic link.
+    #[error("{dir} is a symbolic link; goalbabble does not delete through links: give the folder it points to, or --out for another folder")]
+    Link {
+        /// The folder.
+        dir: String,
     },
     /// A file operation failed.
     #[error("{path}: {message}")]
@@ -127,20 +143,20 @@ pub fn lock(dir: &Path, note: &mut dyn FnMut(String)) -> Result<Lock, FolderErro
     })
 }
 
-/// The subfolders of results in `dir`: repetitions (`rep-NNN`) and table rows holding them.
+/// The subfolders of `dir` that hold results: repetitions (`rep-NNN`) and table rows holding them.
 fn result_dirs(dir: &Path) -> Vec<PathBuf> {
     let Ok(rd) = std::fs::read_dir(dir) else {
         return Vec::new();
     };
     let mut out: Vec<PathBuf> = rd
         .filter_map(|e| e.ok().map(|e| e.path()))
-        .filter(|p| p.is_dir())
+        .filter(|p| std::fs::symlink_metadata(p).is_ok_and(|m| m.file_type().is_dir()))
         .filter(|p| {
             let name = p
                 .file_name()
                 .map(|n| n.to_string_lossy().to_string())
                 .unwrap_or_default();
-            name.starts_with("rep-") || crate::table1::method(&name).is_some_and(|_| !result_dirs(p).is_empty())
+            (name.starts_with("rep-") || crate::table1::method(&name).is_some()) && holds(p).is_some()
         })
         .collect();
     out.sort();
@@ -161,7 +177,11 @@ pub fn holds(dir: &Path) -> Option<String> {
             dir.display()
         ));
     }
-    if RESULT_FILES.iter().any(|f| dir.join(f).exists()) || !result_dirs(dir).is_empty() {
+    let listed = manifest::listed(dir).ok().flatten().unwrap_or_default();
+    if RESULT_FILES.iter().any(|f| dir.join(f).exists())
+        || listed.iter().any(|n| dir.join(n.trim_end_matches('/')).exists())
+        || !result_dirs(dir).is_empty()
+    {
         return Some("goalbabble's result files".into());
     }
     None
@@ -182,7 +202,7 @@ pub fn holds_same_run(dir: &Path, raw: &RawConfig, reps: u64) -> bool {
 }
 
 /// Makes `dir` ready for fresh results: refuses a folder that holds results unless `force`, in
-/// which case goalbabble's own files and folders in it are removed (others are left alone).
+/// which case the files goalbabble wrote there are removed (others are left alone).
 pub fn claim(dir: &Path, force: bool) -> Result<(), FolderError> {
     let Some(what) = holds(dir) else { return Ok(()) };
     if !force {
@@ -191,43 +211,80 @@ pub fn claim(dir: &Path, force: bool) -> Result<(), FolderError> {
             what,
         });
     }
+    let is_link = std::fs::symlink_metadata(dir).is_ok_and(|m| m.file_type().is_symlink());
+    if is_link {
+        return Err(FolderError::Link {
+            dir: dir.display().to_string(),
+        });
+    }
+    if !dir.join(manifest::MANIFEST).exists() {
+        return Err(FolderError::Unlisted {
+            dir: dir.display().to_string(),
+            what,
+        });
+    }
     clear(dir)
 }
 
-/// Removes goalbabble's files and result folders from `dir`.
+/// The subfolders of `dir` its manifest lists (as `NAME/`) that are real folders, not links.
+fn written_subfolders(dir: &Path) -> Vec<PathBuf> {
+    let listed = manifest::listed(dir).ok().flatten().unwrap_or_default();
+    listed
+        .iter()
+        .filter_map(|n| n.strip_suffix('/'))
+        .map(|n| dir.join(n))
+        .filter(|p| std::fs::symlink_metadata(p).is_ok_and(|m| m.file_type().is_dir()))
+        .collect()
+}
+
+/// Whether `path` is a regular file (a link is not, whatever it points to).
+fn regular_file(path: &Path) -> bool {
+    std::fs::symlink_metadata(path).is_ok_and(|m| m.file_type().is_file())
+}
+
+/// Removes from `dir` the files its manifest lists, then the manifest; the same in every
+/// subfolder goalbabble wrote into, and that subfolder too when nothing else is left in it.
+/// Files not listed, and links, are never touched.
 pub fn clear(dir: &Path) -> Result<(), FolderError> {
-    for f in RESULT_FILES {
-        let p = dir.join(f);
-        if p.exists() {
+    for sub in written_subfolders(dir) {
+        clear(&sub)?;
+        // Removed only when empty: a user's file in it keeps it.
+        let _ = std::fs::remove_dir(&sub);
+    }
+    let listed = manifest::listed(dir).map_err(|e| FolderError::Io {
+        path: dir.join(manifest::MANIFEST).display().to_string(),
+        message: e.to_string(),
+    })?;
+    for name in listed.unwrap_or_default().iter().filter(|n| !n.ends_with('/')) {
+        let p = dir.join(name);
+        if regular_file(&p) {
             std::fs::remove_file(&p).map_err(io(&p))?;
         }
     }
-    if let Ok(rd) = std::fs::read_dir(dir) {
-        for e in rd.flatten() {
-            let p = e.path();
-            if p.extension().is_some_and(|x| x == "png" || x == "svg") && p.is_file() {
-                std::fs::remove_file(&p).map_err(io(&p))?;
-            }
-        }
-    }
-    for d in result_dirs(dir) {
-        std::fs::remove_dir_all(&d).map_err(io(&d))?;
-    }
-    Ok(())
+    manifest::remove(dir).map_err(|e| FolderError::Io {
+        path: dir.display().to_string(),
+        message: e.to_string(),
+    })
 }
 
-/// Removes the temporary files a crash left in `dir` (`.NAME.tmpPID` of atomic writes by
-/// processes that no longer run); returns how many.
+/// Removes the temporary files a crash left in `dir` and the subfolders goalbabble wrote into
+/// (`.goalbabble-tmpPID.NAME` of a process that no longer runs, `NAME` listed in the folder's
+/// manifest); returns how many.
 pub fn clean_temp_files(dir: &Path) -> usize {
-    let Ok(rd) = std::fs::read_dir(dir) else { return 0 };
-    let mut removed = 0;
+    let mut removed: usize = written_subfolders(dir).iter().map(|d| clean_temp_files(d)).sum();
+    let listed = manifest::listed(dir).ok().flatten().unwrap_or_default();
+    let Ok(rd) = std::fs::read_dir(dir) else { return removed };
     for e in rd.flatten() {
-        let name = e.file_name().to_string_lossy().to_string();
-        let Some(pid) = name.starts_with('.').then(|| name.rsplit(".tmp").next()).flatten() else {
+        let file_name = e.file_name().to_string_lossy().to_string();
+        let Some((pid, name)) = crate::files::temp_of(&file_name) else {
             continue;
         };
-        let stale = name.contains(".tmp") && !pid.is_empty() && pid.chars().all(|c| c.is_ascii_digit()) && !alive(pid);
-        if stale && std::fs::remove_file(e.path()).is_ok() {
+        let stale = pid != std::process::id() && !alive(&pid.to_string());
+        if stale
+            && listed.iter().any(|n| n == name)
+            && regular_file(&e.path())
+            && std::fs::remove_file(e.path()).is_ok()
+        {
             removed += 1;
         }
     }
@@ -257,17 +314,46 @@ mod tests {
         let l = lock(&tmp, &mut |n| notes.push(n)).unwrap();
         assert!(notes.iter().any(|n| n.contains("no longer runs")), "{notes:?}");
         drop(l);
-        // A folder with results is refused, replaced with force; other files stay.
+        // A folder with results is refused, replaced with force: goalbabble's files go, the
+        // user's stay, whatever their names.
         assert_eq!(holds(&tmp), None);
-        std::fs::create_dir_all(tmp.join("rep-000")).unwrap();
-        std::fs::write(tmp.join("epochs.csv"), "").unwrap();
-        std::fs::write(tmp.join("rmse.png"), "").unwrap();
-        std::fs::write(tmp.join(".model.json.tmp999999999"), "").unwrap();
+        let rep = manifest::record_folder(&tmp, "rep-000").unwrap();
+        crate::files::write_result(&rep, "epochs.csv", b"").unwrap();
+        crate::files::write_result(&tmp, "epochs.csv", b"").unwrap();
+        crate::files::write_result(&tmp, "rmse.png", b"").unwrap();
+        std::fs::write(tmp.join("holiday_photo.png"), "").unwrap();
+        std::fs::create_dir_all(tmp.join("rep-042")).unwrap();
+        std::fs::write(tmp.join("rep-042/thesis.tex"), "").unwrap();
+        std::fs::write(rep.join("notes.txt"), "").unwrap();
+        // Temporary files: a dead writer's of a listed file go, a user's look-alike stays.
+        std::fs::write(tmp.join(".goalbabble-tmp999999999.epochs.csv"), "").unwrap();
+        std::fs::write(tmp.join(".goalbabble-tmp999999999.thesis.tex"), "").unwrap();
+        std::fs::write(tmp.join(".thesis.tex.tmp99"), "").unwrap();
+        assert_eq!(clean_temp_files(&tmp), 1);
+        assert!(tmp.join(".goalbabble-tmp999999999.thesis.tex").exists() && tmp.join(".thesis.tex.tmp99").exists());
         assert!(claim(&tmp, false).unwrap_err().to_string().contains("use --force"));
         claim(&tmp, true).unwrap();
         assert_eq!(holds(&tmp), None);
-        assert!(tmp.join("x").exists() && !tmp.join("rep-000").exists() && !tmp.join("rmse.png").exists());
-        assert_eq!(clean_temp_files(&tmp), 1);
+        for kept in ["x", "holiday_photo.png", "rep-042/thesis.tex", "rep-000/notes.txt"] {
+            assert!(tmp.join(kept).exists(), "{kept} was deleted");
+        }
+        for gone in ["epochs.csv", "rmse.png", "rep-000/epochs.csv", manifest::MANIFEST] {
+            assert!(!tmp.join(gone).exists(), "{gone} was left");
+        }
+        // Results without a manifest (an older version's) are not deleted, even with force.
+        std::fs::write(tmp.join("summary.json"), "{}").unwrap();
+        assert!(matches!(claim(&tmp, true), Err(FolderError::Unlisted { .. })));
+        assert!(tmp.join("summary.json").exists());
+        // Through a link, nothing is deleted.
+        #[cfg(unix)]
+        {
+            let target = tmp.join("target");
+            crate::files::write_result(&target, "epochs.csv", b"").unwrap();
+            let link = tmp.join("link");
+            std::os::unix::fs::symlink(&target, &link).unwrap();
+            assert!(matches!(claim(&link, true), Err(FolderError::Link { .. })));
+            assert!(target.join("epochs.csv").exists());
+        }
         let _ = std::fs::remove_dir_all(&tmp);
     }
 }

@@ -15,7 +15,7 @@ use crate::files::summary::{
     OarbfFigures, OarbfSpread, QueryFigures, RepsSummary, RmseSpread, RunSummary, SetFigures, Spread, SummaryFile,
 };
 use crate::files::targets::{self, TargetRow};
-use crate::files::{interest, write_atomic, FileError};
+use crate::files::{interest, write_result, FileError};
 use crate::prepared::Prepared;
 use crate::run::{OarbfOutcome, RunResult};
 use crate::stats::{converge_epoch, epoch_stats, mean, mean_std, median, samples_to};
@@ -23,9 +23,9 @@ use crate::stats::{converge_epoch, epoch_stats, mean, mean_std, median, samples_
 use goalbabble::eval::Evaluation;
 use goalbabble::goal::Targets;
 
-/// The folder of repetition `rep` inside an output folder.
-pub fn rep_dir(dir: &Path, rep: u64) -> PathBuf {
-    dir.join(format!("rep-{rep:03}"))
+/// Creates repetition `rep`'s folder in `dir`, recorded in `dir`'s manifest; returns its path.
+pub fn rep_folder(dir: &Path, rep: u64) -> Result<PathBuf, FileError> {
+    crate::files::manifest::record_folder(dir, &format!("rep-{rep:03}"))
 }
 
 fn set_figures(ev: &Evaluation) -> SetFigures {
@@ -135,34 +135,34 @@ pub fn write_run(
 ) -> Result<RunSummary, FileError> {
     let joints = prepared.config.body.model.joint_names();
     let task = prepared.config.body.model.task_names();
-    write_atomic(&dir.join("epochs.csv"), epochs::write(&res.epochs).as_bytes())?;
-    write_atomic(
-        &dir.join("train_targets.csv"),
+    write_result(dir, "epochs.csv", epochs::write(&res.epochs).as_bytes())?;
+    write_result(
+        dir,
+        "train_targets.csv",
         targets::write(&target_rows(&prepared.train, &res.train), &task, &joints).as_bytes(),
     )?;
-    write_atomic(
-        &dir.join("test_targets.csv"),
+    write_result(
+        dir,
+        "test_targets.csv",
         targets::write(&target_rows(&prepared.test, &res.test), &task, &joints).as_bytes(),
     )?;
     if let Some(o) = &res.oarbf {
-        write_atomic(
-            &dir.join("oarbf_queries.csv"),
+        write_result(
+            dir,
+            "oarbf_queries.csv",
             queries::write(&query_rows(o), &joints).as_bytes(),
         )?;
     }
     if !res.interest.is_empty() {
-        write_atomic(&dir.join("interest.csv"), interest::write(&res.interest).as_bytes())?;
+        write_result(dir, "interest.csv", interest::write(&res.interest).as_bytes())?;
     }
     if let Some(r) = &res.robot {
-        write_atomic(&dir.join("robot.csv"), robot::write(&r.rows).as_bytes())?;
+        write_result(dir, "robot.csv", robot::write(&r.rows).as_bytes())?;
     }
     let model = ModelFile::new(prepared.config.raw.body.clone(), res.model());
-    write_atomic(&dir.join("model.json"), model.to_json().as_bytes())?;
+    write_result(dir, "model.json", model.to_json().as_bytes())?;
     let sum = summary(prepared, seed, rep, res, wall_s);
-    write_atomic(
-        &dir.join("summary.json"),
-        SummaryFile::Run(sum.clone()).to_json().as_bytes(),
-    )?;
+    write_result(dir, "summary.json", SummaryFile::Run(sum.clone()).to_json().as_bytes())?;
     Ok(sum)
 }
 
@@ -285,11 +285,11 @@ pub fn write_reps(
     reps: &[Rep],
 ) -> Result<RepsSummary, FileError> {
     let runs: Vec<&[EpochRow]> = reps.iter().map(|r| r.epochs.as_slice()).collect();
-    write_atomic(&dir.join("epochs.csv"), epochs::write(&epoch_stats(&runs)).as_bytes())?;
+    write_result(dir, "epochs.csv", epochs::write(&epoch_stats(&runs)).as_bytes())?;
     let rows: Vec<RepRow> = reps.iter().map(Rep::row).collect();
-    write_atomic(&dir.join("reps.csv"), reps::write(&rows).as_bytes())?;
+    write_result(dir, "reps.csv", reps::write(&rows).as_bytes())?;
     let sum = reps_summary(name, config, seed, reps);
     let file = SummaryFile::Repetitions(sum.clone());
-    write_atomic(&dir.join("summary.json"), file.to_json().as_bytes())?;
+    write_result(dir, "summary.json", file.to_json().as_bytes())?;
     Ok(sum)
 }

@@ -248,7 +248,8 @@ impl<'p> Run<'p> {
 
     /// Runs the epoch in progress to its end on `body` and evaluates it, unless `stop()` says to
     /// stop before some sample. Errors of the body that are not skippable end the run (see
-    /// [`Run::stopped`]); what was learned is kept and the partial epoch recorded.
+    /// [`Run::stopped`]) with the epoch left open, so that a resumed run learns the rest of it; a
+    /// diverging learner ends the run with the partial epoch recorded. What was learned is kept.
     pub fn next_epoch(&mut self, body: &mut dyn Body, stop: &dyn Fn() -> bool) -> Advance {
         if self.is_done() {
             return Advance::Done;
@@ -286,6 +287,12 @@ impl<'p> Run<'p> {
                     }
                     Err(e) => {
                         self.stopped = Some(format!("epoch {epoch}: {e}"));
+                        let diverged = matches!(e, goalbabble::BabblerError::Diverged { .. });
+                        if !diverged && self.babbler.epoch_started() {
+                            // The robot is gone (or refuses everything) mid-epoch: the epoch
+                            // stays open, and `resume` learns its remaining samples.
+                            return Advance::Done;
+                        }
                         if self.babbler.epoch_started() {
                             done = self.babbler.samples_in_epoch();
                             // The run has stopped already; a divergence in this replay changes nothing.

@@ -279,21 +279,9 @@ enum Reply {
 }
 
 /// Text from the robot made safe to print: control characters (terminal escapes, newlines)
-/// shown escaped, at most 200 characters.
+/// shown escaped, at most 200 characters (`goalbabble::echo`).
 pub fn sanitize(text: &str) -> String {
-    let mut out = String::new();
-    for c in text.chars() {
-        if out.chars().count() >= 200 {
-            out.push('…');
-            break;
-        }
-        if c.is_control() {
-            out.extend(c.escape_default());
-        } else {
-            out.push(c);
-        }
-    }
-    out
+    goalbabble::echo::echo(text)
 }
 
 /// Incidents of one kind printed one by one before the rest are only counted.
@@ -310,6 +298,9 @@ pub struct RemoteBody {
     stats: RemoteStats,
     log: Box<dyn FnMut(&str) + Send>,
     q_buf: Vec<f64>,
+    /// Reconnections since the robot last answered a command: a robot that greets on every
+    /// reconnection but answers nothing has not been reached, and runs out of `reconnects` too.
+    unanswered_reconnects: usize,
 }
 
 impl RemoteBody {
@@ -336,6 +327,7 @@ impl RemoteBody {
             stats: RemoteStats::default(),
             log,
             q_buf: vec![0.0; m],
+            unanswered_reconnects: 0,
         })
     }
 
@@ -479,26 +471,38 @@ impl Body for RemoteBody {
             id,
             q: self.q_buf.clone(),
         });
-        let (mut timeouts, mut attempts) = (0usize, 0usize);
+        let mut timeouts = 0usize;
         loop {
             if self.conn.is_none() {
+                let attempts = self.unanswered_reconnects;
                 if attempts >= self.opts.reconnects {
                     return Err(BodyError::Lost(format!(
-                        "{}: the connection could not be re-established after {attempts} attempts",
+                        "{}: the connection could not be re-established after {attempts} attempts (a robot that greets on reconnecting but answers no command is not reached either)",
                         self.endpoint
                     )));
                 }
-                attempts += 1;
-                match self.reconnect(attempts) {
+                self.unanswered_reconnects += 1;
+                match self.reconnect(attempts + 1) {
                     Ok(()) => (self.log)(&format!("command {id}: reconnected to {}", self.endpoint)),
+                    Err(e @ ConnectError::Changed { .. }) => {
+                        return Err(BodyError::Protocol(format!("{}: {e}", self.endpoint)));
+                    }
                     Err(e) => {
-                        (self.log)(&format!("command {id}: reconnection attempt {attempts} failed: {e}"));
+                        (self.log)(&format!(
+                            "command {id}: reconnection attempt {} failed: {e}",
+                            attempts + 1
+                        ));
                         continue;
                     }
                 }
             }
             let resend = timeouts > 0;
-            match self.exchange(id, &line, resend) {
+            let reply = self.exchange(id, &line, resend);
+            if !matches!(reply, Reply::Timeout | Reply::Lost(_)) {
+                // The robot answered: it is reached.
+                self.unanswered_reconnects = 0;
+            }
+            match reply {
                 Reply::Observed(v) => {
                     if let Err(e) = check_observed(&v, self.n()) {
                         self.stats.failed += 1;
@@ -721,6 +725,68 @@ mod tests {
             b.execute(&[0.0, f64::NAN], &mut x),
             Err(BodyError::NonFinite { joint: 1, .. })
         ));
+    }
+
+    #[test]
+    fn a_robot_that_greets_but_never_answers_is_lost_after_the_reconnections() {
+        // Every connection is greeted and then kept open, silent.
+        let listener = TcpListener::bind("127.0.0.1:0").unwrap();
+        let addr = listener.local_addr().unwrap().to_string();
+        std::thread::spawn(move || {
+            let mut open = Vec::new();
+            for conn in listener.incoming() {
+                let Ok(mut s) = conn else { return };
+                let hello = r#"{"type":"hello","protocol":"goalbabble-robot","version":1,"name":"t","joints":["a","b"],"q_min":[-1,-1],"q_max":[1,1],"n":2}"#;
+                let _ = writeln!(s, "{hello}");
+                open.push(s);
+            }
+        });
+        let mut b = body(&addr);
+        let mut x = [0.0; 2];
+        // Each command times out and is skipped; the next reconnects (the robot greets again).
+        for _ in 0..2 {
+            assert!(matches!(b.execute(&[0.0, 0.0], &mut x), Err(BodyError::Failed(_))));
+        }
+        assert!(matches!(b.execute(&[0.0, 0.0], &mut x), Err(BodyError::Failed(_))));
+        let e = b.execute(&[0.0, 0.0], &mut x).unwrap_err();
+        assert!(
+            matches!(&e, BodyError::Lost(m) if m.contains("could not be re-established after 2 attempts")),
+            "{e}"
+        );
+        assert_eq!(b.stats().reconnects, 2);
+    }
+
+    #[test]
+    fn a_robot_with_other_dimensions_after_reconnecting_is_a_protocol_error() {
+        let listener = TcpListener::bind("127.0.0.1:0").unwrap();
+        let addr = listener.local_addr().unwrap().to_string();
+        std::thread::spawn(move || {
+            let mut open = Vec::new();
+            for (k, conn) in listener.incoming().enumerate() {
+                let Ok(mut s) = conn else { return };
+                let (joints, q) = if k == 0 {
+                    (r#""a","b""#, "-1,-1")
+                } else {
+                    (r#""a","b","c""#, "-1,-1,-1")
+                };
+                let hello = format!(
+                    r#"{{"type":"hello","protocol":"goalbabble-robot","version":1,"name":"t","joints":[{joints}],"q_min":[{q}],"q_max":[1,1{}],"n":2}}"#,
+                    if k == 0 { "" } else { ",1" }
+                );
+                let _ = writeln!(s, "{hello}");
+                // Connections stay open and silent: the first command times out.
+                open.push(s);
+            }
+        });
+        let mut b = body(&addr);
+        let mut x = [0.0; 2];
+        let first = b.execute(&[0.0, 0.0], &mut x).unwrap_err();
+        assert!(matches!(first, BodyError::Failed(_)), "{first}");
+        let e = b.execute(&[0.0, 0.0], &mut x).unwrap_err();
+        assert!(
+            matches!(&e, BodyError::Protocol(m) if m.contains("came back with m = 3, n = 2 instead of m = 2, n = 2")),
+            "{e}"
+        );
     }
 
     #[test]

@@ -156,15 +156,7 @@ pub enum Command {
 }
 
 fn shorten(line: &str) -> String {
-    const KEEP: usize = 200;
-    if line.len() <= KEEP {
-        return line.to_string();
-    }
-    let mut end = KEEP;
-    while !line.is_char_boundary(end) {
-        end -= 1;
-    }
-    format!("{}… ({} bytes)", &line[..end], line.len())
+    goalbabble::echo::echo(line)
 }
 
 fn parse<T: for<'de> Deserialize<'de>>(line: &str) -> Result<T, ProtocolError> {

@@ -59,7 +59,7 @@ pub fn write(report: &Report, figures: &[(String, String, String)], dir: &Path) 
         ));
     }
     h.push_str("</body>\n</html>\n");
+    goalbabble_lab::files::write_result(dir, "index.html", h.as_bytes())?;
     let path = dir.join("index.html");
-    goalbabble_lab::files::write_atomic(&path, h.as_bytes())?;
     Ok(path)
 }

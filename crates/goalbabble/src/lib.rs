@@ -42,6 +42,7 @@
 
 pub mod babbler;
 pub mod body;
+pub mod echo;
 pub mod eval;
 pub mod explore;
 pub mod goal;

@@ -84,13 +84,10 @@ pub(super) fn parse_table(text: &str, what: &str) -> Result<toml::Table, ConfigE
         .map_err(|e| ConfigError::Parse(format!("{what}: {}", shorten_lines(&e.to_string(), 120))))
 }
 
-/// `text` with every line longer than `max` characters cut to `max` and marked with "…".
+/// `text` with every line bounded to `max` characters (`goalbabble::echo`).
 fn shorten_lines(text: &str, max: usize) -> String {
     text.lines()
-        .map(|l| match l.char_indices().nth(max) {
-            Some((cut, _)) => format!("{}…", &l[..cut]),
-            None => l.to_string(),
-        })
+        .map(|l| goalbabble::echo::echo_max(l, max))
         .collect::<Vec<_>>()
         .join("\n")
 }

@@ -496,14 +496,9 @@ pub(crate) fn check_posture(
     Ok(())
 }
 
-/// `text` for an error message: debug-quoted, cut to 200 characters.
+/// `text` for an error message: quoted, bounded (`goalbabble::echo`).
 pub(crate) fn shorten(text: &str) -> String {
-    const MAX: usize = 200;
-    if text.chars().count() <= MAX {
-        return format!("{text:?}");
-    }
-    let cut: String = text.chars().take(MAX).collect();
-    format!("{cut:?}… ({} characters)", text.chars().count())
+    format!("\"{}\"", goalbabble::echo::echo(text))
 }
 
 pub(crate) fn check_nonneg(field: &str, v: f64) -> Result<(), ConfigError> {

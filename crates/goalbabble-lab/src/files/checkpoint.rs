@@ -112,12 +112,17 @@ impl CheckpointFile {
             message: e.to_string(),
         };
         let json = serde_json::to_string(self).map_err(|e| err(std::io::Error::other(e)))?;
-        std::fs::create_dir_all(dir).map_err(err)?;
-        let tmp = dir.join(format!(".{CHECKPOINT}.tmp{}", std::process::id()));
-        {
-            let mut f = std::fs::File::create(&tmp).map_err(err)?;
-            f.write_all(json.as_bytes()).map_err(err)?;
-            f.sync_all().map_err(err)?;
+        super::manifest::record(dir, CHECKPOINT)?;
+        super::manifest::record(dir, CHECKPOINT_PREV)?;
+        let tmp = super::temp_path(&path);
+        let written = (|| {
+            let mut f = std::fs::File::create(&tmp)?;
+            f.write_all(json.as_bytes())?;
+            f.sync_all()
+        })();
+        if let Err(e) = written {
+            let _ = std::fs::remove_file(&tmp);
+            return Err(err(e));
         }
         if path.exists() {
             std::fs::rename(&path, dir.join(CHECKPOINT_PREV)).map_err(err)?;

@@ -4,11 +4,14 @@
 //! `test_targets.csv` ([`targets`]), `oarbf_queries.csv` ([`queries`]), `interest.csv`
 //! ([`interest`]), `robot.csv` ([`robot`]), `reps.csv` ([`reps`]), `table1.csv` ([`table`]) and `tune.csv` ([`tune`]).
 //! Every file is written to a temporary name and renamed ([`write_atomic`]), so a crash never
-//! leaves half a file; numbers are written so that they read back exactly.
+//! leaves half a file; a result file is first recorded in its folder's manifest ([`manifest`],
+//! [`write_result`]), so that goalbabble can tell its own files from a user's. Numbers are
+//! written so that they read back exactly.
 
 pub mod checkpoint;
 pub mod epochs;
 pub mod interest;
+pub mod manifest;
 pub mod model;
 pub mod queries;
 pub mod reps;
@@ -19,7 +22,7 @@ pub mod targets;
 pub mod tune;
 
 use std::io::Write;
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 use thiserror::Error;
 
@@ -86,6 +89,24 @@ pub enum FileError {
     },
 }
 
+/// The prefix of goalbabble's temporary files: `.goalbabble-tmpPID.NAME` while `NAME` is written.
+pub const TEMP_PREFIX: &str = ".goalbabble-tmp";
+
+/// The temporary file this process writes `path` through (in the same folder, its extension kept).
+pub fn temp_path(path: &Path) -> PathBuf {
+    let name = path
+        .file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_else(|| "out".into());
+    path.with_file_name(format!("{TEMP_PREFIX}{}.{name}", std::process::id()))
+}
+
+/// The process and the file name of a temporary file's name made by [`temp_path`].
+pub fn temp_of(file_name: &str) -> Option<(u32, &str)> {
+    let (pid, name) = file_name.strip_prefix(TEMP_PREFIX)?.split_once('.')?;
+    Some((pid.parse().ok()?, name))
+}
+
 /// Writes `bytes` to `path` atomically (a synced temporary file in the same folder, then rename).
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), FileError> {
     let err = |e: std::io::Error| FileError::Write {
@@ -97,17 +118,24 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), FileError> {
         .filter(|p| !p.as_os_str().is_empty())
         .unwrap_or(Path::new("."));
     std::fs::create_dir_all(dir).map_err(err)?;
-    let name = path
-        .file_name()
-        .map(|n| n.to_string_lossy().into_owned())
-        .unwrap_or_else(|| "out".into());
-    let tmp = dir.join(format!(".{name}.tmp{}", std::process::id()));
-    {
-        let mut f = std::fs::File::create(&tmp).map_err(err)?;
-        f.write_all(bytes).map_err(err)?;
-        f.sync_all().map_err(err)?;
+    let tmp = temp_path(path);
+    let written = (|| {
+        let mut f = std::fs::File::create(&tmp)?;
+        f.write_all(bytes)?;
+        f.sync_all()?;
+        std::fs::rename(&tmp, path)
+    })();
+    if written.is_err() {
+        // A full disk or a file size limit: no half-written temporary file stays behind.
+        let _ = std::fs::remove_file(&tmp);
     }
-    std::fs::rename(&tmp, path).map_err(err)
+    written.map_err(err)
+}
+
+/// Writes the result file `dir/name`: records it in `dir`'s manifest, then writes it atomically.
+pub fn write_result(dir: &Path, name: &str, bytes: &[u8]) -> Result<(), FileError> {
+    manifest::record(dir, name)?;
+    write_atomic(&dir.join(name), bytes)
 }
 
 /// A file's text.

@@ -226,17 +226,44 @@ fn render(dir: &Path, report: &Report, fig: &Figure) -> Result<(String, String, 
         file: png.clone(),
         message: m,
     };
-    let (png_path, svg_path) = (dir.join(&png), dir.join(&svg));
+    // Each figure is recorded in the folder's manifest, drawn to a temporary file and renamed.
+    let keep = |name: &str| -> Result<(std::path::PathBuf, std::path::PathBuf), ReportError> {
+        goalbabble_lab::files::manifest::record(dir, name)?;
+        let path = dir.join(name);
+        Ok((goalbabble_lab::files::temp_path(&path), path))
+    };
+    let rename = |(tmp, path): &(std::path::PathBuf, std::path::PathBuf)| {
+        std::fs::rename(tmp, path).map_err(|e| {
+            let _ = std::fs::remove_file(tmp);
+            draw_err(format!("cannot write {}: {e}", path.display()))
+        })
+    };
+    let png_paths = keep(&png)?;
     {
-        let root = BitMapBackend::new(&png_path, size).into_drawing_area();
-        draw(&root, report, fig).map_err(|x| draw_err(x.0))?;
-        root.present().map_err(|x| draw_err(x.to_string()))?;
+        let root = BitMapBackend::new(&png_paths.0, size).into_drawing_area();
+        let drawn = draw(&root, report, fig)
+            .map_err(|x| x.0)
+            .and_then(|_| root.present().map_err(|x| x.to_string()));
+        drop(root);
+        drawn.map_err(|m| {
+            let _ = std::fs::remove_file(&png_paths.0);
+            draw_err(m)
+        })?;
     }
+    rename(&png_paths)?;
+    let svg_paths = keep(&svg)?;
     {
-        let root = SVGBackend::new(&svg_path, size).into_drawing_area();
-        draw(&root, report, fig).map_err(|x| draw_err(x.0))?;
-        root.present().map_err(|x| draw_err(x.to_string()))?;
+        let root = SVGBackend::new(&svg_paths.0, size).into_drawing_area();
+        let drawn = draw(&root, report, fig)
+            .map_err(|x| x.0)
+            .and_then(|_| root.present().map_err(|x| x.to_string()));
+        drop(root);
+        drawn.map_err(|m| {
+            let _ = std::fs::remove_file(&svg_paths.0);
+            draw_err(m)
+        })?;
     }
+    rename(&svg_paths)?;
     Ok((fig.title.clone(), png, svg))
 }
 

@@ -138,17 +138,9 @@ pub fn chain_from_urdf(text: &str, source: &str, end_link: &str, tool: [f64; 3])
     })
 }
 
-/// `s` cut to at most `max` characters (with "…" when cut), for messages that echo input.
-fn cut(s: &str, max: usize) -> String {
-    match s.char_indices().nth(max) {
-        Some((i, _)) => format!("{}…", &s[..i]),
-        None => s.to_string(),
-    }
-}
-
 /// The first `max` names joined by ", ", and how many more there are: a bounded list.
 fn listed(names: &[&str], max: usize) -> String {
-    let shown: Vec<String> = names.iter().take(max).map(|n| cut(n, 80)).collect();
+    let shown: Vec<String> = names.iter().take(max).map(|n| crate::echo::echo_max(n, 80)).collect();
     match names.len().saturating_sub(max) {
         0 => shown.join(", "),
         more => format!("{}, … and {more} more", shown.join(", ")),
@@ -172,7 +164,7 @@ fn chain(text: &str, source: &str, end_link: &str, tool: [f64; 3]) -> Result<Ser
         if let Some(twice) = names.iter().find(|n| !seen.insert(**n)) {
             return Err(bad(format!(
                 "two {what}s are named {:?}; a URDF's {what} names are unique",
-                cut(twice, 80)
+                crate::echo::echo_max(twice, 80)
             )));
         }
     }
@@ -181,9 +173,9 @@ fn chain(text: &str, source: &str, end_link: &str, tool: [f64; 3]) -> Result<Ser
         if let Some(first) = parent_of.insert(j.child.link.as_str(), j.name.as_str()) {
             return Err(bad(format!(
                 "link {:?} is the child of two joints ({:?} and {:?}); a URDF's joints form a tree",
-                cut(&j.child.link, 80),
-                cut(first, 80),
-                cut(&j.name, 80)
+                crate::echo::echo_max(&j.child.link, 80),
+                crate::echo::echo_max(first, 80),
+                crate::echo::echo_max(&j.name, 80)
             )));
         }
     }
@@ -191,7 +183,7 @@ fn chain(text: &str, source: &str, end_link: &str, tool: [f64; 3]) -> Result<Ser
         let names: Vec<&str> = robot.links.iter().map(|l| l.name.as_str()).collect();
         return Err(bad(format!(
             "no link named {:?}; the links are: {}",
-            cut(end_link, 80),
+            crate::echo::echo_max(end_link, 80),
             listed(&names, 20)
         )));
     }
