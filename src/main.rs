@@ -174,7 +174,13 @@ fn main() {
         if closed {
             std::process::exit(0);
         }
-        eprintln!("error: {e:#}");
+        // Each cause of the chain bounded: an input echoed whole (a 5 MB CSV field, a TOML
+        // string, a --set value) cannot flood the terminal; the first words name what it was.
+        let causes: Vec<String> = e
+            .chain()
+            .map(|c| goalbabble::echo::message(&c.to_string(), goalbabble::echo::MESSAGE_MAX))
+            .collect();
+        eprintln!("error: {}", causes.join(": "));
         std::process::exit(1);
     }
 }

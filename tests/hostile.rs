@@ -34,6 +34,7 @@ const HOSTILE: &[&str] = &[
     "\n[[phase]]\nq_home = []\nepochs = 0\n",
     "1e308",
     "-1e308",
+    "=cmd|' /C calc'!A0",
     "nan",
     "-inf",
     "\u{0}",
@@ -151,7 +152,11 @@ fn csv_case(text: &str, width: Option<usize>) -> Result<(), TestCaseError> {
             prop_assert!(!rows.is_empty());
             prop_assert!(rows.iter().flatten().all(|v| v.is_finite()));
         }
-        Err(e) => prop_assert!(!e.to_string().is_empty()),
+        Err(e) => {
+            let e = e.to_string();
+            prop_assert!(!e.is_empty());
+            prop_assert!(e.chars().count() <= 1000, "an unbounded message: {}", &e[..1000]);
+        }
     }
     Ok(())
 }

@@ -245,6 +245,67 @@ fn a_checkpoint_edited_to_say_finished_is_continued_not_written_up() {
 }
 
 #[test]
+fn messages_are_bounded_and_say_what_was_wrong() {
+    let tmp = tempfile::tempdir().unwrap();
+    let p = tmp.path();
+    // Inputs of megabytes are echoed in a few hundred characters, with what was expected.
+    std::fs::write(p.join("big.csv"), format!("q1,q2\n{},1\n", "a".repeat(5_000_000))).unwrap();
+    let e = fails(p, &["fk", "--robot", "planar10", "--q", "big.csv"]);
+    assert!(
+        e.len() < 1000 && e.contains("(5000000 characters)\" should be a finite number"),
+        "{}",
+        &e[..e.len().min(1500)]
+    );
+    std::fs::write(
+        p.join("big.toml"),
+        format!("[llm]\neta = \"{}\"\n", "c".repeat(5_000_000)),
+    )
+    .unwrap();
+    let e = fails(p, &["run", "big.toml", "-q"]);
+    assert!(
+        e.len() < 1000 && e.contains("expected f64"),
+        "{}",
+        &e[..e.len().min(1500)]
+    );
+    let long = format!("llm.eta={}", "d".repeat(100_000));
+    let e = fails(p, &["run", "--set", &long, "-q"]);
+    assert!(
+        e.len() < 1000 && e.contains("llm.eta: invalid type: string"),
+        "{}",
+        &e[..e.len().min(1500)]
+    );
+    // A scale no arm has is refused where it is set, not as another field's overflow.
+    let e = fails(p, &["config", "--set", "scale=1e308"]);
+    assert!(
+        e.contains("scale should be the arm's size in metres, between 0.001 and 1000, but is 1e308"),
+        "{e}"
+    );
+    // A key without a value, a config file that is not there, a file given as --out.
+    std::fs::write(p.join("r.toml"), "[llm]\nradius = \n").unwrap();
+    let e = fails(p, &["run", "r.toml", "-q"]);
+    assert!(e.contains("r.toml, line 2: `radius =` has no value"), "{e}");
+    let e = fails(p, &["run", "nothere.toml", "-q"]);
+    assert!(e.starts_with("error: config: cannot read nothere.toml"), "{e}");
+    std::fs::write(p.join("afile"), "").unwrap();
+    let e = fails(p, &["run", "--set", "schedule.epochs=1", "--out", "afile", "-q"]);
+    assert!(e.contains("afile is a file, not a folder"), "{e}");
+    let e = fails(
+        p,
+        &[
+            "run",
+            "--set",
+            "schedule.epochs=1",
+            "--timeout-s",
+            "-1e308",
+            "--robot",
+            "tcp://127.0.0.1:9",
+            "-q",
+        ],
+    );
+    assert!(e.contains("--timeout-s should be > 0, but is -1e308"), "{e}");
+}
+
+#[test]
 fn table1_folders_hold_one_table() {
     let tmp = tempfile::tempdir().unwrap();
     let p = tmp.path();

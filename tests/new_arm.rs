@@ -429,6 +429,121 @@ fn init_leaves_a_planar_urdf_arms_constant_coordinate_out() {
 /// revolute ones) from `init`, unedited, learns all three coordinates. Measured: 2.0 mm test
 /// RMSE (seed 1; 8 repetitions of seeds 1 / 2001 / 3001: mean 2.0, worst 2.2).
 #[test]
+fn reach_names_the_urdf_joints_clips_to_their_limits_and_warns_outside_the_learned_region() {
+    let tmp = tempfile::tempdir().unwrap();
+    let p = tmp.path();
+    fixture(p, "scara4.urdf");
+    ok(p, &["init", "--robot", "urdf:scara4.urdf#tool"]);
+    ok(
+        p,
+        &[
+            "run",
+            "scara4.toml",
+            "--set",
+            "schedule.epochs=3",
+            "--out",
+            "r",
+            "-q",
+            "--no-plots",
+        ],
+    );
+    // The hand at home (learned from the first sample on), and a target far outside.
+    let cfg = read(p.join("scara4.toml"));
+    let home = cfg
+        .lines()
+        .find_map(|l| l.strip_prefix("q = ["))
+        .unwrap()
+        .trim_end_matches(']');
+    std::fs::write(p.join("q.csv"), format!("j1,j2,j3,j4\n{home}\n")).unwrap();
+    let x_home = ok(p, &["fk", "--robot", "urdf:scara4.urdf#tool", "--q", "q.csv"]);
+    let x_home = x_home.lines().nth(1).unwrap();
+    std::fs::write(p.join("t.csv"), format!("{x_home}\n1e300,0,0\n")).unwrap();
+    // The model's URDF is found from the model's folder and above it, wherever reach runs.
+    std::fs::create_dir(p.join("elsewhere")).unwrap();
+    for (dir, model, targets) in [
+        (p.to_path_buf(), "r/model.json", "t.csv"),
+        (p.join("elsewhere"), "../r/model.json", "../t.csv"),
+    ] {
+        let run = common::goalbabble(&dir, &["reach", "--model", model, "--targets", targets]);
+        let (out, e) = (
+            String::from_utf8_lossy(&run.stdout),
+            String::from_utf8_lossy(&run.stderr),
+        );
+        assert!(run.status.success(), "{e}");
+        let mut lines = out.lines();
+        assert_eq!(lines.next(), Some("j1,j2,j3,j4"), "{out}");
+        lines.next().unwrap();
+        let far: Vec<f64> = lines.next().unwrap().split(',').map(|v| v.parse().unwrap()).collect();
+        let (lo, hi) = ([-3.2, -2.5, 0.0, -3.2], [3.2, 2.5, 0.2, 3.2]);
+        for j in 0..4 {
+            assert!(
+                (lo[j]..=hi[j]).contains(&far[j]),
+                "joint {j} = {} is not clipped",
+                far[j]
+            );
+        }
+        assert!(
+            e.contains("--targets row 2: the target is farther than 1000 km from every position the model learned")
+                && !e.contains("row 1:"),
+            "{e}"
+        );
+    }
+    // Without its URDF the limits are unknown: an error that says how to name the arm.
+    std::fs::rename(p.join("scara4.urdf"), p.join("moved.urdf")).unwrap();
+    let e = fails(p, &["reach", "--model", "r/model.json", "--targets", "t.csv"]);
+    assert!(e.contains("name the arm with --robot SPEC"), "{e}");
+    std::fs::write(p.join("home.csv"), format!("{x_home}\n")).unwrap();
+    let out = ok(
+        p,
+        &[
+            "reach",
+            "--model",
+            "r/model.json",
+            "--targets",
+            "home.csv",
+            "--robot",
+            "urdf:moved.urdf#tool",
+        ],
+    );
+    assert!(out.starts_with("j1,j2,j3,j4,x,y,z,error_m\n"), "{out}");
+}
+
+#[test]
+fn a_joint_named_as_a_spreadsheet_formula_is_written_as_text() {
+    let tmp = tempfile::tempdir().unwrap();
+    let p = tmp.path();
+    let src = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/corpus/urdf/formula.urdf");
+    std::fs::copy(src, p.join("formula.urdf")).unwrap();
+    ok(p, &["init", "--robot", "urdf:formula.urdf#tool"]);
+    ok(
+        p,
+        &[
+            "run",
+            "formula.toml",
+            "--set",
+            "schedule.epochs=2",
+            "--out",
+            "r",
+            "-q",
+            "--no-plots",
+        ],
+    );
+    let head = read(p.join("r/test_targets.csv"));
+    let head = head.lines().next().unwrap();
+    assert!(head.contains(",'=cmd|' /C calc'!A0,elbow,wrist,"), "{head}");
+    std::fs::write(p.join("t.csv"), "0.3,0.3\n").unwrap();
+    let out = ok(p, &["reach", "--model", "r/model.json", "--targets", "t.csv"]);
+    assert!(out.starts_with("'=cmd|' /C calc'!A0,elbow,wrist\n"), "{out}");
+    // And a CSV goalbabble wrote is read back by name.
+    std::fs::write(
+        p.join("q.csv"),
+        format!("{}\n0.1,0.2,0.3\n", out.lines().next().unwrap()),
+    )
+    .unwrap();
+    ok(p, &["fk", "--robot", "urdf:formula.urdf#tool", "--q", "q.csv"]);
+}
+
+#[test]
 fn init_then_run_learns_a_scara_with_continuous_and_prismatic_joints() {
     let tmp = tempfile::tempdir().unwrap();
     let p = tmp.path();

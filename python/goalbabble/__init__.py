@@ -12,6 +12,7 @@ from __future__ import annotations
 import json
 import math
 import os
+import warnings
 from typing import Any, Callable, Dict, List, Mapping, Optional, Sequence, Union
 
 import numpy as np
@@ -93,12 +94,25 @@ def _floats(x: Any, what: str, ndim: Sequence[int]) -> np.ndarray:
         a = np.asarray(x)
     except Exception as e:  # a ragged list, an object numpy cannot take
         raise InputError(f"{what} should be an array of numbers, but numpy cannot read it: {e}") from None
-    if a.dtype.kind not in "biuf":
-        raise InputError(f"{what} should hold real numbers (float64), but its dtype is {a.dtype}")
+    if a.dtype.kind not in "if":
+        raise InputError(
+            f"{what} should hold real numbers (float64), but its dtype is {a.dtype}"
+            + (" (flags or bytes, such as an image, are not positions or postures)" if a.dtype.kind in "bu" else "")
+        )
     if a.ndim not in ndim:
         shapes = " or ".join(f"{d}-D" for d in ndim)
         raise InputError(f"{what} should be {shapes}, but has shape {a.shape}")
     return np.ascontiguousarray(a, dtype=np.float64)
+
+
+def _count(v: Any, what: str, least: int = 0) -> int:
+    """``v`` as a whole number >= ``least``: an ``int`` (or numpy integer), never a float, a bool or
+    a string."""
+    if isinstance(v, (bool, np.bool_)) or not isinstance(v, (int, np.integer)):
+        raise InputError(f"{what} should be a whole number >= {least}, but is {v!r}")
+    if v < least:
+        raise InputError(f"{what} should be a whole number >= {least}, but is {v}")
+    return int(v)
 
 
 def _finite(a: np.ndarray, what: str) -> np.ndarray:
@@ -126,10 +140,29 @@ class Model:
         """Joints (the size of a posture)."""
         return self._m.m
 
+    @property
+    def joints(self) -> list:
+        """The learned arm's joint names (the columns ``goalbabble reach`` prints)."""
+        return self._m.joints
+
     def inverse(self, x: Any) -> np.ndarray:
         """The posture for target ``x`` (shape ``(n,)``), or one row per target of an ``(N, n)``
-        array; unclipped, as ``goalbabble reach`` without ``--robot`` prints them."""
-        return _inverse(self._m, x, self.n)
+        array, clipped to the learned arm's joint limits, as ``goalbabble reach`` prints them. A
+        target farther than twice the prototype radius from every position the model learned
+        gets a ``RuntimeWarning``: its posture is an extrapolation. Raises :class:`FileError`
+        when the arm's body (its URDF) cannot be found from the model's folder."""
+        q = _inverse(self._m, x, self.n)
+        a = np.asarray(x, dtype=float).reshape(-1, self.n)
+        far = self._m.outside(a)
+        if far:
+            row, d = far[0]
+            warnings.warn(
+                f"{len(far)} of {len(a)} targets are outside the region the model learned (row {row}: "
+                f"{d:.3g} m from every learned position); their postures are extrapolations",
+                RuntimeWarning,
+                stacklevel=2,
+            )
+        return q
 
     def to_json(self) -> str:
         """The file's text, as ``goalbabble`` writes it."""
@@ -188,7 +221,8 @@ class GoalBabbler:
         repetition: int = 0,
         **fields: Any,
     ) -> None:
-        self._b = _native.Babbler(preset, _path(config), _overrides(overrides, fields), seed, int(repetition))
+        seed = None if seed is None else _count(seed, "seed")
+        self._b = _native.Babbler(preset, _path(config), _overrides(overrides, fields), seed, _count(repetition, "repetition"))
 
     @classmethod
     def from_arrays(
@@ -215,8 +249,9 @@ class GoalBabbler:
             g = g.reshape(1, -1)
         b = cls.__new__(cls)
         b._b = _native.Babbler.from_arrays(
-            lo.tolist(), hi.tolist(), q_home.tolist(), x_home.tolist(), g, int(seed),
-            None if size is None else float(size), None if samples_per_epoch is None else int(samples_per_epoch),
+            lo.tolist(), hi.tolist(), q_home.tolist(), x_home.tolist(), g, _count(seed, "seed"),
+            None if size is None else float(size),
+            None if samples_per_epoch is None else _count(samples_per_epoch, "samples_per_epoch", 1),
         )
         return b
 
@@ -253,7 +288,7 @@ class GoalBabbler:
     def babble(self, robot: Callable[[np.ndarray], Any], samples: int) -> int:
         """``samples`` learned samples on ``robot`` (refusals are not counted); returns the
         samples learned so far in all."""
-        target = self.samples + int(samples)
+        target = self.samples + _count(samples, "samples")
         while self.samples < target:
             self.step(robot)
         return self.samples
@@ -393,11 +428,11 @@ def run(
     CLI writes them (repetitions in ``rep-NNN`` folders, their means beside); a folder that holds
     another run raises :class:`FileError` unless ``force``. Ctrl-C raises ``KeyboardInterrupt``
     within a moment, after writing what was learned."""
-    if int(reps) < 1:
-        raise ConfigError(f"reps should be at least 1, but is {reps}")
-    outcomes = _native.run(preset, _path(config), _overrides(overrides, fields), int(reps), seed, _path(out), bool(force))
+    reps = _count(reps, "reps", 1)
+    seed = None if seed is None else _count(seed, "seed")
+    outcomes = _native.run(preset, _path(config), _overrides(overrides, fields), reps, seed, _path(out), bool(force))
     results = [{"summary": json.loads(s), "epochs": json.loads(e)} for s, e in outcomes]
-    return results[0] if int(reps) == 1 else results
+    return results[0] if reps == 1 else results
 
 
 def table1(
@@ -413,10 +448,9 @@ def table1(
     ``reps`` repetitions of ``seed`` each; ``methods`` picks rows (``"random"``,
     ``"interest"``, …, default all), ``learner="goalbabble"`` gives every row goalbabble's
     learner. Repetitions run one after the other here (the CLI runs them in parallel)."""
-    if int(reps) < 1:
-        raise ConfigError(f"reps should be at least 1, but is {reps}")
+    reps = _count(reps, "reps", 1)
     keys = None if methods is None else [str(m) for m in methods]
-    return json.loads(_native.table1(keys, int(reps), int(seed), str(learner), _overrides(overrides, fields)))
+    return json.loads(_native.table1(keys, reps, _count(seed, "seed"), str(learner), _overrides(overrides, fields)))
 
 
 def fk(robot: str, q: Any) -> np.ndarray:

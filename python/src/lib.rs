@@ -21,7 +21,8 @@ use goalbabble_lab::{config, results, Prepared, RunError, RunResult};
 
 /// The Python exception class `goalbabble.<name>` raised with `message`.
 fn error(py: Python<'_>, name: &str, message: impl Into<String>) -> PyErr {
-    let message = message.into();
+    // Bounded as the command line bounds its messages: an input echoed whole cannot flood them.
+    let message = goalbabble::echo::message(&message.into(), 2 * goalbabble::echo::MESSAGE_MAX);
     let class = py
         .import("goalbabble._errors")
         .and_then(|m| m.getattr(name))
@@ -279,19 +280,19 @@ impl Babbler {
         })
     }
 
-    /// A babbler restored from `state()`'s text.
+    /// A babbler restored from `state()`'s text ([`Pickled`]); a state that its config would
+    /// not have made (another arm's, other parameters) is refused.
     #[staticmethod]
     fn restore(py: Python<'_>, text: &str) -> PyResult<Self> {
-        let v: serde_json::Value = serde_json::from_str(text).map_err(|e| input_error(py, e))?;
-        let field = |k: &str| {
-            v.get(k)
-                .ok_or_else(|| input_error(py, format!("a pickled babbler lacks {k}")))
-        };
-        let dir = PathBuf::from(field("dir")?.as_str().unwrap_or("."));
-        let seed = field("seed")?.as_u64().unwrap_or(1);
-        let repetition = field("repetition")?.as_u64().unwrap_or(0);
+        let p: Pickled = serde_json::from_str(text).map_err(|e| {
+            input_error(
+                py,
+                format!("not a pickled GoalBabbler: {}", goalbabble::echo::echo(&e.to_string())),
+            )
+        })?;
+        let dir = PathBuf::from(&p.dir);
         // A babbler built from arrays has no config.
-        let prepared = match field("config")?.as_str() {
+        let prepared = match &p.config {
             None => None,
             Some(toml) => {
                 let cfg = config::check_source(Some((toml, "the pickled config")), &dir, None, &[])
@@ -299,33 +300,49 @@ impl Babbler {
                 Some(Prepared::new(cfg).map_err(|e| config_error(py, e))?)
             }
         };
-        let state: GoalBabblerState =
-            serde_json::from_value(field("state")?.clone()).map_err(|e| input_error(py, e))?;
-        let babbler = GoalBabbler::from_state(state).map_err(|e| input_error(py, e))?;
+        if let Some(prepared) = &prepared {
+            let limits = prepared.config.body.model.limits().clone();
+            let fresh = prepared
+                .babbler(p.seed, p.repetition, &limits)
+                .map_err(|e| config_error(py, e))?;
+            if p.state.params() != fresh.params() {
+                return Err(input_error(
+                    py,
+                    format!(
+                        "a pickled GoalBabbler whose state does not belong to its config {:?}: the state has n = {}, m = {}, the config makes n = {}, m = {} (or other goals, phases, rates)",
+                        prepared.config.name,
+                        p.state.params().n(),
+                        p.state.params().m(),
+                        fresh.n(),
+                        fresh.m()
+                    ),
+                ));
+            }
+        }
+        let babbler = GoalBabbler::from_state(p.state).map_err(|e| input_error(py, e))?;
         Ok(Self {
             prepared,
             babbler,
-            seed,
-            repetition,
+            seed: p.seed,
+            repetition: p.repetition,
             dir,
         })
     }
 
     /// The whole state as text (config, seed, the babbler's state), for pickling.
     fn state(&self, py: Python<'_>) -> PyResult<String> {
-        let toml = match &self.prepared {
+        let config = match &self.prepared {
             Some(p) => Some(toml::to_string(&p.config.raw).map_err(|e| input_error(py, e))?),
             None => None,
         };
-        let state = serde_json::to_value(self.babbler.state()).map_err(|e| input_error(py, e))?;
-        let v = serde_json::json!({
-            "config": toml,
-            "dir": self.dir.display().to_string(),
-            "seed": self.seed,
-            "repetition": self.repetition,
-            "state": state,
-        });
-        Ok(v.to_string())
+        let p = Pickled {
+            config,
+            dir: self.dir.display().to_string(),
+            seed: self.seed,
+            repetition: self.repetition,
+            state: self.babbler.state(),
+        };
+        serde_json::to_string(&p).map_err(|e| input_error(py, e))
     }
 
     fn next_command<'py>(&mut self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
@@ -498,11 +515,25 @@ impl Babbler {
     }
 }
 
+/// A pickled `GoalBabbler`: its config (TOML; `None` for one built from arrays), the folder its
+/// paths are relative to, its seed and repetition, and the babbler's whole state.
+#[derive(serde::Serialize, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
+struct Pickled {
+    config: Option<String>,
+    dir: String,
+    seed: u64,
+    repetition: u64,
+    state: GoalBabblerState,
+}
+
 /// A saved `model.json`, read back: its inverse estimate (the memory's if it has one, else the
 /// LLM's).
 #[pyclass(module = "goalbabble._native")]
 struct Model {
     loaded: goalbabble_lab::files::model::LoadedModel,
+    /// The learned arm's joint limits and names, or why its body cannot be built.
+    arm: Result<(goalbabble::JointLimits, Vec<String>), String>,
 }
 
 #[pymethods]
@@ -510,7 +541,31 @@ impl Model {
     #[staticmethod]
     fn parse(py: Python<'_>, text: &str, source: &str) -> PyResult<Self> {
         let loaded = ModelFile::parse(text, source).map_err(|e| file_error(py, e))?;
-        Ok(Self { loaded })
+        let arm = loaded
+            .body(std::path::Path::new(source))
+            .map(|b| (b.model.limits().clone(), b.model.joint_names()))
+            .map_err(|e| {
+                format!("Model.inverse answers within the joint limits of the arm {source} learned, but cannot build it: {e}")
+            });
+        Ok(Self { loaded, arm })
+    }
+
+    #[getter]
+    fn joints(&self, py: Python<'_>) -> PyResult<Vec<String>> {
+        self.arm
+            .as_ref()
+            .map(|(_, names)| names.clone())
+            .map_err(|e| file_error(py, e))
+    }
+
+    /// The rows of `x` outside the region the model learned, with their distances.
+    fn outside(&self, py: Python<'_>, x: PyReadonlyArray2<'_, f64>) -> PyResult<Vec<(usize, f64)>> {
+        let n = x.shape()[1];
+        let x = x.as_slice().map_err(|e| input_error(py, e))?;
+        Ok(x.chunks(n.max(1))
+            .enumerate()
+            .filter_map(|(r, t)| self.loaded.outside(t).map(|d| (r, d)))
+            .collect())
     }
 
     #[getter]
@@ -523,12 +578,9 @@ impl Model {
     }
 
     fn inverse<'py>(&self, py: Python<'py>, x: PyReadonlyArray2<'py, f64>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        let (limits, _) = self.arm.as_ref().map_err(|e| file_error(py, e))?;
         map_rows(py, &x, self.m(), |t, q| {
-            let answer = match &self.loaded.memory {
-                Some(mem) => mem.query(t).map_err(|e| e.to_string())?,
-                None => self.loaded.llm.query(t).map_err(|e| e.to_string())?,
-            };
-            q.copy_from_slice(&answer);
+            q.copy_from_slice(&self.loaded.inverse(t, limits)?);
             Ok(())
         })
     }
@@ -711,7 +763,16 @@ fn fk<'py>(py: Python<'py>, robot: &str, q: PyReadonlyArray2<'py, f64>) -> PyRes
             format!("q should have {} columns (the robot's joints), but has {m}", model.m()),
         ));
     }
-    map_rows(py, &q, model.n(), |qr, x| model.fk(qr, x).map_err(|e| e.to_string()))
+    map_rows(py, &q, model.n(), |qr, x| {
+        model.fk(qr, x).map_err(|e| e.to_string())?;
+        if x.iter().any(|v| !v.is_finite()) {
+            return Err(format!(
+                "the posture gives no finite position (a joint value too large to compute with, such as {}); joint values are radians (metres for a prismatic joint) within the joint limits",
+                goalbabble::echo::number(qr.iter().map(|v| v.abs()).fold(0.0, f64::max))
+            ));
+        }
+        Ok(())
+    })
 }
 
 /// `goalbabble init`: a commented config for a robot spec that runs as it is (its TOML text),

@@ -1,11 +1,13 @@
 """goalbabble from Python: the same learning as the CLI, bad input refused without losing what
 was learned, files and pickles, runs and Ctrl-C."""
 
+import json
 import math
 import os
 import pickle
 import subprocess
 import threading
+import warnings
 import _thread
 from pathlib import Path
 
@@ -152,9 +154,15 @@ def test_save_load_and_pickle_round_trips(tmp_path):
     b.save(tmp_path / "model.json")
     model = gb.load(tmp_path / "model.json")
     x = b.targets("train")[:10]
-    # The model's answers are unclipped; the babbler's are clipped to the joint limits.
-    lim = math.pi / 2
-    np.testing.assert_array_equal(np.clip(model.inverse(x), -lim, lim), b.inverse(x))
+    # The model answers as the babbler does: clipped to the joint limits.
+    with warnings.catch_warnings():  # after 5 epochs some targets are still outside
+        warnings.simplefilter("ignore", RuntimeWarning)
+        np.testing.assert_array_equal(model.inverse(x), b.inverse(x))
+    assert model.joints == [f"q{j}" for j in range(1, model.m + 1)]
+    # A target far outside what it learned: clipped, and a warning says so.
+    with pytest.warns(RuntimeWarning, match="1 of 1 targets are outside the region the model learned"):
+        far = model.inverse(np.full(model.n, 1e300))
+    assert np.all(np.abs(far) <= math.pi / 2)
     with pytest.raises(gb.FileError):
         gb.load(tmp_path / "missing.json")
     (tmp_path / "bad.json").write_text('{"format": "something-else"}')
@@ -312,3 +320,37 @@ def test_a_babbler_moves_between_threads():
     t.join()
     assert done == [before + 200]
     assert b.inverse(np.array([0.2, 0.5])).shape == (10,)
+
+
+def test_inputs_that_are_not_numbers_counts_or_its_own_pickles_are_refused():
+    b, arm = trained(epochs=1)
+    b.next_command()
+    # Flags and bytes are not positions.
+    for bad in (np.array([True, False]), np.array([1, 2], dtype=np.uint8)):
+        with pytest.raises(gb.InputError, match=f"dtype is {bad.dtype}"):
+            b.observe(bad)
+    for samples in (-5, 10.5, "10", True):
+        with pytest.raises(gb.InputError, match="samples should be a whole number >= 0"):
+            b.babble(arm, samples)
+    with pytest.raises(gb.InputError, match="seed should be a whole number >= 0, but is -5"):
+        gb.GoalBabbler("planar10", seed=-5)
+    with pytest.raises(gb.InputError, match="reps should be a whole number >= 1"):
+        gb.run("planar10", reps=0)
+    # A pickle is refused, not silently defaulted, when it is damaged or mixes two arms' parts.
+    state = json.loads(b._b.state())
+    baxter = gb.GoalBabbler("baxter")
+    for key, value, message in [
+        ("seed", -5, "not a pickled GoalBabbler"),
+        ("config", 42, "not a pickled GoalBabbler"),
+        ("config", json.loads(baxter._b.state())["config"], "does not belong to its config"),
+    ]:
+        damaged = dict(state, **{key: value})
+        with pytest.raises(gb.InputError, match=message):
+            gb._native.Babbler.restore(json.dumps(damaged))
+    # The babbler is as it was.
+    assert b.samples == 100
+
+
+def test_fk_of_a_posture_too_large_to_compute_is_an_error_not_nan():
+    with pytest.raises(gb.InputError, match=r"row 0: the posture gives no finite position .*1e308"):
+        gb.fk("planar10", np.full(10, 1e308))

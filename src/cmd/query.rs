@@ -6,6 +6,7 @@ use std::path::Path;
 
 use anyhow::{bail, Context, Result};
 
+use goalbabble_lab::files::csv_line;
 use goalbabble_lab::files::model::ModelFile;
 use goalbabble_lab::{config, points};
 
@@ -19,7 +20,7 @@ pub fn fk(robot: &str, q_file: &Path) -> Result<()> {
     let names = model.joint_names();
     let rows = points::read_joints_file(q_file, &names).with_context(|| format!("--q {}", q_file.display()))?;
     let mut out = std::io::stdout().lock();
-    writeln!(out, "{}", model.task_names().join(","))?;
+    write!(out, "{}", csv_line(&model.task_names()))?;
     let mut x = vec![0.0; model.n()];
     let mut q = vec![0.0; model.m()];
     let (lo, hi) = (model.limits().min(), model.limits().max());
@@ -64,8 +65,7 @@ pub fn fk(robot: &str, q_file: &Path) -> Result<()> {
 /// and iterations).
 pub fn reach(model_file: &Path, targets_file: &Path, robot: Option<&str>, start: Option<&Path>) -> Result<()> {
     let loaded = ModelFile::read(model_file).with_context(|| format!("--model {}", model_file.display()))?;
-    let llm = loaded.llm;
-    let (m, n) = (llm.m(), llm.n());
+    let (m, n) = (loaded.llm.m(), loaded.llm.n());
     let targets = points::read_file(targets_file, Some(n))
         .with_context(|| format!("--targets {} (the model has n = {n})", targets_file.display()))?;
     let body = match robot {
@@ -91,21 +91,21 @@ pub fn reach(model_file: &Path, targets_file: &Path, robot: Option<&str>, start:
         }
         None => None,
     };
-    // The joints' names: the robot's, else the model's own body's where it can be built.
-    let names: Vec<String> = match &body {
-        Some(b) => b.joint_names(),
-        None => loaded
-            .file
-            .body
-            .build(model_file.parent().unwrap_or(Path::new(".")))
-            .ok()
-            .map(|b| b.model.joint_names())
-            .filter(|names| names.len() == m)
-            .unwrap_or_else(|| (1..=m).map(|j| format!("q{j}")).collect()),
+    // The joints' names and limits: the robot's, else those of the body the model learned on.
+    let arm = match &body {
+        Some(b) => b.clone(),
+        None => loaded.body(model_file).map(|b| b.model).with_context(|| {
+            format!(
+                "reach answers within the joint limits of the arm {} learned, but cannot build it; name the arm with --robot SPEC (e.g. urdf:PATH#END_LINK)",
+                model_file.display()
+            )
+        })?,
     };
+    let names: Vec<String> = arm.joint_names();
+    let limits = arm.limits().clone();
     let oarbf = match start {
         Some(path) => {
-            let net = loaded.oarbf.with_context(|| {
+            let net = loaded.oarbf.clone().with_context(|| {
                 format!(
                     "--start needs a model with an OARBF, but {} has none (run with an [oarbf] table, e.g. oarbf.kind = \"goalbabble\")",
                     model_file.display()
@@ -136,12 +136,27 @@ pub fn reach(model_file: &Path, targets_file: &Path, robot: Option<&str>, start:
         head.push("residual".into());
     }
     // Every row first: a target that gives a non-finite result fails before anything is printed.
-    let mut lines = vec![head.join(",")];
+    let mut lines = vec![csv_line(&head)];
     let mut q = vec![0.0; m];
     let mut x = vec![0.0; n];
-    let mut scratch = Default::default();
     let mut oarbf_scratch = goalbabble::learner::OarbfScratch::default();
+    let mut outside = 0;
     for (i, t) in targets.iter().enumerate() {
+        if let Some(d) = loaded.outside(t) {
+            outside += 1;
+            if outside <= SHOWN {
+                let far = if d < 1e6 {
+                    format!("{d:.3} m")
+                } else {
+                    "farther than 1000 km".into()
+                };
+                eprintln!(
+                    "warning: --targets row {}: the target is {far} from every position the model learned (beyond twice its prototype radius, {:.3} m); its joints are an extrapolation, clipped to the limits",
+                    i + 1,
+                    loaded.llm.params().radius
+                );
+            }
+        }
         let mut tail: Vec<String> = Vec::new();
         match oarbf.as_ref() {
             Some((net, starts)) => {
@@ -158,15 +173,14 @@ pub fn reach(model_file: &Path, targets_file: &Path, robot: Option<&str>, start:
                     String::new()
                 });
             }
-            None => match &loaded.memory {
-                Some(mem) => q.copy_from_slice(&mem.query(t)?),
-                None => llm.predict(t, &mut q, &mut scratch)?,
-            },
+            None => q.copy_from_slice(&loaded.inverse(t, &limits).map_err(anyhow::Error::msg)?),
+        }
+        if q.iter().all(|v| v.is_finite()) {
+            limits.clip(&mut q);
         }
         let mut error = 0.0;
         if let Some(model) = &body {
             if q.iter().all(|v| v.is_finite()) {
-                model.limits().clip(&mut q);
                 model.fk(&q, &mut x)?;
                 error = goalbabble::distance(&x, t);
             }
@@ -194,11 +208,17 @@ pub fn reach(model_file: &Path, targets_file: &Path, robot: Option<&str>, start:
             row.push(error.to_string());
         }
         row.extend(tail);
-        lines.push(row.join(","));
+        lines.push(csv_line(&row));
+    }
+    if outside > SHOWN {
+        eprintln!(
+            "warning: {outside} of {} targets are outside the region the model learned",
+            targets.len()
+        );
     }
     let mut out = std::io::stdout().lock();
     for line in &lines {
-        writeln!(out, "{line}")?;
+        write!(out, "{line}")?;
     }
     Ok(())
 }

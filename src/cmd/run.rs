@@ -512,7 +512,10 @@ fn shown(spec: &str) -> String {
 fn connect(spec: &str, prepared: &Prepared, flags: &RobotArgs) -> Result<RemoteBody> {
     let endpoint = Endpoint::parse(spec)?;
     if !(flags.timeout_s.is_finite() && flags.timeout_s > 0.0) {
-        bail!("--timeout-s should be > 0, but is {}", flags.timeout_s);
+        bail!(
+            "--timeout-s should be > 0, but is {}",
+            goalbabble::echo::number(flags.timeout_s)
+        );
     }
     let opts = RemoteOptions {
         timeout: Duration::from_secs_f64(flags.timeout_s.min(86_400.0)),
@@ -623,7 +626,7 @@ fn single(
     if !(flags.checkpoint_interval.is_finite() && flags.checkpoint_interval >= 0.0) {
         bail!(
             "--checkpoint-interval should be a number of seconds >= 0, but is {}",
-            flags.checkpoint_interval
+            goalbabble::echo::number(flags.checkpoint_interval)
         );
     }
     let mut remote = None;

@@ -53,7 +53,10 @@ pub struct ServeArgs {
 /// `goalbabble serve-sim`.
 pub fn serve_sim(args: ServeArgs) -> Result<()> {
     if !(0.0..=1.0).contains(&args.refuse_rate) {
-        bail!("--refuse-rate should be in [0, 1], but is {}", args.refuse_rate);
+        bail!(
+            "--refuse-rate should be in [0, 1], but is {}",
+            goalbabble::echo::number(args.refuse_rate)
+        );
     }
     if let Some(n) = args.noise.filter(|n| !(n.is_finite() && *n >= 0.0)) {
         bail!("--noise should be a standard deviation in metres >= 0, but is {n}");

@@ -85,7 +85,7 @@ pub fn tune(args: TuneArgs) -> Result<()> {
     if !(args.step.is_finite() && args.step > 0.0 && args.step <= 1.0) {
         bail!(
             "--step should be a fraction of each range in (0, 1], but is {}",
-            args.step
+            goalbabble::echo::number(args.step)
         );
     }
     let text = match &args.config {

@@ -63,6 +63,12 @@ pub enum FolderError {
         /// What it holds.
         what: String,
     },
+    /// The output path names a file, not a folder.
+    #[error("{dir} is a file, not a folder: results go into a folder (give --out a folder's name)")]
+    NotAFolder {
+        /// The path.
+        dir: String,
+    },
     /// The folder is a symbolic link.
     #[error("{dir} is a symbolic link; goalbabble does not delete through links: give the folder it points to, or --out for another folder")]
     Link {
@@ -111,6 +117,11 @@ fn alive(pid: &str) -> bool {
 /// Locks `dir` (creating it) for this process. A lock left by a process that no longer runs is
 /// taken over; `note` hears about it.
 pub fn lock(dir: &Path, note: &mut dyn FnMut(String)) -> Result<Lock, FolderError> {
+    if dir.exists() && !dir.is_dir() {
+        return Err(FolderError::NotAFolder {
+            dir: dir.display().to_string(),
+        });
+    }
     std::fs::create_dir_all(dir).map_err(io(dir))?;
     let path = dir.join(LOCK);
     for _ in 0..2 {

@@ -11,6 +11,7 @@
 
 pub mod bench;
 pub mod calibrate;
+pub mod cells;
 pub mod checkpoints;
 pub mod compare;
 pub mod config;

@@ -26,7 +26,7 @@ pub enum PointsError {
         message: String,
     },
     /// A field is not a finite number.
-    #[error("line {line}, column {column}: {text:?} should be a finite number")]
+    #[error("line {line}, column {column}: \"{text}\" should be a finite number")]
     NotANumber {
         /// 1-based line.
         line: u64,
@@ -111,20 +111,20 @@ pub fn read_table(source: impl Read, width: Option<usize>) -> Result<PointsTable
                     return Err(PointsError::Separator {
                         line,
                         found: sep,
-                        example: parts.join(","),
+                        example: goalbabble::echo::echo(&parts.join(",")),
                     });
                 }
             }
         }
         if rows.is_empty() && i == 0 && parsed.iter().all(Option::is_none) {
-            header = Some(rec.iter().map(str::to_string).collect());
+            header = Some(rec.iter().map(|h| crate::cells::csv_uncell(h).to_string()).collect());
             continue; // a header row of names
         }
         if let Some((column, _)) = parsed.iter().enumerate().find(|(_, v)| v.is_none()) {
             return Err(PointsError::NotANumber {
                 line,
                 column: column + 1,
-                text: rec[column].to_string(),
+                text: goalbabble::echo::echo(&rec[column]),
             });
         }
         let row: Vec<f64> = parsed.into_iter().flatten().collect();
@@ -207,7 +207,7 @@ pub fn read_joints(text: &str, names: &[String]) -> Result<Vec<Vec<f64>>, Joints
                     .ok_or_else(|| PointsError::NotANumber {
                         line,
                         column: c + 1,
-                        text: text.to_string(),
+                        text: goalbabble::echo::echo(text),
                     })
             })
             .collect();

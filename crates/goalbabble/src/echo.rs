@@ -23,6 +23,57 @@ pub fn echo_max(text: &str, max: usize) -> String {
     out
 }
 
+/// A number to show in a message: the shortest decimals that read back exactly, in exponent
+/// form when it is large or small (`1e308`, not 309 digits; `2.5e-7`).
+pub fn number(v: f64) -> String {
+    let a = v.abs();
+    if a != 0.0 && a.is_finite() && !(1e-4..1e6).contains(&a) {
+        format!("{v:e}")
+    } else {
+        v.to_string()
+    }
+}
+
+/// How many characters of one part of an error message (one cause of its chain) are shown.
+pub const MESSAGE_MAX: usize = 1000;
+
+/// A message (which may hold line breaks of its own) bounded: every run of more than
+/// [`ECHO_MAX`] characters without a space cut to that, then the whole to at most `max`
+/// characters, each cut marked "… (N characters)". The last bound on what an error echoes, for
+/// inputs that reached a message without [`echo`]: the words around a long value (what was
+/// wrong, what was expected) stay.
+pub fn message(text: &str, max: usize) -> String {
+    let mut out = String::with_capacity(text.len().min(4 * max));
+    let mut word = String::new();
+    let mut word_chars = 0;
+    let flush = |out: &mut String, word: &mut String, chars: &mut usize| {
+        if *chars > ECHO_MAX {
+            let cut: String = word.chars().take(ECHO_MAX).collect();
+            out.push_str(&format!("{cut}… ({chars} characters)"));
+        } else {
+            out.push_str(word);
+        }
+        word.clear();
+        *chars = 0;
+    };
+    for c in text.chars() {
+        if c.is_whitespace() {
+            flush(&mut out, &mut word, &mut word_chars);
+            out.push(c);
+        } else {
+            word_chars += 1;
+            if word_chars <= ECHO_MAX {
+                word.push(c);
+            }
+        }
+    }
+    flush(&mut out, &mut word, &mut word_chars);
+    match out.char_indices().nth(max) {
+        Some((cut, _)) => format!("{}… ({} characters)", &out[..cut], text.chars().count()),
+        None => out,
+    }
+}
+
 /// [`echo_max`] with [`ECHO_MAX`] characters.
 pub fn echo(text: &str) -> String {
     echo_max(text, ECHO_MAX)
@@ -46,5 +97,33 @@ mod tests {
         assert!(e.len() < 1000);
         assert_eq!(echo_max("abcdef", 3), "abc… (6 characters)");
         assert_eq!(echo_max("abc", 3), "abc");
+        assert_eq!(message("line one\nline two", 12), "line one\nlin… (17 characters)");
+        assert_eq!(message("short", MESSAGE_MAX), "short");
+        let long = format!("the value \"{}\" should be a number", "a".repeat(5_000_000));
+        let m = message(&long, MESSAGE_MAX);
+        assert!(
+            m.ends_with("… (5000002 characters) should be a number") && m.len() < 300,
+            "{m}"
+        );
+        assert_eq!(number(1e308), "1e308");
+        assert_eq!(number(-2.5e-7), "-2.5e-7");
+        assert_eq!(number(0.065), "0.065");
+        assert_eq!(number(123456.0), "123456");
+        assert_eq!(number(f64::NAN), "NaN");
+    }
+
+    proptest::proptest! {
+        #[test]
+        fn a_message_is_bounded_and_a_short_one_unchanged(text in "(\\PC{0,300}|[a-z ]{0,50}|x{300,2000})", max in 10usize..2000) {
+            let m = message(&text, max);
+            // The cut's mark adds "… (N characters)".
+            proptest::prop_assert!(m.chars().count() <= max + 30, "{} > {max}", m.chars().count());
+            let long_word = text.split_whitespace().any(|w| w.chars().count() > ECHO_MAX);
+            if text.chars().count() <= max && !long_word {
+                proptest::prop_assert_eq!(&m, &text);
+            }
+            let e = echo(&text);
+            proptest::prop_assert!(!e.chars().any(char::is_control));
+        }
     }
 }

@@ -6,7 +6,7 @@ use thiserror::Error;
 
 /// A parameter out of its range: "explore.sigma should be finite and >= 0, but is -1".
 #[derive(Debug, Clone, PartialEq, Error)]
-#[error("{name} should be {expected}, but is {value}")]
+#[error("{name} should be {expected}, but is {}", crate::echo::number(*value))]
 pub struct ParamError {
     /// The parameter, as the config names it.
     pub name: &'static str,

@@ -38,7 +38,8 @@ pub enum RawBody {
     /// A serial chain from a URDF file (relative to the config file's folder). Joint limits come
     /// from the file (continuous joints: ±π); every joint's transform is `T(xyz) · R(rpy) ·
     /// motion(axis, q)`, `R = Rz(yaw) Ry(pitch) Rx(roll)`. A `<mimic>` joint follows its master and
-    /// is not commanded. xacro content is refused: expand it first. At most 10 000 joints and 64 MiB.
+    /// is not commanded. xacro content is refused: expand it first. At most 10 000 joints and 64 MiB;
+    /// joint origins within ±10 000 m, limits and mimic factors within ±10 000.
     Urdf {
         /// The URDF file (plain URDF; expand xacro first).
         path: PathBuf,

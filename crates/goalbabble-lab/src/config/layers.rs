@@ -80,8 +80,23 @@ fn merge(base: &mut toml::Table, over: toml::Table, path: &str, notes: &mut Vec<
 /// Parses TOML text; `what` names it in errors (the message has its line and column, and the
 /// line itself, cut to 120 characters when it is longer).
 pub(super) fn parse_table(text: &str, what: &str) -> Result<toml::Table, ConfigError> {
-    text.parse::<toml::Table>()
-        .map_err(|e| ConfigError::Parse(format!("{what}: {}", shorten_lines(&e.to_string(), 120))))
+    text.parse::<toml::Table>().map_err(|e| {
+        // `key =` with nothing after it: TOML's own message ("string values must be quoted")
+        // suggests a string was meant.
+        let line = e.span().map(|s| text[..s.start.min(text.len())].matches('\n').count());
+        let empty = line
+            .and_then(|n| text.lines().nth(n))
+            .and_then(|l| l.split_once('='))
+            .filter(|(key, value)| !key.trim().is_empty() && value.trim().is_empty() && !key.contains(['"', '\'']));
+        match (line, empty) {
+            (Some(n), Some((key, _))) => ConfigError::Parse(format!(
+                "{what}, line {}: `{} =` has no value (give a number, \"text\", true or false, or [a, list])",
+                n + 1,
+                goalbabble::echo::echo(key.trim())
+            )),
+            _ => ConfigError::Parse(format!("{what}: {}", shorten_lines(&e.to_string(), 120))),
+        }
+    })
 }
 
 /// `text` with every line bounded to `max` characters (`goalbabble::echo`).

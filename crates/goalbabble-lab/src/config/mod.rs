@@ -236,9 +236,9 @@ pub struct RawConfig {
     /// Online episodic mental replay (off by default).
     #[serde(default)]
     pub replay: RawReplay,
-    /// The arm's size `S`: a number (m; 1 is the paper's absolute units) or `"auto"` (half the
-    /// largest side of its workspace). Every length in `[llm]` and `[explore]` is in units of `S`
-    /// (docs/design.md §11).
+    /// The arm's size `S`: a number (m, between 0.001 and 1000; 1 is the paper's absolute units)
+    /// or `"auto"` (half the largest side of its workspace). Every length in `[llm]` and
+    /// `[explore]` is in units of `S` (docs/design.md §11).
     #[schemars(extend("default" = 1.0))]
     #[serde(default, skip_serializing_if = "is_metre")]
     pub scale: RawScale,
@@ -505,7 +505,10 @@ pub(crate) fn check_nonneg(field: &str, v: f64) -> Result<(), ConfigError> {
     if v.is_finite() && v >= 0.0 {
         Ok(())
     } else {
-        invalid(format!("{field} should be finite and >= 0, but is {v}"))
+        invalid(format!(
+            "{field} should be finite and >= 0, but is {}",
+            goalbabble::echo::number(v)
+        ))
     }
 }
 
@@ -513,7 +516,10 @@ pub(crate) fn check_pos(field: &str, v: f64) -> Result<(), ConfigError> {
     if v.is_finite() && v > 0.0 {
         Ok(())
     } else {
-        invalid(format!("{field} should be finite and > 0, but is {v}"))
+        invalid(format!(
+            "{field} should be finite and > 0, but is {}",
+            goalbabble::echo::number(v)
+        ))
     }
 }
 
@@ -561,6 +567,15 @@ impl RawConfig {
         let scale = match &self.scale {
             RawScale::Metres(s) => {
                 check_pos("scale", *s)?;
+                // Every length of the learner is in units of it: a size no arm has (1e308 m)
+                // makes them overflow or vanish in the learner's own checks.
+                if !(1e-3..=1e3).contains(s) {
+                    return invalid(format!(
+                        "scale should be the arm's size in metres, between 0.001 and 1000, but is {} (\"auto\" measures it: {} m for this arm)",
+                        goalbabble::echo::number(*s),
+                        goalbabble::echo::number((workspace.size() * 1000.0).round() / 1000.0)
+                    ));
+                }
                 *s
             }
             RawScale::Word(w) if w == "auto" => workspace.size(),
@@ -702,10 +717,8 @@ impl RawConfig {
 pub fn load(path: Option<&Path>, base_preset: Option<&str>, overrides: &[String]) -> Result<Config, ConfigError> {
     let (text, dir) = match path {
         Some(p) => {
-            let text = std::fs::read_to_string(p).map_err(|e| ConfigError::File {
-                field: "config".into(),
-                message: format!("cannot read {}: {e}", p.display()),
-            })?;
+            let text = std::fs::read_to_string(p)
+                .map_err(|e| ConfigError::Parse(format!("cannot read {}: {e}", p.display())))?;
             (Some(text), p.parent().map(Path::to_path_buf).unwrap_or_default())
         }
         None => (None, PathBuf::from(".")),

@@ -21,6 +21,7 @@ pub mod table;
 pub mod targets;
 pub mod tune;
 
+use crate::cells::{csv_cell, csv_uncell};
 use std::io::Write;
 use std::path::{Path, PathBuf};
 
@@ -249,14 +250,14 @@ impl Table {
             .headers()
             .map_err(|e| bad(e.to_string()))?
             .iter()
-            .map(str::to_string)
+            .map(|h| csv_uncell(h).to_string())
             .collect();
         let mut rows = Vec::new();
         for rec in r.records() {
             rows.push(
                 rec.map_err(|e| bad(e.to_string()))?
                     .iter()
-                    .map(str::to_string)
+                    .map(|f| csv_uncell(f).to_string())
                     .collect(),
             );
         }
@@ -341,9 +342,10 @@ pub(crate) fn rows_of<T: serde::de::DeserializeOwned>(
         .collect()
 }
 
-/// Writes fields as one CSV line (quoted where needed).
-pub(crate) fn csv_line(fields: &[String]) -> String {
+/// Writes fields as one CSV line: quoted where needed, and each text field a spreadsheet would
+/// run as a formula kept as text ([`crate::cells::csv_cell`]).
+pub fn csv_line(fields: &[String]) -> String {
     let mut w = csv::WriterBuilder::new().from_writer(Vec::new());
-    let _ = w.write_record(fields);
+    let _ = w.write_record(fields.iter().map(|f| csv_cell(f).into_owned()));
     String::from_utf8(w.into_inner().unwrap_or_default()).unwrap_or_default()
 }

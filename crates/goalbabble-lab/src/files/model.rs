@@ -8,7 +8,7 @@ use goalbabble::Model;
 use serde::{Deserialize, Serialize};
 
 use super::{read_text, versioned, FileError};
-use crate::config::RawBody;
+use crate::config::{BodySpec, ConfigError, RawBody};
 
 /// The contents of `model.json`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -115,5 +115,65 @@ impl ModelFile {
     /// Reads and checks a model file.
     pub fn read(path: &Path) -> Result<LoadedModel, FileError> {
         Self::parse(&read_text(path)?, &path.display().to_string())
+    }
+}
+
+/// How far beyond the learned positions a target is still answered without a warning, in
+/// prototype radii: every position learned lies within one radius of a prototype centre.
+const LEARNED_MARGIN: f64 = 2.0;
+
+impl LoadedModel {
+    /// The body the model was learned on, built from the file's description. A relative URDF
+    /// path is relative to the config the run read, which usually sits above its results: it is
+    /// looked for from the model's folder, the two folders above it, then the current folder.
+    pub fn body(&self, model_path: &Path) -> Result<BodySpec, ConfigError> {
+        let folder = model_path
+            .parent()
+            .filter(|p| !p.as_os_str().is_empty())
+            .unwrap_or(Path::new("."));
+        let mut tried: Vec<&Path> = folder.ancestors().take(3).collect();
+        tried.push(Path::new("."));
+        let mut first_error = None;
+        for base in tried {
+            match self.file.body.build(base) {
+                Ok(b) if b.model.m() == self.llm.m() && b.model.n() == self.llm.n() => return Ok(b),
+                Ok(b) => {
+                    first_error.get_or_insert(ConfigError::Invalid(format!(
+                        "the model's body built from {} has m = {}, n = {}, but the model m = {}, n = {}",
+                        base.display(),
+                        b.model.m(),
+                        b.model.n(),
+                        self.llm.m(),
+                        self.llm.n()
+                    )));
+                }
+                Err(e) => {
+                    first_error.get_or_insert(e);
+                }
+            }
+        }
+        Err(first_error.unwrap_or_else(|| ConfigError::Invalid("the model's body cannot be built".into())))
+    }
+
+    /// The posture the model gives for target `x` (the sample memory's when it has one, else the
+    /// LLM's), clipped to `limits`, as `GoalBabbler::inverse` answers.
+    pub fn inverse(&self, x: &[f64], limits: &goalbabble::JointLimits) -> Result<Vec<f64>, String> {
+        let mut q = match &self.memory {
+            Some(mem) => mem.query(x).map_err(|e| e.to_string())?,
+            None => self.llm.query(x).map_err(|e| e.to_string())?,
+        };
+        limits.clip(&mut q);
+        Ok(q)
+    }
+
+    /// How far target `x` is from every position the model learned, when that is farther than
+    /// [`LEARNED_MARGIN`] prototype radii (the nearest prototype centre, or with a sample memory
+    /// the nearest stored sample): its answer there is an extrapolation. `None` inside.
+    pub fn outside(&self, x: &[f64]) -> Option<f64> {
+        let d = match &self.memory {
+            Some(mem) => mem.nearest_distance(x),
+            None => self.llm.nearest_distance(x),
+        };
+        (d.is_nan() || d > LEARNED_MARGIN * self.llm.params().radius).then_some(d)
     }
 }

@@ -109,6 +109,18 @@ mod tests {
         );
         assert!(named.starts_with("target_x,target_y,reached_x,reached_y,arm/shoulder,\"elbow, the second\",wrist,"));
         assert_eq!(parse(&named, "t.csv").unwrap(), rows);
+        // Names a spreadsheet would run as formulas are written as text, and read back.
+        let hostile = write(
+            &rows,
+            &xy,
+            &["=cmd|' /C calc'!A0".into(), "-x".into(), "'quoted".into()],
+        );
+        assert!(
+            hostile.starts_with("target_x,target_y,reached_x,reached_y,'=cmd|' /C calc'!A0,'-x,''quoted,error_m"),
+            "{hostile}"
+        );
+        assert_eq!(parse(&hostile, "t.csv").unwrap(), rows);
+        assert!(hostile.contains(",-0.25,"), "numbers stay numbers: {hostile}");
         // A URDF arm's plane x–z (`body.axes`) names its columns so, and reads back.
         let xz = write(
             &rows,

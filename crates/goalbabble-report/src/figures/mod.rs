@@ -230,7 +230,11 @@ fn render(dir: &Path, report: &Report, fig: &Figure) -> Result<(String, String, 
     let keep = |name: &str| -> Result<(std::path::PathBuf, std::path::PathBuf), ReportError> {
         goalbabble_lab::files::manifest::record(dir, name)?;
         let path = dir.join(name);
-        Ok((goalbabble_lab::files::temp_path(&path), path))
+        let tmp = goalbabble_lab::files::temp_path(&path);
+        // Created here first, so that a folder that cannot be written is said in words (the
+        // drawing backends report it as a debug dump).
+        std::fs::File::create(&tmp).map_err(|e| draw_err(format!("cannot write {}: {e}", path.display())))?;
+        Ok((tmp, path))
     };
     let rename = |(tmp, path): &(std::path::PathBuf, std::path::PathBuf)| {
         std::fs::rename(tmp, path).map_err(|e| {

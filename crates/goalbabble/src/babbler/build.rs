@@ -261,7 +261,7 @@ pub enum BuildError {
         value: f64,
     },
     /// A home posture outside the joint limits.
-    #[error("the home posture of phase {phase}: joint {joint} should be within the joint limits [{min}, {max}], but is {value}")]
+    #[error("the home posture of phase {phase}: joint {joint} should be within the joint limits [{min}, {max}], but is {}", crate::echo::number(*value))]
     OutsideLimits {
         /// The phase (0: the first home).
         phase: usize,

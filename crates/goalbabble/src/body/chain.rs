@@ -31,6 +31,10 @@ pub struct Mimic {
     pub offset: f64,
 }
 
+/// The largest joint origin coordinate a chain takes (m): beyond it the description is not of an
+/// arm (a wrong unit, a corrupt file).
+pub const MAX_COORDINATE: f64 = 1e4;
+
 /// One joint as described: origin (xyz, rpy), axis and kind.
 #[derive(Debug, Clone, PartialEq)]
 pub struct JointSpec {
@@ -140,6 +144,13 @@ impl SerialChain {
                     j.name
                 )));
             }
+            if let Some(v) = j.xyz.iter().find(|v| v.abs() > MAX_COORDINATE) {
+                return Err(BodyError::Invalid(format!(
+                    "joint {}: its origin is {} m away along an axis; an arm's joint origins are within ±{MAX_COORDINATE} m (is it in metres?)",
+                    j.name,
+                    crate::echo::number(*v)
+                )));
+            }
             let (r, p) = origin(&j.xyz, &j.rpy);
             // Compose acc · T(origin).
             acc_p += acc_r * p;
@@ -148,6 +159,8 @@ impl SerialChain {
                 continue;
             }
             let a = Vector3::new(j.axis[0], j.axis[1], j.axis[2]);
+            // Scaled first, so that an axis of huge values (1e308) normalises without overflow.
+            let a = a / a.amax().max(f64::MIN_POSITIVE);
             let norm = a.norm();
             if norm == 0.0 {
                 return Err(BodyError::Invalid(format!(

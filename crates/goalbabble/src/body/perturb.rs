@@ -80,7 +80,8 @@ impl Perturbation {
         for (name, v) in fields {
             if !(v.is_finite() && v >= 0.0) {
                 return Err(BodyError::Invalid(format!(
-                    "perturbation {name} should be finite and >= 0, but is {v}"
+                    "perturbation {name} should be finite and >= 0, but is {}",
+                    crate::echo::number(v)
                 )));
             }
         }
@@ -93,7 +94,8 @@ impl Perturbation {
         for (name, v) in [("outliers", self.outliers), ("dropped", self.dropped)] {
             if !(0.0..1.0).contains(&v) {
                 return Err(BodyError::Invalid(format!(
-                    "perturbation {name} is a share of observations and should be in [0, 1), but is {v}"
+                    "perturbation {name} is a share of observations and should be in [0, 1), but is {}",
+                    crate::echo::number(v)
                 )));
             }
         }

@@ -24,6 +24,10 @@ pub const MAX_URDF_DEPTH: usize = 200;
 
 /// The deepest nesting of elements in `text`, counted on the raw text (comments, CDATA,
 /// declarations and self-closing elements do not nest); stops counting past `limit`.
+/// The largest joint limit (and mimic factor) a URDF may give, in radians or metres: beyond it the
+/// file is not of an arm (a wrong unit, a corrupt file) and learning could not sample it.
+const MAX_LIMIT: f64 = 1e4;
+
 fn nesting_depth(text: &str, limit: usize) -> usize {
     let b = text.as_bytes();
     let (mut i, mut depth, mut deepest) = (0, 0usize, 0usize);
@@ -227,6 +231,20 @@ fn chain(text: &str, source: &str, end_link: &str, tool: [f64; 3]) -> Result<Ser
             }
         };
         let mimic = match (&j.mimic, kind) {
+            (Some(m), _)
+                if [m.multiplier, m.offset]
+                    .iter()
+                    .flatten()
+                    .any(|v| !v.is_finite() || v.abs() > MAX_LIMIT) =>
+            {
+                return Err(bad(format!(
+                    "joint {:?} mimics {:?} with multiplier {} and offset {}; both are finite and within ±{MAX_LIMIT}",
+                    j.name,
+                    m.joint,
+                    crate::echo::number(m.multiplier.unwrap_or(1.0)),
+                    crate::echo::number(m.offset.unwrap_or(0.0))
+                )))
+            }
             (Some(m), k) if k != JointKind::Fixed => Some(Mimic {
                 joint: m.joint.clone(),
                 multiplier: m.multiplier.unwrap_or(1.0),
@@ -242,8 +260,19 @@ fn chain(text: &str, source: &str, end_link: &str, tool: [f64; 3]) -> Result<Ser
             };
             if !(l.is_finite() && u.is_finite() && l < u) {
                 return Err(bad(format!(
-                    "joint {:?} ({:?}) needs finite limits with lower < upper, but has [{l}, {u}] (a missing <limit> reads as [0, 0])",
-                    j.name, j.joint_type
+                    "joint {:?} ({:?}) needs finite limits with lower < upper, but has [{}, {}] (a missing <limit> reads as [0, 0])",
+                    j.name,
+                    j.joint_type,
+                    crate::echo::number(l),
+                    crate::echo::number(u)
+                )));
+            }
+            if l.abs().max(u.abs()) > MAX_LIMIT {
+                return Err(bad(format!(
+                    "joint {:?} has the limits [{}, {}]; limits are within ±{MAX_LIMIT} (radians, or metres for a prismatic joint)",
+                    j.name,
+                    crate::echo::number(l),
+                    crate::echo::number(u)
                 )));
             }
             lo.push(l);
@@ -380,6 +409,30 @@ mod tests {
                 assert!((a[i] - b[i]).abs() < 1e-12, "{a:?} vs {b:?}");
             }
         }
+    }
+
+    #[test]
+    fn huge_numbers_in_a_urdf_are_refused_with_the_joint_and_the_number() {
+        let e = |from: &str, to: &str| {
+            let text = TEST.replacen(from, to, 1);
+            assert_ne!(text, TEST, "{from}");
+            chain_from_urdf(&text, "r.urdf", "tip", [0.0; 3])
+                .unwrap_err()
+                .to_string()
+        };
+        let origin = e(r#"<origin xyz="0.5 0 0"/>"#, r#"<origin xyz="1e308 0 0"/>"#);
+        assert!(origin.contains("joint elbow: its origin is 1e308 m away"), "{origin}");
+        let limit = e(r#"lower="-2" upper="2""#, r#"lower="-1e308" upper="1e308""#);
+        assert!(
+            limit.contains("\"shoulder\" has the limits [-1e308, 1e308]; limits are within ±10000"),
+            "{limit}"
+        );
+        // A huge axis is a direction like any other.
+        let text = TEST.replacen(r#"<axis xyz="0 1 0"/>"#, r#"<axis xyz="0 1e308 1e308"/>"#, 1);
+        let c = chain_from_urdf(&text, "r.urdf", "tip", [0.0; 3]).unwrap();
+        let mut x = [0.0; 3];
+        c.fk(&[0.3, 0.5, 0.1], &mut x).unwrap();
+        assert!(x.iter().all(|v| v.is_finite()), "{x:?}");
     }
 
     #[test]

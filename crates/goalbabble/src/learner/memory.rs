@@ -206,6 +206,13 @@ impl Memory {
         &self.params
     }
 
+    /// The distance from `x` (of `n` values) to the nearest stored sample's position.
+    pub fn nearest_distance(&self, x: &[f64]) -> f64 {
+        (0..self.len())
+            .map(|j| crate::distance(self.x(j), x))
+            .fold(f64::INFINITY, f64::min)
+    }
+
     /// Number of stored samples.
     pub fn len(&self) -> usize {
         self.xs.len() / self.n

@@ -248,6 +248,13 @@ impl Llm {
         self.centers.len() / self.n
     }
 
+    /// The distance from `x` (of `n` values) to the nearest prototype centre.
+    pub fn nearest_distance(&self, x: &[f64]) -> f64 {
+        (0..self.prototypes())
+            .map(|k| crate::distance(self.center(k), x))
+            .fold(f64::INFINITY, f64::min)
+    }
+
     /// Centre `c_k`.
     pub fn center(&self, k: usize) -> &[f64] {
         &self.centers[k * self.n..(k + 1) * self.n]
