@@ -289,6 +289,8 @@ fn messages_are_bounded_and_say_what_was_wrong() {
     std::fs::write(p.join("afile"), "").unwrap();
     let e = fails(p, &["run", "--set", "schedule.epochs=1", "--out", "afile", "-q"]);
     assert!(e.contains("afile is a file, not a folder"), "{e}");
+    let e = fails(p, &["run", "--set", "schedule.epochs=1", "--out", "afile/sub", "-q"]);
+    assert!(e.contains("afile is a file, not a folder"), "{e}");
     let e = fails(
         p,
         &[

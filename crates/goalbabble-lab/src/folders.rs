@@ -117,9 +117,10 @@ fn alive(pid: &str) -> bool {
 /// Locks `dir` (creating it) for this process. A lock left by a process that no longer runs is
 /// taken over; `note` hears about it.
 pub fn lock(dir: &Path, note: &mut dyn FnMut(String)) -> Result<Lock, FolderError> {
-    if dir.exists() && !dir.is_dir() {
+    // The path, or the first of its parents that exists, must be a folder.
+    if let Some(file) = dir.ancestors().find(|a| a.exists()).filter(|a| !a.is_dir()) {
         return Err(FolderError::NotAFolder {
-            dir: dir.display().to_string(),
+            dir: file.display().to_string(),
         });
     }
     std::fs::create_dir_all(dir).map_err(io(dir))?;

@@ -96,7 +96,7 @@ pub fn parse(text: &str, source: &str) -> Result<Vec<QueryRow>, FileError> {
         c("other_solution_rad")?,
         c("solutions_apart_rad")?,
     ];
-    // Written since 2026-12-17; older files lack it.
+    // Files of earlier versions lack it.
     let residual = t.cols(|name| name == "residual").first().copied();
     // The joints' columns follow the fixed ones.
     let last = dist[2].max(residual.unwrap_or(0));
