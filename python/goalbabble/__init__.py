@@ -4,7 +4,8 @@ The learning core is Rust (the same ``GoalBabbler`` the ``goalbabble`` command r
 drives it from Python. Build a :class:`GoalBabbler` from a preset, a TOML config or overrides, let it
 propose joint commands and tell it where the hand went (:meth:`GoalBabbler.step` with any callable
 ``q -> x``), then ask it for postures (:meth:`GoalBabbler.inverse`). :func:`run` and :func:`table1`
-run whole experiments on the built-in simulated bodies. Reference: docs/python.md.
+run whole experiments on the built-in simulated bodies; :func:`score` rates a config over seeds, the
+figure a sweep minimises (:mod:`goalbabble.sweep` for Optuna). Reference: docs/python.md.
 """
 
 from __future__ import annotations
@@ -25,6 +26,7 @@ __all__ = [
     "Model",
     "load",
     "run",
+    "score",
     "table1",
     "fk",
     "init_config",
@@ -433,6 +435,31 @@ def run(
     outcomes = _native.run(preset, _path(config), _overrides(overrides, fields), reps, seed, _path(out), bool(force))
     results = [{"summary": json.loads(s), "epochs": json.loads(e)} for s, e in outcomes]
     return results[0] if reps == 1 else results
+
+
+def score(
+    preset: Optional[str] = None,
+    config: Optional[PathLike] = None,
+    overrides: Optional[Mapping[str, Any]] = None,
+    *,
+    seeds: Sequence[int] = (1, 2, 3),
+    robust: str = "mean+std",
+    **fields: Any,
+) -> Dict[str, Any]:
+    """How well a config learns, as ``goalbabble tune`` rates each point: one run per seed on its
+    simulated body (in parallel, the GIL released) and the robust figure of their final validation
+    RMSEs (the OARBF's feedback queries when one learns, else the LLM's). ``robust`` is ``"mean"``,
+    ``"mean+std"`` (the default: a config that works on most seeds and collapses on one does not
+    win), ``"mean+Kstd"`` (e.g. ``"mean+2std"``) or ``"worst"``. Returns ``{"value_mm": float,
+    "rmse_mm": [one per seed], "seeds": [...], "robust": str}``; a run that ended in NaN counts as
+    ``1.8e308`` mm, the worst possible. The same seeds give the same figures. Ctrl-C raises
+    ``KeyboardInterrupt`` within a moment."""
+    if isinstance(seeds, (str, bytes)) or not isinstance(seeds, Sequence):
+        raise InputError(f"seeds should be a sequence of whole numbers >= 0, but is {seeds!r}")
+    chosen = [_count(s, "each seed") for s in seeds]
+    value, finals = _native.score(preset, _path(config), _overrides(overrides, fields), chosen, str(robust))
+    mm = lambda v: v * 1000.0 if v < 1e300 else v  # noqa: E731 (the worst possible stays finite)
+    return {"value_mm": mm(value), "rmse_mm": [mm(v) for v in finals], "seeds": chosen, "robust": str(robust)}
 
 
 def table1(

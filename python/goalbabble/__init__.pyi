@@ -86,6 +86,15 @@ def run(
     force: bool = False,
     **fields: Any,
 ) -> Union[Dict[str, Any], List[Dict[str, Any]]]: ...
+def score(
+    preset: Optional[str] = None,
+    config: Optional[PathLike] = None,
+    overrides: Optional[Mapping[str, Any]] = None,
+    *,
+    seeds: Sequence[int] = (1, 2, 3),
+    robust: str = "mean+std",
+    **fields: Any,
+) -> Dict[str, Any]: ...
 def table1(
     methods: Optional[Sequence[str]] = None,
     *,

@@ -46,7 +46,11 @@ fn file_error(py: Python<'_>, e: impl std::fmt::Display) -> PyErr {
 }
 
 fn run_error(py: Python<'_>, e: RunError) -> PyErr {
-    error(py, "RobotError", e.to_string())
+    run_error_text(py, e.to_string())
+}
+
+fn run_error_text(py: Python<'_>, e: impl Into<String>) -> PyErr {
+    error(py, "RobotError", e)
 }
 
 /// A checked config from a preset, a TOML file and `--set` style overrides.
@@ -687,6 +691,63 @@ fn run(
     Ok(outcomes)
 }
 
+/// `score`: the final validation RMSEs (m) of a config on `seeds` (run in parallel, the GIL
+/// released; `goalbabble_lab::tune::final_rmses`, the figure `goalbabble tune` searches on) and
+/// their robust figure by `robust` (`mean`, `mean+std`, `mean+Kstd`, `worst`; the same
+/// `Objective` as `tune --objective`). Ctrl-C stops the runs within a moment and raises
+/// `KeyboardInterrupt`.
+#[pyfunction]
+#[pyo3(signature = (preset, config, overrides, seeds, robust))]
+fn score(
+    py: Python<'_>,
+    preset: Option<String>,
+    config: Option<PathBuf>,
+    overrides: Vec<String>,
+    seeds: Vec<u64>,
+    robust: &str,
+) -> PyResult<(f64, Vec<f64>)> {
+    use std::sync::atomic::{AtomicBool, Ordering::Relaxed};
+    let objective = goalbabble_lab::tune::Objective::parse(robust).ok_or_else(|| {
+        input_error(
+            py,
+            format!(
+                "robust should be \"mean\", \"mean+std\", \"mean+Kstd\" (e.g. \"mean+2std\") or \"worst\", but is {}",
+                goalbabble::echo::echo(&format!("{robust:?}"))
+            ),
+        )
+    })?;
+    if seeds.is_empty() {
+        return Err(input_error(py, "seeds should name at least one seed, but is empty"));
+    }
+    let prepared = load_config(py, preset.as_deref(), config, &overrides)?;
+    let stop = AtomicBool::new(false);
+    // The runs in a thread of their own; this one waits for them and looks for Ctrl-C (only
+    // the main thread hears it).
+    let outcome = py.detach(|| {
+        std::thread::scope(|scope| {
+            let runs = scope.spawn(|| goalbabble_lab::tune::final_rmses(&prepared, &seeds, &|| !stop.load(Relaxed)));
+            while !runs.is_finished() {
+                std::thread::sleep(std::time::Duration::from_millis(50));
+                if !stop.load(Relaxed) && Python::attach(|py| py.check_signals().is_err()) {
+                    stop.store(true, Relaxed);
+                }
+            }
+            runs.join()
+        })
+    });
+    match outcome {
+        Err(_) => Err(run_error_text(
+            py,
+            "a run stopped unexpectedly (a bug: please report it)",
+        )),
+        Ok(Err(e)) => Err(run_error(py, e)),
+        Ok(Ok(None)) => Err(pyo3::exceptions::PyKeyboardInterrupt::new_err(
+            "interrupted: the runs of the score stopped",
+        )),
+        Ok(Ok(Some(finals))) => Ok((objective.of(&finals), finals)),
+    }
+}
+
 /// `table1`: Table I's rows (`methods`, default all) over `reps` repetitions of `seed` on each
 /// row's preset, the paper's learner or goalbabble's (`learner = "goalbabble"`), the GIL
 /// released; returns the rows as JSON (`table1.csv`'s columns). Ctrl-C raises
@@ -822,6 +883,7 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(run, m)?)?;
     m.add_function(wrap_pyfunction!(fk, m)?)?;
     m.add_function(wrap_pyfunction!(table1, m)?)?;
+    m.add_function(wrap_pyfunction!(score, m)?)?;
     m.add_function(wrap_pyfunction!(init_config, m)?)?;
     m.add_function(wrap_pyfunction!(preset_toml, m)?)?;
     Ok(())

@@ -10,13 +10,15 @@
 
 use std::path::Path;
 
+use goalbabble::body::Body;
+
 use rayon::prelude::*;
 use thiserror::Error;
 
 use crate::config::{self, ConfigError};
 use crate::files::tune::TuneRow;
 use crate::prepared::{PrepareError, Prepared};
-use crate::run::{run, RunError};
+use crate::run::{drive, sim_body, Run, RunError};
 
 /// Why a search could not run.
 #[derive(Debug, Error)]
@@ -241,21 +243,8 @@ pub fn tune(
         ov.extend(params.iter().zip(x).map(|(p, v)| format!("{}={v}", p.key)));
         let cfg = config::parse(source.text, source.preset, &ov)?.check(source.dir)?;
         let prepared = Prepared::new(cfg)?;
-        seeds
-            .par_iter()
-            .map(|&s| {
-                run(&prepared, s, 0, &mut |_| {}).map(|r| {
-                    // A run that ended in NaN counts as the worst possible.
-                    let v = r.validation_rmse();
-                    if v.is_finite() {
-                        v
-                    } else {
-                        f64::MAX
-                    }
-                })
-            })
-            .collect::<Result<_, _>>()
-            .map_err(TuneError::from)
+        // Never stopped: `go` always says yes.
+        Ok(final_rmses(&prepared, seeds, &|| true)?.unwrap_or_default())
     };
     let mut f = |x: &[f64]| -> Result<f64, TuneError> {
         let v = objective.of(&finals(x, seeds)?);
@@ -276,6 +265,60 @@ pub fn tune(
         trace,
         held_out,
     })
+}
+
+/// The final validation RMSEs (m) of `prepared` on `seeds` ([`RunResult::validation_rmse`],
+/// repetition 0 of each seed), run in parallel: the figure `tune` and the Python package's
+/// `objective` rate a config by. A run that ended in NaN counts as `f64::MAX`, the worst possible.
+/// `go` is asked every 2 000 samples whether to go on (the Python package's Ctrl-C): once it says
+/// no, the runs stop and the answer is `None`.
+///
+/// [`RunResult::validation_rmse`]: crate::run::RunResult::validation_rmse
+pub fn final_rmses(
+    prepared: &Prepared,
+    seeds: &[u64],
+    go: &(dyn Fn() -> bool + Sync),
+) -> Result<Option<Vec<f64>>, RunError> {
+    let stopped = std::sync::atomic::AtomicBool::new(false);
+    let finals = seeds
+        .par_iter()
+        .map(|&s| {
+            let mut ask = Ask {
+                go,
+                stopped: &stopped,
+                count: std::cell::Cell::new(0),
+            };
+            let mut body = sim_body(prepared, s, 0)?;
+            let mut run = Run::new(prepared, s, 0, body.limits())?;
+            drive(&mut run, &mut body, &mut ask)?;
+            let v = run.finish().validation_rmse();
+            Ok(if v.is_finite() { v } else { f64::MAX })
+        })
+        .collect::<Result<Vec<f64>, RunError>>()?;
+    Ok((!stopped.load(std::sync::atomic::Ordering::Relaxed)).then_some(finals))
+}
+
+/// The observer of [`final_rmses`]' runs: asks `go` every 2 000 samples; once one run is told to
+/// stop, every run stops.
+struct Ask<'a> {
+    go: &'a (dyn Fn() -> bool + Sync),
+    stopped: &'a std::sync::atomic::AtomicBool,
+    count: std::cell::Cell<u64>,
+}
+
+impl crate::run::Observer for Ask<'_> {
+    fn stop(&self) -> bool {
+        use std::sync::atomic::Ordering::Relaxed;
+        if self.stopped.load(Relaxed) {
+            return true;
+        }
+        let c = self.count.get() + 1;
+        self.count.set(c);
+        if c.is_multiple_of(2000) && !(self.go)() {
+            self.stopped.store(true, Relaxed);
+        }
+        self.stopped.load(Relaxed)
+    }
 }
 
 /// Settings of the search.
