@@ -113,10 +113,10 @@ fn baxter_agb_tuned_beats_the_paper_parameters() {
 /// 99.8 %; the paper's network on the same runs: 18 mm with about 500 neurons). The comparisons
 /// below run repetitions 0–3 (measured 9.1 mm there). Under the paper's LLM and exploration
 /// (planar10-agb-paper's) the same network is worse (measured 10.7 mm, 7.8–15.2). Also: such a run is
-/// judged by its OARBF every epoch.
+/// judged by its OARBF's queries.
 #[test]
 #[ignore = "learning tier: ./tools/test runs it with cargo test -- --ignored"]
-fn goalbabbles_network_is_accurate_with_a_hundred_neurons_and_judged_every_epoch() {
+fn goalbabbles_network_is_accurate_with_a_hundred_neurons_and_judged_by_its_queries() {
     let summary_of = |set: &[&str], reps: &[u64]| {
         let set: Vec<String> = set.iter().map(|s| s.to_string()).collect();
         let p = Prepared::new(config::load(None, Some("planar10-agb"), &set).unwrap()).unwrap();
@@ -162,15 +162,20 @@ fn goalbabbles_network_is_accurate_with_a_hundred_neurons_and_judged_every_epoch
         let net = o.result.oarbf.as_ref().unwrap();
         assert!(net.neurons <= 100, "{} neurons", net.neurons);
         assert!(net.consistency() >= 0.98, "{} consistent", net.consistency());
-        // Every epoch's validation is the OARBF's from both homes; the LLM's is kept beside it. At
-        // the second phase's start the LLM restarts at the second home (hundreds of mm); the
-        // OARBF keeps the first home's solutions (its queries from the second home have little to
-        // go on yet), and is back under 5 cm 50 epochs later.
+        // The validation is the OARBF's from both homes (every 20th epoch and at each phase's end);
+        // the LLM's, every epoch, is kept beside it. At the second phase's start the LLM restarts at
+        // the second home (hundreds of mm); the OARBF keeps the first home's solutions (its
+        // queries from the second home have little to go on yet), and is back under 5 cm 50
+        // epochs later.
         let e = &o.result.epochs;
         assert!(e.iter().all(|r| r.llm_val_rmse_m.is_some()));
         let switch = &e[252];
+        assert_eq!(switch.oarbf_epoch, Some(250), "the first phase's end is validated");
         assert!(switch.llm_val_rmse_m.unwrap() > 0.1, "{switch:?}");
         assert!(switch.val_rmse_m < 0.75 * switch.llm_val_rmse_m.unwrap(), "{switch:?}");
+        let second = &e[260];
+        assert_eq!(second.oarbf_epoch, Some(260));
+        assert!(second.val_rmse_m < 0.75 * second.llm_val_rmse_m.unwrap(), "{second:?}");
         assert!(e[300].val_rmse_m < 0.05, "{:?}", e[300]);
         // The last epoch's figure is the final network's queries of the epoch targets from both
         // homes, exactly.
@@ -294,4 +299,60 @@ fn the_same_network_learns_two_more_arms_from_two_homes() {
             "{file}: an inconsistent query: {cons:?}"
         );
     }
+}
+
+/// The OARBF is validated at epoch 0, every ⌈epochs / 25⌉-th epoch and at each phase's end; the
+/// rows between repeat the last figures and say which epoch they are from, while the LLM's own
+/// figure is measured every epoch. The learning does not depend on it (the model is the same
+/// with any schedule, as the seeds' streams are apart).
+#[test]
+fn the_oarbf_is_validated_on_a_schedule_and_each_row_names_its_epoch() {
+    let text = r#"
+preset = "planar10-agb"
+[schedule]
+samples_per_epoch = 20
+epochs = 83
+
+[[phase]]
+q_home = [-0.695, -0.695, 0.378, 0.378, 0.378, 0.378, 0.378, 0.378, 0.378, 0.378]
+epochs = 53
+
+[[phase]]
+q_home = [0.695, 0.695, -0.378, -0.378, -0.378, -0.378, -0.378, -0.378, -0.378, -0.378]
+epochs = 30
+"#;
+    let cfg = config::parse(Some(text), None, &[])
+        .unwrap()
+        .check(std::path::Path::new("."))
+        .unwrap();
+    let p = Prepared::new(cfg).unwrap();
+    let res = run(&p, 3, 0, &mut |_| {}).unwrap();
+    assert_eq!(res.epochs.len(), 84);
+    // ⌈83 / 25⌉ = 4: epochs 0, 4, 8, …, the first phase's end 53 and the last, 83.
+    let validated = |e: usize| e.is_multiple_of(4) || e == 53 || e == 83;
+    let mut llm_changes = 0;
+    for (e, row) in res.epochs.iter().enumerate() {
+        let measured = row.oarbf_epoch.expect("an OARBF run names the epoch of its figures");
+        if validated(e) {
+            assert_eq!(measured, e, "epoch {e} is validated");
+        } else {
+            let prev = &res.epochs[e - 1];
+            assert_eq!(measured, prev.oarbf_epoch.unwrap(), "epoch {e} repeats the last");
+            assert_eq!((row.val_rmse_m, row.val_max_m), (prev.val_rmse_m, prev.val_max_m));
+        }
+        if e > 0 && row.llm_val_rmse_m != res.epochs[e - 1].llm_val_rmse_m {
+            llm_changes += 1;
+        }
+    }
+    assert!(
+        llm_changes >= 80,
+        "the LLM is validated every epoch ({llm_changes} changes)"
+    );
+    // The last row's figure is the final network's on the same subset, measured at the last epoch.
+    assert_eq!(res.epochs[83].oarbf_epoch, Some(83));
+    assert!(res.eval_s > 0.0 && res.eval_s.is_finite());
+    // Without an OARBF no row names an epoch.
+    let llm = Prepared::new(config::load(None, Some("planar10"), &["schedule.epochs=3".into()]).unwrap()).unwrap();
+    let plain = run(&llm, 3, 0, &mut |_| {}).unwrap();
+    assert!(plain.epochs.iter().all(|r| r.oarbf_epoch.is_none()));
 }

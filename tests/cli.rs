@@ -276,18 +276,21 @@ fn repetitions_write_one_folder_each_and_their_means() {
 }
 
 fn without_wall(csv: &str) -> Vec<String> {
-    let wall = csv
-        .lines()
-        .next()
-        .unwrap()
-        .split(',')
-        .position(|c| c == "wall_s")
-        .unwrap();
+    let header: Vec<&str> = csv.lines().next().unwrap().split(',').collect();
+    let timed: Vec<usize> = ["wall_s", "eval_s"]
+        .iter()
+        .map(|t| header.iter().position(|c| c == t).unwrap())
+        .collect();
     csv.lines()
         .map(|l| {
-            let mut f: Vec<&str> = l.split(',').collect();
-            f.remove(wall);
-            f.join(",")
+            let f: Vec<&str> = l.split(',').collect();
+            let kept: Vec<&str> = f
+                .iter()
+                .enumerate()
+                .filter(|(i, _)| !timed.contains(i))
+                .map(|(_, v)| *v)
+                .collect();
+            kept.join(",")
         })
         .collect()
 }

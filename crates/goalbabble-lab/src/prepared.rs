@@ -40,7 +40,7 @@ pub struct Prepared {
     pub goals: Targets,
     /// Every phase's home: its posture and `x_home = f(q_home)` on the config's model.
     pub homes: Vec<Home>,
-    /// With an OARBF, the training targets of every epoch's feedback validation: at most
+    /// With an OARBF, the training targets of its feedback validations (docs/design.md §14): at most
     /// `oarbf.epoch_targets` of them, evenly spaced (all when there are no more).
     pub epoch_targets: Option<Targets>,
     /// When and on what a run on a robot other than the model evaluates on it.

@@ -69,6 +69,7 @@ pub fn summary(prepared: &Prepared, seed: u64, rep: u64, res: &RunResult, wall_s
         seed,
         repetition: rep,
         wall_s,
+        eval_s: res.eval_s,
         samples: res.samples,
         refused: res.refused,
         trials: res.trials,

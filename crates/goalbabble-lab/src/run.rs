@@ -25,6 +25,12 @@ use crate::files::FileError;
 use crate::on_robot;
 use crate::prepared::{PrepareError, Prepared};
 
+/// How many times a run validates its OARBF by feedback queries, besides epoch 0 and the ends of
+/// its phases (`Run::validates_oarbf`): its queries cost as much as learning, and the validation
+/// only watches the learning. On `planar10-agb` a validation every epoch took two thirds of a run's
+/// time; with 25, 19 % (docs/design.md §14).
+pub const OARBF_VALIDATIONS: usize = 25;
+
 /// Why a run could not start, continue or be recorded.
 #[derive(Debug, Error)]
 pub enum RunError {
@@ -81,6 +87,8 @@ pub struct Run<'p> {
     weight_sum: f64,
     robot: Option<RobotRecord>,
     record: Option<Vec<(Vec<f64>, Vec<f64>)>>,
+    /// Seconds this process has spent evaluating (not saved: a resumed run counts afresh).
+    eval_s: f64,
 }
 
 /// A body whose every executed command and observed position is kept (`Run::record_samples`).
@@ -133,6 +141,7 @@ impl<'p> Run<'p> {
             weight_sum: 0.0,
             robot: None,
             record: None,
+            eval_s: 0.0,
         })
     }
 
@@ -182,6 +191,7 @@ impl<'p> Run<'p> {
             weight_sum: state.weight_sum,
             robot: state.robot,
             record: None,
+            eval_s: 0.0,
         })
     }
 
@@ -313,12 +323,24 @@ impl<'p> Run<'p> {
                 Err(e) => self.stopped = Some(format!("measuring the home on the robot: {e}")),
             }
         }
+        let evaluating = Instant::now();
         self.validate_on_robot(epoch, body);
         let ev = self.evaluate(&self.prepared.train);
-        // With an OARBF the run is judged by it: its feedback queries from every home.
-        let (val_rmse_m, val_max_m, val_observed_rmse_m, llm_val_rmse_m) = match self.epoch_feedback() {
-            Some((rmse, max, observed)) => (rmse, max, observed, Some(ev.rmse())),
-            None => (ev.rmse(), ev.max(), ev.observed_rmse(), None),
+        // With an OARBF the run is judged by it: its feedback queries from every home, on the
+        // epochs `validates_oarbf` names; the epochs between repeat the last figures.
+        let last = self.epochs.last().filter(|_| !self.validates_oarbf(epoch));
+        let (val_rmse_m, val_max_m, val_observed_rmse_m, llm_val_rmse_m, oarbf_epoch) = match last {
+            Some(l) if l.oarbf_epoch.is_some() => (
+                l.val_rmse_m,
+                l.val_max_m,
+                l.val_observed_rmse_m,
+                Some(ev.rmse()),
+                l.oarbf_epoch,
+            ),
+            _ => match self.epoch_feedback() {
+                Some((rmse, max, observed)) => (rmse, max, observed, Some(ev.rmse()), Some(epoch)),
+                None => (ev.rmse(), ev.max(), ev.observed_rmse(), None, None),
+            },
         };
         let b = &self.babbler;
         let rec = EpochRow {
@@ -339,6 +361,7 @@ impl<'p> Run<'p> {
             val_rmse_median_m: Some(val_rmse_m),
             val_rmse_q1_m: Some(val_rmse_m),
             val_rmse_q3_m: Some(val_rmse_m),
+            oarbf_epoch,
         };
         self.epochs.push(rec.clone());
         self.interest.extend(self.babbler.interest());
@@ -346,7 +369,21 @@ impl<'p> Run<'p> {
         if self.epochs.len() > self.prepared.config.epochs && self.stopped.is_none() {
             self.test_on_robot(body);
         }
+        self.eval_s += evaluating.elapsed().as_secs_f64();
         Advance::Epoch(rec)
+    }
+
+    /// Whether epoch `epoch` validates the OARBF by its feedback queries: epoch 0, every
+    /// `⌈epochs / OARBF_VALIDATIONS⌉`-th epoch, the last epoch of every phase and of the run.
+    fn validates_oarbf(&self, epoch: usize) -> bool {
+        let cfg = &self.prepared.config;
+        let every = cfg.epochs.div_ceil(OARBF_VALIDATIONS).max(1);
+        let mut end = 0;
+        let phase_end = cfg.phases.iter().any(|p| {
+            end += p.epochs;
+            end == epoch
+        });
+        epoch.is_multiple_of(every) || epoch >= cfg.epochs || phase_end
     }
 
     /// After epoch `epoch`, the validation subset on the robot when the plan says so.
@@ -441,6 +478,7 @@ impl<'p> Run<'p> {
     /// The final evaluations: the training and test targets, and the OARBF's feedback queries
     /// of both from every phase's home.
     pub fn finish(mut self) -> RunResult {
+        let evaluating = Instant::now();
         let prepared = self.prepared;
         let cfg = &prepared.config;
         let model: &dyn Kinematics = cfg.body.model.as_ref();
@@ -515,6 +553,7 @@ impl<'p> Run<'p> {
             interest: self.interest,
             robot: self.robot,
             observed: self.record.unwrap_or_default(),
+            eval_s: self.eval_s + evaluating.elapsed().as_secs_f64(),
         }
     }
 }
@@ -546,6 +585,9 @@ pub struct RunResult {
     pub robot: Option<RobotRecord>,
     /// Every learning sample `(q, x⁺)`, when [`Run::record_samples`] asked for them.
     pub observed: Vec<(Vec<f64>, Vec<f64>)>,
+    /// Seconds spent evaluating (each epoch's validations, on the robot too, and the final
+    /// evaluation) in the process that finished the run.
+    pub eval_s: f64,
 }
 
 impl RunResult {

@@ -80,6 +80,8 @@ pub fn epoch_stats(reps: &[&[EpochRow]]) -> Vec<EpochRow> {
                 val_rmse_median_m: Some(median(&vals)),
                 val_rmse_q1_m: Some(quantile(&vals, 0.25)),
                 val_rmse_q3_m: Some(quantile(&vals, 0.75)),
+                // The repetitions share one schedule; the mean's row keeps it.
+                oarbf_epoch: rows[0].oarbf_epoch,
             }
         })
         .collect()
@@ -129,6 +131,7 @@ mod tests {
             val_rmse_median_m: Some(val),
             val_rmse_q1_m: Some(val),
             val_rmse_q3_m: Some(val),
+            oarbf_epoch: None,
         }
     }
 

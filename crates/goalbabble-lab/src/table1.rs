@@ -214,6 +214,7 @@ pub fn row(method: &Method, reps: &[Rep]) -> Table1Row {
         paper_test_rmse_mm: method.paper.test_mm,
         paper_std_mm: method.paper.std_mm,
         samples: reps.iter().map(|r| r.summary.samples).max(),
+        eval_s: Some(col(&|s| s.eval_s).iter().sum()),
     }
 }
 
@@ -230,7 +231,7 @@ pub fn csv(rows: &[Table1Row]) -> String {
 
 /// Column headers of the table as people read it (`table1.md`, `index.html`): units in brackets,
 /// each of our RMSE figures followed by the paper's.
-pub const DISPLAY_HEADER: [&str; 15] = [
+pub const DISPLAY_HEADER: [&str; 16] = [
     "goal selection",
     "reps",
     "samples",
@@ -246,6 +247,7 @@ pub const DISPLAY_HEADER: [&str; 15] = [
     "consistent [%]",
     "OARBF neurons",
     "wall [s]",
+    "evaluation [%]",
 ];
 
 /// One row's cells under [`DISPLAY_HEADER`] (mm with one decimal; "–" where there is no figure).
@@ -269,6 +271,10 @@ pub fn display_row(r: &Table1Row) -> Vec<String> {
             .map_or_else(|| "–".into(), |c| format!("{:.1}", 100.0 * c)),
         r.neurons.map_or_else(|| "–".into(), |k| format!("{k:.0}")),
         format!("{:.1}", r.wall_s),
+        match r.eval_s {
+            Some(e) if r.wall_s > 0.0 => format!("{:.0}", 100.0 * e / r.wall_s),
+            _ => "–".into(),
+        },
     ]
 }
 
@@ -340,6 +346,7 @@ mod tests {
                 val_rmse_median_m: None,
                 val_rmse_q1_m: None,
                 val_rmse_q3_m: None,
+                oarbf_epoch: None,
             })
             .collect();
         let set = |rmse_m: f64, missed_1cm: usize| SetFigures {
@@ -356,6 +363,7 @@ mod tests {
                 seed: 1,
                 repetition: 0,
                 wall_s: wall,
+                eval_s: wall / 4.0,
                 samples: 200,
                 base_dir: None,
                 refused: 0,

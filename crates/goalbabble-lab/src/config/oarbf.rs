@@ -76,8 +76,9 @@ pub struct OarbfCommon {
     /// limits.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub joint_margin: Option<f64>,
-    /// The validation of every epoch queries the OARBF from every home on at most this many
-    /// training targets, evenly spaced (the final evaluation queries them all).
+    /// Each epoch's validation of the OARBF (docs/design.md §14: epoch 0, every ⌈epochs / 25⌉-th
+    /// and each phase's last) queries it from every home on at most this many training targets,
+    /// evenly spaced (the final evaluation queries them all).
     #[serde(default = "default_epoch_targets")]
     pub epoch_targets: usize,
 }

@@ -54,10 +54,18 @@ pub struct EpochRow {
     /// Third quartile of `val_rmse_m` across repetitions (m).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub val_rmse_q3_m: Option<f64>,
+    /// With an OARBF, the epoch whose network its figures (`val_rmse_m`, `val_max_m`,
+    /// `val_observed_rmse_m`) were measured on: this one, or the last before it that was
+    /// validated (docs/files.md, "epochs.csv"). Absent without an OARBF and in older files.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub oarbf_epoch: Option<usize>,
 }
 
 /// The file's header (the field names, in order).
-pub const HEADER: &str = "epoch,samples,refused,trials,prototypes,val_rmse_m,val_max_m,val_observed_rmse_m,mean_weight,neurons,val_rmse_std_m,prototypes_std,reps,llm_val_rmse_m,val_rmse_median_m,val_rmse_q1_m,val_rmse_q3_m";
+pub const HEADER: &str = "epoch,samples,refused,trials,prototypes,val_rmse_m,val_max_m,val_observed_rmse_m,mean_weight,neurons,val_rmse_std_m,prototypes_std,reps,llm_val_rmse_m,val_rmse_median_m,val_rmse_q1_m,val_rmse_q3_m,oarbf_epoch";
+
+/// The header of files written before `oarbf_epoch` (still read; it reads as absent).
+pub const HEADER_0_3: &str = "epoch,samples,refused,trials,prototypes,val_rmse_m,val_max_m,val_observed_rmse_m,mean_weight,neurons,val_rmse_std_m,prototypes_std,reps,llm_val_rmse_m,val_rmse_median_m,val_rmse_q1_m,val_rmse_q3_m";
 
 /// The header of files written before the last four columns (still read; those read as absent).
 pub const HEADER_0_2: &str = "epoch,samples,refused,trials,prototypes,val_rmse_m,val_max_m,val_observed_rmse_m,mean_weight,neurons,val_rmse_std_m,prototypes_std,reps";
@@ -83,6 +91,7 @@ impl CsvRow for EpochRow {
             opt(self.val_rmse_median_m),
             opt(self.val_rmse_q1_m),
             opt(self.val_rmse_q3_m),
+            self.oarbf_epoch.map_or(String::new(), |e| e.to_string()),
         ]
     }
 }
@@ -95,7 +104,7 @@ pub fn write(rows: &[EpochRow]) -> String {
 /// Parses `epochs.csv` text; `source` names it in errors.
 pub fn parse(text: &str, source: &str) -> Result<Vec<EpochRow>, FileError> {
     match text.lines().next() {
-        Some(h) if h == HEADER || h == HEADER_0_2 => rows_of(text, source, "epochs.csv"),
+        Some(h) if h == HEADER || h == HEADER_0_3 || h == HEADER_0_2 => rows_of(text, source, "epochs.csv"),
         other => Err(FileError::Malformed {
             path: source.into(),
             what: "epochs.csv",
@@ -135,6 +144,7 @@ mod tests {
                 val_rmse_median_m: None,
                 val_rmse_q1_m: None,
                 val_rmse_q3_m: None,
+                oarbf_epoch: None,
             },
             EpochRow {
                 epoch: 1,
@@ -145,6 +155,7 @@ mod tests {
                 val_rmse_median_m: Some(0.3),
                 val_rmse_q1_m: Some(0.25),
                 val_rmse_q3_m: Some(0.375),
+                oarbf_epoch: Some(1),
                 ..EpochRow {
                     epoch: 0,
                     samples: 0,
@@ -163,6 +174,7 @@ mod tests {
                     val_rmse_median_m: None,
                     val_rmse_q1_m: None,
                     val_rmse_q3_m: None,
+                    oarbf_epoch: None,
                 }
             },
         ];
@@ -178,7 +190,7 @@ mod tests {
         );
         assert_eq!(
             text.lines().nth(1),
-            Some("0,0,0,0,1,0.5809670794165296,1,,0,0,0,0,1,,,,"),
+            Some("0,0,0,0,1,0.5809670794165296,1,,0,0,0,0,1,,,,,"),
             "numbers as Display writes them"
         );
         assert!(text.contains(",0.0000001,"), "{text}");
@@ -197,5 +209,8 @@ mod tests {
         let rows = parse(&old, "e.csv").unwrap();
         assert_eq!(rows[0].val_rmse_m, 0.5);
         assert_eq!((rows[0].val_rmse_median_m, rows[0].llm_val_rmse_m), (None, None));
+        let before = format!("{HEADER_0_3}\n0,0,0,0,1,0.5,1,,0,0,0,0,1,0.25,,,\n");
+        let rows = parse(&before, "e.csv").unwrap();
+        assert_eq!((rows[0].llm_val_rmse_m, rows[0].oarbf_epoch), (Some(0.25), None));
     }
 }

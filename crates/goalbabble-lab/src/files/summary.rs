@@ -77,8 +77,12 @@ pub struct RunSummary {
     pub seed: u64,
     /// Repetition index (0 for a single run).
     pub repetition: u64,
-    /// Wall time of the run (s); the only field that differs between identical runs.
+    /// Wall time of the run (s); with `eval_s` the only fields that differ between identical runs.
     pub wall_s: f64,
+    /// Of `wall_s`, the time spent evaluating: each epoch's validations and the final evaluation
+    /// (s). Absent (0) in files from before it was kept.
+    #[serde(default)]
+    pub eval_s: f64,
     /// Executed samples.
     pub samples: u64,
     /// Refused commands.

@@ -48,10 +48,14 @@ pub struct Table1Row {
     /// kept).
     #[serde(default)]
     pub samples: Option<u64>,
+    /// Of `wall_s`, the repetitions' time spent evaluating (s; absent in files from before it
+    /// was kept).
+    #[serde(default)]
+    pub eval_s: Option<f64>,
 }
 
 impl CsvRow for Table1Row {
-    const HEADER: &'static str = "method,label,reps,val_rmse_mm,test_rmse_mm,std_mm,median_mm,std_epochs_mm,converge_epoch,missed_targets,missed_test,prototypes,consistency,neurons,wall_s,paper_val_rmse_mm,paper_test_rmse_mm,paper_std_mm,samples";
+    const HEADER: &'static str = "method,label,reps,val_rmse_mm,test_rmse_mm,std_mm,median_mm,std_epochs_mm,converge_epoch,missed_targets,missed_test,prototypes,consistency,neurons,wall_s,paper_val_rmse_mm,paper_test_rmse_mm,paper_std_mm,samples,eval_s";
     fn fields(&self) -> Vec<String> {
         let f = |v: f64| v.to_string();
         vec![
@@ -74,6 +78,7 @@ impl CsvRow for Table1Row {
             f(self.paper_test_rmse_mm),
             f(self.paper_std_mm),
             self.samples.map_or_else(String::new, |n| n.to_string()),
+            opt(self.eval_s),
         ]
     }
 }
@@ -149,6 +154,7 @@ mod tests {
             paper_test_rmse_mm: 3.6,
             paper_std_mm: 5.0,
             samples: Some(2000),
+            eval_s: Some(0.5),
         };
         assert_eq!(super::super::serde_header(&row), Table1Row::HEADER);
         let text = write(std::slice::from_ref(&row));
@@ -157,8 +163,17 @@ mod tests {
             "a label with a comma is quoted"
         );
         assert_eq!(parse(&text, "t.csv").unwrap(), vec![row.clone()]);
-        // A file from before the samples column reads without it.
-        let old = text.replace(",samples\n", "\n").replace(",2000\n", "\n");
-        assert_eq!(parse(&old, "t.csv").unwrap(), vec![Table1Row { samples: None, ..row }]);
+        // Files from before the samples and eval_s columns read without them.
+        let old = text.replace(",eval_s\n", "\n").replace(",0.5\n", "\n");
+        let without = Table1Row { eval_s: None, ..row };
+        assert_eq!(parse(&old, "t.csv").unwrap(), vec![without.clone()]);
+        let older = old.replace(",samples\n", "\n").replace(",2000\n", "\n");
+        assert_eq!(
+            parse(&older, "t.csv").unwrap(),
+            vec![Table1Row {
+                samples: None,
+                ..without
+            }]
+        );
     }
 }
