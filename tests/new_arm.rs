@@ -607,9 +607,71 @@ fn init_agb_finds_a_second_home_on_another_branch_and_learns_both() {
         e.contains("--second-home has 2 values, but the arm has 3 joints"),
         "{e}"
     );
-    let e = fails(p, &["init", "--robot", "urdf:big6.urdf#flange", "--agb"]);
+    // An industrial arm whose most comfortable home has one branch within the limits (its
+    // elbow-down branch is outside them): `--agb` picks a home that has two, and both homes put
+    // the hand at one position.
+    ok(p, &["init", "--robot", "urdf:big6.urdf#flange", "--name", "one", "-q"]);
+    let one = read(p.join("one.toml"));
+    let comfortable = one
+        .lines()
+        .find_map(|l| l.strip_prefix("q = ["))
+        .unwrap()
+        .trim_end_matches(']')
+        .replace(' ', "");
+    let e = fails(
+        p,
+        &[
+            "init",
+            "--robot",
+            "urdf:big6.urdf#flange",
+            "--agb",
+            "--home-q",
+            &comfortable,
+            "--force",
+        ],
+    );
     assert!(
         e.contains("--agb: no second posture") && e.contains("give one with --second-home"),
         "{e}"
     );
+    ok(
+        p,
+        &[
+            "init",
+            "--robot",
+            "urdf:big6.urdf#flange",
+            "--agb",
+            "--name",
+            "two",
+            "-q",
+        ],
+    );
+    let two = read(p.join("two.toml"));
+    assert!(two.contains("also reaches on another solution branch"), "{two}");
+    let homes: Vec<&str> = two
+        .lines()
+        .filter_map(|l| l.strip_prefix("q_home = ["))
+        .map(|l| l.trim_end_matches(']'))
+        .collect();
+    assert_eq!(homes.len(), 2, "{two}");
+    std::fs::write(p.join("homes.csv"), format!("{}\n{}\n", homes[0], homes[1])).unwrap();
+    let x = ok(p, &["fk", "--robot", "urdf:big6.urdf#flange", "--q", "homes.csv"]);
+    let hands: Vec<Vec<f64>> = x
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').map(|v| v.parse().unwrap()).collect())
+        .collect();
+    let apart: f64 = hands[0]
+        .iter()
+        .zip(&hands[1])
+        .map(|(a, b)| (a - b) * (a - b))
+        .sum::<f64>()
+        .sqrt();
+    assert!(apart < 1e-3, "the two homes' hands are {apart} m apart: {hands:?}");
+    let q: Vec<Vec<f64>> = homes
+        .iter()
+        .map(|h| h.split(',').map(|v| v.trim().parse().unwrap()).collect())
+        .collect();
+    let moved = q[0].iter().zip(&q[1]).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
+    assert!(moved > 0.5, "the homes are {moved} rad apart at most");
 }

@@ -255,12 +255,25 @@ fn section_toml<T: serde::Serialize>(name: &str, value: &T) -> String {
     toml::to_string(&t).unwrap_or_default()
 }
 
-/// A home posture with good manipulability near the middle of the joint ranges.
+/// A home posture with good manipulability near the middle of the joint ranges: the best of
+/// [`home_candidates`].
 fn comfortable_home(model: &dyn Kinematics) -> Vec<f64> {
+    home_candidates(model).swap_remove(0).1
+}
+
+/// The middle of the joint ranges and 400 postures drawn within the middle half of every range,
+/// by manipulability, best first.
+fn home_candidates(model: &dyn Kinematics) -> Vec<(f64, Vec<f64>)> {
     let limits = model.limits();
     let mid = limits.mid();
     let mut rng = stream(0, 0, Stream::Targets);
-    let mut best = (ik::manipulability(model, &mid), mid.clone());
+    // A manipulability that is not a number ranks last.
+    let score = |q: &[f64]| {
+        Some(ik::manipulability(model, q))
+            .filter(|w| !w.is_nan())
+            .unwrap_or(f64::NEG_INFINITY)
+    };
+    let mut all = vec![(score(&mid), mid.clone())];
     for _ in 0..400 {
         let q: Vec<f64> = (0..model.m())
             .map(|j| {
@@ -268,12 +281,22 @@ fn comfortable_home(model: &dyn Kinematics) -> Vec<f64> {
                 (mid[j] + rng.random_range(-half..=half)).clamp(limits.min()[j], limits.max()[j])
             })
             .collect();
-        let w = ik::manipulability(model, &q);
-        if w > best.0 {
-            best = (w, q);
-        }
+        all.push((score(&q), q));
     }
-    best.1
+    // Stable: of equal manipulability the earlier drawn first.
+    all.sort_by(|a, b| b.0.total_cmp(&a.0));
+    all
+}
+
+/// With `--agb` and no home given, when the comfortable home's hand position has one solution
+/// branch within the limits (an industrial arm's elbow-down branch is often outside them): the
+/// best of [`home_candidates`] whose hand position [`other_branch`] finds a second branch for.
+fn two_branch_home(model: &dyn Kinematics) -> Option<Vec<f64>> {
+    let mut x = vec![0.0; model.n()];
+    home_candidates(model).into_iter().map(|(_, q)| q).find(|q| {
+        model.fk_unchecked(q, &mut x);
+        other_branch(model, q, &x).is_some()
+    })
 }
 
 /// Makes the config (see the module docs); `dir` is where it will be written (for the check).
@@ -362,10 +385,25 @@ pub fn init(opts: &InitOptions, dir: &Path) -> Result<Init, InitError> {
             })?;
             (q, format!("solved by numerical IK for the hand at {}", list(x)))
         }
-        (None, None) => (
-            comfortable_home(model),
-            "the posture of best manipulability near the middle of the joint ranges".to_string(),
-        ),
+        (None, None) => {
+            let q = comfortable_home(model);
+            let mut x = vec![0.0; n];
+            model.fk_unchecked(&q, &mut x);
+            let one_branch = || other_branch(model, &q, &x).is_none();
+            match (opts.agb && opts.second_home.is_none() && one_branch())
+                .then(|| two_branch_home(model))
+                .flatten()
+            {
+                Some(q2) => (
+                    q2,
+                    "the posture of best manipulability near the middle of the joint ranges whose hand position the arm also reaches on another solution branch (the best one's has a single branch within the limits)".to_string(),
+                ),
+                None => (
+                    q,
+                    "the posture of best manipulability near the middle of the joint ranges".to_string(),
+                ),
+            }
+        }
     };
     let mut x_home = vec![0.0; n];
     model.fk_unchecked(&q_home, &mut x_home);
