@@ -609,7 +609,7 @@ fn init_agb_finds_a_second_home_on_another_branch_and_learns_both() {
     );
     // An industrial arm whose most comfortable home has one branch within the limits (its
     // elbow-down branch is outside them): `--agb` picks a home that has two, and both homes put
-    // the hand at one position.
+    // the hand at one position. A home given as the config writes it (`1.1, 0.7, …`) is kept.
     ok(p, &["init", "--robot", "urdf:big6.urdf#flange", "--name", "one", "-q"]);
     let one = read(p.join("one.toml"));
     let comfortable = one
@@ -617,7 +617,7 @@ fn init_agb_finds_a_second_home_on_another_branch_and_learns_both() {
         .find_map(|l| l.strip_prefix("q = ["))
         .unwrap()
         .trim_end_matches(']')
-        .replace(' ', "");
+        .to_string();
     let e = fails(
         p,
         &[

@@ -20,11 +20,12 @@ pub struct InitArgs {
         long,
         value_delimiter = ',',
         allow_negative_numbers = true,
+        value_parser = number,
         conflicts_with = "home_x"
     )]
     pub home_q: Option<Vec<f64>>,
     /// A hand position (m, in the root frame) to solve the home posture for by numerical IK.
-    #[arg(long, value_delimiter = ',', allow_negative_numbers = true)]
+    #[arg(long, value_delimiter = ',', allow_negative_numbers = true, value_parser = number)]
     pub home_x: Option<Vec<f64>>,
     /// A CSV of demonstrated postures (one per row, rad) whose hand positions span the workspace.
     #[arg(long)]
@@ -40,7 +41,7 @@ pub struct InitArgs {
     #[arg(long)]
     pub agb: bool,
     /// The second home posture for --agb, one value per joint (rad), comma-separated.
-    #[arg(long, value_delimiter = ',', allow_negative_numbers = true)]
+    #[arg(long, value_delimiter = ',', allow_negative_numbers = true, value_parser = number)]
     pub second_home: Option<Vec<f64>>,
     /// Where to write the config (default: NAME.toml).
     #[arg(long)]
@@ -54,6 +55,14 @@ pub struct InitArgs {
 }
 
 /// `goalbabble init`.
+/// One value of a comma-separated posture or position, spaces around it allowed (as `init`
+/// writes them in a config: `q = [1.1, 0.7]`).
+fn number(s: &str) -> Result<f64, String> {
+    s.trim()
+        .parse()
+        .map_err(|_| format!("{} is not a number", goalbabble::echo::echo(&format!("{s:?}"))))
+}
+
 pub fn init(args: InitArgs) -> Result<()> {
     let demonstration = match &args.demonstration {
         Some(p) => Some(points::read_file(p, None).with_context(|| format!("--demonstration {}", p.display()))?),
