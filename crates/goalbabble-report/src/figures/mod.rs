@@ -242,33 +242,32 @@ fn render(dir: &Path, report: &Report, fig: &Figure) -> Result<(String, String, 
             draw_err(format!("cannot write {}: {e}", path.display()))
         })
     };
+    // A drawing that failed leaves no temporary file; one that worked takes its name.
+    let finish = |paths: &(std::path::PathBuf, std::path::PathBuf), drawn: Result<(), String>| {
+        drawn.map_err(|m| {
+            let _ = std::fs::remove_file(&paths.0);
+            draw_err(m)
+        })?;
+        rename(paths)
+    };
     let png_paths = keep(&png)?;
-    {
-        let root = BitMapBackend::new(&png_paths.0, size).into_drawing_area();
-        let drawn = draw(&root, report, fig)
-            .map_err(|x| x.0)
-            .and_then(|_| root.present().map_err(|x| x.to_string()));
-        drop(root);
-        drawn.map_err(|m| {
-            let _ = std::fs::remove_file(&png_paths.0);
-            draw_err(m)
-        })?;
-    }
-    rename(&png_paths)?;
+    finish(
+        &png_paths,
+        draw_out(BitMapBackend::new(&png_paths.0, size).into_drawing_area(), report, fig),
+    )?;
     let svg_paths = keep(&svg)?;
-    {
-        let root = SVGBackend::new(&svg_paths.0, size).into_drawing_area();
-        let drawn = draw(&root, report, fig)
-            .map_err(|x| x.0)
-            .and_then(|_| root.present().map_err(|x| x.to_string()));
-        drop(root);
-        drawn.map_err(|m| {
-            let _ = std::fs::remove_file(&svg_paths.0);
-            draw_err(m)
-        })?;
-    }
-    rename(&svg_paths)?;
+    finish(
+        &svg_paths,
+        draw_out(SVGBackend::new(&svg_paths.0, size).into_drawing_area(), report, fig),
+    )?;
     Ok((fig.title.clone(), png, svg))
+}
+
+/// [`draw`] into `root`, then written out; the drawing area is dropped (its file closed) on return.
+fn draw_out<DB: DrawingBackend>(root: DrawingArea<DB, Shift>, report: &Report, fig: &Figure) -> Result<(), String> {
+    draw(&root, report, fig)
+        .map_err(|x| x.0)
+        .and_then(|_| root.present().map_err(|x| x.to_string()))
 }
 
 /// Draws every figure the report's files allow into `dir`; returns (title, PNG, SVG) of each.
