@@ -5,15 +5,19 @@
 /// How many characters of an input a message shows.
 pub const ECHO_MAX: usize = 200;
 
-/// `text` to show in a message: control characters escaped, at most `max` characters of it,
+/// `text` to show in a message: control characters escaped, at most `max` characters shown,
 /// followed by "… (N characters)" when it was cut.
 pub fn echo_max(text: &str, max: usize) -> String {
     let mut out = String::new();
-    for (shown, c) in text.chars().enumerate() {
-        if shown == max {
+    let mut shown = 0;
+    for c in text.chars() {
+        // An escaped control character (`\u{0}`) counts as the characters it is shown as.
+        let width = if c.is_control() { c.escape_default().count() } else { 1 };
+        if shown + width > max {
             out.push_str(&format!("… ({} characters)", text.chars().count()));
             break;
         }
+        shown += width;
         if c.is_control() {
             out.extend(c.escape_default());
         } else {
@@ -97,6 +101,12 @@ mod tests {
         assert!(e.len() < 1000);
         assert_eq!(echo_max("abcdef", 3), "abc… (6 characters)");
         assert_eq!(echo_max("abc", 3), "abc");
+        // Escaped control characters count as what is shown: 2 000 NULs are not 12 000 characters.
+        let nuls = echo(&format!("0.{}1", "\0".repeat(2000)));
+        assert!(
+            nuls.starts_with("0.\\u{0}") && nuls.chars().count() <= ECHO_MAX + 30,
+            "{nuls}"
+        );
         assert_eq!(message("line one\nline two", 12), "line one\nlin… (17 characters)");
         assert_eq!(message("short", MESSAGE_MAX), "short");
         let long = format!("the value \"{}\" should be a number", "a".repeat(5_000_000));
@@ -114,7 +124,7 @@ mod tests {
 
     proptest::proptest! {
         #[test]
-        fn a_message_is_bounded_and_a_short_one_unchanged(text in "(\\PC{0,300}|[a-z ]{0,50}|x{300,2000})", max in 10usize..2000) {
+        fn a_message_is_bounded_and_a_short_one_unchanged(text in "(\\PC{0,300}|[a-z ]{0,50}|x{300,2000}|[\\x00-\\x1f]{0,400})", max in 10usize..2000) {
             let m = message(&text, max);
             // The cut's mark adds "… (N characters)".
             proptest::prop_assert!(m.chars().count() <= max + 30, "{} > {max}", m.chars().count());
@@ -124,6 +134,7 @@ mod tests {
             }
             let e = echo(&text);
             proptest::prop_assert!(!e.chars().any(char::is_control));
+            proptest::prop_assert!(e.chars().count() <= ECHO_MAX + 30, "{} shown", e.chars().count());
         }
     }
 }
