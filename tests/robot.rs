@@ -182,8 +182,10 @@ fn over_the_protocol_the_report_matches_the_served_robot_and_sensor_faults_are_s
     let truth = 1e3 * rmse_of_reach(&reach);
     assert!(truth < 10.0, "{truth} mm\n{stdout}");
     eprintln!("over the protocol: report {report:.2} mm, truth {truth:.2} mm");
+    // The noise removal in quadrature is itself uncertain: with 100 targets and σ = 2.5 mm by
+    // about 0.3 mm (one standard deviation), whatever the truth; 15 % of it on top.
     assert!(
-        (report - truth).abs() <= 0.15 * truth,
+        (report - truth).abs() <= 0.15 * truth + 0.3,
         "report {report} mm, truth {truth} mm"
     );
 }
@@ -270,9 +272,12 @@ fn a_start_from_the_model_reaches_the_robot_sooner_than_a_start_from_the_home() 
     let tmp = tempfile::tempdir().unwrap();
     let p = tmp.path();
     init(p);
+    // With the gradient step (the RLS fit learns from the home so fast that both starts are at
+    // 10.5 / 10.8 mm after 500 samples: docs/results.md, "Starting from the model").
     let truth = |start: &str, out: &str| {
         let start = format!("start=\"{start}\"");
-        run_arm6(p, 5, &format!("model?{PERTURB}"), out, &["--set", &start, "-q"]);
+        let fit = ["--set", "llm.fit=\"gradient\"", "--set", &start, "-q"];
+        run_arm6(p, 5, &format!("model?{PERTURB}"), out, &fit);
         mm(&summary(&p.join(out))["robot"]["test"]["true_rmse_m"])
     };
     // 500 samples on the robot 10 cm and 1 cm / 1° off its model: measured 11.8 mm from the

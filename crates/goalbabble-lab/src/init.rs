@@ -669,11 +669,16 @@ fn compose(c: &Compose) -> String {
     );
     let _ = writeln!(
         w,
-        "# Learning rate η, insertion radius r, kernel width s, cutoff (in s), the maps' rate (per size²)."
+        "# How the local maps are fitted (\"rls\"; \"gradient\": the paper's step, with η and the maps' rate"
     );
     let _ = writeln!(
         w,
-        "eta = {}\nradius = {}\nwidth = {}\ncutoff = {}\nmap_rate = {:?}\n",
+        "# per size²), insertion radius r, kernel width s, cutoff (in s)."
+    );
+    let fit = toml::Value::try_from(l.fit).map(|v| v.to_string()).unwrap_or_default();
+    let _ = writeln!(
+        w,
+        "fit = {fit}\neta = {}\nradius = {}\nwidth = {}\ncutoff = {}\nmap_rate = {:?}\n",
         l.eta, l.radius, l.width, l.cutoff, l.map_rate
     );
     let _ = writeln!(w, "[explore]");

@@ -9,7 +9,7 @@ pub mod prior;
 
 pub use memory::{Memory, MemoryError, MemoryModel, MemoryParams, MemoryScratch};
 
-pub use llm::{Llm, LlmError, LlmModel, LlmParams, LlmScratch};
+pub use llm::{Llm, LlmError, LlmFit, LlmModel, LlmParams, LlmScratch};
 pub use oarbf::{
     Feedback, GoalbabbleOarbf, NeuronInit, Normaliser, Oarbf, OarbfError, OarbfModel, OarbfParams, OarbfScratch,
 };

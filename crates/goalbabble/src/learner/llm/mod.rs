@@ -72,12 +72,45 @@ fn is_one(v: &f64) -> bool {
     *v == 1.0
 }
 
+/// How a learning step fits the local maps `(o_k, W_k)` to a sample.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
+#[serde(rename_all = "lowercase")]
+pub enum LlmFit {
+    /// The paper's weighted gradient step with learning rate `η` (and `map_rate` for the maps).
+    #[default]
+    Gradient,
+    /// Weighted recursive least squares per prototype (docs/design.md §3): each prototype keeps
+    /// the covariance `P_k` of its `[o_k, W_k]`, so a new prototype learns at once and a seasoned
+    /// one slowly, with a forgetting that fades as the prototype has seen more samples. `η` and
+    /// `map_rate` take no part.
+    Rls,
+}
+
+impl LlmFit {
+    fn is_gradient(&self) -> bool {
+        *self == LlmFit::Gradient
+    }
+}
+
+/// The RLS fit's prior variance of an offset (rad²; docs/design.md §3); a map's is `RLS_PRIOR / r²`,
+/// so that a map's effect over one radius starts as uncertain as an offset. Measured against 1 and
+/// 10 on the iiwa and the 10R arm: 3 was as good or better on both.
+pub const RLS_PRIOR: f64 = 3.0;
+/// The RLS fit's forgetting factor of a fresh prototype: `λ = 1 − (1 − RLS_FORGET) · A₀ / (A₀ + A_k)`,
+/// with `A_k` the weight the prototype has seen. On the 10R arm 0.8 collapsed in every
+/// repetition, 0.95 learned slower on the 10R arm and the iiwa.
+pub const RLS_FORGET: f64 = 0.9;
+/// `A₀` of [`RLS_FORGET`]: the seen weight at which a prototype forgets half as fast as a fresh one.
+/// On the 10R arm 30 and 300 both collapsed in several repetitions.
+pub const RLS_FADE: f64 = 80.0;
+
 /// The LLM's hyperparameters (plain data; [`LlmParams::check`] validates them).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
 #[serde(deny_unknown_fields)]
 pub struct LlmParams {
-    /// Learning rate `η` of the weighted gradient step.
+    /// Learning rate `η` of the weighted gradient step (`fit = "gradient"`).
     pub eta: f64,
     /// Insertion radius `r`: a sample farther than `r` from every centre becomes a new prototype.
     pub radius: f64,
@@ -91,6 +124,11 @@ pub struct LlmParams {
     #[cfg_attr(feature = "schema", schemars(extend("default" = 1.0)))]
     #[serde(default = "one", skip_serializing_if = "is_one")]
     pub map_rate: f64,
+    /// How the local maps are fitted: `"gradient"` (the paper's step, with `eta` and `map_rate`) or
+    /// `"rls"` (recursive least squares per prototype, goalbabble's default; docs/design.md §3).
+    #[cfg_attr(feature = "schema", schemars(extend("default" = "gradient")))]
+    #[serde(default, skip_serializing_if = "LlmFit::is_gradient")]
+    pub fit: LlmFit,
 }
 
 impl Default for LlmParams {
@@ -103,18 +141,20 @@ impl Default for LlmParams {
             width: 0.1,
             cutoff: 4.0,
             map_rate: 1.0,
+            fit: LlmFit::Gradient,
         }
     }
 }
 
 impl LlmParams {
-    /// goalbabble's defaults (those of the preset `planar10`, docs/design.md §11–§12), with `r` and
-    /// `s` in units of the arm's size: `η = 0.9`, `r = s = 0.1`, cutoff 3, `map_rate = 30`, the
-    /// gradient step. Convert with [`LlmParams::scaled`].
+    /// goalbabble's defaults (those of the preset `planar10`, docs/design.md §3, §11–§12), with `r`
+    /// and `s` in units of the arm's size: `r = s = 0.1`, cutoff 3, the RLS fit (`η = 0.9` and
+    /// `map_rate = 30` for a switch back to the gradient step). Convert with [`LlmParams::scaled`].
     pub fn recommended() -> Self {
         Self {
             cutoff: 3.0,
             map_rate: 30.0,
+            fit: LlmFit::Rls,
             ..Self::default()
         }
     }
@@ -160,6 +200,7 @@ pub struct LlmScratch {
     gk: Vec<f64>,
     out: Vec<f64>,
     err: Vec<f64>,
+    pu: Vec<f64>,
     nearest_d2: f64,
 }
 
@@ -174,6 +215,11 @@ pub struct Llm {
     offsets: Vec<f64>,
     /// Column-major `m × n` per prototype.
     maps: Vec<f64>,
+    /// With [`LlmFit::Rls`]: the covariance `P_k` of `[o_k, W_k]`, row-major `(n+1)²` per prototype
+    /// (empty with the gradient step).
+    covs: Vec<f64>,
+    /// With [`LlmFit::Rls`]: the weight `A_k` of the samples each prototype has learned.
+    seen: Vec<f64>,
     grid: Grid,
     scratch: LlmScratch,
 }
@@ -214,6 +260,8 @@ impl Llm {
             centers: Vec::new(),
             offsets: Vec::new(),
             maps: Vec::new(),
+            covs: Vec::new(),
+            seen: Vec::new(),
             grid: Grid::new(n, params.query_radius()),
             scratch: LlmScratch::default(),
         };
@@ -301,7 +349,24 @@ impl Llm {
         self.centers.extend_from_slice(c);
         self.offsets.extend_from_slice(o);
         self.maps.extend_from_slice(w);
+        if self.params.fit == LlmFit::Rls {
+            let n1 = self.n + 1;
+            let r2 = self.params.radius * self.params.radius;
+            let start = self.covs.len();
+            self.covs.resize(start + n1 * n1, 0.0);
+            for i in 0..n1 {
+                self.covs[start + i * n1 + i] = if i == 0 { RLS_PRIOR } else { RLS_PRIOR / r2 };
+            }
+            self.seen.push(0.0);
+        }
         self.grid.insert(id, c);
+    }
+
+    /// With [`LlmFit::Rls`]: prototype `k`'s covariance `P_k` (row-major `(n+1)²`) and seen
+    /// weight `A_k`; `None` with the gradient step.
+    pub fn fit_state(&self, k: usize) -> Option<(&[f64], f64)> {
+        let n1 = (self.n + 1) * (self.n + 1);
+        (self.params.fit == LlmFit::Rls).then(|| (&self.covs[k * n1..(k + 1) * n1], self.seen[k]))
     }
 
     /// Finds the prototypes that take part at `x` and their normalised weights `ψ_k`.
@@ -497,6 +562,12 @@ impl Llm {
             for ((e, qi), gi) in s.err.iter_mut().zip(q).zip(&out) {
                 *e = qi - gi;
             }
+            if self.params.fit == LlmFit::Rls {
+                self.rls_step(&mut s, w);
+                s.out = out;
+                self.scratch = s;
+                return Ok(grew);
+            }
             let mn = m * n;
             let rate = self.params.eta * w;
             let e = DVectorView::from_slice(&s.err, m);
@@ -516,5 +587,62 @@ impl Llm {
         s.out = out;
         self.scratch = s;
         Ok(grew)
+    }
+
+    /// The RLS step of every gathered prototype on the error `e = q − g(x)` in `s.err`
+    /// (docs/design.md §3): with `a = w ψ_k`, `u = [1; x − c_k]`, `γ = a / (1 + a uᵀP_k u)`:
+    /// `[o_k, W_k] += γ e (P_k u)ᵀ`, `P_k −= γ (P_k u)(P_k u)ᵀ`, `A_k += a`, then the forgetting
+    /// `P_k /= λ_k` with `λ_k = 1 − (1 − RLS_FORGET) · RLS_FADE / (RLS_FADE + A_k) · min(a, 1)`,
+    /// and `P_k` scaled down where it would exceed its prior (so a quiet prototype does not blow up).
+    fn rls_step(&mut self, s: &mut LlmScratch, w: f64) {
+        let (m, n) = (self.m, self.n);
+        let (mn, n1) = (m * n, n + 1);
+        let r2 = self.params.radius * self.params.radius;
+        s.pu.resize(n1, 0.0);
+        for (j, &id) in s.ids.iter().enumerate() {
+            let k = id as usize;
+            let a = w * s.psi[j];
+            if a <= 0.0 {
+                continue;
+            }
+            let d = &s.diff[j * n..(j + 1) * n];
+            let p = &mut self.covs[k * n1 * n1..(k + 1) * n1 * n1];
+            // Pu, with u = [1; d].
+            let mut upu = 0.0;
+            for r in 0..n1 {
+                let row = &p[r * n1..(r + 1) * n1];
+                let v = row[0] + row[1..].iter().zip(d).map(|(a, b)| a * b).sum::<f64>();
+                s.pu[r] = v;
+                upu += if r == 0 { v } else { v * d[r - 1] };
+            }
+            let gamma = a / (1.0 + a * upu);
+            let offset = &mut self.offsets[k * m..(k + 1) * m];
+            for (o, e) in offset.iter_mut().zip(&s.err) {
+                *o += gamma * e * s.pu[0];
+            }
+            let map = &mut self.maps[k * mn..(k + 1) * mn];
+            for c in 0..n {
+                let g = gamma * s.pu[c + 1];
+                for (wv, e) in map[c * m..(c + 1) * m].iter_mut().zip(&s.err) {
+                    *wv += g * e;
+                }
+            }
+            for r in 0..n1 {
+                for c in 0..n1 {
+                    p[r * n1 + c] -= gamma * s.pu[r] * s.pu[c];
+                }
+            }
+            self.seen[k] += a;
+            let lambda = 1.0 - (1.0 - RLS_FORGET) * RLS_FADE / (RLS_FADE + self.seen[k]) * a.min(1.0);
+            // The largest variance relative to its prior caps the forgetting.
+            let mut worst: f64 = p[0] / RLS_PRIOR;
+            for i in 1..n1 {
+                worst = worst.max(p[i * n1 + i] * r2 / RLS_PRIOR);
+            }
+            let scale = (1.0 / lambda).min(1.0 / worst.max(f64::MIN_POSITIVE));
+            if scale != 1.0 {
+                p.iter_mut().for_each(|v| *v *= scale);
+            }
+        }
     }
 }

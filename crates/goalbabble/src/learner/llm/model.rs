@@ -2,7 +2,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use super::{check_vec, Llm, LlmError, LlmParams};
+use super::{check_vec, Llm, LlmError, LlmFit, LlmParams};
 use crate::learner::grid::Grid;
 
 impl Llm {
@@ -26,6 +26,8 @@ impl Llm {
             centers: self.centers.chunks_exact(n).map(<[f64]>::to_vec).collect(),
             offsets: self.offsets.chunks_exact(m).map(<[f64]>::to_vec).collect(),
             maps,
+            covs: self.covs.chunks_exact((n + 1) * (n + 1)).map(<[f64]>::to_vec).collect(),
+            seen: self.seen.clone(),
         }
     }
 
@@ -75,6 +77,34 @@ impl Llm {
             let col: Vec<f64> = (0..n).flat_map(|c| (0..m).map(move |r| w[r * n + c])).collect();
             llm.push(c, o, &col);
         }
+        // The RLS state; a model saved without it (or by the gradient step) starts from the prior.
+        if model.params.fit == LlmFit::Rls && !(model.covs.is_empty() && model.seen.is_empty()) {
+            let k = model.centers.len();
+            if model.covs.len() != k || model.seen.len() != k {
+                return Err(LlmError::Format(format!(
+                    "{k} prototypes, but {} covariances and {} seen weights",
+                    model.covs.len(),
+                    model.seen.len()
+                )));
+            }
+            let n1 = (n + 1) * (n + 1);
+            llm.covs.clear();
+            for p in &model.covs {
+                check_vec("model covariance", p, n1)?;
+                llm.covs.extend_from_slice(p);
+            }
+            if let Some(&value) = model.seen.iter().find(|a| !(a.is_finite() && **a >= 0.0)) {
+                return Err(LlmError::NonFinite {
+                    what: "model seen weight",
+                    value,
+                });
+            }
+            llm.seen.clone_from(&model.seen);
+        } else if !(model.covs.is_empty() && model.seen.is_empty()) {
+            return Err(LlmError::Format(
+                "covariances and seen weights are only kept with fit = \"rls\"".into(),
+            ));
+        }
         Ok(llm)
     }
 }
@@ -99,6 +129,12 @@ pub struct LlmModel {
     pub offsets: Vec<Vec<f64>>,
     /// Maps `W_k`, row-major.
     pub maps: Vec<Vec<f64>>,
+    /// With `fit = "rls"`: each prototype's covariance `P_k` of `[o_k, W_k]`, row-major `(n+1)²`.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub covs: Vec<Vec<f64>>,
+    /// With `fit = "rls"`: the weight `A_k` of the samples each prototype has learned.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub seen: Vec<f64>,
 }
 
 impl LlmModel {

@@ -205,3 +205,77 @@ fn rejects_bad_input_without_changing_the_model() {
     .to_string()
     .contains("llm.radius should be finite and > 0, but is -0.1"));
 }
+
+#[test]
+fn the_rls_fit_learns_a_linear_map_with_less_error_than_the_gradient_step() {
+    // The linear map of `fits_a_linear_map`: on the same samples the RLS fit is about twice as
+    // close as the gradient step (η = 0.5), early and late.
+    let f = |x: &[f64]| vec![0.5 * x[0] - 0.2 * x[1] + 0.1, 1.5 * x[1] - 0.3, -x[0] + 0.7 * x[1]];
+    let rmse = |fit: LlmFit, samples: usize| {
+        let p = LlmParams {
+            fit,
+            ..params(0.5, 0.25)
+        };
+        let mut llm = Llm::new(p, &[0.0, 0.0], &f(&[0.0, 0.0])).unwrap();
+        let mut r = rng();
+        for _ in 0..samples {
+            let x = [r.random_range(-1.0..1.0), r.random_range(-1.0..1.0)];
+            llm.learn(&x, &f(&x), 1.0, true).unwrap();
+        }
+        let mut se = 0.0;
+        for _ in 0..400 {
+            let x = [r.random_range(-0.9..0.9), r.random_range(-0.9..0.9)];
+            let g = llm.query(&x).unwrap();
+            se += g.iter().zip(f(&x)).map(|(a, b)| (a - b).powi(2)).sum::<f64>();
+        }
+        (se / 400.0).sqrt()
+    };
+    // Measured: 0.052 against 0.106 after 300 samples, 0.015 against 0.025 after 3 000.
+    for (samples, most) in [(300, 0.08), (3000, 0.02)] {
+        let (rls, gradient) = (rmse(LlmFit::Rls, samples), rmse(LlmFit::Gradient, samples));
+        assert!(rls < most && rls < 0.7 * gradient, "{samples}: rls {rls}, gradient {gradient}");
+    }
+}
+
+#[test]
+fn the_rls_state_is_saved_and_restored_and_bad_state_refused() {
+    let p = LlmParams {
+        fit: LlmFit::Rls,
+        ..params(0.5, 0.2)
+    };
+    let f = |x: &[f64]| vec![x[0].sin(), x[1] * x[0]];
+    let mut llm = Llm::new(p, &[0.0, 0.0], &f(&[0.0, 0.0])).unwrap();
+    let mut r = rng();
+    for _ in 0..200 {
+        let x = [r.random_range(-1.0..1.0), r.random_range(-1.0..1.0)];
+        llm.learn(&x, &f(&x), 0.7, true).unwrap();
+    }
+    let (cov, seen) = llm.fit_state(0).unwrap();
+    assert!(seen > 1.0 && cov[0] < RLS_PRIOR, "seen {seen}, P00 {}", cov[0]);
+    let model = llm.to_model();
+    assert_eq!(model.covs.len(), llm.prototypes());
+    let json = serde_json::to_string(&model).unwrap();
+    let mut back = Llm::from_model(&serde_json::from_str(&json).unwrap()).unwrap();
+    // The restored LLM learns the next sample exactly as the original.
+    let x = [0.3, -0.4];
+    llm.learn(&x, &f(&x), 1.0, true).unwrap();
+    back.learn(&x, &f(&x), 1.0, true).unwrap();
+    assert_eq!(llm.to_model(), back.to_model());
+    // The gradient step keeps no RLS state and saves none.
+    let plain = Llm::new(params(0.5, 0.2), &[0.0, 0.0], &[0.0, 0.0]).unwrap();
+    assert!(plain.fit_state(0).is_none());
+    assert!(!serde_json::to_string(&plain.to_model()).unwrap().contains("covs"));
+    // Covariances for the wrong number of prototypes, non-finite ones, or for the gradient step.
+    let mut bad = model.clone();
+    bad.covs.pop();
+    assert!(Llm::from_model(&bad).unwrap_err().to_string().contains("covariances"));
+    let mut bad = model.clone();
+    bad.covs[0][1] = f64::NAN;
+    assert!(matches!(Llm::from_model(&bad), Err(LlmError::NonFinite { .. })));
+    let mut bad = model.clone();
+    bad.seen[0] = -1.0;
+    assert!(matches!(Llm::from_model(&bad), Err(LlmError::NonFinite { .. })));
+    let mut bad = model;
+    bad.params.fit = LlmFit::Gradient;
+    assert!(Llm::from_model(&bad).unwrap_err().to_string().contains("only kept with fit"));
+}
