@@ -1,6 +1,7 @@
 //! The learning outcomes of goalbabble's defaults on fixed seeds (none of them the tuning seed 7): goalbabble's
 //! defaults (preset planar10) on the 10R arm; the same arm scaled by 0.3 and 3 learns to the same
-//! error relative to its size; a URDF arm from `init`; a run whose sensor goes wrong for a while is
+//! error relative to its size; URDF arms from `init` (arm6, the KUKA iiwa, a 1.6 m industrial
+//! arm); a run whose sensor goes wrong for a while is
 //! caught by the collapse guard and recovers. docs/results.md, "goalbabble's learner and the paper's scheme", has the figures.
 
 use goalbabble_lab::stats::{mean_std, median};
@@ -116,6 +117,53 @@ fn an_init_config_learns_a_urdf_arm_to_its_targets() {
             tests.iter().all(|t| *t < 2.0 * med),
             "a repetition worse than twice the median: {tests:?}"
         );
+    }
+}
+
+/// `init`'s config, as written with 2.5 mm observation noise, for the URDF `urdf` (under tests/urdf)
+/// and its end link, with `overrides`: the median test RMSE (m) of 6 repetitions of seed 11 and
+/// every repetition's.
+fn init_arm_median(urdf: &str, end: &str, overrides: &[String]) -> (f64, Vec<f64>) {
+    let dir = tempfile::tempdir().unwrap();
+    let opts = goalbabble_lab::init::InitOptions {
+        robot: format!("urdf:{}/tests/urdf/{urdf}#{end}", env!("CARGO_MANIFEST_DIR")),
+        noise: Some(0.0025),
+        ..Default::default()
+    };
+    let init = goalbabble_lab::init::init(&opts, dir.path()).unwrap();
+    let path = dir.path().join("arm.toml");
+    std::fs::write(&path, &init.toml).unwrap();
+    let p = Prepared::new(config::load(Some(&path), None, overrides).unwrap()).unwrap();
+    let reps: Vec<u64> = (0..6).collect();
+    let out = run_reps(&p, 11, &reps, &|_, _| {}).unwrap();
+    let tests: Vec<f64> = out.iter().map(|o| o.result.test_rmse()).collect();
+    (median(&tests), tests)
+}
+
+/// The 7-DoF KUKA iiwa and the 1.6 m industrial arm with `init`'s config and its RLS fit (20
+/// repetitions of seed 5001 measured a median test RMSE of 6.0 mm for the iiwa after 5 000
+/// samples, 7.9 mm with the gradient step; 4.1 and 4.6 mm for the iiwa and the industrial arm
+/// after 20 000; docs/results.md, "The RLS fit and the gradient step"). Here 6 repetitions of seed
+/// 11, measured 5.7 mm (8.1 with the gradient step), 3.5 and 4.7 mm.
+#[test]
+#[ignore = "learning tier: ./tools/test runs it with cargo test -- --ignored"]
+fn the_rls_fit_learns_a_7_dof_arm_and_an_industrial_arm_in_fewer_movements() {
+    let iiwa = ("real/kuka_iiwa.urdf", "lbr_iiwa_link_7");
+    let short = ["schedule.epochs=50".to_string()];
+    let (rls, tests) = init_arm_median(iiwa.0, iiwa.1, &short);
+    let gradient_fit = [short[0].clone(), "llm.fit=\"gradient\"".to_string()];
+    let (gradient, _) = init_arm_median(iiwa.0, iiwa.1, &gradient_fit);
+    eprintln!(
+        "iiwa after 5 000 samples: {:.2} mm (gradient step {:.2} mm)",
+        rls * 1e3,
+        gradient * 1e3
+    );
+    assert!(rls < 0.0075, "iiwa after 5 000: median {rls} m, {tests:?}");
+    assert!(rls < 0.9 * gradient, "RLS {rls} m, gradient step {gradient} m");
+    for (arm, bar) in [(iiwa, 0.005), (("ind16.urdf", "flange"), 0.0055)] {
+        let (med, tests) = init_arm_median(arm.0, arm.1, &[]);
+        eprintln!("{} after 20 000 samples: {:.2} mm", arm.0, med * 1e3);
+        assert!(med < bar, "{} after 20 000: median {med} m, {tests:?}", arm.0);
     }
 }
 

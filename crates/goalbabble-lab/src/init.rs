@@ -671,11 +671,11 @@ fn compose(c: &Compose) -> String {
         w,
         "# How the local maps are fitted (\"rls\"; \"gradient\": the paper's step, with η and the maps' rate"
     );
-    let _ = writeln!(
-        w,
-        "# per size²), insertion radius r, kernel width s, cutoff (in s)."
-    );
-    let fit = toml::Value::try_from(l.fit).map(|v| v.to_string()).unwrap_or_default();
+    let _ = writeln!(w, "# per size²), insertion radius r, kernel width s, cutoff (in s).");
+    // The RLS fit learns arms in 3-D in fewer movements (docs/results.md, "Fewer movements"); an
+    // AGB config keeps planar10's gradient step, which measured as good as RLS at 20 000 samples
+    // and better before.
+    let fit = if c.agb.is_some() { "\"gradient\"" } else { "\"rls\"" };
     let _ = writeln!(
         w,
         "fit = {fit}\neta = {}\nradius = {}\nwidth = {}\ncutoff = {}\nmap_rate = {:?}\n",

@@ -125,7 +125,8 @@ pub struct LlmParams {
     #[serde(default = "one", skip_serializing_if = "is_one")]
     pub map_rate: f64,
     /// How the local maps are fitted: `"gradient"` (the paper's step, with `eta` and `map_rate`) or
-    /// `"rls"` (recursive least squares per prototype, goalbabble's default; docs/design.md §3).
+    /// `"rls"` (recursive least squares per prototype, what `init` writes for an arm in 3-D;
+    /// docs/design.md §3).
     #[cfg_attr(feature = "schema", schemars(extend("default" = "gradient")))]
     #[serde(default, skip_serializing_if = "LlmFit::is_gradient")]
     pub fit: LlmFit,
@@ -147,14 +148,14 @@ impl Default for LlmParams {
 }
 
 impl LlmParams {
-    /// goalbabble's defaults (those of the preset `planar10`, docs/design.md §3, §11–§12), with `r`
-    /// and `s` in units of the arm's size: `r = s = 0.1`, cutoff 3, the RLS fit (`η = 0.9` and
-    /// `map_rate = 30` for a switch back to the gradient step). Convert with [`LlmParams::scaled`].
+    /// goalbabble's defaults (those of the preset `planar10`, docs/design.md §11–§12), with `r` and
+    /// `s` in units of the arm's size: `η = 0.9`, `r = s = 0.1`, cutoff 3, `map_rate = 30`, the
+    /// gradient step. For an arm whose hand moves in 3-D, set `fit` to [`LlmFit::Rls`] (as
+    /// `goalbabble init` does; docs/design.md §3). Convert with [`LlmParams::scaled`].
     pub fn recommended() -> Self {
         Self {
             cutoff: 3.0,
             map_rate: 30.0,
-            fit: LlmFit::Rls,
             ..Self::default()
         }
     }
@@ -598,47 +599,51 @@ impl Llm {
         let (m, n) = (self.m, self.n);
         let (mn, n1) = (m * n, n + 1);
         let r2 = self.params.radius * self.params.radius;
-        s.pu.resize(n1, 0.0);
-        for (j, &id) in s.ids.iter().enumerate() {
+        s.pu.resize(2 * n1, 0.0);
+        let (pu, u) = s.pu.split_at_mut(n1);
+        u[0] = 1.0;
+        let u = &mut u[..n1];
+        let err = &s.err[..m];
+        for ((&id, &psi), d) in s.ids.iter().zip(&s.psi).zip(s.diff.chunks_exact(n)) {
             let k = id as usize;
-            let a = w * s.psi[j];
+            let a = w * psi;
             if a <= 0.0 {
                 continue;
             }
-            let d = &s.diff[j * n..(j + 1) * n];
+            u[1..].copy_from_slice(d);
             let p = &mut self.covs[k * n1 * n1..(k + 1) * n1 * n1];
-            // Pu, with u = [1; d].
+            // Pu and uᵀPu, with u = [1; d].
             let mut upu = 0.0;
-            for r in 0..n1 {
-                let row = &p[r * n1..(r + 1) * n1];
-                let v = row[0] + row[1..].iter().zip(d).map(|(a, b)| a * b).sum::<f64>();
-                s.pu[r] = v;
-                upu += if r == 0 { v } else { v * d[r - 1] };
+            for ((v, row), uj) in pu.iter_mut().zip(p.chunks_exact(n1)).zip(u.iter()) {
+                *v = row[0] + row[1..].iter().zip(d).map(|(a, b)| a * b).sum::<f64>();
+                upu += *v * uj;
             }
             let gamma = a / (1.0 + a * upu);
-            let offset = &mut self.offsets[k * m..(k + 1) * m];
-            for (o, e) in offset.iter_mut().zip(&s.err) {
-                *o += gamma * e * s.pu[0];
+            for (o, e) in self.offsets[k * m..(k + 1) * m].iter_mut().zip(err) {
+                *o += gamma * e * pu[0];
             }
             let map = &mut self.maps[k * mn..(k + 1) * mn];
-            for c in 0..n {
-                let g = gamma * s.pu[c + 1];
-                for (wv, e) in map[c * m..(c + 1) * m].iter_mut().zip(&s.err) {
+            for (col, pc) in map.chunks_exact_mut(m).zip(&pu[1..]) {
+                let g = gamma * pc;
+                for (wv, e) in col.iter_mut().zip(err) {
                     *wv += g * e;
                 }
             }
-            for r in 0..n1 {
-                for c in 0..n1 {
-                    p[r * n1 + c] -= gamma * s.pu[r] * s.pu[c];
+            for (row, pr) in p.chunks_exact_mut(n1).zip(pu.iter()) {
+                let g = gamma * pr;
+                for (v, pc) in row.iter_mut().zip(pu.iter()) {
+                    *v -= g * pc;
                 }
             }
             self.seen[k] += a;
             let lambda = 1.0 - (1.0 - RLS_FORGET) * RLS_FADE / (RLS_FADE + self.seen[k]) * a.min(1.0);
             // The largest variance relative to its prior caps the forgetting.
-            let mut worst: f64 = p[0] / RLS_PRIOR;
-            for i in 1..n1 {
-                worst = worst.max(p[i * n1 + i] * r2 / RLS_PRIOR);
-            }
+            let worst = p
+                .iter()
+                .step_by(n1 + 1)
+                .enumerate()
+                .map(|(i, v)| if i == 0 { v / RLS_PRIOR } else { v * r2 / RLS_PRIOR })
+                .fold(0.0, f64::max);
             let scale = (1.0 / lambda).min(1.0 / worst.max(f64::MIN_POSITIVE));
             if scale != 1.0 {
                 p.iter_mut().for_each(|v| *v *= scale);

@@ -233,7 +233,10 @@ fn the_rls_fit_learns_a_linear_map_with_less_error_than_the_gradient_step() {
     // Measured: 0.052 against 0.106 after 300 samples, 0.015 against 0.025 after 3 000.
     for (samples, most) in [(300, 0.08), (3000, 0.02)] {
         let (rls, gradient) = (rmse(LlmFit::Rls, samples), rmse(LlmFit::Gradient, samples));
-        assert!(rls < most && rls < 0.7 * gradient, "{samples}: rls {rls}, gradient {gradient}");
+        assert!(
+            rls < most && rls < 0.7 * gradient,
+            "{samples}: rls {rls}, gradient {gradient}"
+        );
     }
 }
 
@@ -277,5 +280,8 @@ fn the_rls_state_is_saved_and_restored_and_bad_state_refused() {
     assert!(matches!(Llm::from_model(&bad), Err(LlmError::NonFinite { .. })));
     let mut bad = model;
     bad.params.fit = LlmFit::Gradient;
-    assert!(Llm::from_model(&bad).unwrap_err().to_string().contains("only kept with fit"));
+    assert!(Llm::from_model(&bad)
+        .unwrap_err()
+        .to_string()
+        .contains("only kept with fit"));
 }
