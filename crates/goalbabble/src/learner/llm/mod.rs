@@ -125,7 +125,7 @@ pub struct LlmParams {
     #[serde(default = "one", skip_serializing_if = "is_one")]
     pub map_rate: f64,
     /// How the local maps are fitted: `"gradient"` (the paper's step, with `eta` and `map_rate`) or
-    /// `"rls"` (recursive least squares per prototype, what `init` writes for an arm in 3-D;
+    /// `"rls"` (recursive least squares per prototype, what `goalbabble init` writes;
     /// docs/design.md §3).
     #[cfg_attr(feature = "schema", schemars(extend("default" = "gradient")))]
     #[serde(default, skip_serializing_if = "LlmFit::is_gradient")]
