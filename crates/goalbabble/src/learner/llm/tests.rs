@@ -26,28 +26,35 @@ fn starts_at_the_home_posture() {
     }
 }
 
+/// The linear map `q = A x + b` (A 3×2) of the fitting tests.
+fn linear(x: &[f64]) -> Vec<f64> {
+    vec![0.5 * x[0] - 0.2 * x[1] + 0.1, 1.5 * x[1] - 0.3, -x[0] + 0.7 * x[1]]
+}
+
+/// `samples` samples of [`linear`] uniform in [−1, 1]² learned, then the RMSE over 400 points in
+/// [−0.9, 0.9]², both drawn from `r`.
+fn learn_linear_then_rmse(llm: &mut Llm, samples: usize, r: &mut crate::rng::Rng) -> f64 {
+    for _ in 0..samples {
+        let x = [r.random_range(-1.0..1.0), r.random_range(-1.0..1.0)];
+        llm.learn(&x, &linear(&x), 1.0, true).unwrap();
+    }
+    let mut se = 0.0;
+    for _ in 0..400 {
+        let x = [r.random_range(-0.9..0.9), r.random_range(-0.9..0.9)];
+        let g = llm.query(&x).unwrap();
+        se += g.iter().zip(linear(&x)).map(|(a, b)| (a - b).powi(2)).sum::<f64>();
+    }
+    (se / 400.0).sqrt()
+}
+
 #[test]
 fn fits_a_linear_map() {
-    // q = A x + b with A 3×2: every local model can represent it exactly, so the error must
-    // shrink towards zero (slowly: overlapping kernels make the problem ill-conditioned).
-    let f = |x: &[f64]| vec![0.5 * x[0] - 0.2 * x[1] + 0.1, 1.5 * x[1] - 0.3, -x[0] + 0.7 * x[1]];
-    let mut llm = Llm::new(params(0.5, 0.25), &[0.0, 0.0], &f(&[0.0, 0.0])).unwrap();
+    // Every local model can represent the linear map exactly, so the error must shrink towards
+    // zero (slowly: overlapping kernels make the problem ill-conditioned).
+    let mut llm = Llm::new(params(0.5, 0.25), &[0.0, 0.0], &linear(&[0.0, 0.0])).unwrap();
     let mut r = rng();
-    let rmse_after = |llm: &mut Llm, samples: usize, r: &mut crate::rng::Rng| {
-        for _ in 0..samples {
-            let x = [r.random_range(-1.0..1.0), r.random_range(-1.0..1.0)];
-            llm.learn(&x, &f(&x), 1.0, true).unwrap();
-        }
-        let mut se = 0.0;
-        for _ in 0..400 {
-            let x = [r.random_range(-0.9..0.9), r.random_range(-0.9..0.9)];
-            let g = llm.query(&x).unwrap();
-            se += g.iter().zip(f(&x)).map(|(a, b)| (a - b).powi(2)).sum::<f64>();
-        }
-        (se / 400.0).sqrt()
-    };
-    let early = rmse_after(&mut llm, 5_000, &mut r);
-    let late = rmse_after(&mut llm, 45_000, &mut r);
+    let early = learn_linear_then_rmse(&mut llm, 5_000, &mut r);
+    let late = learn_linear_then_rmse(&mut llm, 45_000, &mut r);
     // The outputs span about ±2; g ≡ q_home would be off by ~1.
     assert!(late < 1e-2, "rmse {late}");
     assert!(late < 0.5 * early, "rmse {early} → {late}");
@@ -210,25 +217,13 @@ fn rejects_bad_input_without_changing_the_model() {
 fn the_rls_fit_learns_a_linear_map_with_less_error_than_the_gradient_step() {
     // The linear map of `fits_a_linear_map`: on the same samples the RLS fit is about twice as
     // close as the gradient step (η = 0.5), early and late.
-    let f = |x: &[f64]| vec![0.5 * x[0] - 0.2 * x[1] + 0.1, 1.5 * x[1] - 0.3, -x[0] + 0.7 * x[1]];
     let rmse = |fit: LlmFit, samples: usize| {
         let p = LlmParams {
             fit,
             ..params(0.5, 0.25)
         };
-        let mut llm = Llm::new(p, &[0.0, 0.0], &f(&[0.0, 0.0])).unwrap();
-        let mut r = rng();
-        for _ in 0..samples {
-            let x = [r.random_range(-1.0..1.0), r.random_range(-1.0..1.0)];
-            llm.learn(&x, &f(&x), 1.0, true).unwrap();
-        }
-        let mut se = 0.0;
-        for _ in 0..400 {
-            let x = [r.random_range(-0.9..0.9), r.random_range(-0.9..0.9)];
-            let g = llm.query(&x).unwrap();
-            se += g.iter().zip(f(&x)).map(|(a, b)| (a - b).powi(2)).sum::<f64>();
-        }
-        (se / 400.0).sqrt()
+        let mut llm = Llm::new(p, &[0.0, 0.0], &linear(&[0.0, 0.0])).unwrap();
+        learn_linear_then_rmse(&mut llm, samples, &mut rng())
     };
     // Measured: 0.052 against 0.106 after 300 samples, 0.015 against 0.025 after 3 000.
     for (samples, most) in [(300, 0.08), (3000, 0.02)] {
