@@ -1,5 +1,6 @@
 //! Benchmarks of goal babbling: one `GoalBabbler::step` on the 10R arm with the paper's scheme and
-//! with goalbabble's defaults (~100 and ~1000 prototypes), on Baxter likewise, one LLM query, an OARBF feedback query and a step with the OARBF learning alongside,
+//! with goalbabble's defaults (~100 and ~1000 prototypes), one validation of 120 targets (fresh and
+//! with the gathers kept), on Baxter likewise, one LLM query, an OARBF feedback query and a step with the OARBF learning alongside,
 //! Baxter's chain FK and a Baxter step, a whole 500 × 100-sample run (validation every epoch
 //! included), and learning explauto's 50-joint arm from 10 000 samples with the LLM and with the
 //! sample memory (learning only, as explauto is timed), plus one memory query.
@@ -10,7 +11,8 @@ use std::hint::black_box;
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use goalbabble::body::{Body, SimBody};
-use goalbabble::learner::LlmScratch;
+use goalbabble::eval::{evaluate, evaluate_cached};
+use goalbabble::learner::{GatherCache, LlmScratch};
 use goalbabble::GoalBabbler;
 use goalbabble_lab::run::{run, sim_body};
 use goalbabble_lab::{config, Prepared};
@@ -49,6 +51,17 @@ fn benches(c: &mut Criterion) {
     let k = rig.babbler.llm().prototypes();
     c.bench_function(&format!("babble step, 10R, paper's scheme, {k} prototypes"), |b| {
         b.iter(|| rig.step())
+    });
+    // One validation of the 120 training targets with that LLM: fresh queries, and with the
+    // gathers kept from the last validation (as a run keeps them between epochs).
+    let p = prepared("planar10-paper", &[]);
+    let (llm, kin) = (rig.babbler.llm().clone(), p.config.body.model.as_ref());
+    c.bench_function("validation of 120 targets, 10R, paper's scheme, fresh", |b| {
+        b.iter(|| evaluate(&llm, kin, &p.train, None).rmse())
+    });
+    let mut cache = GatherCache::new();
+    c.bench_function("validation of 120 targets, 10R, paper's scheme, gathers kept", |b| {
+        b.iter(|| evaluate_cached(&llm, kin, &p.train, None, &mut cache).rmse())
     });
     let mut rig = Rig::new(
         "baxter-paper",

@@ -10,8 +10,9 @@ use std::sync::Arc;
 use std::time::Instant;
 
 use goalbabble::body::{Body, JointLimits, Kinematics, SimBody};
-use goalbabble::eval::{evaluate, evaluate_feedback, Branch, Evaluation, FeedbackEval};
+use goalbabble::eval::{evaluate, evaluate_cached, evaluate_feedback, Branch, Evaluation, FeedbackEval};
 use goalbabble::goal::Targets;
+use goalbabble::learner::GatherCache;
 use goalbabble::rng::{stream, Rng, Stream};
 use goalbabble::{BodyError, BuildError, GoalBabbler, Model};
 use rayon::prelude::*;
@@ -89,6 +90,9 @@ pub struct Run<'p> {
     record: Option<Vec<(Vec<f64>, Vec<f64>)>>,
     /// Seconds this process has spent evaluating (not saved: a resumed run counts afresh).
     eval_s: f64,
+    /// The estimate's answers at the training targets, reused where it has not changed
+    /// (not saved: the answers are the same recomputed).
+    train_cache: GatherCache,
 }
 
 /// A body whose every executed command and observed position is kept (`Run::record_samples`).
@@ -142,6 +146,7 @@ impl<'p> Run<'p> {
             robot: None,
             record: None,
             eval_s: 0.0,
+            train_cache: GatherCache::new(),
         })
     }
 
@@ -192,6 +197,7 @@ impl<'p> Run<'p> {
             robot: state.robot,
             record: None,
             eval_s: 0.0,
+            train_cache: GatherCache::new(),
         })
     }
 
@@ -325,7 +331,7 @@ impl<'p> Run<'p> {
         }
         let evaluating = Instant::now();
         self.validate_on_robot(epoch, body);
-        let ev = self.evaluate(&self.prepared.train);
+        let ev = self.evaluate_train();
         // With an OARBF the run is judged by it: its feedback queries from every home, on the
         // epochs `validates_oarbf` names; the epochs between repeat the last figures.
         let last = self.epochs.last().filter(|_| !self.validates_oarbf(epoch));
@@ -463,6 +469,20 @@ impl<'p> Run<'p> {
         Some((goalbabble::eval::rmse(&errors), max, observed))
     }
 
+    /// [`Run::evaluate`] of the training targets, reusing the answers that have not changed since
+    /// the last epoch.
+    fn evaluate_train(&mut self) -> Evaluation {
+        let cfg = &self.prepared.config;
+        let sigma = cfg.body.noise_sigma;
+        evaluate_cached(
+            self.babbler.estimate(),
+            cfg.body.model.as_ref(),
+            &self.prepared.train,
+            (sigma > 0.0).then_some((sigma, &mut self.eval_rng)),
+            &mut self.train_cache,
+        )
+    }
+
     /// The LLM on `targets` with the config's noise-free model, and as observed for noisy bodies.
     fn evaluate(&mut self, targets: &Targets) -> Evaluation {
         let cfg = &self.prepared.config;
@@ -482,7 +502,7 @@ impl<'p> Run<'p> {
         let prepared = self.prepared;
         let cfg = &prepared.config;
         let model: &dyn Kinematics = cfg.body.model.as_ref();
-        let train = self.evaluate(&prepared.train);
+        let train = self.evaluate_train();
         let test = self.evaluate(&prepared.test);
         let mut babbler = self.babbler;
         let mut solutions: Vec<goalbabble::learner::Llm> = babbler.phase_llms().to_vec();

@@ -7,7 +7,7 @@ use rand_distr::{Distribution, Normal};
 use crate::body::Kinematics;
 use crate::distance;
 use crate::goal::Targets;
-use crate::learner::{EstimateScratch, InverseEstimate, Oarbf, OarbfScratch};
+use crate::learner::{EstimateScratch, GatherCache, InverseEstimate, Oarbf, OarbfScratch};
 use crate::rng::Rng;
 
 /// Per-target results of one evaluation.
@@ -62,6 +62,29 @@ pub fn evaluate(
     targets: &Targets,
     observation: Option<(f64, &mut Rng)>,
 ) -> Evaluation {
+    evaluate_with(estimate, kin, targets, observation, None)
+}
+
+/// [`evaluate`] of the same `targets` again and again (a learning curve): the answers the
+/// estimate can tell are unchanged since the last call come from `cache`
+/// ([`InverseEstimate::predict_cached`]). The result is identical to [`evaluate`]'s.
+pub fn evaluate_cached(
+    estimate: &dyn InverseEstimate,
+    kin: &dyn Kinematics,
+    targets: &Targets,
+    observation: Option<(f64, &mut Rng)>,
+    cache: &mut GatherCache,
+) -> Evaluation {
+    evaluate_with(estimate, kin, targets, observation, Some(cache))
+}
+
+fn evaluate_with(
+    estimate: &dyn InverseEstimate,
+    kin: &dyn Kinematics,
+    targets: &Targets,
+    observation: Option<(f64, &mut Rng)>,
+    mut cache: Option<&mut GatherCache>,
+) -> Evaluation {
     let (m, n) = (estimate.m(), estimate.n());
     let mut q = vec![0.0; m];
     let mut x = vec![0.0; n];
@@ -76,8 +99,11 @@ pub fn evaluate(
             Vec::with_capacity(targets.len()),
         )
     });
-    for t in targets.iter() {
-        estimate.predict_into(t, &mut q, &mut scratch);
+    for (i, t) in targets.iter().enumerate() {
+        match cache.as_deref_mut() {
+            Some(c) => estimate.predict_cached(i, t, &mut q, &mut scratch, c),
+            None => estimate.predict_into(t, &mut q, &mut scratch),
+        }
         kin.limits().clip(&mut q);
         kin.fk_unchecked(&q, &mut x);
         let e = distance(&x, t);
@@ -305,6 +331,48 @@ mod tests {
         let noisy = evaluate(&llm, &arm, &targets, Some((0.01, &mut rng)));
         assert!(noisy.observed_errors.as_ref().unwrap()[0] > 0.0);
         assert_eq!(noisy.errors, ev.errors);
+    }
+
+    #[test]
+    fn a_cached_evaluation_is_the_fresh_one_epoch_after_epoch() {
+        use rand::Rng as _;
+        let arm = PlanarArm::new(
+            vec![0.5, 0.5],
+            0.0,
+            JointLimits::new(vec![-2.0; 2], vec![2.0; 2]).unwrap(),
+        )
+        .unwrap();
+        let params = LlmParams {
+            eta: 0.3,
+            radius: 0.15,
+            width: 0.15,
+            cutoff: 4.0,
+            ..LlmParams::default()
+        };
+        let mut llm = Llm::new(params, &[0.5, 0.5], &[0.5, 1.0]).unwrap();
+        let mut r = crate::rng::stream(3, 0, crate::rng::Stream::Targets);
+        let targets: Vec<Vec<f64>> = (0..30)
+            .map(|_| vec![r.random_range(0.2..0.8), r.random_range(0.2..0.8)])
+            .collect();
+        let targets = Targets::new(2, &targets).unwrap();
+        let mut cache = GatherCache::new();
+        let (mut a, mut b) = (
+            crate::rng::stream(1, 0, crate::rng::Stream::Evaluation),
+            crate::rng::stream(1, 0, crate::rng::Stream::Evaluation),
+        );
+        let mut x = vec![0.0; 2];
+        for _ in 0..20 {
+            for _ in 0..50 {
+                let q = [r.random_range(0.0..1.5), r.random_range(0.0..1.5)];
+                arm.fk_unchecked(&q, &mut x);
+                llm.learn(&x, &q, 1.0, true).unwrap();
+            }
+            let fresh = evaluate(&llm, &arm, &targets, Some((0.01, &mut a)));
+            let cached = evaluate_cached(&llm, &arm, &targets, Some((0.01, &mut b)), &mut cache);
+            assert_eq!(cached, fresh);
+        }
+        let (reused, gathered) = cache.counts();
+        assert!(reused > 0 && gathered >= 30, "{reused} / {gathered}");
     }
 
     #[test]

@@ -9,7 +9,7 @@ pub mod prior;
 
 pub use memory::{Memory, MemoryError, MemoryModel, MemoryParams, MemoryScratch};
 
-pub use llm::{Llm, LlmError, LlmFit, LlmModel, LlmParams, LlmScratch};
+pub use llm::{GatherCache, Llm, LlmError, LlmFit, LlmModel, LlmParams, LlmScratch};
 pub use oarbf::{
     Feedback, GoalbabbleOarbf, NeuronInit, Normaliser, Oarbf, OarbfError, OarbfModel, OarbfParams, OarbfScratch,
 };
@@ -24,6 +24,13 @@ pub trait InverseEstimate {
     /// `g(x)` into `q` (unclipped): `x` of `n` finite values, `q` of `m`. Allocation-free once
     /// `s` has served a query.
     fn predict_into(&self, x: &[f64], q: &mut [f64], s: &mut EstimateScratch);
+    /// `g(x)` for target `t` of a fixed list, as [`InverseEstimate::predict_into`] gives it,
+    /// reusing `cache`'s earlier answer where the estimate can tell it is unchanged (the LLM:
+    /// [`Llm::predict_cached`]); the default computes it.
+    fn predict_cached(&self, t: usize, x: &[f64], q: &mut [f64], s: &mut EstimateScratch, cache: &mut GatherCache) {
+        let _ = (t, cache);
+        self.predict_into(x, q, s);
+    }
 }
 
 /// Reusable buffers for [`InverseEstimate::predict_into`], whichever learner answers; one per
@@ -43,6 +50,9 @@ impl InverseEstimate for Llm {
     }
     fn predict_into(&self, x: &[f64], q: &mut [f64], s: &mut EstimateScratch) {
         self.predict_unchecked(x, q, &mut s.llm);
+    }
+    fn predict_cached(&self, t: usize, x: &[f64], q: &mut [f64], _s: &mut EstimateScratch, cache: &mut GatherCache) {
+        Llm::predict_cached(self, t, x, q, cache);
     }
 }
 

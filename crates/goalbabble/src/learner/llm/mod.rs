@@ -16,10 +16,12 @@ use crate::params::ParamError;
 
 use super::grid::Grid;
 
+mod cache;
 mod model;
 #[cfg(test)]
 mod tests;
 
+pub use cache::GatherCache;
 pub use model::LlmModel;
 
 /// Errors of the LLM: bad parameters, inputs of the wrong size, non-finite values, bad model files.
@@ -223,6 +225,8 @@ pub struct Llm {
     seen: Vec<f64>,
     grid: Grid,
     scratch: LlmScratch,
+    /// Which LLM value this is, for [`GatherCache`].
+    lineage: cache::Lineage,
 }
 
 fn check_vec(what: &'static str, v: &[f64], len: usize) -> Result<(), LlmError> {
@@ -265,6 +269,7 @@ impl Llm {
             seen: Vec::new(),
             grid: Grid::new(n, params.query_radius()),
             scratch: LlmScratch::default(),
+            lineage: cache::Lineage::default(),
         };
         llm.push(x_home, q_home, &vec![0.0; m * n]);
         Ok(llm)
@@ -423,14 +428,20 @@ impl Llm {
     fn predict_gathered(&self, s: &LlmScratch, out: &mut [f64]) {
         let (m, n) = (self.m, self.n);
         let mn = m * n;
+        let out = &mut out[..m];
         out.iter_mut().for_each(|v| *v = 0.0);
-        let mut o = DVectorViewMut::from_slice(out, m);
-        for (j, &id) in s.ids.iter().enumerate() {
+        // Plain loops in the order of nalgebra's axpy and column-wise gemv (same results), without
+        // the views' overhead on these small sizes.
+        for ((&id, &psi), d) in s.ids.iter().zip(&s.psi).zip(s.diff.chunks_exact(n)) {
             let k = id as usize;
-            let psi = s.psi[j];
-            o.axpy(psi, &DVectorView::from_slice(&self.offsets[k * m..(k + 1) * m], m), 1.0);
-            let w = DMatrixView::from_slice(&self.maps[k * mn..(k + 1) * mn], m, n);
-            o.gemv(psi, &w, &DVectorView::from_slice(&s.diff[j * n..(j + 1) * n], n), 1.0);
+            for (v, o) in out.iter_mut().zip(&self.offsets[k * m..(k + 1) * m]) {
+                *v += psi * o;
+            }
+            for (col, &dc) in self.maps[k * mn..(k + 1) * mn].chunks_exact(m).zip(d) {
+                for (v, w) in out.iter_mut().zip(col) {
+                    *v += psi * w * dc;
+                }
+            }
         }
     }
 

@@ -280,3 +280,70 @@ fn the_rls_state_is_saved_and_restored_and_bad_state_refused() {
         .to_string()
         .contains("only kept with fit"));
 }
+
+/// `g` at each target through the cache, and as a fresh query gives it.
+fn cached_and_fresh(llm: &Llm, targets: &[[f64; 2]], cache: &mut GatherCache) -> (Vec<f64>, Vec<f64>) {
+    let (mut cached, mut fresh) = (Vec::new(), Vec::new());
+    let mut s = LlmScratch::default();
+    let mut q = vec![0.0; llm.m()];
+    for (t, x) in targets.iter().enumerate() {
+        llm.predict_cached(t, x, &mut q, cache);
+        cached.extend_from_slice(&q);
+        llm.predict_unchecked(x, &mut q, &mut s);
+        fresh.extend_from_slice(&q);
+    }
+    (cached, fresh)
+}
+
+#[test]
+fn cached_gathers_give_the_fresh_answers_while_learning_grows_and_after_a_restore() {
+    for fit in [LlmFit::Gradient, LlmFit::Rls] {
+        let mut llm = Llm::new(
+            LlmParams {
+                fit,
+                ..params(0.3, 0.2)
+            },
+            &[0.0, 0.0],
+            &[0.1, 0.2, 0.3],
+        )
+        .unwrap();
+        let mut r = rng();
+        // Targets inside the learned region and one far outside it (answered by the nearest
+        // prototype alone, never kept).
+        let mut targets: Vec<[f64; 2]> = (0..40)
+            .map(|_| [r.random_range(-1.0..1.0), r.random_range(-1.0..1.0)])
+            .collect();
+        targets.push([9.0, 9.0]);
+        let mut cache = GatherCache::new();
+        let mut snapshot = None;
+        for epoch in 0..30 {
+            // Learning concentrated in one corner for a while, then everywhere: gathers elsewhere
+            // stay valid, and new prototypes near a target must renew its gather.
+            let span = if epoch < 10 { 0.3 } else { 1.0 };
+            for _ in 0..100 {
+                let x: [f64; 2] = [r.random_range(-1.0..-1.0 + span), r.random_range(-1.0..-1.0 + span)];
+                let q = [x[0].sin(), x[1] * x[0], x[0] - x[1]];
+                llm.learn(&x, &q, r.random_range(0.0..1.0), true).unwrap();
+            }
+            let (cached, fresh) = cached_and_fresh(&llm, &targets, &mut cache);
+            assert_eq!(cached, fresh, "{fit:?}, epoch {epoch}");
+            if epoch == 15 {
+                snapshot = Some(llm.clone());
+            }
+        }
+        let (reused, gathered) = cache.counts();
+        assert!(
+            reused > gathered && gathered > targets.len() as u64,
+            "{fit:?}: {reused} / {gathered}"
+        );
+        // A restored earlier value of the model that has grown on elsewhere, to as many prototypes,
+        // is not answered from the gathers of the model it was copied from.
+        let mut restored = snapshot.unwrap();
+        while restored.prototypes() < llm.prototypes() {
+            let x: [f64; 2] = [r.random_range(0.0..1.0), r.random_range(-1.0..1.0)];
+            restored.learn(&x, &[x[1], x[0], 0.0], 1.0, true).unwrap();
+        }
+        let (cached, fresh) = cached_and_fresh(&restored, &targets, &mut cache);
+        assert_eq!(cached, fresh, "{fit:?}, restored");
+    }
+}
