@@ -90,8 +90,8 @@ pub struct Run<'p> {
     record: Option<Vec<(Vec<f64>, Vec<f64>)>>,
     /// Seconds this process has spent evaluating (not saved: a resumed run counts afresh).
     eval_s: f64,
-    /// The estimate's answers at the training targets, reused where it has not changed
-    /// (not saved: the answers are the same recomputed).
+    /// The LLM's gathers at the training targets, kept between epochs (not saved: a resumed run
+    /// gathers afresh, with the same answers).
     train_cache: GatherCache,
 }
 
@@ -331,7 +331,7 @@ impl<'p> Run<'p> {
         }
         let evaluating = Instant::now();
         self.validate_on_robot(epoch, body);
-        let ev = self.evaluate_train();
+        let ev = self.evaluate(true);
         // With an OARBF the run is judged by it: its feedback queries from every home, on the
         // epochs `validates_oarbf` names; the epochs between repeat the last figures.
         let last = self.epochs.last().filter(|_| !self.validates_oarbf(epoch));
@@ -469,30 +469,25 @@ impl<'p> Run<'p> {
         Some((goalbabble::eval::rmse(&errors), max, observed))
     }
 
-    /// [`Run::evaluate`] of the training targets, reusing the answers that have not changed since
-    /// the last epoch.
-    fn evaluate_train(&mut self) -> Evaluation {
+    /// The LLM on the training targets (`train`, keeping their gathers between epochs in
+    /// `train_cache`) or the test targets, with the config's noise-free model, and as observed for
+    /// noisy bodies.
+    fn evaluate(&mut self, train: bool) -> Evaluation {
         let cfg = &self.prepared.config;
         let sigma = cfg.body.noise_sigma;
-        evaluate_cached(
-            self.babbler.estimate(),
-            cfg.body.model.as_ref(),
-            &self.prepared.train,
-            (sigma > 0.0).then_some((sigma, &mut self.eval_rng)),
-            &mut self.train_cache,
-        )
-    }
-
-    /// The LLM on `targets` with the config's noise-free model, and as observed for noisy bodies.
-    fn evaluate(&mut self, targets: &Targets) -> Evaluation {
-        let cfg = &self.prepared.config;
-        let sigma = cfg.body.noise_sigma;
-        evaluate(
-            self.babbler.estimate(),
-            cfg.body.model.as_ref(),
-            targets,
-            (sigma > 0.0).then_some((sigma, &mut self.eval_rng)),
-        )
+        let (estimate, model) = (self.babbler.estimate(), cfg.body.model.as_ref());
+        let observation = (sigma > 0.0).then_some((sigma, &mut self.eval_rng));
+        if train {
+            evaluate_cached(
+                estimate,
+                model,
+                &self.prepared.train,
+                observation,
+                &mut self.train_cache,
+            )
+        } else {
+            evaluate(estimate, model, &self.prepared.test, observation)
+        }
     }
 
     /// The final evaluations: the training and test targets, and the OARBF's feedback queries
@@ -502,8 +497,8 @@ impl<'p> Run<'p> {
         let prepared = self.prepared;
         let cfg = &prepared.config;
         let model: &dyn Kinematics = cfg.body.model.as_ref();
-        let train = self.evaluate_train();
-        let test = self.evaluate(&prepared.test);
+        let train = self.evaluate(true);
+        let test = self.evaluate(false);
         let mut babbler = self.babbler;
         let mut solutions: Vec<goalbabble::learner::Llm> = babbler.phase_llms().to_vec();
         solutions.push(babbler.llm().clone());
