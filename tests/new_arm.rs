@@ -675,3 +675,34 @@ fn init_agb_finds_a_second_home_on_another_branch_and_learns_both() {
     let moved = q[0].iter().zip(&q[1]).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
     assert!(moved > 0.5, "the homes are {moved} rad apart at most");
 }
+
+/// `init --agb` on the xArm 6: of its candidate second homes (on another branch, kept 2–20 % of
+/// every joint range from the limits), the one whose own goal babbling learns best in a short
+/// trial on the model. The posture of most manipulability lies near joint3's limit and learned
+/// the network to 13–15 mm (seeds 3 and 7); the trial's choice learns it to 2.4 mm on seed 1
+/// (3.2 mm median of 10 repetitions of seed 21, 2.5 mm noise: CHANGELOG.md).
+#[test]
+#[ignore = "learning tier: ./tools/test runs it with cargo test -- --ignored"]
+fn init_agb_chooses_the_xarm6_second_home_by_a_trial_and_learns_from_both_homes() {
+    let tmp = tempfile::tempdir().unwrap();
+    let p = tmp.path();
+    let urdf = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/urdf/real/xarm6_with_gripper.urdf");
+    std::fs::copy(urdf, p.join("xarm6.urdf")).unwrap();
+    let out = ok(
+        p,
+        &["init", "--robot", "urdf:xarm6.urdf#link6", "--agb", "--noise", "0.0025"],
+    );
+    assert!(
+        out.contains("the one whose own goal babbling learned best in a trial on the model"),
+        "{out}"
+    );
+    ok(
+        p,
+        &["run", "xarm6.toml", "--seed", "1", "--out", "r", "-q", "--no-plots"],
+    );
+    let s = summary(&p.join("r"));
+    let test = s["oarbf"]["test"]["rmse_m"].as_f64().unwrap();
+    let consistency = s["oarbf"]["consistency"].as_f64().unwrap();
+    assert!(test < 0.007, "the network's test RMSE from both homes {test} m");
+    assert!(consistency >= 0.98, "consistency {consistency}");
+}

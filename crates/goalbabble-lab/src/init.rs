@@ -11,6 +11,7 @@ use goalbabble::body::ik::{self, ReachSearch};
 use goalbabble::body::{axis_name, Kinematics, Workspace};
 use goalbabble::rng::{stream, Stream};
 use rand::Rng as _;
+use rayon::prelude::*;
 use thiserror::Error;
 
 use crate::config::{self, robot_body, ConfigError, RawBody, RawConfig, TaskAxis};
@@ -178,6 +179,18 @@ fn flat_coordinates(
 /// hand at the home (so that turning a wrist about the hand's point counts for nothing). `None`
 /// if none lies more than 0.5 rad (weighted) away.
 fn other_branch(model: &dyn Kinematics, q_home: &[f64], x_home: &[f64]) -> Option<Vec<f64>> {
+    other_branches(model, q_home, x_home).into_iter().next()
+}
+
+/// The least room to the limits (a share of each joint's range) a second home is chosen with, one
+/// candidate each ([`other_branches`]): how near a limit a home learns well differs by arm (the
+/// xArm 6's best second home keeps 15 % of every range, the iiwa's and the Panda's lie nearer a
+/// limit), so [`trial_homes`] tries them.
+const ROOMS: [f64; 4] = [0.02, 0.1, 0.15, 0.2];
+
+/// [`other_branch`]'s choice for each least room of [`ROOMS`] (at least 2 % first), each once:
+/// the candidates for the second home, best by [`other_branch`]'s measure first.
+fn other_branches(model: &dyn Kinematics, q_home: &[f64], x_home: &[f64]) -> Vec<Vec<f64>> {
     let limits = model.limits();
     let (lo, hi) = (limits.min(), limits.max());
     let search = ReachSearch {
@@ -222,13 +235,64 @@ fn other_branch(model: &dyn Kinematics, q_home: &[f64], x_home: &[f64]) -> Optio
     // Another branch: at least half as far from the home as the farthest solution (and 0.5
     // rad); of those, the one that moves the hand most freely, less where it comes nearer to a
     // limit than a quarter of that joint's range (the middle half, as the first home).
-    let far = found.iter().map(|f| f.1).fold(0.0, f64::max);
-    found
-        .into_iter()
-        .filter(|f| f.1 > 0.5 && f.1 >= 0.5 * far)
-        .map(|(q, _, w, room)| (w * (room / 0.25).min(1.0), q))
-        .max_by(|a, b| a.0.total_cmp(&b.0))
-        .map(|(_, q)| q.iter().map(|v| round(*v)).collect())
+    let mut picks: Vec<Vec<f64>> = Vec::new();
+    for least in ROOMS {
+        let room_ok: Vec<&(Vec<f64>, f64, f64, f64)> = found.iter().filter(|f| f.3 >= least).collect();
+        let far = room_ok.iter().map(|f| f.1).fold(0.0, f64::max);
+        let pick = room_ok
+            .into_iter()
+            .filter(|f| f.1 > 0.5 && f.1 >= 0.5 * far)
+            .map(|(q, _, w, room)| (w * (room / 0.25).min(1.0), q))
+            .max_by(|a, b| a.0.total_cmp(&b.0))
+            .map(|(_, q)| q.iter().map(|v| round(*v)).collect::<Vec<f64>>());
+        if let Some(q) = pick.filter(|q| !picks.contains(q)) {
+            picks.push(q);
+        }
+    }
+    picks
+}
+
+/// Epochs (of the config's 100 samples) of each [`trial_homes`] run.
+const TRIAL_EPOCHS: usize = 30;
+/// Repetitions of each [`trial_homes`] run.
+const TRIAL_REPS: u64 = 2;
+
+/// Of several candidate second homes, the one whose own goal babbling learns best: each is the
+/// home of a run of `config_for(candidate)` (the config as written, without the first phase), of
+/// [`TRIAL_EPOCHS`] epochs with the gradient step the AGB phases take, [`TRIAL_REPS`] repetitions,
+/// on the model. Returns the index of the best and every candidate's mean final validation RMSE
+/// (m). A second home near the limits can reach less of the target box on its branch, and a short
+/// run shows it (docs/design.md §14).
+fn trial_homes(
+    candidates: &[Vec<f64>],
+    config_for: &dyn Fn(&[f64]) -> String,
+    dir: &Path,
+) -> Result<(usize, Vec<f64>), InitError> {
+    let overrides = [
+        format!("schedule.epochs={TRIAL_EPOCHS}"),
+        "llm.fit=\"gradient\"".to_string(),
+    ];
+    let mut rmse = Vec::with_capacity(candidates.len());
+    for q in candidates {
+        let text = config_for(q);
+        let cfg = config::check_source(Some((&text, "the generated config")), dir, None, &overrides)?;
+        let prepared = Prepared::new(cfg)?;
+        let runs: Vec<f64> = (0..TRIAL_REPS)
+            .into_par_iter()
+            .map(|rep| {
+                crate::run::run(&prepared, 1, rep, &mut |_| {})
+                    .map(|r| r.train.rmse())
+                    .map_err(|e| {
+                        InitError::Invalid(format!("a trial run from a candidate second home {}: {e}", list(q)))
+                    })
+            })
+            .collect::<Result<_, _>>()?;
+        rmse.push(runs.iter().sum::<f64>() / runs.len() as f64);
+    }
+    let best = (0..rmse.len())
+        .min_by(|&a, &b| rmse[a].total_cmp(&rmse[b]))
+        .unwrap_or(0);
+    Ok((best, rmse))
 }
 
 /// `text` as `#` comment lines of at most 100 columns.
@@ -414,8 +478,10 @@ pub fn init(opts: &InitOptions, dir: &Path) -> Result<Init, InitError> {
     let hi: Vec<f64> = (0..n).map(|i| round((x_home[i] + half).min(ws.hi[i]))).collect();
     // Associative goal babbling: the second home, and the network and goal choice of the preset
     // baxter-agb (the same as planar10-agb-interest's).
-    let agb = if opts.agb || opts.second_home.is_some() {
-        let (q2, how2) = match &opts.second_home {
+    // Associative goal babbling: the candidates for the second home (one if given), and the network
+    // and goal choice of the preset baxter-agb (the same as planar10-agb-interest's).
+    let second = if opts.agb || opts.second_home.is_some() {
+        let candidates = match &opts.second_home {
             Some(q) => {
                 if q.len() != m {
                     return Err(bad(format!(
@@ -425,40 +491,20 @@ pub fn init(opts: &InitOptions, dir: &Path) -> Result<Init, InitError> {
                     )));
                 }
                 config::check_posture("--second-home", q, model.limits(), &mut Vec::new())?;
-                (q.clone(), "as given".to_string())
+                vec![q.clone()]
             }
             None => {
-                let q = other_branch(model, &q_home, &x_home).ok_or_else(|| {
-                    bad(format!(
+                let c = other_branches(model, &q_home, &x_home);
+                if c.is_empty() {
+                    return Err(bad(format!(
                         "--agb: no second posture for the home's hand position {} lies on another solution branch (more than 0.5 rad from the home, 2 % of every range from the limits); give one with --second-home",
                         list(&x_home)
-                    ))
-                })?;
-                let d = goalbabble::distance(&q, &q_home);
-                (
-                    q,
-                    format!("the hand where the first home puts it, on another solution branch {d:.2} rad away (found by damped least squares from 300 starts: far from the first, free to move, clear of the limits)"),
-                )
+                    )));
+                }
+                c
             }
         };
-        // A second home near a limit clips the exploration around it (the xArm 6's other
-        // branch has its elbow there: CHANGELOG.md, "Measurements up to 0.2.0: Associative goal babbling on a new arm").
-        let (lo_q, hi_q) = (model.limits().min(), model.limits().max());
-        let near: Vec<String> = (0..m)
-            .filter_map(|j| {
-                let d = (q2[j] - lo_q[j]).min(hi_q[j] - q2[j]);
-                (d < 0.15 * (hi_q[j] - lo_q[j])).then(|| format!("{} ({d:.2} rad)", names[j]))
-            })
-            .collect();
-        let how2 = if near.is_empty() {
-            how2
-        } else {
-            format!(
-                "{how2}; it lies near the limits of {}, where exploration is clipped and the second phase may learn less",
-                near.join(", ")
-            )
-        };
-        Some((q2, how2, config::parse(None, Some("baxter-agb"), &[])?))
+        Some((candidates, config::parse(None, Some("baxter-agb"), &[])?))
     } else {
         None
     };
@@ -514,6 +560,64 @@ pub fn init(opts: &InitOptions, dir: &Path) -> Result<Init, InitError> {
         let dside = (0..n).map(|i| dhi[i] - dlo[i]).fold(0.0, f64::max);
         spacing = round(dside / if n == 3 { 6.5 } else { 10.0 }).max(1e-3);
     }
+    // The second home: given, the only candidate, or the one whose trial learns best.
+    let agb = match second {
+        None => None,
+        Some((candidates, preset)) => {
+            let config_for = |q: &[f64]| {
+                compose(&Compose {
+                    name: &name,
+                    robot: &opts.robot,
+                    body: &raw,
+                    names: &names,
+                    q_home: q,
+                    how: "a candidate second home",
+                    x_home: &x_home,
+                    ws: &ws,
+                    n,
+                    defaults: &defaults,
+                    lo: &lo,
+                    hi: &hi,
+                    spacing,
+                    demo,
+                    flat: flat.as_ref().map(|f| f.1.as_str()),
+                    agb: None,
+                })
+            };
+            let (best, trial) = if candidates.len() > 1 {
+                let (best, rmse) = trial_homes(&candidates, &config_for, dir)?;
+                let figures: Vec<String> = rmse.iter().map(|e| format!("{:.1}", 1000.0 * e)).collect();
+                (best, Some(figures.join(" / ")))
+            } else {
+                (0, None)
+            };
+            let q2 = candidates[best].clone();
+            let d = goalbabble::distance(&q2, &q_home);
+            let mut how2 = match (&opts.second_home, trial) {
+                (Some(_), _) => "as given".to_string(),
+                (None, None) => format!("the hand where the first home puts it, on another solution branch {d:.2} rad away (found by damped least squares from 300 starts: far from the first, free to move, clear of the limits)"),
+                (None, Some(figures)) => format!(
+                    "the hand where the first home puts it, on another solution branch {d:.2} rad away (found by damped least squares from 300 starts: far from the first, free to move, clear of the limits; of {} such postures, kept 2–20 % of every range from the limits, the one whose own goal babbling learned best in a trial on the model, {TRIAL_EPOCHS} epochs: {figures} mm)",
+                    candidates.len()
+                ),
+            };
+            // A second home near a limit clips the exploration around it.
+            let (lo_q, hi_q) = (model.limits().min(), model.limits().max());
+            let near: Vec<String> = (0..m)
+                .filter_map(|j| {
+                    let d = (q2[j] - lo_q[j]).min(hi_q[j] - q2[j]);
+                    (d < 0.15 * (hi_q[j] - lo_q[j])).then(|| format!("{} ({d:.2} rad)", names[j]))
+                })
+                .collect();
+            if !near.is_empty() {
+                how2 = format!(
+                    "{how2}; it lies near the limits of {}, where exploration is clipped and the second phase may learn less",
+                    near.join(", ")
+                );
+            }
+            Some((q2, how2, preset))
+        }
+    };
     for _ in 0..4 {
         let text = compose(&Compose {
             name: &name,
