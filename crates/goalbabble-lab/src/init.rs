@@ -476,8 +476,6 @@ pub fn init(opts: &InitOptions, dir: &Path) -> Result<Init, InitError> {
     let half = 0.3 * size(&ws);
     let lo: Vec<f64> = (0..n).map(|i| round((x_home[i] - half).max(ws.lo[i]))).collect();
     let hi: Vec<f64> = (0..n).map(|i| round((x_home[i] + half).min(ws.hi[i]))).collect();
-    // Associative goal babbling: the second home, and the network and goal choice of the preset
-    // baxter-agb (the same as planar10-agb-interest's).
     // Associative goal babbling: the candidates for the second home (one if given), and the network
     // and goal choice of the preset baxter-agb (the same as planar10-agb-interest's).
     let second = if opts.agb || opts.second_home.is_some() {
