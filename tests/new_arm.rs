@@ -677,10 +677,10 @@ fn init_agb_finds_a_second_home_on_another_branch_and_learns_both() {
 }
 
 /// `init --agb` on the xArm 6: of its candidate second homes (on another branch, kept 2–20 % of
-/// every joint range from the limits), the one whose own goal babbling learns best in a short
-/// trial on the model. The posture of most manipulability lies near joint3's limit and learned
-/// the network to 13–15 mm (seeds 3 and 7); the trial's choice learns it to 2.4 mm on seed 1
-/// (3.2 mm median of 10 repetitions of seed 21, 2.5 mm noise: CHANGELOG.md).
+/// every joint range from the limits), the one whose associative goal babbling learns best in a
+/// short trial on the model. The posture of most manipulability lies near joint3's limit and
+/// learned the network to 13–15 mm (seeds 1, 3 and 7); the trial's choice learns it to 2.4 mm on
+/// seed 1 (3.2 mm median of 10 repetitions of seed 21, 2.5 mm noise: docs/results.md).
 #[test]
 #[ignore = "learning tier: ./tools/test runs it with cargo test -- --ignored"]
 fn init_agb_chooses_the_xarm6_second_home_by_a_trial_and_learns_from_both_homes() {
@@ -693,7 +693,7 @@ fn init_agb_chooses_the_xarm6_second_home_by_a_trial_and_learns_from_both_homes(
         &["init", "--robot", "urdf:xarm6.urdf#link6", "--agb", "--noise", "0.0025"],
     );
     assert!(
-        out.contains("the one whose own goal babbling learned best in a trial on the model"),
+        out.contains("the one whose associative goal babbling learned best in a trial on the model"),
         "{out}"
     );
     ok(
@@ -705,4 +705,29 @@ fn init_agb_chooses_the_xarm6_second_home_by_a_trial_and_learns_from_both_homes(
     let consistency = s["oarbf"]["consistency"].as_f64().unwrap();
     assert!(test < 0.007, "the network's test RMSE from both homes {test} m");
     assert!(consistency >= 0.98, "consistency {consistency}");
+}
+
+/// `init --agb` on the 2.9 m industrial arm, whose comfortable home has a single branch: of the
+/// candidate pairs of homes, the trial takes one whose first home keeps 15 % of every range from
+/// the limits. Measured on seed 1 with 2.5 mm noise: 5.9 mm test RMSE from both homes, against
+/// 27.6 mm with the most manipulable pair (5.1 / 14.0 mm mean final validation over 10
+/// repetitions of seed 21: CHANGELOG.md).
+#[test]
+#[ignore = "learning tier: ./tools/test runs it with cargo test -- --ignored"]
+fn init_agb_chooses_the_industrial_arm_s_pair_of_homes_by_a_trial() {
+    let tmp = tempfile::tempdir().unwrap();
+    let p = tmp.path();
+    fixture(p, "big6.urdf");
+    let out = ok(
+        p,
+        &["init", "--robot", "urdf:big6.urdf#flange", "--agb", "--noise", "0.0025"],
+    );
+    assert!(out.contains("such pairs of homes"), "{out}");
+    ok(
+        p,
+        &["run", "big6.toml", "--seed", "1", "--out", "r", "-q", "--no-plots"],
+    );
+    let s = summary(&p.join("r"));
+    let test = s["oarbf"]["test"]["rmse_m"].as_f64().unwrap();
+    assert!(test < 0.008, "the network's test RMSE from both homes {test} m");
 }

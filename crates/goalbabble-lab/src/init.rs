@@ -170,6 +170,19 @@ fn flat_coordinates(
     Ok(Some((kept, why)))
 }
 
+/// The target region around a home's hand position `x_home`: a box of ±30 % of the arm's size
+/// (`ws`), within what the arm reaches; corners rounded as the config writes them.
+fn target_box(x_home: &[f64], ws: &Workspace) -> (Vec<f64>, Vec<f64>) {
+    let half = 0.3 * ws.size();
+    let lo = (0..x_home.len())
+        .map(|i| round((x_home[i] - half).max(ws.lo[i])))
+        .collect();
+    let hi = (0..x_home.len())
+        .map(|i| round((x_home[i] + half).min(ws.hi[i])))
+        .collect();
+    (lo, hi)
+}
+
 /// A second home for associative goal babbling (`--agb`): the posture that puts the hand where
 /// `q_home` puts it (`x_home`) on another solution branch — of the solutions damped least
 /// squares finds from 300 random starts (each keeping 2 % of every joint's range from its limits
@@ -185,12 +198,12 @@ fn other_branch(model: &dyn Kinematics, q_home: &[f64], x_home: &[f64]) -> Optio
 /// The least room to the limits (a share of each joint's range) a second home is chosen with, one
 /// candidate each ([`other_branches`]): how near a limit a home learns well differs by arm (the
 /// xArm 6's best second home keeps 15 % of every range, the iiwa's and the Panda's lie nearer a
-/// limit), so [`trial_homes`] tries them.
+/// limit), so [`trial_configs`] tries them.
 const ROOMS: [f64; 4] = [0.02, 0.1, 0.15, 0.2];
 
-/// [`other_branch`]'s choice for each least room of [`ROOMS`] (at least 2 % first), each once:
-/// the candidates for the second home, best by [`other_branch`]'s measure first.
-fn other_branches(model: &dyn Kinematics, q_home: &[f64], x_home: &[f64]) -> Vec<Vec<f64>> {
+/// [`other_branch`]'s choice for each least room of [`ROOMS`] (at least 2 % first), `None` where no
+/// posture keeps it.
+fn branch_picks(model: &dyn Kinematics, q_home: &[f64], x_home: &[f64]) -> [Option<Vec<f64>>; ROOMS.len()] {
     let limits = model.limits();
     let (lo, hi) = (limits.min(), limits.max());
     let search = ReachSearch {
@@ -235,64 +248,60 @@ fn other_branches(model: &dyn Kinematics, q_home: &[f64], x_home: &[f64]) -> Vec
     // Another branch: at least half as far from the home as the farthest solution (and 0.5
     // rad); of those, the one that moves the hand most freely, less where it comes nearer to a
     // limit than a quarter of that joint's range (the middle half, as the first home).
-    let mut picks: Vec<Vec<f64>> = Vec::new();
-    for least in ROOMS {
+    ROOMS.map(|least| {
         let room_ok: Vec<&(Vec<f64>, f64, f64, f64)> = found.iter().filter(|f| f.3 >= least).collect();
         let far = room_ok.iter().map(|f| f.1).fold(0.0, f64::max);
-        let pick = room_ok
+        room_ok
             .into_iter()
             .filter(|f| f.1 > 0.5 && f.1 >= 0.5 * far)
             .map(|(q, _, w, room)| (w * (room / 0.25).min(1.0), q))
             .max_by(|a, b| a.0.total_cmp(&b.0))
-            .map(|(_, q)| q.iter().map(|v| round(*v)).collect::<Vec<f64>>());
-        if let Some(q) = pick.filter(|q| !picks.contains(q)) {
+            .map(|(_, q)| q.iter().map(|v| round(*v)).collect::<Vec<f64>>())
+    })
+}
+
+/// [`branch_picks`] each once, best by [`other_branch`]'s measure first: the candidates for the
+/// second home.
+fn other_branches(model: &dyn Kinematics, q_home: &[f64], x_home: &[f64]) -> Vec<Vec<f64>> {
+    let mut picks: Vec<Vec<f64>> = Vec::new();
+    for q in branch_picks(model, q_home, x_home).into_iter().flatten() {
+        if !picks.contains(&q) {
             picks.push(q);
         }
     }
     picks
 }
 
-/// Epochs (of the config's 100 samples) of each [`trial_homes`] run.
-const TRIAL_EPOCHS: usize = 30;
-/// Repetitions of each [`trial_homes`] run.
+/// Epochs of a config `init` writes (of its 100 samples each; with `--agb` half at each home).
+const EPOCHS: usize = 200;
+/// Epochs of each [`trial_configs`] run: 20 at each home.
+const TRIAL_EPOCHS: usize = 40;
+/// Repetitions of each [`trial_configs`] run.
 const TRIAL_REPS: u64 = 2;
 
-/// Of several candidate second homes, the one whose own goal babbling learns best: each is the
-/// home of a run of `config_for(candidate)` (the config as written, without the first phase), of
-/// [`TRIAL_EPOCHS`] epochs with the gradient step the AGB phases take, [`TRIAL_REPS`] repetitions,
-/// on the model. Returns the index of the best and every candidate's mean final validation RMSE
-/// (m). A second home near the limits can reach less of the target box on its branch, and a short
-/// run shows it (docs/design.md §14).
-fn trial_homes(
-    candidates: &[Vec<f64>],
-    config_for: &dyn Fn(&[f64]) -> String,
-    dir: &Path,
-) -> Result<(usize, Vec<f64>), InitError> {
-    let overrides = [
-        format!("schedule.epochs={TRIAL_EPOCHS}"),
-        "llm.fit=\"gradient\"".to_string(),
-    ];
-    let mut rmse = Vec::with_capacity(candidates.len());
-    for q in candidates {
-        let text = config_for(q);
-        let cfg = config::check_source(Some((&text, "the generated config")), dir, None, &overrides)?;
+/// For choosing a pair of homes for `--agb` among candidates: each of the configs `texts` (one
+/// per pair, [`TRIAL_EPOCHS`] epochs) runs [`TRIAL_REPS`] repetitions on the noise-free model; returns each
+/// one's mean final RMSE (m) of the network's feedback queries from both homes. How near a limit a
+/// home still learns well differs by arm, and a short run shows it (docs/design.md §14).
+fn trial_configs(texts: &[String], dir: &Path) -> Result<Vec<f64>, InitError> {
+    let mut rmse = Vec::with_capacity(texts.len());
+    for text in texts {
+        // Noise-free: the trial compares the homes' geometry (what each reaches within the limits),
+        // and the robot's noise would only blur the ranking.
+        let noise_free = ["body.noise_sigma=0.0".to_string()];
+        let cfg = config::check_source(Some((text, "a trial config")), dir, None, &noise_free)?;
         let prepared = Prepared::new(cfg)?;
         let runs: Vec<f64> = (0..TRIAL_REPS)
             .into_par_iter()
             .map(|rep| {
                 crate::run::run(&prepared, 1, rep, &mut |_| {})
-                    .map(|r| r.train.rmse())
-                    .map_err(|e| {
-                        InitError::Invalid(format!("a trial run from a candidate second home {}: {e}", list(q)))
-                    })
+                    .map(|r| r.oarbf.as_ref().map_or(r.train.rmse(), |o| o.train_rmse()))
+                    .map_err(|e| InitError::Invalid(format!("a trial run of a candidate pair of homes: {e}")))
             })
             .collect::<Result<_, _>>()?;
         rmse.push(runs.iter().sum::<f64>() / runs.len() as f64);
     }
-    let best = (0..rmse.len())
-        .min_by(|&a, &b| rmse[a].total_cmp(&rmse[b]))
-        .unwrap_or(0);
-    Ok((best, rmse))
+    Ok(rmse)
 }
 
 /// `text` as `#` comment lines of at most 100 columns.
@@ -353,14 +362,30 @@ fn home_candidates(model: &dyn Kinematics) -> Vec<(f64, Vec<f64>)> {
 }
 
 /// With `--agb` and no home given, when the comfortable home's hand position has one solution
-/// branch within the limits (an industrial arm's elbow-down branch is often outside them): the
-/// best of [`home_candidates`] whose hand position [`other_branch`] finds a second branch for.
-fn two_branch_home(model: &dyn Kinematics) -> Option<Vec<f64>> {
+/// branch within the limits (an industrial arm's elbow-down branch is often outside them): for
+/// each least room of [`ROOMS`], the best of [`home_candidates`] whose hand position has a second
+/// branch that keeps that room, each once, best first.
+fn two_branch_homes(model: &dyn Kinematics) -> Vec<Vec<f64>> {
     let mut x = vec![0.0; model.n()];
-    home_candidates(model).into_iter().map(|(_, q)| q).find(|q| {
-        model.fk_unchecked(q, &mut x);
-        other_branch(model, q, &x).is_some()
-    })
+    let mut found: [Option<Vec<f64>>; ROOMS.len()] = Default::default();
+    for (_, q) in home_candidates(model) {
+        model.fk_unchecked(&q, &mut x);
+        for (slot, pick) in found.iter_mut().zip(branch_picks(model, &q, &x)) {
+            if slot.is_none() && pick.is_some() {
+                *slot = Some(q.clone());
+            }
+        }
+        if found.iter().all(Option::is_some) {
+            break;
+        }
+    }
+    let mut homes: Vec<Vec<f64>> = Vec::new();
+    for q in found.into_iter().flatten() {
+        if !homes.contains(&q) {
+            homes.push(q);
+        }
+    }
+    homes
 }
 
 /// Makes the config (see the module docs); `dir` is where it will be written (for the check).
@@ -415,8 +440,9 @@ pub fn init(opts: &InitOptions, dir: &Path) -> Result<Init, InitError> {
     }
     // The arm's size: half the largest side of its workspace (its mount's offset aside).
     let size = |w: &Workspace| w.size();
-    // The home posture.
-    let (q_home, how) = match (&opts.home_q, &opts.home_x) {
+    // The home posture: given, solved for, or init's own choice; with `--agb`, when init's choice
+    // has one solution branch at its hand position, the candidates that have two.
+    let (firsts, how) = match (&opts.home_q, &opts.home_x) {
         (Some(q), _) => {
             if q.len() != m {
                 return Err(bad(format!(
@@ -426,7 +452,7 @@ pub fn init(opts: &InitOptions, dir: &Path) -> Result<Init, InitError> {
                 )));
             }
             config::check_posture("--home-q", q, model.limits(), &mut Vec::new())?;
-            (q.clone(), "as given".to_string())
+            (vec![q.clone()], "as given".to_string())
         }
         (None, Some(x)) => {
             if x.len() != n {
@@ -447,64 +473,30 @@ pub fn init(opts: &InitOptions, dir: &Path) -> Result<Init, InitError> {
                     ws.describe()
                 ))
             })?;
-            (q, format!("solved by numerical IK for the hand at {}", list(x)))
+            (vec![q], format!("solved by numerical IK for the hand at {}", list(x)))
         }
         (None, None) => {
             let q = comfortable_home(model);
             let mut x = vec![0.0; n];
             model.fk_unchecked(&q, &mut x);
             let one_branch = || other_branch(model, &q, &x).is_none();
-            match (opts.agb && opts.second_home.is_none() && one_branch())
-                .then(|| two_branch_home(model))
-                .flatten()
-            {
-                Some(q2) => (
-                    q2,
-                    "the posture of best manipulability near the middle of the joint ranges whose hand position the arm also reaches on another solution branch (the best one's has a single branch within the limits)".to_string(),
-                ),
-                None => (
-                    q,
+            let two = if opts.agb && opts.second_home.is_none() && one_branch() {
+                two_branch_homes(model)
+            } else {
+                Vec::new()
+            };
+            if two.is_empty() {
+                (
+                    vec![q],
                     "the posture of best manipulability near the middle of the joint ranges".to_string(),
-                ),
+                )
+            } else {
+                (
+                    two,
+                    "the posture of best manipulability near the middle of the joint ranges whose hand position the arm also reaches on another solution branch (the best one's has a single branch within the limits)".to_string(),
+                )
             }
         }
-    };
-    let mut x_home = vec![0.0; n];
-    model.fk_unchecked(&q_home, &mut x_home);
-    // The target region: a box around the home's hand position, ±30 % of the reach, within what
-    // the arm reaches.
-    let half = 0.3 * size(&ws);
-    let lo: Vec<f64> = (0..n).map(|i| round((x_home[i] - half).max(ws.lo[i]))).collect();
-    let hi: Vec<f64> = (0..n).map(|i| round((x_home[i] + half).min(ws.hi[i]))).collect();
-    // Associative goal babbling: the candidates for the second home (one if given), and the network
-    // and goal choice of the preset baxter-agb (the same as planar10-agb-interest's).
-    let second = if opts.agb || opts.second_home.is_some() {
-        let candidates = match &opts.second_home {
-            Some(q) => {
-                if q.len() != m {
-                    return Err(bad(format!(
-                        "--second-home has {} values, but the arm has {m} joints ({})",
-                        q.len(),
-                        names.join(", ")
-                    )));
-                }
-                config::check_posture("--second-home", q, model.limits(), &mut Vec::new())?;
-                vec![q.clone()]
-            }
-            None => {
-                let c = other_branches(model, &q_home, &x_home);
-                if c.is_empty() {
-                    return Err(bad(format!(
-                        "--agb: no second posture for the home's hand position {} lies on another solution branch (more than 0.5 rad from the home, 2 % of every range from the limits); give one with --second-home",
-                        list(&x_home)
-                    )));
-                }
-                c
-            }
-        };
-        Some((candidates, config::parse(None, Some("baxter-agb"), &[])?))
-    } else {
-        None
     };
     let name = opts.name.clone().unwrap_or_else(|| match &raw {
         RawBody::Urdf { path, .. } => path
@@ -527,11 +519,6 @@ pub fn init(opts: &InitOptions, dir: &Path) -> Result<Init, InitError> {
     // The parameters: goalbabble's defaults (those of the preset planar10), in units of the arm's
     // size (`scale = "auto"`), so nothing is scaled by hand (docs/design.md §11).
     let defaults = config::parse(None, Some("planar10"), &[])?;
-    let side = (0..n).map(|i| hi[i] - lo[i]).fold(0.0, f64::max);
-    // Goals ~0.15 of the box's side apart in 3D (0.1 in 2D): with one-step trials the samples
-    // gather at the goals, and a finer grid than 1/4 of the side lowered the test error by
-    // 10–40 % on four arms (docs/results.md, "goalbabble's learner and the paper's scheme").
-    let mut spacing = round(side / if n == 3 { 6.5 } else { 10.0 });
     let demo = opts.demonstration.as_ref();
     if let Some(postures) = demo {
         for (i, p) in postures.iter().enumerate() {
@@ -544,8 +531,8 @@ pub fn init(opts: &InitOptions, dir: &Path) -> Result<Init, InitError> {
             }
         }
     }
-    if let Some(postures) = demo {
-        // The grid's spacing from the box of the demonstrated hand positions.
+    // The grid's spacing from the box of the demonstrated hand positions, if there are some.
+    let demo_spacing = demo.map(|postures| {
         let mut x = vec![0.0; n];
         let (mut dlo, mut dhi) = (vec![f64::INFINITY; n], vec![f64::NEG_INFINITY; n]);
         for p in postures {
@@ -556,47 +543,106 @@ pub fn init(opts: &InitOptions, dir: &Path) -> Result<Init, InitError> {
             }
         }
         let dside = (0..n).map(|i| dhi[i] - dlo[i]).fold(0.0, f64::max);
-        spacing = round(dside / if n == 3 { 6.5 } else { 10.0 }).max(1e-3);
+        round(dside / if n == 3 { 6.5 } else { 10.0 }).max(1e-3)
+    });
+    // The target region of a home: a box around its hand position, ±30 % of the arm's size,
+    // within what the arm reaches; goals ~0.15 of the box's side apart in 3D (0.1 in 2D): with
+    // one-step trials the samples gather at the goals, and a finer grid than 1/4 of the side
+    // lowered the test error by 10–40 % on four arms (docs/results.md, "goalbabble's learner and
+    // the paper's scheme").
+    let region = |q: &[f64]| {
+        let mut x = vec![0.0; n];
+        model.fk_unchecked(q, &mut x);
+        let (lo, hi) = target_box(&x, &ws);
+        let side = (0..n).map(|i| hi[i] - lo[i]).fold(0.0, f64::max);
+        let spacing = demo_spacing.unwrap_or_else(|| round(side / if n == 3 { 6.5 } else { 10.0 }));
+        (x, lo, hi, spacing)
+    };
+    // Associative goal babbling: pairs of homes (the first, one on another solution branch for the
+    // same hand position), and the network and goal choice of the preset baxter-agb (the same as
+    // planar10-agb-interest's).
+    let agb_preset = (opts.agb || opts.second_home.is_some())
+        .then(|| config::parse(None, Some("baxter-agb"), &[]))
+        .transpose()?;
+    let mut pairs: Vec<(usize, Vec<f64>)> = Vec::new();
+    if agb_preset.is_some() {
+        for (i, first) in firsts.iter().enumerate() {
+            let seconds = match &opts.second_home {
+                Some(q) => {
+                    if q.len() != m {
+                        return Err(bad(format!(
+                            "--second-home has {} values, but the arm has {m} joints ({})",
+                            q.len(),
+                            names.join(", ")
+                        )));
+                    }
+                    config::check_posture("--second-home", q, model.limits(), &mut Vec::new())?;
+                    vec![q.clone()]
+                }
+                None => other_branches(model, first, &region(first).0),
+            };
+            pairs.extend(seconds.into_iter().map(|q2| (i, q2)));
+        }
+        if pairs.is_empty() {
+            return Err(bad(format!(
+                "--agb: no second posture for the home's hand position {} lies on another solution branch (more than 0.5 rad from the home, 2 % of every range from the limits); give one with --second-home",
+                list(&region(&firsts[0]).0)
+            )));
+        }
     }
-    // The second home: given, the only candidate, or the one whose trial learns best.
-    let agb = match second {
-        None => None,
-        Some((candidates, preset)) => {
-            let config_for = |q: &[f64]| {
-                compose(&Compose {
-                    name: &name,
-                    robot: &opts.robot,
-                    body: &raw,
-                    names: &names,
-                    q_home: q,
-                    how: "a candidate second home",
-                    x_home: &x_home,
-                    ws: &ws,
-                    n,
-                    defaults: &defaults,
-                    lo: &lo,
-                    hi: &hi,
-                    spacing,
-                    demo,
-                    flat: flat.as_ref().map(|f| f.1.as_str()),
-                    agb: None,
+    let config_text = |first: &[f64], agb: Option<(&[f64], &str, &RawConfig)>, epochs: usize, spacing: f64| {
+        let (x_home, lo, hi, _) = region(first);
+        compose(&Compose {
+            name: &name,
+            robot: &opts.robot,
+            body: &raw,
+            names: &names,
+            q_home: first,
+            how: &how,
+            x_home: &x_home,
+            ws: &ws,
+            n,
+            defaults: &defaults,
+            lo: &lo,
+            hi: &hi,
+            spacing,
+            demo,
+            flat: flat.as_ref().map(|f| f.1.as_str()),
+            agb,
+            epochs,
+        })
+    };
+    // The pair: the only one, or the one whose short AGB run on the noise-free model learns best.
+    let (chosen, trial) = match (&agb_preset, pairs.len()) {
+        (Some(preset), k) if k > 1 => {
+            let texts: Vec<String> = pairs
+                .iter()
+                .map(|(i, q2)| {
+                    let first = &firsts[*i];
+                    config_text(first, Some((q2, "a candidate", preset)), TRIAL_EPOCHS, region(first).3)
                 })
-            };
-            let (best, trial) = if candidates.len() > 1 {
-                let (best, rmse) = trial_homes(&candidates, &config_for, dir)?;
-                let figures: Vec<String> = rmse.iter().map(|e| format!("{:.1}", 1000.0 * e)).collect();
-                (best, Some(figures.join(" / ")))
-            } else {
-                (0, None)
-            };
-            let q2 = candidates[best].clone();
+                .collect();
+            let rmse = trial_configs(&texts, dir)?;
+            let best = (0..k).min_by(|&a, &b| rmse[a].total_cmp(&rmse[b])).unwrap_or(0);
+            let figures: Vec<String> = rmse.iter().map(|e| format!("{:.1}", 1000.0 * e)).collect();
+            (best, Some(figures.join(" / ")))
+        }
+        _ => (0, None),
+    };
+    let q_home = pairs
+        .get(chosen)
+        .map_or_else(|| firsts[0].clone(), |(i, _)| firsts[*i].clone());
+    let (x_home, lo, hi, mut spacing) = region(&q_home);
+    let agb = match (agb_preset, pairs.get(chosen)) {
+        (Some(preset), Some((_, q2))) => {
+            let q2 = q2.clone();
             let d = goalbabble::distance(&q2, &q_home);
             let mut how2 = match (&opts.second_home, trial) {
                 (Some(_), _) => "as given".to_string(),
                 (None, None) => format!("the hand where the first home puts it, on another solution branch {d:.2} rad away (found by damped least squares from 300 starts: far from the first, free to move, clear of the limits)"),
                 (None, Some(figures)) => format!(
-                    "the hand where the first home puts it, on another solution branch {d:.2} rad away (found by damped least squares from 300 starts: far from the first, free to move, clear of the limits; of {} such postures, kept 2–20 % of every range from the limits, the one whose own goal babbling learned best in a trial on the model, {TRIAL_EPOCHS} epochs: {figures} mm)",
-                    candidates.len()
+                    "the hand where the first home puts it, on another solution branch {d:.2} rad away (found by damped least squares from 300 starts: far from the first, free to move, clear of the limits; of {} such pairs of homes, kept 2–20 % of every range from the limits, the one whose associative goal babbling learned best in a trial on the model, {TRIAL_EPOCHS} epochs: {figures} mm)",
+                    pairs.len()
                 ),
             };
             // A second home near a limit clips the exploration around it.
@@ -615,26 +661,15 @@ pub fn init(opts: &InitOptions, dir: &Path) -> Result<Init, InitError> {
             }
             Some((q2, how2, preset))
         }
+        _ => None,
     };
     for _ in 0..4 {
-        let text = compose(&Compose {
-            name: &name,
-            robot: &opts.robot,
-            body: &raw,
-            names: &names,
-            q_home: &q_home,
-            how: &how,
-            x_home: &x_home,
-            ws: &ws,
-            n,
-            defaults: &defaults,
-            lo: &lo,
-            hi: &hi,
+        let text = config_text(
+            &q_home,
+            agb.as_ref().map(|(q, how, cfg)| (q.as_slice(), how.as_str(), cfg)),
+            EPOCHS,
             spacing,
-            demo,
-            flat: flat.as_ref().map(|f| f.1.as_str()),
-            agb: agb.as_ref().map(|(q, how, cfg)| (q.as_slice(), how.as_str(), cfg)),
-        });
+        );
         let cfg = config::check_source(Some((&text, "the generated config")), dir, None, &[])?;
         let prepared = Prepared::new(cfg)?;
         let targets = prepared.train.len();
@@ -674,7 +709,8 @@ pub fn init(opts: &InitOptions, dir: &Path) -> Result<Init, InitError> {
                 summary.insert(
                     at,
                     format!(
-                        "associative goal babbling from two homes, 100 epochs each; the second {} ({how2})",
+                        "associative goal babbling from two homes, {} epochs each; the second {} ({how2})",
+                        EPOCHS / 2,
                         list(q2)
                     ),
                 );
@@ -713,6 +749,8 @@ struct Compose<'a> {
     /// With `--agb`: the second home, how it was chosen, and the preset whose network and goal
     /// choice the config takes.
     agb: Option<(&'a [f64], &'a str, &'a RawConfig)>,
+    /// Epochs of the run (with `agb`, half at each home).
+    epochs: usize,
 }
 
 /// The config's text, every field written out and commented.
@@ -807,8 +845,8 @@ fn compose(c: &Compose) -> String {
     let _ = writeln!(w, "plausible_distance = 0.0\n");
     let _ = writeln!(
         w,
-        "[schedule]\n# 200 epochs of {0} executed samples.\nepochs = 200\nsamples_per_epoch = {0}\n",
-        d.schedule.samples_per_epoch
+        "[schedule]\n# {1} epochs of {0} executed samples.\nepochs = {1}\nsamples_per_epoch = {0}\n",
+        d.schedule.samples_per_epoch, c.epochs
     );
     if let Some((_, _, agb)) = c.agb {
         let _ = writeln!(
@@ -888,7 +926,7 @@ fn compose(c: &Compose) -> String {
         }
     }
     if let Some((q2, how2, _)) = c.agb {
-        let half = 100;
+        let half = c.epochs / 2;
         let _ = writeln!(
             w,
             "\n# Two phases of {half} epochs: the first home, then a fresh LLM and goal selector at the second."
