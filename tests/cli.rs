@@ -168,6 +168,9 @@ fn fk_prints_positions_of_the_preset_arm() {
     std::fs::write(tmp.path().join("huge.csv"), format!("{}\n", ["1e308"; 10].join(","))).unwrap();
     let e = fails(tmp.path(), &["fk", "--robot", "planar10", "--q", "huge.csv"]);
     assert!(e.contains("--q row 1: the posture gives no finite position"), "{e}");
+    // Its warning writes the number as 1e308, not with 309 digits.
+    assert!(e.contains("q1 = 1e308 is outside its limits"), "{e}");
+    assert!(!e.contains("100000000000"), "{e}");
     let e = fails(tmp.path(), &["fk", "--robot", "baxter9", "--q", "short.csv"]);
     assert!(e.contains("unknown robot \"baxter9\""), "{e}");
     assert!(e.contains("urdf:PATH#END_LINK or a preset's name (planar10"), "{e}");

@@ -377,6 +377,48 @@ fn the_python_example_robot_drives_goalbabble() {
 }
 
 #[test]
+fn a_robot_that_answers_ahead_of_its_commands_stops_the_run_with_everything_saved() {
+    if Command::new("python3").arg("--version").output().is_err() {
+        eprintln!("WARNING: python3 not found: the premature-reply robot test is SKIPPED");
+        return;
+    }
+    // The example robot, changed to answer every command and at once send a reply for the next
+    // one, which has not been sent.
+    let tmp = tempfile::tempdir().unwrap();
+    let example = read(concat!(env!("CARGO_MANIFEST_DIR"), "/examples/robot.py"));
+    let honest = r#"            send({"type": "observed", "id": cid, "x": x})"#;
+    assert!(example.contains(honest), "the example robot's reply line moved");
+    let ahead = format!("{honest}; send({{\"type\": \"observed\", \"id\": cid + 1, \"x\": [0.9, 0.9]}})");
+    let script = tmp.path().join("ahead.py");
+    std::fs::write(&script, example.replace(honest, &ahead)).unwrap();
+    let out = tmp.path().join("r");
+    let run = goalbabble(&[
+        "run",
+        "--robot",
+        &format!("exec:python3 {}", script.display()),
+        "--out",
+        out.to_str().unwrap(),
+        "--set",
+        "schedule.epochs=20",
+    ]);
+    assert!(
+        !run.status.success(),
+        "a run on a robot that answers ahead must not end as a success"
+    );
+    let err = String::from_utf8_lossy(&run.stderr);
+    assert!(err.contains("the robot answered command 2 before it was sent"), "{err}");
+    assert!(err.contains("goalbabble resume"), "{err}");
+    assert!(out.join("checkpoint.json").exists() && out.join("model.json").exists());
+    // Nothing the robot sent ahead was learned.
+    assert_eq!(
+        summary(&out)["samples"].as_u64(),
+        Some(0),
+        "{}",
+        read(out.join("summary.json"))
+    );
+}
+
+#[test]
 fn implausible_readings_and_hostile_reasons_from_a_robot_are_rejected_and_summarised() {
     if Command::new("python3").arg("--version").output().is_err() {
         eprintln!("WARNING: python3 not found: the hostile-robot test is SKIPPED");

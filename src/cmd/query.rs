@@ -6,6 +6,7 @@ use std::path::Path;
 
 use anyhow::{bail, Context, Result};
 
+use goalbabble::echo::number;
 use goalbabble_lab::files::csv_line;
 use goalbabble_lab::files::model::ModelFile;
 use goalbabble_lab::{config, points};
@@ -34,9 +35,9 @@ pub fn fk(robot: &str, q_file: &Path) -> Result<()> {
                     "warning: --q row {}: {} = {} is outside its limits [{}, {}]; the position is computed anyway",
                     i + 1,
                     names[j],
-                    q[j],
-                    lo[j],
-                    hi[j]
+                    number(q[j]),
+                    number(lo[j]),
+                    number(hi[j])
                 );
             }
         }

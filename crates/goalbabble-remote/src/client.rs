@@ -274,6 +274,8 @@ enum Reply {
     Refused(String),
     Failed(String),
     Unusable(String),
+    /// A reply to command `.0`, which was not sent yet: the robot does not follow the protocol.
+    Ahead(u64),
     Timeout,
     Lost(String),
 }
@@ -372,7 +374,8 @@ impl RemoteBody {
 
     /// Sends command `id` (`resend`: again, after a timeout) and waits for its reply. A reply
     /// for a command not sent yet — already waiting before this one went out, or for a later id
-    /// — is the robot's mistake, not an answer: it is refused, never taken as this command's.
+    /// — is never taken as this command's: it is [`Reply::Ahead`], which stops the run, since
+    /// none of that robot's replies can be trusted to answer the command they name.
     fn exchange(&mut self, id: u64, line: &str, resend: bool) -> Reply {
         let Some(conn) = self.conn.as_mut() else {
             return Reply::Lost("not connected".into());
@@ -383,7 +386,7 @@ impl RemoteBody {
             match conn.lines.try_recv() {
                 Ok(Ok(text)) => match reply_of(&text) {
                     Some((r, reply)) if r == id && resend => return reply,
-                    Some((r, _)) if r >= id => return Reply::Unusable(ahead(r)),
+                    Some((r, _)) if r >= id => return Reply::Ahead(r),
                     _ => {}
                 },
                 Ok(Err(e)) if e.kind() == std::io::ErrorKind::InvalidData => return Reply::Unusable(e.to_string()),
@@ -401,7 +404,7 @@ impl RemoteBody {
             match conn.lines.recv_timeout(left) {
                 Ok(Ok(text)) => match reply_of(&text) {
                     Some((r, reply)) if r == id => return reply,
-                    Some((r, _)) if r > id => return Reply::Unusable(ahead(r)),
+                    Some((r, _)) if r > id => return Reply::Ahead(r),
                     // A late reply to an earlier command, or a stray hello: not ours.
                     Some(_) => continue,
                     None => match parse_robot_line(&text) {
@@ -430,7 +433,9 @@ fn reply_of(text: &str) -> Option<(u64, Reply)> {
 
 /// The message for a reply to command `r` that was not sent yet.
 fn ahead(r: u64) -> String {
-    format!("the robot answered command {r} before it was sent (replies must answer commands already sent)")
+    format!(
+        "the robot answered command {r} before it was sent; a reply must answer a command already sent, so no reply of this robot can be trusted to be its command's"
+    )
 }
 
 impl Drop for RemoteBody {
@@ -548,6 +553,12 @@ impl Body for RemoteBody {
                     );
                     return Err(BodyError::Failed(e));
                 }
+                Reply::Ahead(r) => {
+                    self.stats.failed += 1;
+                    let e = ahead(r);
+                    (self.log)(&format!("command {id}: {e}"));
+                    return Err(BodyError::Protocol(format!("{}: {e}", self.endpoint)));
+                }
                 Reply::Timeout => {
                     self.stats.timeouts += 1;
                     timeouts += 1;
@@ -635,7 +646,7 @@ mod tests {
     }
 
     #[test]
-    fn a_reply_to_a_command_not_sent_yet_is_refused_not_taken() {
+    fn a_reply_to_a_command_not_sent_yet_stops_the_run_and_is_never_taken() {
         // The robot answers each command and at once sends an answer for the next one, which
         // was not sent: that answer must not become the next command's.
         let addr = robot(|k, id| {
@@ -654,9 +665,12 @@ mod tests {
         assert_eq!(x, [0.25, 0.5]);
         // Give the premature line time to arrive before the next command goes out.
         std::thread::sleep(Duration::from_millis(50));
-        let e = b.execute(&[0.2, 0.2], &mut x).unwrap_err().to_string();
+        let e = b.execute(&[0.2, 0.2], &mut x).unwrap_err();
+        assert!(matches!(e, BodyError::Protocol(_)), "not a protocol error: {e:?}");
+        assert!(!e.is_skippable(), "the run must stop, not skip the command");
+        let e = e.to_string();
         assert!(e.contains("answered command 2 before it was sent"), "{e}");
-        assert_eq!(x, [0.25, 0.5], "nothing observed for the refused reply");
+        assert_eq!(x, [0.25, 0.5], "nothing observed for the premature reply");
     }
 
     #[test]
