@@ -406,8 +406,16 @@ fn a_robot_that_answers_ahead_of_its_commands_stops_the_run_with_everything_save
         "a run on a robot that answers ahead must not end as a success"
     );
     let err = String::from_utf8_lossy(&run.stderr);
-    assert!(err.contains("the robot answered command 2 before it was sent"), "{err}");
-    assert!(err.contains("goalbabble resume"), "{err}");
+    // Found at command 2, or, when the early reply slipped in just as command 2 went out and
+    // was taken for it, as a second reply to command 2 one command later.
+    assert!(
+        err.contains("the robot answered command 2 before it was sent") || err.contains("answered command 2 twice"),
+        "{err}"
+    );
+    assert!(
+        err.contains("does not speak the protocol") && err.contains("goalbabble resume"),
+        "{err}"
+    );
     assert!(out.join("checkpoint.json").exists() && out.join("model.json").exists());
     // Nothing the robot sent ahead was learned.
     assert_eq!(

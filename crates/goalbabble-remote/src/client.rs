@@ -276,6 +276,9 @@ enum Reply {
     Unusable(String),
     /// A reply to command `.0`, which was not sent yet: the robot does not follow the protocol.
     Ahead(u64),
+    /// A second reply to command `.0`, which was sent once and answered: one of the two answered
+    /// it ahead of time (the protocol is broken the same way, found one command later).
+    Twice(u64),
     Timeout,
     Lost(String),
 }
@@ -303,6 +306,9 @@ pub struct RemoteBody {
     /// Reconnections since the robot last answered a command: a robot that greets on every
     /// reconnection but answers nothing has not been reached, and runs out of `reconnects` too.
     unanswered_reconnects: usize,
+    /// The last command, when it was sent once and answered on the connection still open: a
+    /// second reply to it is the robot's mistake ([`Reply::Twice`]).
+    answered_once: Option<u64>,
 }
 
 impl RemoteBody {
@@ -330,6 +336,7 @@ impl RemoteBody {
             log,
             q_buf: vec![0.0; m],
             unanswered_reconnects: 0,
+            answered_once: None,
         })
     }
 
@@ -356,6 +363,14 @@ impl RemoteBody {
         }
     }
 
+    /// A robot that broke the protocol while command `id` ran: counted as a failure, logged, and
+    /// the error that stops the run.
+    fn broken(&mut self, id: u64, e: String) -> BodyError {
+        self.stats.failed += 1;
+        (self.log)(&format!("command {id}: {e}"));
+        BodyError::Protocol(format!("{}: {e}", self.endpoint))
+    }
+
     fn reconnect(&mut self, attempt: usize) -> Result<(), ConnectError> {
         std::thread::sleep(self.opts.reconnect_delay * attempt as u32);
         let (conn, hello) = open(&self.endpoint, self.opts.timeout)?;
@@ -377,6 +392,7 @@ impl RemoteBody {
     /// — is never taken as this command's: it is [`Reply::Ahead`], which stops the run, since
     /// none of that robot's replies can be trusted to answer the command they name.
     fn exchange(&mut self, id: u64, line: &str, resend: bool) -> Reply {
+        let once = self.answered_once;
         let Some(conn) = self.conn.as_mut() else {
             return Reply::Lost("not connected".into());
         };
@@ -387,6 +403,7 @@ impl RemoteBody {
                 Ok(Ok(text)) => match reply_of(&text) {
                     Some((r, reply)) if r == id && resend => return reply,
                     Some((r, _)) if r >= id => return Reply::Ahead(r),
+                    Some((r, _)) if Some(r) == once => return Reply::Twice(r),
                     _ => {}
                 },
                 Ok(Err(e)) if e.kind() == std::io::ErrorKind::InvalidData => return Reply::Unusable(e.to_string()),
@@ -405,6 +422,7 @@ impl RemoteBody {
                 Ok(Ok(text)) => match reply_of(&text) {
                     Some((r, reply)) if r == id => return reply,
                     Some((r, _)) if r > id => return Reply::Ahead(r),
+                    Some((r, _)) if Some(r) == once => return Reply::Twice(r),
                     // A late reply to an earlier command, or a stray hello: not ours.
                     Some(_) => continue,
                     None => match parse_robot_line(&text) {
@@ -429,6 +447,13 @@ fn reply_of(text: &str) -> Option<(u64, Reply)> {
         Ok(RobotMessage::Failed { id, reason }) => Some((id, Reply::Failed(reason))),
         _ => None,
     }
+}
+
+/// The message for a second reply to command `r`, sent once.
+fn twice(r: u64) -> String {
+    format!(
+        "the robot answered command {r} twice, though it was sent once: one of the replies came before its command was sent, so no reply of this robot can be trusted to be its command's"
+    )
 }
 
 /// The message for a reply to command `r` that was not sent yet.
@@ -503,9 +528,13 @@ impl Body for RemoteBody {
             }
             let resend = timeouts > 0;
             let reply = self.exchange(id, &line, resend);
+            self.answered_once = None;
             if !matches!(reply, Reply::Timeout | Reply::Lost(_)) {
                 // The robot answered: it is reached.
                 self.unanswered_reconnects = 0;
+                if !resend && matches!(reply, Reply::Observed(_) | Reply::Refused(_) | Reply::Failed(_)) {
+                    self.answered_once = Some(id);
+                }
             }
             match reply {
                 Reply::Observed(v) => {
@@ -553,12 +582,8 @@ impl Body for RemoteBody {
                     );
                     return Err(BodyError::Failed(e));
                 }
-                Reply::Ahead(r) => {
-                    self.stats.failed += 1;
-                    let e = ahead(r);
-                    (self.log)(&format!("command {id}: {e}"));
-                    return Err(BodyError::Protocol(format!("{}: {e}", self.endpoint)));
-                }
+                Reply::Ahead(r) => return Err(self.broken(id, ahead(r))),
+                Reply::Twice(r) => return Err(self.broken(id, twice(r))),
                 Reply::Timeout => {
                     self.stats.timeouts += 1;
                     timeouts += 1;
@@ -671,6 +696,28 @@ mod tests {
         let e = e.to_string();
         assert!(e.contains("answered command 2 before it was sent"), "{e}");
         assert_eq!(x, [0.25, 0.5], "nothing observed for the premature reply");
+    }
+
+    #[test]
+    fn a_second_reply_to_a_command_sent_once_stops_the_run() {
+        // The robot answers every command twice. The first answer is taken; the second, found
+        // when the next command goes out (or while it waits), means one of them came early.
+        let addr = robot(|_, id| {
+            (
+                0,
+                Some(format!(
+                    "{{\"type\":\"observed\",\"id\":{id},\"x\":[0.25,0.5]}}\n{{\"type\":\"observed\",\"id\":{id},\"x\":[9,9]}}"
+                )),
+            )
+        });
+        let mut b = body(&addr);
+        let mut x = [0.0; 2];
+        b.execute(&[0.1, 0.1], &mut x).unwrap();
+        assert_eq!(x, [0.25, 0.5]);
+        std::thread::sleep(Duration::from_millis(50));
+        let e = b.execute(&[0.2, 0.2], &mut x).unwrap_err();
+        assert!(matches!(e, BodyError::Protocol(_)) && !e.is_skippable(), "{e:?}");
+        assert!(e.to_string().contains("answered command 1 twice"), "{e}");
     }
 
     #[test]
