@@ -143,7 +143,7 @@ fn init_arm_median(urdf: &str, end: &str, overrides: &[String]) -> (f64, Vec<f64
 /// The 7-DoF KUKA iiwa and the 1.6 m industrial arm with `init`'s config and its RLS fit (20
 /// repetitions of seed 5001 measured a median test RMSE of 6.0 mm for the iiwa after 5 000
 /// samples, 7.9 mm with the gradient step; 4.1 and 4.6 mm for the iiwa and the industrial arm
-/// after 20 000; docs/results.md, "The RLS fit and the gradient step"). Here 6 repetitions of seed
+/// after 20 000; docs/results.md, "How the maps are fitted"). Here 6 repetitions of seed
 /// 11, measured 5.7 mm (8.1 with the gradient step), 3.5 and 4.7 mm.
 #[test]
 #[ignore = "learning tier: ./tools/test runs it with cargo test -- --ignored"]

@@ -729,9 +729,13 @@ fn single(
             let (eval_sent, eval_received) = result.robot.as_ref().map_or((0, 0), |r| {
                 (r.observations - robot_at_start.0, r.received - robot_at_start.1)
             });
+            // Positions neither learned nor evaluated were rejected; before the home was
+            // measured on the robot (a run that stopped there) none are learned or evaluated.
             let rejected = match st.observed.saturating_sub(learned + eval_received) {
-                0 => String::new(),
-                k => format!(" ({k} rejected: not finite, or beyond the plausible distance)"),
+                k if k > 0 && result.robot.is_some() => {
+                    format!(" ({k} rejected: not finite, or beyond the plausible distance)")
+                }
+                _ => String::new(),
             };
             println!(
                 "  robot: {} commands sent ({eval_sent} of them to evaluate), {} positions{rejected}, {} refused, {} failed, {} timeouts, {} reconnections; {:.1} samples/s",

@@ -82,6 +82,13 @@ pub enum LlmFit {
     /// The paper's weighted gradient step with learning rate `η` (and `map_rate` for the maps).
     #[default]
     Gradient,
+    /// The gradient step with a rate that falls as each prototype learns (docs/design.md §3):
+    /// `η_k = η · max(A₀ / (A₀ + A_k), ANNEAL_FLOOR)`, with `A_k` the weight `w ψ_k` of the
+    /// samples prototype `k` has learned, this one included, and `A₀` = [`ANNEAL_FADE`] — a stochastic-approximation schedule
+    /// per prototype, so a new prototype learns at full rate and a seasoned one settles instead of
+    /// following every sample; the floor keeps it following a changing arm. goalbabble's default
+    /// on the 10R arm (`planar10`).
+    Annealed,
     /// Weighted recursive least squares per prototype (docs/design.md §3): each prototype keeps
     /// the covariance `P_k` of its `[o_k, W_k]`, so a new prototype learns at once and a seasoned
     /// one slowly, with a forgetting that fades as the prototype has seen more samples. `η` and
@@ -106,13 +113,26 @@ pub const RLS_FORGET: f64 = 0.9;
 /// `A₀` of [`RLS_FORGET`]: the seen weight at which a prototype forgets half as fast as a fresh one.
 /// On the 10R arm 30 and 300 both collapsed in several repetitions.
 pub const RLS_FADE: f64 = 80.0;
+/// `A₀` of [`LlmFit::Annealed`]: the seen weight at which a prototype's step is half of `η`. On
+/// the 10R arm (20 repetitions of seeds 1 and 5002, 50 000 samples) 100 ended at 1.7 mm against
+/// 2.0–2.1 mm for 30 and 2.2–2.4 mm for 300.
+pub const ANNEAL_FADE: f64 = 100.0;
+/// The smallest factor of `η` in [`LlmFit::Annealed`]: a seasoned prototype still follows a
+/// changing arm. 0.05 ended as 0.15 on the 10R arm.
+pub const ANNEAL_FLOOR: f64 = 0.15;
+
+/// The factor of `η` for a prototype that has learned the weight `seen` ([`LlmFit::Annealed`]).
+fn anneal(seen: f64) -> f64 {
+    (ANNEAL_FADE / (ANNEAL_FADE + seen)).max(ANNEAL_FLOOR)
+}
 
 /// The LLM's hyperparameters (plain data; [`LlmParams::check`] validates them).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
 #[serde(deny_unknown_fields)]
 pub struct LlmParams {
-    /// Learning rate `η` of the weighted gradient step (`fit = "gradient"`).
+    /// Learning rate `η` of the weighted gradient step (`fit = "gradient"`; with
+    /// `fit = "annealed"` a fresh prototype's).
     pub eta: f64,
     /// Insertion radius `r`: a sample farther than `r` from every centre becomes a new prototype.
     pub radius: f64,
@@ -126,7 +146,8 @@ pub struct LlmParams {
     #[cfg_attr(feature = "schema", schemars(extend("default" = 1.0)))]
     #[serde(default = "one", skip_serializing_if = "is_one")]
     pub map_rate: f64,
-    /// How the local maps are fitted: `"gradient"` (the paper's step, with `eta` and `map_rate`) or
+    /// How the local maps are fitted: `"gradient"` (the paper's step, with `eta` and `map_rate`),
+    /// `"annealed"` (that step with a rate that falls as each prototype learns, `planar10`'s) or
     /// `"rls"` (recursive least squares per prototype, what `goalbabble init` writes;
     /// docs/design.md §3).
     #[cfg_attr(feature = "schema", schemars(extend("default" = "gradient")))]
@@ -152,12 +173,13 @@ impl Default for LlmParams {
 impl LlmParams {
     /// goalbabble's defaults (those of the preset `planar10`, docs/design.md §11–§12), with `r` and
     /// `s` in units of the arm's size: `η = 0.9`, `r = s = 0.1`, cutoff 3, `map_rate = 30`, the
-    /// gradient step. For an arm whose hand moves in 3-D, set `fit` to [`LlmFit::Rls`] (as
-    /// `goalbabble init` does; docs/design.md §3). Convert with [`LlmParams::scaled`].
+    /// annealed gradient step. For an arm whose hand moves in 3-D, set `fit` to [`LlmFit::Rls`]
+    /// (as `goalbabble init` does; docs/design.md §3). Convert with [`LlmParams::scaled`].
     pub fn recommended() -> Self {
         Self {
             cutoff: 3.0,
             map_rate: 30.0,
+            fit: LlmFit::Annealed,
             ..Self::default()
         }
     }
@@ -221,7 +243,8 @@ pub struct Llm {
     /// With [`LlmFit::Rls`]: the covariance `P_k` of `[o_k, W_k]`, row-major `(n+1)²` per prototype
     /// (empty with the gradient step).
     covs: Vec<f64>,
-    /// With [`LlmFit::Rls`]: the weight `A_k` of the samples each prototype has learned.
+    /// With [`LlmFit::Rls`] and [`LlmFit::Annealed`]: the weight `A_k` of the samples each
+    /// prototype has learned (empty with the gradient step).
     seen: Vec<f64>,
     grid: Grid,
     scratch: LlmScratch,
@@ -363,6 +386,8 @@ impl Llm {
             for i in 0..n1 {
                 self.covs[start + i * n1 + i] = if i == 0 { RLS_PRIOR } else { RLS_PRIOR / r2 };
             }
+            self.seen.push(0.0);
+        } else if self.params.fit == LlmFit::Annealed {
             self.seen.push(0.0);
         }
         self.grid.insert(id, c);
@@ -583,9 +608,14 @@ impl Llm {
             let mn = m * n;
             let rate = self.params.eta * w;
             let e = DVectorView::from_slice(&s.err, m);
+            let annealed = self.params.fit == LlmFit::Annealed;
             for (j, &id) in s.ids.iter().enumerate() {
                 let k = id as usize;
-                let a = rate * s.psi[j];
+                let mut a = rate * s.psi[j];
+                if annealed {
+                    self.seen[k] += w * s.psi[j];
+                    a *= anneal(self.seen[k]);
+                }
                 DVectorViewMut::from_slice(&mut self.offsets[k * m..(k + 1) * m], m).axpy(a, &e, 1.0);
                 let mut wk = DMatrixViewMut::from_slice(&mut self.maps[k * mn..(k + 1) * mn], m, n);
                 wk.ger(

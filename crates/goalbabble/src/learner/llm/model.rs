@@ -77,6 +77,20 @@ impl Llm {
             let col: Vec<f64> = (0..n).flat_map(|c| (0..m).map(move |r| w[r * n + c])).collect();
             llm.push(c, o, &col);
         }
+        // The annealed step's seen weights; a model saved without them starts afresh.
+        if model.params.fit == LlmFit::Annealed && !model.seen.is_empty() {
+            if !model.covs.is_empty() || model.seen.len() != model.centers.len() {
+                return Err(LlmError::Format(format!(
+                    "{} prototypes, {} seen weights and {} covariances: fit = \"annealed\" keeps one seen weight per prototype and no covariance",
+                    model.centers.len(),
+                    model.seen.len(),
+                    model.covs.len()
+                )));
+            }
+            check_seen(&model.seen)?;
+            llm.seen.clone_from(&model.seen);
+            return Ok(llm);
+        }
         // The RLS state; a model saved without it (or by the gradient step) starts from the prior.
         if model.params.fit == LlmFit::Rls && !(model.covs.is_empty() && model.seen.is_empty()) {
             let k = model.centers.len();
@@ -93,19 +107,27 @@ impl Llm {
                 check_vec("model covariance", p, n1)?;
                 llm.covs.extend_from_slice(p);
             }
-            if let Some(&value) = model.seen.iter().find(|a| !(a.is_finite() && **a >= 0.0)) {
-                return Err(LlmError::NonFinite {
-                    what: "model seen weight",
-                    value,
-                });
-            }
+            check_seen(&model.seen)?;
             llm.seen.clone_from(&model.seen);
-        } else if !(model.covs.is_empty() && model.seen.is_empty()) {
+        } else if model.params.fit == LlmFit::Gradient && !(model.covs.is_empty() && model.seen.is_empty()) {
             return Err(LlmError::Format(
-                "covariances and seen weights are only kept with fit = \"rls\"".into(),
+                "covariances and seen weights are only kept with fit = \"rls\" or \"annealed\"".into(),
             ));
+        } else if model.params.fit == LlmFit::Annealed && !model.covs.is_empty() {
+            return Err(LlmError::Format("covariances are only kept with fit = \"rls\"".into()));
         }
         Ok(llm)
+    }
+}
+
+/// Every seen weight finite and ≥ 0.
+fn check_seen(seen: &[f64]) -> Result<(), LlmError> {
+    match seen.iter().find(|a| !(a.is_finite() && **a >= 0.0)) {
+        Some(&value) => Err(LlmError::NonFinite {
+            what: "model seen weight",
+            value,
+        }),
+        None => Ok(()),
     }
 }
 
@@ -132,7 +154,8 @@ pub struct LlmModel {
     /// With `fit = "rls"`: each prototype's covariance `P_k` of `[o_k, W_k]`, row-major `(n+1)²`.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub covs: Vec<Vec<f64>>,
-    /// With `fit = "rls"`: the weight `A_k` of the samples each prototype has learned.
+    /// With `fit = "rls"` or `"annealed"`: the weight `A_k` of the samples each prototype has
+    /// learned.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub seen: Vec<f64>,
 }

@@ -297,7 +297,7 @@ fn cached_and_fresh(llm: &Llm, targets: &[[f64; 2]], cache: &mut GatherCache) ->
 
 #[test]
 fn cached_gathers_give_the_fresh_answers_while_learning_grows_and_after_a_restore() {
-    for fit in [LlmFit::Gradient, LlmFit::Rls] {
+    for fit in [LlmFit::Gradient, LlmFit::Rls, LlmFit::Annealed] {
         let mut llm = Llm::new(
             LlmParams {
                 fit,
@@ -346,4 +346,101 @@ fn cached_gathers_give_the_fresh_answers_while_learning_grows_and_after_a_restor
         let (cached, fresh) = cached_and_fresh(&restored, &targets, &mut cache);
         assert_eq!(cached, fresh, "{fit:?}, restored");
     }
+}
+
+/// `samples` samples of [`linear`] with joint noise of std 0.1 learned, then the RMSE (against
+/// the noise-free map) over 400 points, as in [`learn_linear_then_rmse`].
+fn learn_noisy_linear_then_rmse(llm: &mut Llm, samples: usize, r: &mut crate::rng::Rng) -> f64 {
+    use rand_distr::{Distribution, Normal};
+    let noise = Normal::new(0.0, 0.1).unwrap();
+    for _ in 0..samples {
+        let x = [r.random_range(-1.0..1.0), r.random_range(-1.0..1.0)];
+        let q: Vec<f64> = linear(&x).iter().map(|v| v + noise.sample(r)).collect();
+        llm.learn(&x, &q, 1.0, true).unwrap();
+    }
+    let mut se = 0.0;
+    for _ in 0..400 {
+        let x = [r.random_range(-0.9..0.9), r.random_range(-0.9..0.9)];
+        let g = llm.query(&x).unwrap();
+        se += g.iter().zip(linear(&x)).map(|(a, b)| (a - b).powi(2)).sum::<f64>();
+    }
+    (se / 400.0).sqrt()
+}
+
+#[test]
+fn the_annealed_step_slows_as_a_prototype_learns_and_settles_on_noisy_samples() {
+    let with = |fit: LlmFit| LlmParams {
+        fit,
+        ..params(0.5, 0.25)
+    };
+    // A fresh prototype's first step is the gradient step's times A₀ / (A₀ + w ψ); here one
+    // prototype, ψ = 1, w = 1. The sample is at the centre, so the map does not move.
+    let p = |fit: LlmFit| LlmParams { eta: 0.5, ..with(fit) };
+    let (mut g, mut a) = (
+        Llm::new(p(LlmFit::Gradient), &[0.0, 0.0], &[0.0; 3]).unwrap(),
+        Llm::new(p(LlmFit::Annealed), &[0.0, 0.0], &[0.0; 3]).unwrap(),
+    );
+    let q = [0.4, -0.2, 0.1];
+    g.learn(&[0.0, 0.0], &q, 1.0, true).unwrap();
+    a.learn(&[0.0, 0.0], &q, 1.0, true).unwrap();
+    let f = ANNEAL_FADE / (ANNEAL_FADE + 1.0);
+    for (og, oa) in g.to_model().offsets[0].iter().zip(&a.to_model().offsets[0]) {
+        assert!((oa - f * og).abs() < 1e-15, "{oa} against {f} × {og}");
+    }
+    assert_eq!(a.to_model().seen, vec![1.0], "the sample's weight is counted");
+    // A seasoned prototype steps at the floor's rate.
+    for _ in 0..10_000 {
+        a.learn(&[0.0, 0.0], &q, 1.0, true).unwrap();
+    }
+    assert_eq!(anneal(a.to_model().seen[0]), ANNEAL_FLOOR);
+    // On noisy samples the gradient step keeps following the noise; the annealed one averages it.
+    let rmse = |fit: LlmFit, samples: usize| {
+        let mut llm = Llm::new(with(fit), &[0.0, 0.0], &linear(&[0.0, 0.0])).unwrap();
+        learn_noisy_linear_then_rmse(&mut llm, samples, &mut rng())
+    };
+    let (annealed, gradient) = (rmse(LlmFit::Annealed, 20_000), rmse(LlmFit::Gradient, 20_000));
+    // Measured: 0.021 against 0.047.
+    assert!(annealed < 0.7 * gradient, "annealed {annealed}, gradient {gradient}");
+}
+
+#[test]
+fn the_annealed_step_s_seen_weights_are_saved_and_restored_and_bad_ones_refused() {
+    let p = LlmParams {
+        fit: LlmFit::Annealed,
+        ..params(0.5, 0.2)
+    };
+    let f = |x: &[f64]| vec![x[0].sin(), x[1] * x[0]];
+    let mut llm = Llm::new(p, &[0.0, 0.0], &f(&[0.0, 0.0])).unwrap();
+    let mut r = rng();
+    for _ in 0..300 {
+        let x = [r.random_range(-1.0..1.0), r.random_range(-1.0..1.0)];
+        llm.learn(&x, &f(&x), 0.7, true).unwrap();
+    }
+    let model = llm.to_model();
+    assert_eq!(model.seen.len(), llm.prototypes());
+    assert!(model.covs.is_empty() && model.seen.iter().all(|&a| a >= 0.0));
+    // The normalised weights ψ_k of a sample sum to 1: the seen weights add up to the samples'.
+    let total: f64 = model.seen.iter().sum();
+    assert!((total - 300.0 * 0.7).abs() < 1e-9, "{total}");
+    let json = serde_json::to_string(&model).unwrap();
+    let mut back = Llm::from_model(&serde_json::from_str(&json).unwrap()).unwrap();
+    let x = [0.3, -0.4];
+    llm.learn(&x, &f(&x), 1.0, true).unwrap();
+    back.learn(&x, &f(&x), 1.0, true).unwrap();
+    assert_eq!(llm.to_model(), back.to_model(), "restored, it learns as the original");
+    let mut bad = model.clone();
+    bad.seen.pop();
+    assert!(Llm::from_model(&bad).unwrap_err().to_string().contains("seen weights"));
+    let mut bad = model.clone();
+    bad.seen[0] = f64::INFINITY;
+    assert!(matches!(Llm::from_model(&bad), Err(LlmError::NonFinite { .. })));
+    let mut bad = model.clone();
+    bad.covs = vec![vec![1.0; 9]; bad.seen.len()];
+    assert!(Llm::from_model(&bad).unwrap_err().to_string().contains("no covariance"));
+    let mut bad = model;
+    bad.params.fit = LlmFit::Gradient;
+    assert!(Llm::from_model(&bad)
+        .unwrap_err()
+        .to_string()
+        .contains("only kept with fit"));
 }
