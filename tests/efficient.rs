@@ -1,5 +1,6 @@
 //! The learning outcomes of goalbabble's defaults on fixed seeds (none of them the tuning seed 7): goalbabble's
-//! defaults (preset planar10) on the 10R arm; the same arm scaled by 0.3 and 3 learns to the same
+//! defaults (preset planar10) on the 10R arm, and its annealed step against the paper's constant
+//! rate; the same arm scaled by 0.3 and 3 learns to the same
 //! error relative to its size; URDF arms from `init` (arm6, the KUKA iiwa, a 1.6 m industrial
 //! arm); a run whose sensor goes wrong for a while is
 //! caught by the collapse guard and recovers. docs/results.md, "goalbabble's learner and the paper's scheme", has the figures.
@@ -23,7 +24,7 @@ fn mean_curve(p: &Prepared, seed: u64, reps: u64) -> (Vec<f64>, Vec<f64>) {
     (curve, finals)
 }
 
-/// 20 repetitions on seed 1 measured 7.3 / 3.6 / 2.3 ± 1.0 mm after 3 500 / 10 000 / 50 000
+/// 20 repetitions on seed 1 measured 6.9 / 3.6 / 1.7 ± 0.6 mm after 3 500 / 10 000 / 50 000
 /// samples (the paper's scheme, planar10-paper: 35 / 18 / 7.9 mm). Here 8 repetitions on seed 11.
 #[test]
 #[ignore = "learning tier: ./tools/test runs it with cargo test -- --ignored"]
@@ -41,6 +42,39 @@ fn the_defaults_learn_the_10r_arm_in_tens_of_epochs() {
     assert!(at100 < 0.0065, "mean {at100} m after 10 000 samples");
     assert!(at500 < 0.0035, "mean {at500} m after 50 000 samples");
     assert!(finals.iter().all(|v| v.is_finite() && *v < 0.008), "{finals:?}");
+}
+
+/// planar10's annealed gradient step against the paper's constant rate, 50 000 samples: 20
+/// repetitions of seed 5001 measured 2.2 ± 1.5 against 3.2 ± 2.3 mm, with collapses in 6 runs
+/// against 17 (docs/results.md, "How the maps are fitted"). Here 8 repetitions of seed 11,
+/// measured 1.76 against 2.84 mm, collapses in 3 runs against 8.
+#[test]
+#[ignore = "learning tier: ./tools/test runs it with cargo test -- --ignored"]
+fn the_annealed_step_ends_more_accurate_and_collapses_in_fewer_runs_than_the_constant_rate() {
+    let reps: Vec<u64> = (0..8).collect();
+    let outcome = |fit: &str| {
+        let p = prepared("planar10", &[format!("llm.fit=\"{fit}\"")]);
+        let out = run_reps(&p, 11, &reps, &|_, _| {}).unwrap();
+        let finals: Vec<f64> = out.iter().map(|o| o.result.validation_rmse()).collect();
+        let collapsed = out.iter().filter(|o| o.result.babbler.collapses() > 0).count();
+        (mean_std(&finals).0, collapsed)
+    };
+    let (annealed, annealed_collapsed) = outcome("annealed");
+    let (constant, constant_collapsed) = outcome("gradient");
+    eprintln!(
+        "10R after 50 000 samples: annealed {:.2} mm ({annealed_collapsed} runs collapsed), constant rate {:.2} mm ({constant_collapsed})",
+        annealed * 1e3,
+        constant * 1e3
+    );
+    assert!(annealed < 0.0025, "annealed: mean {annealed} m");
+    assert!(
+        annealed < 0.8 * constant,
+        "annealed {annealed} m, constant rate {constant} m"
+    );
+    assert!(
+        annealed_collapsed < constant_collapsed,
+        "runs with a collapse: annealed {annealed_collapsed}, constant rate {constant_collapsed}"
+    );
 }
 
 /// The 10R arm with links of 0.03 m and of 0.3 m (and its targets scaled alike), with the same
