@@ -59,9 +59,17 @@ impl Oarbf {
         let mut iterations = 0;
         let mut converged = false;
         let mut residual = f64::INFINITY;
+        if !self.rules.local {
+            self.clamped_distances(s, inverse);
+        }
         while iterations < max_iter {
-            self.activate(s);
-            self.output(s);
+            if self.rules.local {
+                self.activate(s);
+                self.output(s);
+            } else {
+                self.activate_clamped(s, inverse);
+                self.output_free(s, free.clone());
+            }
             iterations += 1;
             let mut step: f64 = 0.0;
             for k in free.clone() {
@@ -82,6 +90,62 @@ impl Oarbf {
             iterations,
             converged,
             residual,
+        }
+    }
+
+    /// Each neuron's weighted squared distance in the clamped coordinates (`x` for an inverse
+    /// query, `q` for a forward one), which stay as loaded through the fixed-point iteration.
+    fn clamped_distances(&self, s: &mut OarbfScratch, inverse: bool) {
+        let (n, d) = (self.n, self.n + self.m);
+        s.clamped.clear();
+        for c in self.centers.chunks_exact(d) {
+            let (cx, cq) = c.split_at(n);
+            let (zx, zq) = s.z.split_at(n);
+            s.clamped.push(if inverse {
+                self.rules.beta_x * squared(zx, cx)
+            } else {
+                self.beta_q * squared(zq, cq)
+            });
+        }
+    }
+
+    /// [`Oarbf::activate`] with the clamped coordinates' part of every distance taken from
+    /// [`Oarbf::clamped_distances`]: the same sums in the same order, so the same `h`.
+    fn activate_clamped(&self, s: &mut OarbfScratch, inverse: bool) {
+        let (n, d) = (self.n, self.n + self.m);
+        s.h.clear();
+        let mut lowest = f64::INFINITY;
+        for (c, &part) in self.centers.chunks_exact(d).zip(&s.clamped) {
+            let (cx, cq) = c.split_at(n);
+            let (zx, zq) = s.z.split_at(n);
+            let e = if inverse {
+                part + self.beta_q * squared(zq, cq)
+            } else {
+                self.rules.beta_x * squared(zx, cx) + part
+            };
+            lowest = lowest.min(e);
+            s.h.push(e);
+        }
+        s.lowest = lowest;
+        let mut total = 0.0;
+        for v in s.h.iter_mut() {
+            *v = (-(*v - lowest)).exp();
+            total += *v;
+        }
+        s.h.iter_mut().for_each(|v| *v /= total);
+    }
+
+    /// The paper's output `ẑ = W_out h` (eq. 10) in the coordinates `free` only: the others are
+    /// clamped and not read.
+    fn output_free(&self, s: &mut OarbfScratch, free: std::ops::Range<usize>) {
+        let d = self.n + self.m;
+        for k in free.clone() {
+            s.out[k] = 0.0;
+        }
+        for (w, h) in self.weights.chunks_exact(d).zip(&s.h) {
+            for (o, wk) in s.out[free.clone()].iter_mut().zip(&w[free.clone()]) {
+                *o += h * wk;
+            }
         }
     }
 
@@ -186,6 +250,8 @@ pub struct OarbfScratch {
     pub(super) u: Vec<f64>,
     /// `min_i β‖z − c_i‖²` of the last activation.
     pub(super) lowest: f64,
+    /// Each neuron's part of that distance in a query's clamped coordinates.
+    pub(super) clamped: Vec<f64>,
     newton: NewtonScratch,
 }
 
@@ -198,6 +264,11 @@ impl OarbfScratch {
             self.u.resize(d + 1, 0.0);
         }
     }
+}
+
+/// `‖a − b‖²`, summed in order.
+fn squared(a: &[f64], b: &[f64]) -> f64 {
+    a.iter().zip(b).map(|(u, v)| (u - v) * (u - v)).sum::<f64>()
 }
 
 /// Reusable buffers of a Newton query (sized by the first one).

@@ -169,6 +169,36 @@ fn feedback_converges_to_the_solution_of_the_start_posture() {
     );
 }
 
+#[test]
+fn the_fixed_point_iteration_is_the_network_fed_its_own_output() {
+    // k iterations of the paper's query are k recalls, each fed the last one's answer in the free
+    // coordinates and the query's own values in the clamped ones.
+    let (_, net, data) = trained_2r();
+    let (target, up, _) = data[7];
+    let start = [up[0] + 0.4, up[1] - 0.3];
+    let mut s = OarbfScratch::default();
+    let close = |a: &[f64], b: &[f64]| a.iter().zip(b).all(|(u, v)| (u - v).abs() < 1e-12);
+    let mut q = start.to_vec();
+    let mut x = vec![0.0, 0.0];
+    for k in 1..=4 {
+        q = net.recall(&target, &q).1;
+        let fb = net.inverse(&target, &start, 0.0, k, &mut s);
+        assert_eq!(fb.iterations, k);
+        assert!(
+            close(&fb.value, &q),
+            "inverse, {k} iterations: {:?} against {q:?}",
+            fb.value
+        );
+        x = net.recall(&x, &up).0;
+        let fb = net.forward(&up, &[0.0, 0.0], 0.0, k, &mut s);
+        assert!(
+            close(&fb.value, &x),
+            "forward, {k} iterations: {:?} against {x:?}",
+            fb.value
+        );
+    }
+}
+
 /// A sample `(x, q)` of the 2R arm.
 type Pair = ([f64; 2], [f64; 2]);
 
