@@ -274,6 +274,29 @@ fn messages_are_bounded_and_say_what_was_wrong() {
         "{}",
         &e[..e.len().min(1500)]
     );
+    // A run name of 100 000 characters is refused (it would be printed whole in every summary);
+    // 100 characters are a name.
+    let name = format!("name={}", "n".repeat(100_000));
+    let e = fails(p, &["run", "--set", &name, "--set", "schedule.epochs=1", "-q"]);
+    assert!(
+        e.len() < 1000 && e.contains("name should be at most 100 characters") && e.contains("but has 100000"),
+        "{}",
+        &e[..e.len().min(1500)]
+    );
+    let name = format!("name={}", "n".repeat(100));
+    ok(
+        p,
+        &[
+            "run",
+            "--set",
+            &name,
+            "--set",
+            "schedule.epochs=1",
+            "--out",
+            "named",
+            "-q",
+        ],
+    );
     // A scale no arm has is refused where it is set, not as another field's overflow.
     let e = fails(p, &["config", "--set", "scale=1e308"]);
     assert!(

@@ -89,6 +89,9 @@ impl From<ParamError> for ConfigError {
     }
 }
 
+/// The longest run name (characters): a folder name, shown in every summary.
+pub const NAME_MAX: usize = 100;
+
 pub(crate) fn invalid<T>(msg: impl Into<String>) -> Result<T, ConfigError> {
     Err(ConfigError::Invalid(msg.into()))
 }
@@ -180,7 +183,8 @@ pub struct RawConfig {
     /// The base preset this config was merged over (absent: the default, `planar10`).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub preset: Option<String>,
-    /// Name of the run (used for the default output folder).
+    /// Name of the run (used for the default output folder): a plain folder name of at most
+    /// 100 characters.
     pub name: String,
     /// One line on what it runs.
     pub description: String,
@@ -536,7 +540,15 @@ impl RawConfig {
             && !name.contains(['/', '\\', '\0']);
         if !plain {
             return invalid(format!(
-                "name should be a plain folder name (results go to results/NAME), but is {name:?}"
+                "name should be a plain folder name (results go to results/NAME), but is {}",
+                goalbabble::echo::echo(&format!("{name:?}"))
+            ));
+        }
+        let chars = name.chars().count();
+        if chars > NAME_MAX {
+            return invalid(format!(
+                "name should be at most {NAME_MAX} characters (it names the results folder and every summary), but has {chars}: {}",
+                goalbabble::echo::echo(name)
             ));
         }
         let body = self.body.build(base_dir)?;
