@@ -31,12 +31,19 @@ fn linear(x: &[f64]) -> Vec<f64> {
     vec![0.5 * x[0] - 0.2 * x[1] + 0.1, 1.5 * x[1] - 0.3, -x[0] + 0.7 * x[1]]
 }
 
-/// `samples` samples of [`linear`] uniform in [−1, 1]² learned, then the RMSE over 400 points in
-/// [−0.9, 0.9]², both drawn from `r`.
-fn learn_linear_then_rmse(llm: &mut Llm, samples: usize, r: &mut crate::rng::Rng) -> f64 {
+/// `samples` samples of [`linear`] uniform in [−1, 1]² learned, each joint value with Gaussian
+/// noise of std `noise` (none drawn at 0), then the RMSE against the noise-free map over 400
+/// points in [−0.9, 0.9]², all drawn from `r`.
+fn learn_linear_then_rmse(llm: &mut Llm, samples: usize, noise: f64, r: &mut crate::rng::Rng) -> f64 {
+    use rand_distr::{Distribution, Normal};
+    let normal = Normal::new(0.0, noise.max(f64::MIN_POSITIVE)).unwrap();
     for _ in 0..samples {
         let x = [r.random_range(-1.0..1.0), r.random_range(-1.0..1.0)];
-        llm.learn(&x, &linear(&x), 1.0, true).unwrap();
+        let mut q = linear(&x);
+        if noise > 0.0 {
+            q.iter_mut().for_each(|v| *v += normal.sample(r));
+        }
+        llm.learn(&x, &q, 1.0, true).unwrap();
     }
     let mut se = 0.0;
     for _ in 0..400 {
@@ -47,14 +54,35 @@ fn learn_linear_then_rmse(llm: &mut Llm, samples: usize, r: &mut crate::rng::Rng
     (se / 400.0).sqrt()
 }
 
+/// The curved map `(sin x₀, x₀ x₁)` of the save-and-restore tests.
+fn curve(x: &[f64]) -> Vec<f64> {
+    vec![x[0].sin(), x[1] * x[0]]
+}
+
+/// An LLM with `fit` (η = 0.5, r = 0.2) that has learned `samples` samples of weight 0.7 of
+/// [`curve`], uniform in [−1, 1]², for the save-and-restore tests.
+fn learned_curve(fit: LlmFit, samples: usize) -> Llm {
+    let p = LlmParams {
+        fit,
+        ..params(0.5, 0.2)
+    };
+    let mut llm = Llm::new(p, &[0.0, 0.0], &curve(&[0.0, 0.0])).unwrap();
+    let mut r = rng();
+    for _ in 0..samples {
+        let x = [r.random_range(-1.0..1.0), r.random_range(-1.0..1.0)];
+        llm.learn(&x, &curve(&x), 0.7, true).unwrap();
+    }
+    llm
+}
+
 #[test]
 fn fits_a_linear_map() {
     // Every local model can represent the linear map exactly, so the error must shrink towards
     // zero (slowly: overlapping kernels make the problem ill-conditioned).
     let mut llm = Llm::new(params(0.5, 0.25), &[0.0, 0.0], &linear(&[0.0, 0.0])).unwrap();
     let mut r = rng();
-    let early = learn_linear_then_rmse(&mut llm, 5_000, &mut r);
-    let late = learn_linear_then_rmse(&mut llm, 45_000, &mut r);
+    let early = learn_linear_then_rmse(&mut llm, 5_000, 0.0, &mut r);
+    let late = learn_linear_then_rmse(&mut llm, 45_000, 0.0, &mut r);
     // The outputs span about ±2; g ≡ q_home would be off by ~1.
     assert!(late < 1e-2, "rmse {late}");
     assert!(late < 0.5 * early, "rmse {early} → {late}");
@@ -223,7 +251,7 @@ fn the_rls_fit_learns_a_linear_map_with_less_error_than_the_gradient_step() {
             ..params(0.5, 0.25)
         };
         let mut llm = Llm::new(p, &[0.0, 0.0], &linear(&[0.0, 0.0])).unwrap();
-        learn_linear_then_rmse(&mut llm, samples, &mut rng())
+        learn_linear_then_rmse(&mut llm, samples, 0.0, &mut rng())
     };
     // Measured: 0.052 against 0.106 after 300 samples, 0.015 against 0.025 after 3 000.
     for (samples, most) in [(300, 0.08), (3000, 0.02)] {
@@ -237,17 +265,8 @@ fn the_rls_fit_learns_a_linear_map_with_less_error_than_the_gradient_step() {
 
 #[test]
 fn the_rls_state_is_saved_and_restored_and_bad_state_refused() {
-    let p = LlmParams {
-        fit: LlmFit::Rls,
-        ..params(0.5, 0.2)
-    };
-    let f = |x: &[f64]| vec![x[0].sin(), x[1] * x[0]];
-    let mut llm = Llm::new(p, &[0.0, 0.0], &f(&[0.0, 0.0])).unwrap();
-    let mut r = rng();
-    for _ in 0..200 {
-        let x = [r.random_range(-1.0..1.0), r.random_range(-1.0..1.0)];
-        llm.learn(&x, &f(&x), 0.7, true).unwrap();
-    }
+    let mut llm = learned_curve(LlmFit::Rls, 200);
+    let f = curve;
     let (cov, seen) = llm.fit_state(0).unwrap();
     assert!(seen > 1.0 && cov[0] < RLS_PRIOR, "seen {seen}, P00 {}", cov[0]);
     let model = llm.to_model();
@@ -348,25 +367,6 @@ fn cached_gathers_give_the_fresh_answers_while_learning_grows_and_after_a_restor
     }
 }
 
-/// `samples` samples of [`linear`] with joint noise of std 0.1 learned, then the RMSE (against
-/// the noise-free map) over 400 points, as in [`learn_linear_then_rmse`].
-fn learn_noisy_linear_then_rmse(llm: &mut Llm, samples: usize, r: &mut crate::rng::Rng) -> f64 {
-    use rand_distr::{Distribution, Normal};
-    let noise = Normal::new(0.0, 0.1).unwrap();
-    for _ in 0..samples {
-        let x = [r.random_range(-1.0..1.0), r.random_range(-1.0..1.0)];
-        let q: Vec<f64> = linear(&x).iter().map(|v| v + noise.sample(r)).collect();
-        llm.learn(&x, &q, 1.0, true).unwrap();
-    }
-    let mut se = 0.0;
-    for _ in 0..400 {
-        let x = [r.random_range(-0.9..0.9), r.random_range(-0.9..0.9)];
-        let g = llm.query(&x).unwrap();
-        se += g.iter().zip(linear(&x)).map(|(a, b)| (a - b).powi(2)).sum::<f64>();
-    }
-    (se / 400.0).sqrt()
-}
-
 #[test]
 fn the_annealed_step_slows_as_a_prototype_learns_and_settles_on_noisy_samples() {
     let with = |fit: LlmFit| LlmParams {
@@ -396,7 +396,7 @@ fn the_annealed_step_slows_as_a_prototype_learns_and_settles_on_noisy_samples() 
     // On noisy samples the gradient step keeps following the noise; the annealed one averages it.
     let rmse = |fit: LlmFit, samples: usize| {
         let mut llm = Llm::new(with(fit), &[0.0, 0.0], &linear(&[0.0, 0.0])).unwrap();
-        learn_noisy_linear_then_rmse(&mut llm, samples, &mut rng())
+        learn_linear_then_rmse(&mut llm, samples, 0.1, &mut rng())
     };
     let (annealed, gradient) = (rmse(LlmFit::Annealed, 20_000), rmse(LlmFit::Gradient, 20_000));
     // Measured: 0.021 against 0.047.
@@ -405,17 +405,8 @@ fn the_annealed_step_slows_as_a_prototype_learns_and_settles_on_noisy_samples() 
 
 #[test]
 fn the_annealed_step_s_seen_weights_are_saved_and_restored_and_bad_ones_refused() {
-    let p = LlmParams {
-        fit: LlmFit::Annealed,
-        ..params(0.5, 0.2)
-    };
-    let f = |x: &[f64]| vec![x[0].sin(), x[1] * x[0]];
-    let mut llm = Llm::new(p, &[0.0, 0.0], &f(&[0.0, 0.0])).unwrap();
-    let mut r = rng();
-    for _ in 0..300 {
-        let x = [r.random_range(-1.0..1.0), r.random_range(-1.0..1.0)];
-        llm.learn(&x, &f(&x), 0.7, true).unwrap();
-    }
+    let mut llm = learned_curve(LlmFit::Annealed, 300);
+    let f = curve;
     let model = llm.to_model();
     assert_eq!(model.seen.len(), llm.prototypes());
     assert!(model.covs.is_empty() && model.seen.iter().all(|&a| a >= 0.0));

@@ -356,18 +356,11 @@ impl Oarbf {
         for c in self.centers.chunks_exact(d) {
             let (cx, cq) = c.split_at(self.n);
             let (zx, zq) = s.z.split_at(self.n);
-            let sq = |a: &[f64], b: &[f64]| a.iter().zip(b).map(|(u, v)| (u - v) * (u - v)).sum::<f64>();
-            let e = self.rules.beta_x * sq(zx, cx) + self.beta_q * sq(zq, cq);
+            let e = self.rules.beta_x * query::squared(zx, cx) + self.beta_q * query::squared(zq, cq);
             lowest = lowest.min(e);
             s.h.push(e);
         }
-        s.lowest = lowest;
-        let mut total = 0.0;
-        for v in s.h.iter_mut() {
-            *v = (-(*v - lowest)).exp();
-            total += *v;
-        }
-        s.h.iter_mut().for_each(|v| *v /= total);
+        query::normalise(s, lowest);
     }
 
     /// `ẑ = W_out h` (eq. 10) into the scratch's `out` (normalised).

@@ -126,13 +126,7 @@ impl Oarbf {
             lowest = lowest.min(e);
             s.h.push(e);
         }
-        s.lowest = lowest;
-        let mut total = 0.0;
-        for v in s.h.iter_mut() {
-            *v = (-(*v - lowest)).exp();
-            total += *v;
-        }
-        s.h.iter_mut().for_each(|v| *v /= total);
+        normalise(s, lowest);
     }
 
     /// The paper's output `ẑ = W_out h` (eq. 10) in the coordinates `free` only: the others are
@@ -267,8 +261,20 @@ impl OarbfScratch {
 }
 
 /// `‖a − b‖²`, summed in order.
-fn squared(a: &[f64], b: &[f64]) -> f64 {
+pub(super) fn squared(a: &[f64], b: &[f64]) -> f64 {
     a.iter().zip(b).map(|(u, v)| (u - v) * (u - v)).sum::<f64>()
+}
+
+/// The activations from the weighted squared distances in the scratch's `h`, whose least is
+/// `lowest`: `h_i = exp(−(e_i − lowest)) / Σ_j exp(−(e_j − lowest))` (eq. 9).
+pub(super) fn normalise(s: &mut OarbfScratch, lowest: f64) {
+    s.lowest = lowest;
+    let mut total = 0.0;
+    for v in s.h.iter_mut() {
+        *v = (-(*v - lowest)).exp();
+        total += *v;
+    }
+    s.h.iter_mut().for_each(|v| *v /= total);
 }
 
 /// Reusable buffers of a Newton query (sized by the first one).
