@@ -2,7 +2,7 @@
 //! defaults (preset planar10) on the 10R arm, and its annealed step against the paper's constant
 //! rate; the same arm scaled by 0.3 and 3 learns to the same
 //! error relative to its size; URDF arms from `init` (arm6, the KUKA iiwa, a 1.6 m industrial
-//! arm); a run whose sensor goes wrong for a while is
+//! arm), and the 7-joint arms with their redundant joint's noise damped; a run whose sensor goes wrong for a while is
 //! caught by the collapse guard and recovers. docs/results.md, "goalbabble's learner and the paper's scheme", has the figures.
 
 use goalbabble_lab::stats::{mean_std, median};
@@ -175,10 +175,10 @@ fn init_arm_median(urdf: &str, end: &str, overrides: &[String]) -> (f64, Vec<f64
 }
 
 /// The 7-DoF KUKA iiwa and the 1.6 m industrial arm with `init`'s config and its RLS fit (20
-/// repetitions of seed 5001 measured a median test RMSE of 6.0 mm for the iiwa after 5 000
-/// samples, 7.9 mm with the gradient step; 4.1 and 4.6 mm for the iiwa and the industrial arm
-/// after 20 000; docs/results.md, "How the maps are fitted"). Here 6 repetitions of seed
-/// 11, measured 5.7 mm (8.1 with the gradient step), 3.5 and 4.7 mm.
+/// repetitions of seed 5001 measured a median test RMSE of 4.4 mm for the iiwa after 5 000
+/// samples; 3.2 and 4.6 mm for the iiwa and the industrial arm after 20 000, 3.7 mm for the iiwa
+/// with the gradient step; docs/results.md, "Fewer movements" and "How the maps are fitted").
+/// Here 6 repetitions of seed 11, measured 4.5 mm (6.4 with the gradient step), 3.3 and 4.7 mm.
 #[test]
 #[ignore = "learning tier: ./tools/test runs it with cargo test -- --ignored"]
 fn the_rls_fit_learns_a_7_dof_arm_and_an_industrial_arm_in_fewer_movements() {
@@ -198,6 +198,42 @@ fn the_rls_fit_learns_a_7_dof_arm_and_an_industrial_arm_in_fewer_movements() {
         let (med, tests) = init_arm_median(arm.0, arm.1, &[]);
         eprintln!("{} after 20 000 samples: {:.2} mm", arm.0, med * 1e3);
         assert!(med < bar, "{} after 20 000: median {med} m, {tests:?}", arm.0);
+    }
+}
+
+/// `init` damps the noise of the upper-arm roll of the 7-joint arms (`explore.joint_noise`,
+/// docs/design.md §12), and nothing on a 6-joint arm; after 5 000 samples the iiwa and the Panda
+/// learn in fewer movements than with every joint explored fully (20 repetitions of seed 5001
+/// measured 6.3 → 4.7 and 7.0 → 5.7 mm mean validation; docs/results.md, "Fewer movements"). Here
+/// 6 repetitions of seed 11.
+#[test]
+#[ignore = "learning tier: ./tools/test runs it with cargo test -- --ignored"]
+fn the_7_joint_arms_learn_in_fewer_movements_with_the_redundant_joint_s_noise_damped() {
+    let init_toml = |urdf: &str, end: &str| {
+        let opts = goalbabble_lab::init::InitOptions {
+            robot: format!("urdf:{}/tests/urdf/{urdf}#{end}", env!("CARGO_MANIFEST_DIR")),
+            ..Default::default()
+        };
+        let dir = tempfile::tempdir().unwrap();
+        goalbabble_lab::init::init(&opts, dir.path()).unwrap().toml
+    };
+    assert!(init_toml("real/kuka_iiwa.urdf", "lbr_iiwa_link_7").contains("joint_noise = [1, 1, 0.1, 1, 1, 1, 1]"));
+    assert!(init_toml("real/panda.urdf", "panda_grasptarget").contains("joint_noise = [1, 1, 0.1, 1, 1, 1, 1]"));
+    assert!(!init_toml("arm6.urdf", "arm6/tool0").contains("joint_noise"));
+    let short = "schedule.epochs=50".to_string();
+    for ((urdf, end), bar) in [
+        (("real/kuka_iiwa.urdf", "lbr_iiwa_link_7"), 0.0055),
+        (("real/panda.urdf", "panda_grasptarget"), 0.0065),
+    ] {
+        let (damped, tests) = init_arm_median(urdf, end, std::slice::from_ref(&short));
+        let (full, _) = init_arm_median(urdf, end, &[short.clone(), "explore.joint_noise=[]".to_string()]);
+        eprintln!(
+            "{urdf} after 5 000 samples: {:.2} mm, every joint explored fully {:.2} mm",
+            damped * 1e3,
+            full * 1e3
+        );
+        assert!(damped < bar, "{urdf} after 5 000: median {damped} m, {tests:?}");
+        assert!(damped < 0.9 * full, "{urdf}: damped {damped} m, full {full} m");
     }
 }
 

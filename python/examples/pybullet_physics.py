@@ -53,7 +53,7 @@ class PhysicsArm:
         self.q_max = [info[j][9] for j in self.joints]
         self.forces = [FORCE_SHARE * info[j][10] for j in self.joints]
         self.safe = [0.0] * len(self.joints)
-        self.moves = self.refused = self.steps = 0
+        self.moves = self.refused = self.steps = self.refused_learning = 0
         self.posture_errors = []
 
     def _state(self):
@@ -162,6 +162,8 @@ def learn(samples):
             b.observe(x)
     wall = time.time() - start
     learning = arm.report()
+    # The test targets below may collide too: these are the refusals goalbabble was told of.
+    arm.refused_learning = arm.refused
     targets = b.targets("test")
     errors = []
     for q, t in zip(b.inverse(targets), targets):

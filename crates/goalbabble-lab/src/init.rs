@@ -592,6 +592,12 @@ pub fn init(opts: &InitOptions, dir: &Path) -> Result<Init, InitError> {
     }
     let config_text = |first: &[f64], agb: Option<(&[f64], &str, &RawConfig)>, epochs: usize, spacing: f64| {
         let (x_home, lo, hi, _) = region(first);
+        // Not measured with two homes: an AGB config explores every joint fully.
+        let joint_noise = if agb.is_none() {
+            joint_noise(model, first)
+        } else {
+            Vec::new()
+        };
         compose(&Compose {
             name: &name,
             robot: &opts.robot,
@@ -610,6 +616,7 @@ pub fn init(opts: &InitOptions, dir: &Path) -> Result<Init, InitError> {
             flat: flat.as_ref().map(|f| f.1.as_str()),
             agb,
             epochs,
+            joint_noise: &joint_noise,
         })
     };
     // The pair: the only one, or the one whose short AGB run on the noise-free model learns best.
@@ -729,6 +736,73 @@ pub fn init(opts: &InitOptions, dir: &Path) -> Result<Init, InitError> {
     )))
 }
 
+/// The exploratory noise's factor on a redundant joint (docs/design.md §12): on the KUKA iiwa and
+/// the Franka Panda (20 repetitions, 2.5 mm noise) 0.1 and 0 on the upper-arm roll learned as
+/// well, 0.3 less well; 0.1 keeps the joint free to help where the others cannot.
+pub const REDUNDANT_NOISE: f64 = 0.1;
+/// A joint outside the main ones is redundant when its Jacobian column at the home is at least this
+/// share of the smallest main joint's: the upper-arm roll of a 7-joint arm (0.9–1.1 on the iiwa
+/// and the Panda); a wrist joint moves the hand far less (at most 0.4 on the arms of `tests/urdf`),
+/// and damping the wrists of 6-joint arms made them worse.
+pub const REDUNDANT_LEVER: f64 = 0.5;
+
+/// Each joint's factor on the exploratory noise for an arm resting at `q_home` (docs/design.md
+/// §12), from the model's Jacobian `J` there: the main joints are the `n` whose columns span the
+/// most volume (chosen greedily, each the largest column left after projecting out those before);
+/// a joint outside them whose column is at least [`REDUNDANT_LEVER`] of the smallest main column
+/// moves the hand as much as they do but is not needed to span its space, so its noise mostly
+/// swivels the arm about its own hand: it gets [`REDUNDANT_NOISE`], every other joint 1. Empty when
+/// no joint is redundant.
+pub fn joint_noise(model: &dyn Kinematics, q_home: &[f64]) -> Vec<f64> {
+    let (m, n) = (model.m(), model.n());
+    let mut x = vec![0.0; n];
+    model.fk_unchecked(q_home, &mut x);
+    let mut jac = nalgebra::DMatrix::zeros(n, m);
+    model.jacobian_unchecked(q_home, &x, &mut jac);
+    if m <= n || !jac.iter().all(|v| v.is_finite()) {
+        return Vec::new();
+    }
+    let mut rest = jac.clone();
+    let mut main = Vec::new();
+    for _ in 0..n {
+        let Some((j, norm)) = (0..m)
+            .filter(|j| !main.contains(j))
+            .map(|j| (j, rest.column(j).norm()))
+            .max_by(|a, b| a.1.total_cmp(&b.1))
+        else {
+            break;
+        };
+        if norm < 1e-9 {
+            break;
+        }
+        main.push(j);
+        let u = rest.column(j) / norm;
+        for k in 0..m {
+            let along = rest.column(k).dot(&u);
+            let mut col = rest.column_mut(k);
+            col.axpy(-along, &u, 1.0);
+        }
+    }
+    let smallest = main.iter().map(|&j| jac.column(j).norm()).fold(f64::INFINITY, f64::min);
+    if main.len() < n {
+        return Vec::new();
+    }
+    let factors: Vec<f64> = (0..m)
+        .map(|j| {
+            if !main.contains(&j) && jac.column(j).norm() >= REDUNDANT_LEVER * smallest {
+                REDUNDANT_NOISE
+            } else {
+                1.0
+            }
+        })
+        .collect();
+    if factors.iter().all(|&f| f == 1.0) {
+        Vec::new()
+    } else {
+        factors
+    }
+}
+
 struct Compose<'a> {
     name: &'a str,
     robot: &'a str,
@@ -751,6 +825,8 @@ struct Compose<'a> {
     agb: Option<(&'a [f64], &'a str, &'a RawConfig)>,
     /// Epochs of the run (with `agb`, half at each home).
     epochs: usize,
+    /// Each joint's factor on the exploratory noise ([`joint_noise`]; empty: none written).
+    joint_noise: &'a [f64],
 }
 
 /// The config's text, every field written out and commented.
@@ -838,6 +914,21 @@ fn compose(c: &Compose) -> String {
         "# Noise-free probe trials measure each goal's competence; the noise shrinks with it."
     );
     let _ = writeln!(w, "probe = {}\nreference_error = {}", e.probe, e.reference_error);
+    if !c.joint_noise.is_empty() {
+        let damped: Vec<&str> = c
+            .names
+            .iter()
+            .zip(c.joint_noise)
+            .filter(|(_, &f)| f < 1.0)
+            .map(|(name, _)| name.as_str())
+            .collect();
+        let _ = writeln!(
+            w,
+            "# Each joint's factor on the noise: {} moves the hand as much as the main joints but is not\n# needed to span its space; its noise mostly swivels the arm about the hand (docs/design.md §12).",
+            damped.join(", ")
+        );
+        let _ = writeln!(w, "joint_noise = {}", list(c.joint_noise));
+    }
     let _ = writeln!(
         w,
         "# Readings farther than this from home (m) are refused; 0: 10 × the arm's reach."

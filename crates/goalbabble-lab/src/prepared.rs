@@ -127,6 +127,7 @@ impl Prepared {
         let mut b = GoalBabbler::builder(limits.clone(), self.homes[0].clone(), self.goals.clone())
             .llm(cfg.llm)
             .explore(cfg.explore)
+            .joint_noise(cfg.joint_noise.clone())
             .selector(cfg.selector)
             .home_as_goal(cfg.home_goal)
             .replay(cfg.replay_passes)

@@ -49,6 +49,13 @@ pub struct RawExplore {
     #[schemars(extend("default" = 0.0))]
     #[serde(default, skip_serializing_if = "is_zero")]
     pub reference_error: f64,
+    /// Each joint's factor on the exploratory noise, in `[0, 1]`, one per joint (empty: 1 for
+    /// every joint). `goalbabble init` writes 0.1 for a joint that moves the hand as much as the
+    /// main joints but is not needed to span the hand's space (the upper-arm roll of a 7-joint
+    /// arm), whose noise mostly swivels the arm about its own hand (docs/design.md §12).
+    #[schemars(extend("default" = []))]
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub joint_noise: Vec<f64>,
     /// No longer a setting (the floor is `ExploreParams::NOISE_FLOOR`): read only to accept
     /// configs that write that value.
     #[schemars(skip)]
@@ -59,8 +66,26 @@ pub struct RawExplore {
 impl RawExplore {
     /// The checked exploration with its lengths in metres (`scale`: the arm's size), and the
     /// plausible distance (m; 0 in the table: 10 × `reach`).
-    pub(super) fn check(&self, scale: f64, reach: f64) -> Result<(ExploreParams, f64), ConfigError> {
+    pub(super) fn check(&self, scale: f64, reach: f64, m: usize) -> Result<(ExploreParams, f64), ConfigError> {
         let e = self;
+        if !e.joint_noise.is_empty() && e.joint_noise.len() != m {
+            return invalid(format!(
+                "explore.joint_noise should have one factor per joint ({m}), but has {}",
+                e.joint_noise.len()
+            ));
+        }
+        if let Some((j, v)) = e
+            .joint_noise
+            .iter()
+            .enumerate()
+            .find(|(_, v)| !(0.0..=1.0).contains(*v))
+        {
+            return invalid(format!(
+                "explore.joint_noise: joint {}'s factor should be in [0, 1], but is {}",
+                j + 1,
+                goalbabble::echo::number(*v)
+            ));
+        }
         if e.path_steps == 0 {
             return invalid("explore.path_steps should be >= 1, but is 0");
         }

@@ -427,6 +427,8 @@ pub struct Config {
     pub llm: LlmParams,
     /// Exploration parameters.
     pub explore: ExploreParams,
+    /// Each joint's factor on the exploratory noise (empty: 1 for every joint).
+    pub joint_noise: Vec<f64>,
     /// Number of epochs.
     pub epochs: usize,
     /// Samples per epoch.
@@ -595,7 +597,7 @@ impl RawConfig {
         };
         self.llm.check()?;
         self.guard.check()?;
-        let (explore, plausible_distance) = self.explore.check(scale, workspace.reach)?;
+        let (explore, plausible_distance) = self.explore.check(scale, workspace.reach, m)?;
         if !(1..=MAX_EPOCHS).contains(&self.schedule.epochs) {
             return invalid(format!(
                 "schedule.epochs should be between 1 and {MAX_EPOCHS}, but is {}",
@@ -709,6 +711,7 @@ impl RawConfig {
             q_home,
             llm: self.llm.scaled(scale),
             explore,
+            joint_noise: self.explore.joint_noise.clone(),
             scale,
             guard: self.guard,
             epochs: self.schedule.epochs,

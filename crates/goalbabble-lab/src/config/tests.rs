@@ -242,6 +242,10 @@ fn errors_name_the_field_the_value_and_the_expectation() {
     assert!(err("[oarbf]\nkind = \"goalbabble\"\nbeta_x = 5.0\n").contains("unknown field `beta_x`"));
     assert!(err("[oarbf]\nkind = \"paper\"\nmax_neurons = 5\n").contains("unknown field `max_neurons`"));
     assert!(err("[oarbf]\nkind = \"rls\"\n").contains("unknown variant `rls`"));
+    assert!(err("[explore]\njoint_noise = [1.0, 0.1]\n")
+        .contains("explore.joint_noise should have one factor per joint (10), but has 2"));
+    assert!(err("[explore]\njoint_noise = [1, 1, 1, 1, 1, 1, 1, 1, 1, -0.5]\n")
+        .contains("explore.joint_noise: joint 10's factor should be in [0, 1], but is -0.5"));
     // Settings that became constants: their value is still read, another one is refused.
     assert!(err("[explore]\nnoise_floor = 0.5\n").contains("explore.noise_floor = 0.5 is no longer a setting"));
     assert!(err("[guard]\nfactor = 2.0\n").contains("guard.factor = 2 is no longer a setting"));

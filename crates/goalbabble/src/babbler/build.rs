@@ -132,6 +132,11 @@ pub struct GoalBabblerParams {
     pub scale: f64,
     /// The collapse guard.
     pub guard: GuardParams,
+    /// Each joint's factor on the exploratory noise, in `[0, 1]` (empty: 1 for every joint;
+    /// docs/design.md §12): `goalbabble init` damps a joint that moves the hand as much as the
+    /// main joints but is not needed to span the hand's space, whose noise mostly swivels the arm
+    /// about its own hand.
+    pub joint_noise: Vec<f64>,
 }
 
 /// [`GoalBabblerParams`] as files hold it: the estimate's parts as optional fields (`llm` always,
@@ -157,6 +162,8 @@ struct ParamsFile {
     scale: f64,
     #[serde(default, skip_serializing_if = "is_default_guard")]
     guard: GuardParams,
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    joint_noise: Vec<f64>,
 }
 
 impl From<ParamsFile> for GoalBabblerParams {
@@ -178,6 +185,7 @@ impl From<ParamsFile> for GoalBabblerParams {
             plausible_distance: f.plausible_distance,
             scale: f.scale,
             guard: f.guard,
+            joint_noise: f.joint_noise,
         }
     }
 }
@@ -198,6 +206,7 @@ impl From<GoalBabblerParams> for ParamsFile {
             plausible_distance: p.plausible_distance,
             scale: p.scale,
             guard: p.guard,
+            joint_noise: p.joint_noise,
         }
     }
 }
@@ -358,6 +367,12 @@ impl GoalBabblerParams {
             self.replay_passes <= MAX_REPLAY_PASSES,
             "between 0 and 1000",
         )?;
+        if !self.joint_noise.is_empty() {
+            check_vec("explore.joint_noise", &self.joint_noise, m)?;
+            for &v in &self.joint_noise {
+                crate::params::unit("explore.joint_noise", v)?;
+            }
+        }
         if self.phases.is_empty() {
             return Err(BuildError::Shape("a goal babbler needs at least one phase (its home)"));
         }
@@ -448,6 +463,7 @@ impl GoalBabbler {
                 plausible_distance: f64::INFINITY,
                 scale: 1.0,
                 guard: GuardParams::default(),
+                joint_noise: Vec::new(),
             },
             conflict: None,
             start_llm: None,
@@ -473,6 +489,13 @@ impl GoalBabblerBuilder {
     /// Exploration: noise, paths, home returns, weights.
     pub fn explore(mut self, params: ExploreParams) -> Self {
         self.params.explore = params;
+        self
+    }
+
+    /// Each joint's factor on the exploratory noise, in `[0, 1]` (empty: 1 for every joint;
+    /// docs/design.md §12).
+    pub fn joint_noise(mut self, factors: Vec<f64>) -> Self {
+        self.params.joint_noise = factors;
         self
     }
 

@@ -457,7 +457,8 @@ impl GoalBabbler {
                         self.llm.predict_unchecked(&m.target, &mut m.q, &mut self.scratch);
                         if noisy {
                             let f = noise_factor(e, scale, self.competence[*goal]);
-                            self.noise.apply_scaled(&m.target, 1.0 / scale, f, &mut m.q);
+                            self.noise
+                                .apply_scaled(&m.target, 1.0 / scale, f, &self.params.joint_noise, &mut m.q);
                         }
                     }
                 }

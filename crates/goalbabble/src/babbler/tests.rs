@@ -472,8 +472,36 @@ fn a_phase_can_restart_the_goal_selector_with_the_llm() {
 }
 
 #[test]
+fn a_joint_s_noise_factor_scales_its_exploration_and_zero_leaves_it_at_the_estimate() {
+    // A fresh LLM answers the home posture everywhere: the first goal command is home + noise.
+    let home_q = [0.3, 0.8];
+    let first = |factors: Vec<f64>| builder().joint_noise(factors).build().unwrap().next_command().to_vec();
+    let whole = first(Vec::new());
+    let damped = first(vec![1.0, 0.0]);
+    assert!(
+        whole.iter().zip(&home_q).all(|(q, h)| (q - h).abs() > 1e-6),
+        "{whole:?}"
+    );
+    assert_eq!(damped[0], whole[0]);
+    assert_eq!(damped[1], home_q[1]);
+    let tenth = first(vec![1.0, 0.1]);
+    assert!(
+        ((tenth[1] - home_q[1]) - 0.1 * (whole[1] - home_q[1])).abs() < 1e-12,
+        "{tenth:?} {whole:?}"
+    );
+}
+
+#[test]
 fn the_builder_checks_every_parameter() {
     let e = |b: GoalBabblerBuilder| b.build().unwrap_err().to_string();
+    assert_eq!(
+        e(builder().joint_noise(vec![1.0, 0.5, 0.5])),
+        "explore.joint_noise should have 2 values, but has 3"
+    );
+    assert_eq!(
+        e(builder().joint_noise(vec![1.0, 2.0])),
+        "explore.joint_noise should be in [0, 1], but is 2"
+    );
     let p = ExploreParams {
         sigma: -1.0,
         ..ExploreParams::default()

@@ -64,18 +64,19 @@ impl ExploratoryNoise {
 
     /// Adds `E_t(x) = A_t x + b_t` to `q`.
     pub fn apply(&self, x: &[f64], q: &mut [f64]) {
-        self.apply_scaled(x, 1.0, 1.0, q);
+        self.apply_scaled(x, 1.0, 1.0, &[], q);
     }
 
-    /// Adds `f · E_t(x · inv_scale)` to `q`: the noise of an arm whose task space is measured in
-    /// units of `1 / inv_scale` metres, scaled by the factor `f` (docs/design.md §11).
-    pub fn apply_scaled(&self, x: &[f64], inv_scale: f64, f: f64, q: &mut [f64]) {
+    /// Adds `f · D E_t(x · inv_scale)` to `q`: the noise of an arm whose task space is measured in
+    /// units of `1 / inv_scale` metres (docs/design.md §11), scaled by the factor `f` and joint
+    /// `i`'s entry by `joint[i]` (`D = diag(joint)`; empty: every joint 1, docs/design.md §12).
+    pub fn apply_scaled(&self, x: &[f64], inv_scale: f64, f: f64, joint: &[f64], q: &mut [f64]) {
         for (i, qi) in q.iter_mut().enumerate().take(self.m) {
             let mut v = self.b[i];
             for (j, xj) in x.iter().enumerate().take(self.n) {
                 v += self.a[j * self.m + i] * (xj * inv_scale);
             }
-            *qi += f * v;
+            *qi += f * joint.get(i).copied().unwrap_or(1.0) * v;
         }
     }
 
@@ -152,5 +153,20 @@ mod tests {
         noise.apply(&x, &mut q);
         assert!((q[0] - (1.0 + a[0] * x[0] + a[2] * x[1] + b[0])).abs() < 1e-15);
         assert!((q[1] - (2.0 + a[1] * x[0] + a[3] * x[1] + b[1])).abs() < 1e-15);
+    }
+
+    #[test]
+    fn joint_factors_scale_each_joint_s_noise_and_none_leaves_it_whole() {
+        let mut rng = stream(10, 0, Stream::Noise);
+        let noise = ExploratoryNoise::new(3, 2, 1.0, 0.0, &mut rng);
+        let x = [0.4, 0.2];
+        let mut whole = [0.0; 3];
+        noise.apply_scaled(&x, 0.5, 0.8, &[], &mut whole);
+        let mut damped = [0.0; 3];
+        noise.apply_scaled(&x, 0.5, 0.8, &[1.0, 0.1, 0.0], &mut damped);
+        assert!(whole.iter().all(|v| v.abs() > 1e-3), "{whole:?}");
+        assert_eq!(damped[0], whole[0]);
+        assert!((damped[1] - 0.1 * whole[1]).abs() < 1e-15, "{damped:?} {whole:?}");
+        assert_eq!(damped[2], 0.0);
     }
 }
