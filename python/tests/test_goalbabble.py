@@ -354,3 +354,17 @@ def test_inputs_that_are_not_numbers_counts_or_its_own_pickles_are_refused():
 def test_fk_of_a_posture_too_large_to_compute_is_an_error_not_nan():
     with pytest.raises(gb.InputError, match=r"row 0: the posture gives no finite position .*1e308"):
         gb.fk("planar10", np.full(10, 1e308))
+
+
+def test_the_readme_s_planar_example_prints_what_the_readme_says():
+    import re
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    repo = Path(__file__).resolve().parents[2]
+    shown = re.search(r"It prints `([^`]+)`", (repo / "README.md").read_text()).group(1)
+    out = subprocess.run(
+        [sys.executable, str(repo / "python" / "examples" / "planar.py")], capture_output=True, text=True, check=True
+    ).stdout
+    assert out.strip().splitlines()[-1] == shown, (out, shown)
