@@ -755,10 +755,7 @@ pub const REDUNDANT_LEVER: f64 = 0.5;
 /// no joint is redundant.
 pub fn joint_noise(model: &dyn Kinematics, q_home: &[f64]) -> Vec<f64> {
     let (m, n) = (model.m(), model.n());
-    let mut x = vec![0.0; n];
-    model.fk_unchecked(q_home, &mut x);
-    let mut jac = nalgebra::DMatrix::zeros(n, m);
-    model.jacobian_unchecked(q_home, &x, &mut jac);
+    let jac = ik::jacobian(model, q_home);
     if m <= n || !jac.iter().all(|v| v.is_finite()) {
         return Vec::new();
     }
@@ -783,10 +780,10 @@ pub fn joint_noise(model: &dyn Kinematics, q_home: &[f64]) -> Vec<f64> {
             col.axpy(-along, &u, 1.0);
         }
     }
-    let smallest = main.iter().map(|&j| jac.column(j).norm()).fold(f64::INFINITY, f64::min);
     if main.len() < n {
         return Vec::new();
     }
+    let smallest = main.iter().map(|&j| jac.column(j).norm()).fold(f64::INFINITY, f64::min);
     let factors: Vec<f64> = (0..m)
         .map(|j| {
             if !main.contains(&j) && jac.column(j).norm() >= REDUNDANT_LEVER * smallest {

@@ -95,12 +95,17 @@ pub fn solve_from(kin: &dyn Kinematics, target: &[f64], mut q: Vec<f64>, search:
 /// The manipulability `sqrt(det(J Jᵀ))` of the arm at `q` (the model's Jacobian): 0 at a
 /// singular posture, larger where small joint motions move the hand in every direction.
 pub fn manipulability(kin: &dyn Kinematics, q: &[f64]) -> f64 {
-    let (m, n) = (kin.m(), kin.n());
-    let mut x = vec![0.0; n];
-    let mut jac = DMatrix::<f64>::zeros(n, m);
+    let jac = jacobian(kin, q);
+    (&jac * jac.transpose()).determinant().max(0.0).sqrt()
+}
+
+/// The model's Jacobian `∂x/∂q` (`n × m`) at `q`, without checks (`q.len() == m`).
+pub fn jacobian(kin: &dyn Kinematics, q: &[f64]) -> DMatrix<f64> {
+    let mut x = vec![0.0; kin.n()];
+    let mut jac = DMatrix::<f64>::zeros(kin.n(), kin.m());
     kin.fk_unchecked(q, &mut x);
     kin.jacobian_unchecked(q, &x, &mut jac);
-    (&jac * jac.transpose()).determinant().max(0.0).sqrt()
+    jac
 }
 
 #[cfg(test)]
