@@ -175,10 +175,10 @@ fn init_arm_median(urdf: &str, end: &str, overrides: &[String]) -> (f64, Vec<f64
 }
 
 /// The 7-DoF KUKA iiwa and the 1.6 m industrial arm with `init`'s config and its RLS fit (20
-/// repetitions of seed 5001 measured a median test RMSE of 4.4 mm for the iiwa after 5 000
-/// samples; 3.2 and 4.6 mm for the iiwa and the industrial arm after 20 000, 3.7 mm for the iiwa
+/// repetitions of seed 8001 measured a median test RMSE of 4.2 mm for the iiwa after 5 000
+/// samples; 3.0 and 4.5 mm for the iiwa and the industrial arm after 20 000, 3.7 mm for the iiwa
 /// with the gradient step; docs/results.md, "Fewer movements" and "How the maps are fitted").
-/// Here 6 repetitions of seed 11, measured 4.5 mm (6.4 with the gradient step), 3.3 and 4.7 mm.
+/// Here 6 repetitions of seed 11, measured 4.3 mm (6.2 with the gradient step), 3.0 and 4.8 mm.
 #[test]
 #[ignore = "learning tier: ./tools/test runs it with cargo test -- --ignored"]
 fn the_rls_fit_learns_a_7_dof_arm_and_an_industrial_arm_in_fewer_movements() {
@@ -201,11 +201,29 @@ fn the_rls_fit_learns_a_7_dof_arm_and_an_industrial_arm_in_fewer_movements() {
     }
 }
 
+/// With the RLS fit `init` writes a kernel width of 0.09 (`init::RLS_WIDTH`, docs/design.md §3),
+/// narrower than planar10's 0.1: the 2.9 m industrial arm learns better after 20 000 samples (20
+/// repetitions of seed 8001 measured a median test RMSE of 8.2 against 8.9 mm; docs/results.md,
+/// "Fewer movements"). Here 6 repetitions of seed 11, measured 8.11 against 8.82 mm.
+#[test]
+#[ignore = "learning tier: ./tools/test runs it with cargo test -- --ignored"]
+fn the_rls_fit_s_narrower_kernels_learn_the_large_arm_better() {
+    let (narrow, tests) = init_arm_median("big6.urdf", "flange", &[]);
+    let (wide, _) = init_arm_median("big6.urdf", "flange", &["llm.width=0.1".to_string()]);
+    eprintln!(
+        "big6 after 20 000 samples: {:.2} mm, with planar10's width {:.2} mm",
+        narrow * 1e3,
+        wide * 1e3
+    );
+    assert!(narrow < 0.009, "big6 after 20 000: median {narrow} m, {tests:?}");
+    assert!(narrow < 0.96 * wide, "width 0.09: {narrow} m, 0.1: {wide} m");
+}
+
 /// `init` damps the noise of the upper-arm roll of the 7-joint arms (`explore.joint_noise`,
 /// docs/design.md §12), and nothing on a 6-joint arm; after 5 000 samples the iiwa and the Panda
-/// learn in fewer movements than with every joint explored fully (20 repetitions of seed 5001
-/// measured 6.3 → 4.7 and 7.0 → 5.7 mm mean validation; docs/results.md, "Fewer movements"). Here
-/// 6 repetitions of seed 11.
+/// learn in fewer movements than with every joint explored fully (20 repetitions of seed 8001
+/// measured 6.0 → 4.8 and 6.6 → 5.0 mm mean validation; docs/results.md, "Fewer movements"). Here
+/// 6 repetitions of seed 11, measured 5.2 → 4.3 and 6.0 → 4.9 mm median test RMSE.
 #[test]
 #[ignore = "learning tier: ./tools/test runs it with cargo test -- --ignored"]
 fn the_7_joint_arms_learn_in_fewer_movements_with_the_redundant_joint_s_noise_damped() {

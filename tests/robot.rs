@@ -272,11 +272,20 @@ fn a_start_from_the_model_reaches_the_robot_sooner_than_a_start_from_the_home() 
     let tmp = tempfile::tempdir().unwrap();
     let p = tmp.path();
     init(p);
-    // With the gradient step (the RLS fit learns from the home so fast that both starts are at
-    // 10.5 / 10.8 mm after 500 samples: docs/results.md, "Starting from the model").
+    // With the gradient step and planar10's width that goes with it (the RLS fit learns from the
+    // home so fast that both starts are at 10.5 / 10.8 mm after 500 samples: docs/results.md,
+    // "Starting from the model").
     let truth = |start: &str, out: &str| {
         let start = format!("start=\"{start}\"");
-        let fit = ["--set", "llm.fit=\"gradient\"", "--set", &start, "-q"];
+        let fit = [
+            "--set",
+            "llm.fit=\"gradient\"",
+            "--set",
+            "llm.width=0.1",
+            "--set",
+            &start,
+            "-q",
+        ];
         run_arm6(p, 5, &format!("model?{PERTURB}"), out, &fit);
         mm(&summary(&p.join(out))["robot"]["test"]["true_rmse_m"])
     };

@@ -736,6 +736,14 @@ pub fn init(opts: &InitOptions, dir: &Path) -> Result<Init, InitError> {
     )))
 }
 
+/// The kernel width `s` (in units of the arm's size) of a config with the RLS fit, narrower than
+/// planar10's 0.1 (docs/design.md §3). On ten arms that are their URDF (20 repetitions of seeds
+/// 2001 and 5001, 2.5 mm noise) 0.09 learned 1–7 % better than 0.1 after 5 000 samples and 5–14 %
+/// after 20 000; 0.08 better still after 20 000, but on a robot that is not its model (seed 6001)
+/// 10–28 % worse after 2 000 samples and up to 11 % after 20 000, where 0.09 stayed within 5 % of
+/// 0.1. planar10's annealed step, with 10 joints for a 2-D hand, was worse at 0.08.
+pub const RLS_WIDTH: f64 = 0.09;
+
 /// The exploratory noise's factor on a redundant joint (docs/design.md §12): on the KUKA iiwa and
 /// the Franka Panda (20 repetitions, 2.5 mm noise) 0.1 and 0 on the upper-arm roll learned as
 /// well, 0.3 less well; 0.1 keeps the joint free to help where the others cannot.
@@ -885,14 +893,24 @@ fn compose(c: &Compose) -> String {
         "# How the local maps are fitted (\"rls\"; \"gradient\": the paper's step, with η and the maps' rate"
     );
     let _ = writeln!(w, "# per size²), insertion radius r, kernel width s, cutoff (in s).");
-    // The RLS fit learns arms in 3-D in fewer movements (docs/results.md, "Fewer movements"); an
-    // AGB config keeps planar10's gradient step, which measured as good as RLS at 20 000 samples
-    // and better before.
-    let fit = if c.agb.is_some() { "\"gradient\"" } else { "\"rls\"" };
+    if c.agb.is_none() {
+        let _ = writeln!(
+            w,
+            "# With the RLS fit s = 0.09, narrower than planar10's 0.1, learned arms in 3-D better (docs/design.md §3)."
+        );
+    }
+    // The RLS fit, with its own width, learns arms in 3-D in fewer movements (docs/results.md,
+    // "Fewer movements"); an AGB config keeps planar10's gradient step and width, which measured
+    // as good as RLS at 20 000 samples and better before.
+    let (fit, width) = if c.agb.is_some() {
+        ("\"gradient\"", l.width)
+    } else {
+        ("\"rls\"", RLS_WIDTH)
+    };
     let _ = writeln!(
         w,
-        "fit = {fit}\neta = {}\nradius = {}\nwidth = {}\ncutoff = {}\nmap_rate = {:?}\n",
-        l.eta, l.radius, l.width, l.cutoff, l.map_rate
+        "fit = {fit}\neta = {}\nradius = {}\nwidth = {width}\ncutoff = {}\nmap_rate = {:?}\n",
+        l.eta, l.radius, l.cutoff, l.map_rate
     );
     let _ = writeln!(w, "[explore]");
     let _ = writeln!(

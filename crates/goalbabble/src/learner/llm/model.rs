@@ -69,6 +69,8 @@ impl Llm {
         llm.centers.clear();
         llm.offsets.clear();
         llm.maps.clear();
+        llm.covs.clear();
+        llm.seen.clear();
         llm.grid = Grid::new(n, model.params.query_radius());
         for ((c, o), w) in model.centers.iter().zip(&model.offsets).zip(&model.maps) {
             check_vec("model centre", c, n)?;

@@ -435,3 +435,24 @@ fn the_annealed_step_s_seen_weights_are_saved_and_restored_and_bad_ones_refused(
         .to_string()
         .contains("only kept with fit"));
 }
+
+#[test]
+fn a_model_saved_without_its_fit_state_starts_it_afresh_and_saves_it_whole() {
+    for fit in [LlmFit::Annealed, LlmFit::Rls] {
+        let llm = learned_curve(fit, 200);
+        let mut model = llm.to_model();
+        model.covs.clear();
+        model.seen.clear();
+        let back = Llm::from_model(&model).unwrap();
+        let saved = back.to_model();
+        assert_eq!(
+            saved.seen,
+            vec![0.0; llm.prototypes()],
+            "{fit:?}: every prototype starts unseen"
+        );
+        let covs = if fit == LlmFit::Rls { llm.prototypes() } else { 0 };
+        assert_eq!(saved.covs.len(), covs, "{fit:?}");
+        let again = Llm::from_model(&saved).expect("the saved model reads back");
+        assert_eq!(again.to_model(), saved, "{fit:?}");
+    }
+}
