@@ -301,10 +301,10 @@ fn the_same_network_learns_two_more_arms_from_two_homes() {
     }
 }
 
-/// The OARBF is validated at epoch 0, every ⌈epochs / 25⌉-th epoch and at each phase's end; the
-/// rows between repeat the last figures and say which epoch they are from, while the LLM's own
-/// figure is measured every epoch. The learning does not depend on it (the model is the same
-/// with any schedule, as the seeds' streams are apart).
+/// The OARBF is validated at epoch 0, every ⌈epochs / 25⌉-th epoch and at each phase's end, and the
+/// LLM's own figure with it; the rows between repeat the last figures and say which epoch they
+/// are from. The learning does not depend on it (the model is the same with any schedule, as the
+/// seeds' streams are apart).
 #[test]
 fn the_oarbf_is_validated_on_a_schedule_and_each_row_names_its_epoch() {
     let text = r#"
@@ -339,14 +339,17 @@ epochs = 30
             let prev = &res.epochs[e - 1];
             assert_eq!(measured, prev.oarbf_epoch.unwrap(), "epoch {e} repeats the last");
             assert_eq!((row.val_rmse_m, row.val_max_m), (prev.val_rmse_m, prev.val_max_m));
+            assert_eq!(row.llm_val_rmse_m, prev.llm_val_rmse_m, "epoch {e} repeats the LLM's");
         }
+        assert!(row.llm_val_rmse_m.is_some_and(|v| v.is_finite() && v > 0.0));
         if e > 0 && row.llm_val_rmse_m != res.epochs[e - 1].llm_val_rmse_m {
             llm_changes += 1;
         }
     }
+    // 22 validations after epoch 0 (4, 8, …, 80, 53 and 83), each of an LLM that has learned.
     assert!(
-        llm_changes >= 80,
-        "the LLM is validated every epoch ({llm_changes} changes)"
+        (20..=22).contains(&llm_changes),
+        "the LLM is validated with the OARBF ({llm_changes} changes)"
     );
     // The last row's figure is the final network's on the same subset, measured at the last epoch.
     assert_eq!(res.epochs[83].oarbf_epoch, Some(83));

@@ -11,7 +11,7 @@ use std::hint::black_box;
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use goalbabble::body::{Body, SimBody};
-use goalbabble::eval::{evaluate, evaluate_cached};
+use goalbabble::eval::{evaluate, evaluate_cached, validate_cached};
 use goalbabble::learner::{GatherCache, LlmScratch};
 use goalbabble::GoalBabbler;
 use goalbabble_lab::run::{run, sim_body};
@@ -62,6 +62,10 @@ fn benches(c: &mut Criterion) {
     let mut cache = GatherCache::new();
     c.bench_function("validation of 120 targets, 10R, paper's scheme, gathers kept", |b| {
         b.iter(|| evaluate_cached(&llm, kin, &p.train, None, &mut cache).rmse())
+    });
+    // And the errors alone, as a run validates after every epoch.
+    c.bench_function("validation of 120 targets, 10R, paper's scheme, errors alone", |b| {
+        b.iter(|| validate_cached(&llm, kin, &p.train, None, &mut cache).rmse())
     });
     let mut rig = Rig::new(
         "baxter-paper",

@@ -10,7 +10,9 @@ use std::sync::Arc;
 use std::time::Instant;
 
 use goalbabble::body::{Body, JointLimits, Kinematics, SimBody};
-use goalbabble::eval::{evaluate, evaluate_cached, evaluate_feedback, Branch, Evaluation, FeedbackEval};
+use goalbabble::eval::{
+    evaluate, evaluate_cached, evaluate_feedback, validate_cached, Branch, Evaluation, FeedbackEval,
+};
 use goalbabble::goal::Targets;
 use goalbabble::learner::GatherCache;
 use goalbabble::rng::{stream, Rng, Stream};
@@ -31,6 +33,17 @@ use crate::prepared::{PrepareError, Prepared};
 /// only watches the learning. On `planar10-agb` a validation every epoch took two thirds of a run's
 /// time; with 25, 19 % (docs/design.md §14).
 pub const OARBF_VALIDATIONS: usize = 25;
+
+/// Which targets [`Run::evaluate`] evaluates the LLM on.
+#[derive(Debug, Clone, Copy)]
+enum EvalSet {
+    /// The training targets after an epoch: the errors alone.
+    Epoch,
+    /// The training targets at the end, with the postures and positions reached.
+    Train,
+    /// The test targets at the end.
+    Test,
+}
 
 /// Why a run could not start, continue or be recorded.
 #[derive(Debug, Error)]
@@ -331,22 +344,28 @@ impl<'p> Run<'p> {
         }
         let evaluating = Instant::now();
         self.validate_on_robot(epoch, body);
-        let ev = self.evaluate(true);
         // With an OARBF the run is judged by it: its feedback queries from every home, on the
-        // epochs `validates_oarbf` names; the epochs between repeat the last figures.
-        let last = self.epochs.last().filter(|_| !self.validates_oarbf(epoch));
+        // epochs `validates_oarbf` names, and the LLM it learns alongside validated with it; the
+        // epochs between repeat the last figures.
+        let last = self
+            .epochs
+            .last()
+            .filter(|l| l.oarbf_epoch.is_some() && !self.validates_oarbf(epoch));
         let (val_rmse_m, val_max_m, val_observed_rmse_m, llm_val_rmse_m, oarbf_epoch) = match last {
-            Some(l) if l.oarbf_epoch.is_some() => (
+            Some(l) => (
                 l.val_rmse_m,
                 l.val_max_m,
                 l.val_observed_rmse_m,
-                Some(ev.rmse()),
+                l.llm_val_rmse_m,
                 l.oarbf_epoch,
             ),
-            _ => match self.epoch_feedback() {
-                Some((rmse, max, observed)) => (rmse, max, observed, Some(ev.rmse()), Some(epoch)),
-                None => (ev.rmse(), ev.max(), ev.observed_rmse(), None, None),
-            },
+            None => {
+                let ev = self.evaluate(EvalSet::Epoch);
+                match self.epoch_feedback() {
+                    Some((rmse, max, observed)) => (rmse, max, observed, Some(ev.rmse()), Some(epoch)),
+                    None => (ev.rmse(), ev.max(), ev.observed_rmse(), None, None),
+                }
+            }
         };
         let b = &self.babbler;
         let rec = EpochRow {
@@ -469,24 +488,19 @@ impl<'p> Run<'p> {
         Some((goalbabble::eval::rmse(&errors), max, observed))
     }
 
-    /// The LLM on the training targets (`train`, keeping their gathers between epochs in
-    /// `train_cache`) or the test targets, with the config's noise-free model, and as observed for
-    /// noisy bodies.
-    fn evaluate(&mut self, train: bool) -> Evaluation {
+    /// The LLM on the training targets (keeping their gathers between epochs in `train_cache`;
+    /// after an epoch the errors alone) or the test targets, with the config's noise-free model,
+    /// and as observed for noisy bodies.
+    fn evaluate(&mut self, set: EvalSet) -> Evaluation {
         let cfg = &self.prepared.config;
         let sigma = cfg.body.noise_sigma;
         let (estimate, model) = (self.babbler.estimate(), cfg.body.model.as_ref());
         let observation = (sigma > 0.0).then_some((sigma, &mut self.eval_rng));
-        if train {
-            evaluate_cached(
-                estimate,
-                model,
-                &self.prepared.train,
-                observation,
-                &mut self.train_cache,
-            )
-        } else {
-            evaluate(estimate, model, &self.prepared.test, observation)
+        let (train, cache) = (&self.prepared.train, &mut self.train_cache);
+        match set {
+            EvalSet::Epoch => validate_cached(estimate, model, train, observation, cache),
+            EvalSet::Train => evaluate_cached(estimate, model, train, observation, cache),
+            EvalSet::Test => evaluate(estimate, model, &self.prepared.test, observation),
         }
     }
 
@@ -497,8 +511,8 @@ impl<'p> Run<'p> {
         let prepared = self.prepared;
         let cfg = &prepared.config;
         let model: &dyn Kinematics = cfg.body.model.as_ref();
-        let train = self.evaluate(true);
-        let test = self.evaluate(false);
+        let train = self.evaluate(EvalSet::Train);
+        let test = self.evaluate(EvalSet::Test);
         let mut babbler = self.babbler;
         let mut solutions: Vec<goalbabble::learner::Llm> = babbler.phase_llms().to_vec();
         solutions.push(babbler.llm().clone());

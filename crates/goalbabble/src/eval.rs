@@ -62,7 +62,7 @@ pub fn evaluate(
     targets: &Targets,
     observation: Option<(f64, &mut Rng)>,
 ) -> Evaluation {
-    evaluate_with(estimate, kin, targets, observation, None)
+    evaluate_with(estimate, kin, targets, observation, None, true)
 }
 
 /// [`evaluate`] of the same `targets` again and again (a learning curve): the answers the
@@ -75,7 +75,20 @@ pub fn evaluate_cached(
     observation: Option<(f64, &mut Rng)>,
     cache: &mut GatherCache,
 ) -> Evaluation {
-    evaluate_with(estimate, kin, targets, observation, Some(cache))
+    evaluate_with(estimate, kin, targets, observation, Some(cache), true)
+}
+
+/// [`evaluate_cached`]'s errors alone, for a learning curve's validation after every epoch:
+/// `postures` and `reached` stay empty, which spares two allocations per target. The errors are
+/// identical to [`evaluate`]'s.
+pub fn validate_cached(
+    estimate: &dyn InverseEstimate,
+    kin: &dyn Kinematics,
+    targets: &Targets,
+    observation: Option<(f64, &mut Rng)>,
+    cache: &mut GatherCache,
+) -> Evaluation {
+    evaluate_with(estimate, kin, targets, observation, Some(cache), false)
 }
 
 fn evaluate_with(
@@ -84,14 +97,16 @@ fn evaluate_with(
     targets: &Targets,
     observation: Option<(f64, &mut Rng)>,
     mut cache: Option<&mut GatherCache>,
+    keep: bool,
 ) -> Evaluation {
     let (m, n) = (estimate.m(), estimate.n());
     let mut q = vec![0.0; m];
     let mut x = vec![0.0; n];
     let mut scratch = EstimateScratch::default();
     let mut errors = Vec::with_capacity(targets.len());
-    let mut postures = Vec::with_capacity(targets.len());
-    let mut reached = Vec::with_capacity(targets.len());
+    let kept = if keep { targets.len() } else { 0 };
+    let mut postures = Vec::with_capacity(kept);
+    let mut reached = Vec::with_capacity(kept);
     let mut observed = observation.map(|(sigma, rng)| {
         (
             Normal::new(0.0, sigma.max(0.0)).ok(),
@@ -119,8 +134,10 @@ fn evaluate_with(
                 .sum();
             obs.push(d2.sqrt());
         }
-        postures.push(q.clone());
-        reached.push(x.clone());
+        if keep {
+            postures.push(q.clone());
+            reached.push(x.clone());
+        }
     }
     Evaluation {
         errors,

@@ -40,8 +40,8 @@ pub struct EpochRow {
     pub prototypes_std: f64,
     /// Repetitions that reached this epoch (1 for one run).
     pub reps: usize,
-    /// With an OARBF, the LLM's own validation RMSE (m; for repetitions their mean); absent
-    /// otherwise.
+    /// With an OARBF, the LLM's own validation RMSE (m; for repetitions their mean), measured
+    /// with the OARBF's on epoch `oarbf_epoch` and repeated until the next; absent otherwise.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub llm_val_rmse_m: Option<f64>,
     /// Median of `val_rmse_m` across repetitions (m; a run's own value). Absent in files written
