@@ -162,19 +162,19 @@ fn goalbabbles_network_is_accurate_with_a_hundred_neurons_and_judged_by_its_quer
         let net = o.result.oarbf.as_ref().unwrap();
         assert!(net.neurons <= 100, "{} neurons", net.neurons);
         assert!(net.consistency() >= 0.98, "{} consistent", net.consistency());
-        // The validation is the OARBF's from both homes (every 20th epoch and at each phase's end);
-        // the LLM's, every epoch, is kept beside it. At the second phase's start the LLM restarts at
-        // the second home (hundreds of mm); the OARBF keeps the first home's solutions (its
-        // queries from the second home have little to go on yet), and is back under 5 cm 50
-        // epochs later.
+        // The validation is the OARBF's from both homes (every 20th epoch and at each phase's end),
+        // and the LLM's beside it on the same epochs. At the second phase's start the LLM restarts
+        // at the second home; 10 epochs later it is still far off, while the OARBF keeps the first
+        // home's solutions (its queries from the second home have little to go on yet), and is
+        // back under 5 cm 50 epochs later.
         let e = &o.result.epochs;
         assert!(e.iter().all(|r| r.llm_val_rmse_m.is_some()));
         let switch = &e[252];
         assert_eq!(switch.oarbf_epoch, Some(250), "the first phase's end is validated");
-        assert!(switch.llm_val_rmse_m.unwrap() > 0.1, "{switch:?}");
-        assert!(switch.val_rmse_m < 0.75 * switch.llm_val_rmse_m.unwrap(), "{switch:?}");
+        assert_eq!(switch.llm_val_rmse_m, e[250].llm_val_rmse_m, "{switch:?}");
         let second = &e[260];
         assert_eq!(second.oarbf_epoch, Some(260));
+        assert!(second.llm_val_rmse_m.unwrap() > 0.025, "{second:?}");
         assert!(second.val_rmse_m < 0.75 * second.llm_val_rmse_m.unwrap(), "{second:?}");
         assert!(e[300].val_rmse_m < 0.05, "{:?}", e[300]);
         // The last epoch's figure is the final network's queries of the epoch targets from both
