@@ -175,10 +175,10 @@ fn init_arm_median(urdf: &str, end: &str, overrides: &[String]) -> (f64, Vec<f64
 }
 
 /// The 7-DoF KUKA iiwa and the 1.6 m industrial arm with `init`'s config and its RLS fit (20
-/// repetitions of seed 8001 measured a median test RMSE of 4.2 mm for the iiwa after 5 000
-/// samples; 3.0 and 4.5 mm for the iiwa and the industrial arm after 20 000, 3.7 mm for the iiwa
+/// repetitions of seed 8001 measured a median test RMSE of 3.7 mm for the iiwa after 5 000
+/// samples; 2.8 and 4.2 mm for the iiwa and the industrial arm after 20 000, 3.6 mm for the iiwa
 /// with the gradient step; docs/results.md, "Fewer movements" and "How the maps are fitted").
-/// Here 6 repetitions of seed 11, measured 4.3 mm (6.2 with the gradient step), 3.0 and 4.8 mm.
+/// Here 6 repetitions of seed 11, measured 3.6 mm (4.8 with the gradient step), 2.8 and 4.2 mm.
 #[test]
 #[ignore = "learning tier: ./tools/test runs it with cargo test -- --ignored"]
 fn the_rls_fit_learns_a_7_dof_arm_and_an_industrial_arm_in_fewer_movements() {
@@ -201,10 +201,52 @@ fn the_rls_fit_learns_a_7_dof_arm_and_an_industrial_arm_in_fewer_movements() {
     }
 }
 
+/// With the RLS fit `init` replays each epoch 8 times (`init::RLS_REPLAY_PASSES`, docs/design.md
+/// §3): the iiwa learns better than with planar10's 3 passes after 5 000 samples (20 repetitions
+/// of seed 8001 measured a median test RMSE of 3.7 against 4.2 mm; docs/results.md, "Fewer
+/// movements"), and the 3-joint `wall3`, whose home prototype's covariance the many replays drove
+/// to lose its positive definiteness before the RLS step restarted it, learns 20 000 samples
+/// without a collapse. Here 6 repetitions of seed 11.
+#[test]
+#[ignore = "learning tier: ./tools/test runs it with cargo test -- --ignored"]
+fn init_s_replay_passes_learn_in_fewer_movements_and_stay_stable() {
+    let iiwa = ("real/kuka_iiwa.urdf", "lbr_iiwa_link_7");
+    let short = "schedule.epochs=50".to_string();
+    let (eight, _) = init_arm_median(iiwa.0, iiwa.1, std::slice::from_ref(&short));
+    let (three, _) = init_arm_median(iiwa.0, iiwa.1, &[short.clone(), "replay.passes=3".to_string()]);
+    eprintln!(
+        "iiwa after 5 000 samples: {:.2} mm, with 3 passes {:.2} mm",
+        eight * 1e3,
+        three * 1e3
+    );
+    assert!(eight < 0.93 * three, "8 passes {eight} m, 3 passes {three} m");
+    let dir = tempfile::tempdir().unwrap();
+    let opts = goalbabble_lab::init::InitOptions {
+        robot: format!("urdf:{}/tests/urdf/wall3.urdf#tool", env!("CARGO_MANIFEST_DIR")),
+        noise: Some(0.0025),
+        ..Default::default()
+    };
+    let init = goalbabble_lab::init::init(&opts, dir.path()).unwrap();
+    assert!(init.toml.contains("passes = 8"));
+    let path = dir.path().join("wall3.toml");
+    std::fs::write(&path, &init.toml).unwrap();
+    let p = Prepared::new(config::load(Some(&path), None, &[]).unwrap()).unwrap();
+    let reps: Vec<u64> = (0..6).collect();
+    let out = run_reps(&p, 11, &reps, &|_, _| {}).unwrap();
+    let tests: Vec<f64> = out.iter().map(|o| o.result.test_rmse()).collect();
+    let collapses: u64 = out.iter().map(|o| o.result.babbler.collapses()).sum();
+    eprintln!(
+        "wall3 after 20 000 samples: {:.2} mm, {collapses} collapses",
+        median(&tests) * 1e3
+    );
+    assert_eq!(collapses, 0, "{tests:?}");
+    assert!(median(&tests) < 0.0025, "{tests:?}");
+}
+
 /// With the RLS fit `init` writes a kernel width of 0.09 (`init::RLS_WIDTH`, docs/design.md §3),
 /// narrower than planar10's 0.1: the 2.9 m industrial arm learns better after 20 000 samples (20
-/// repetitions of seed 8001 measured a median test RMSE of 8.2 against 8.9 mm; docs/results.md,
-/// "Fewer movements"). Here 6 repetitions of seed 11, measured 8.11 against 8.82 mm.
+/// repetitions of seed 8001 measured a median test RMSE of 7.3 against 7.5 mm; docs/results.md,
+/// "Fewer movements"). Here 6 repetitions of seed 11, measured 7.20 against 7.97 mm.
 #[test]
 #[ignore = "learning tier: ./tools/test runs it with cargo test -- --ignored"]
 fn the_rls_fit_s_narrower_kernels_learn_the_large_arm_better() {
@@ -222,8 +264,8 @@ fn the_rls_fit_s_narrower_kernels_learn_the_large_arm_better() {
 /// `init` damps the noise of the upper-arm roll of the 7-joint arms (`explore.joint_noise`,
 /// docs/design.md §12), and nothing on a 6-joint arm; after 5 000 samples the iiwa and the Panda
 /// learn in fewer movements than with every joint explored fully (20 repetitions of seed 8001
-/// measured 6.0 → 4.8 and 6.6 → 5.0 mm mean validation; docs/results.md, "Fewer movements"). Here
-/// 6 repetitions of seed 11, measured 5.2 → 4.3 and 6.0 → 4.9 mm median test RMSE.
+/// measured 5.6 → 4.1 and 6.1 → 4.4 mm mean validation; docs/results.md, "Fewer movements"). Here
+/// 6 repetitions of seed 11, measured 4.9 → 3.6 and 6.2 → 4.2 mm median test RMSE.
 #[test]
 #[ignore = "learning tier: ./tools/test runs it with cargo test -- --ignored"]
 fn the_7_joint_arms_learn_in_fewer_movements_with_the_redundant_joint_s_noise_damped() {

@@ -32,7 +32,7 @@ def test_the_physics_arm_moves_settles_and_refuses_collisions():
 
 def test_learning_under_physics_through_the_pull_api():
     rmse, b, arm = physics.learn(3000)
-    # Measured 6.2 mm after 2 000 samples, 4.1 mm after 20 000 (docs/python.md, "Examples").
+    # Measured 5.2 mm after 2 000 samples, 3.5 mm after 20 000 (docs/python.md, "Examples").
     assert rmse < 20.0, rmse
     assert b.samples == 3000
     assert b.refusals == arm.refused_learning > 0, "every collision is refused and counted, none learned"

@@ -744,6 +744,14 @@ pub fn init(opts: &InitOptions, dir: &Path) -> Result<Init, InitError> {
 /// 0.1. planar10's annealed step, with 10 joints for a 2-D hand, was worse at 0.08.
 pub const RLS_WIDTH: f64 = 0.09;
 
+/// The replay passes per epoch of a config with the RLS fit, more than planar10's 3 (docs/design.md
+/// §3; no robot time): on ten arms that are their URDF (20 repetitions of seed 5001, 2.5 mm
+/// noise) 8 passes learned 6–17 % better after 5 000 samples and 6–12 % after 20 000, and on a
+/// robot that is not its model (seed 6001) 11–17 % after 2 000 and 10–19 % after 20 000; 12 and
+/// 16 passes added little. More passes need the RLS fit's restart of a covariance that is no
+/// longer positive definite (`Llm`'s RLS step), which they would otherwise reach on `wall3`.
+pub const RLS_REPLAY_PASSES: usize = 8;
+
 /// The exploratory noise's factor on a redundant joint (docs/design.md §12): on the KUKA iiwa and
 /// the Franka Panda (20 repetitions, 2.5 mm noise) 0.1 and 0 on the upper-arm roll learned as
 /// well, 0.3 less well; 0.1 keeps the joint free to help where the others cannot.
@@ -984,7 +992,18 @@ fn compose(c: &Compose) -> String {
         w,
         "[replay]\n# Each epoch's samples replayed at its end (online episodic mental replay; no robot time)."
     );
-    let _ = writeln!(w, "enabled = {}\npasses = {}\n", d.replay.enabled, d.replay.passes);
+    let passes = if c.agb.is_some() {
+        d.replay.passes
+    } else {
+        RLS_REPLAY_PASSES
+    };
+    if c.agb.is_none() {
+        let _ = writeln!(
+            w,
+            "# With the RLS fit 8 passes, planar10's 3 with its gradient step (docs/design.md §3)."
+        );
+    }
+    let _ = writeln!(w, "enabled = {}\npasses = {passes}\n", d.replay.enabled);
     let g = &d.guard;
     let _ = writeln!(
         w,

@@ -266,6 +266,25 @@ fn check_vec(what: &'static str, v: &[f64], len: usize) -> Result<(), LlmError> 
     Ok(())
 }
 
+/// A new prototype's RLS covariance `diag(p₀, p₀/r², …)` (`RLS_PRIOR`, radius² `r2`) into `p`
+/// (`n1 × n1`, row-major).
+fn prior_covariance(p: &mut [f64], n1: usize, r2: f64) {
+    p.iter_mut().for_each(|v| *v = 0.0);
+    for i in 0..n1 {
+        p[i * n1 + i] = if i == 0 { RLS_PRIOR } else { RLS_PRIOR / r2 };
+    }
+}
+
+/// `P u` into `pu` with `u = [1; d]` (`P` row-major, `(d.len() + 1)²`), and `uᵀ P u`.
+fn covariance_times(p: &[f64], d: &[f64], pu: &mut [f64]) -> f64 {
+    let mut upu = 0.0;
+    for (i, (v, row)) in pu.iter_mut().zip(p.chunks_exact(d.len() + 1)).enumerate() {
+        *v = row[0] + row[1..].iter().zip(d).map(|(a, b)| a * b).sum::<f64>();
+        upu += *v * if i == 0 { 1.0 } else { d[i - 1] };
+    }
+    upu
+}
+
 impl Llm {
     /// The start of goal babbling: one prototype `c_1 = x_home`, `o_1 = q_home`, `W_1 = 0`, so
     /// that `g ≡ q_home`.
@@ -383,9 +402,7 @@ impl Llm {
             let r2 = self.params.radius * self.params.radius;
             let start = self.covs.len();
             self.covs.resize(start + n1 * n1, 0.0);
-            for i in 0..n1 {
-                self.covs[start + i * n1 + i] = if i == 0 { RLS_PRIOR } else { RLS_PRIOR / r2 };
-            }
+            prior_covariance(&mut self.covs[start..], n1, r2);
             self.seen.push(0.0);
         } else if self.params.fit == LlmFit::Annealed {
             self.seen.push(0.0);
@@ -654,10 +671,13 @@ impl Llm {
             u[1..].copy_from_slice(d);
             let p = &mut self.covs[k * n1 * n1..(k + 1) * n1 * n1];
             // Pu and uᵀPu, with u = [1; d].
-            let mut upu = 0.0;
-            for ((v, row), uj) in pu.iter_mut().zip(p.chunks_exact(n1)).zip(u.iter()) {
-                *v = row[0] + row[1..].iter().zip(d).map(|(a, b)| a * b).sum::<f64>();
-                upu += *v * uj;
+            let mut upu = covariance_times(p, d, pu);
+            if upu <= 0.0 || upu.is_nan() {
+                // `P_k` is no longer positive definite: many samples in one direction (a home
+                // posture's, replayed) shrink its variance there while the cap below holds the
+                // forgetting off, until rounding leaves it negative. It restarts from its prior.
+                prior_covariance(p, n1, r2);
+                upu = covariance_times(p, d, pu);
             }
             let gamma = a / (1.0 + a * upu);
             for (o, e) in self.offsets[k * m..(k + 1) * m].iter_mut().zip(err) {

@@ -456,3 +456,30 @@ fn a_model_saved_without_its_fit_state_starts_it_afresh_and_saves_it_whole() {
         assert_eq!(again.to_model(), saved, "{fit:?}");
     }
 }
+
+/// A prototype whose RLS covariance has lost its positive definiteness (`uᵀ P u ≤ 0`: many
+/// replays of one posture's samples with the forgetting held off) restarts it from its prior and
+/// learns on, instead of stepping away from the sample.
+#[test]
+fn an_rls_prototype_whose_covariance_is_no_longer_positive_definite_restarts_it() {
+    let p = LlmParams {
+        fit: LlmFit::Rls,
+        ..params(0.5, 0.2)
+    };
+    let x0 = [0.3, -0.2];
+    let mut llm = Llm::new(p, &x0, &[0.0, 0.0]).unwrap();
+    let prior: Vec<f64> = llm.fit_state(0).unwrap().0.to_vec();
+    llm.covs.iter_mut().for_each(|v| *v = -*v);
+    let want = curve(&x0);
+    llm.learn(&x0, &want, 1.0, false).unwrap();
+    let (cov, _) = llm.fit_state(0).unwrap();
+    assert!(
+        (0..3).all(|i| cov[i * 3 + i] > 0.0 && cov[i * 3 + i] <= prior[i * 3 + i]),
+        "{cov:?}"
+    );
+    let g = llm.query(&x0).unwrap();
+    // From the prior, one sample of weight 1 moves the offset 3/4 of the way (p₀ = 3).
+    for (gi, wi) in g.iter().zip(&want) {
+        assert!((gi - 0.75 * wi).abs() < 1e-9, "{g:?} against {want:?}");
+    }
+}
