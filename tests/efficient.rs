@@ -155,9 +155,8 @@ fn an_init_config_learns_a_urdf_arm_to_its_targets() {
 }
 
 /// `init`'s config, as written with 2.5 mm observation noise, for the URDF `urdf` (under tests/urdf)
-/// and its end link, with `overrides`: the median test RMSE (m) of 6 repetitions of seed 11 and
-/// every repetition's.
-fn init_arm_median(urdf: &str, end: &str, overrides: &[String]) -> (f64, Vec<f64>) {
+/// and its end link, with `overrides`: 6 repetitions of seed 11, and the config as `init` wrote it.
+fn init_arm_runs(urdf: &str, end: &str, overrides: &[String]) -> (Vec<goalbabble_lab::run::RepOutcome>, String) {
     let dir = tempfile::tempdir().unwrap();
     let opts = goalbabble_lab::init::InitOptions {
         robot: format!("urdf:{}/tests/urdf/{urdf}#{end}", env!("CARGO_MANIFEST_DIR")),
@@ -169,7 +168,12 @@ fn init_arm_median(urdf: &str, end: &str, overrides: &[String]) -> (f64, Vec<f64
     std::fs::write(&path, &init.toml).unwrap();
     let p = Prepared::new(config::load(Some(&path), None, overrides).unwrap()).unwrap();
     let reps: Vec<u64> = (0..6).collect();
-    let out = run_reps(&p, 11, &reps, &|_, _| {}).unwrap();
+    (run_reps(&p, 11, &reps, &|_, _| {}).unwrap(), init.toml)
+}
+
+/// [`init_arm_runs`]' median test RMSE (m) and every repetition's.
+fn init_arm_median(urdf: &str, end: &str, overrides: &[String]) -> (f64, Vec<f64>) {
+    let (out, _) = init_arm_runs(urdf, end, overrides);
     let tests: Vec<f64> = out.iter().map(|o| o.result.test_rmse()).collect();
     (median(&tests), tests)
 }
@@ -220,19 +224,8 @@ fn init_s_replay_passes_learn_in_fewer_movements_and_stay_stable() {
         three * 1e3
     );
     assert!(eight < 0.93 * three, "8 passes {eight} m, 3 passes {three} m");
-    let dir = tempfile::tempdir().unwrap();
-    let opts = goalbabble_lab::init::InitOptions {
-        robot: format!("urdf:{}/tests/urdf/wall3.urdf#tool", env!("CARGO_MANIFEST_DIR")),
-        noise: Some(0.0025),
-        ..Default::default()
-    };
-    let init = goalbabble_lab::init::init(&opts, dir.path()).unwrap();
-    assert!(init.toml.contains("passes = 8"));
-    let path = dir.path().join("wall3.toml");
-    std::fs::write(&path, &init.toml).unwrap();
-    let p = Prepared::new(config::load(Some(&path), None, &[]).unwrap()).unwrap();
-    let reps: Vec<u64> = (0..6).collect();
-    let out = run_reps(&p, 11, &reps, &|_, _| {}).unwrap();
+    let (out, toml) = init_arm_runs("wall3.urdf", "tool", &[]);
+    assert!(toml.contains("passes = 8"));
     let tests: Vec<f64> = out.iter().map(|o| o.result.test_rmse()).collect();
     let collapses: u64 = out.iter().map(|o| o.result.babbler.collapses()).sum();
     eprintln!(
