@@ -901,19 +901,19 @@ fn compose(c: &Compose) -> String {
         "# How the local maps are fitted (\"rls\"; \"gradient\": the paper's step, with η and the maps' rate"
     );
     let _ = writeln!(w, "# per size²), insertion radius r, kernel width s, cutoff (in s).");
-    if c.agb.is_none() {
+    // The RLS fit, with its own width and replay passes, learns arms in 3-D in fewer movements
+    // (docs/results.md, "Fewer movements"); an AGB config keeps planar10's gradient step, width
+    // and passes, which measured as good as RLS at 20 000 samples and better before.
+    let rls = c.agb.is_none();
+    let (fit, width) = if rls {
         let _ = writeln!(
             w,
-            "# With the RLS fit s = 0.09, narrower than planar10's 0.1, learned arms in 3-D better (docs/design.md §3)."
+            "# With the RLS fit s = {RLS_WIDTH}, narrower than planar10's {}, learned arms in 3-D better (docs/design.md §3).",
+            l.width
         );
-    }
-    // The RLS fit, with its own width, learns arms in 3-D in fewer movements (docs/results.md,
-    // "Fewer movements"); an AGB config keeps planar10's gradient step and width, which measured
-    // as good as RLS at 20 000 samples and better before.
-    let (fit, width) = if c.agb.is_some() {
-        ("\"gradient\"", l.width)
-    } else {
         ("\"rls\"", RLS_WIDTH)
+    } else {
+        ("\"gradient\"", l.width)
     };
     let _ = writeln!(
         w,
@@ -992,17 +992,16 @@ fn compose(c: &Compose) -> String {
         w,
         "[replay]\n# Each epoch's samples replayed at its end (online episodic mental replay; no robot time)."
     );
-    let passes = if c.agb.is_some() {
-        d.replay.passes
-    } else {
-        RLS_REPLAY_PASSES
-    };
-    if c.agb.is_none() {
+    let passes = if rls {
         let _ = writeln!(
             w,
-            "# With the RLS fit 8 passes, planar10's 3 with its gradient step (docs/design.md §3)."
+            "# With the RLS fit {RLS_REPLAY_PASSES} passes, planar10's {} with its gradient step (docs/design.md §3).",
+            d.replay.passes
         );
-    }
+        RLS_REPLAY_PASSES
+    } else {
+        d.replay.passes
+    };
     let _ = writeln!(w, "enabled = {}\npasses = {passes}\n", d.replay.enabled);
     let g = &d.guard;
     let _ = writeln!(
