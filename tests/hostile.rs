@@ -1,11 +1,13 @@
 //! Hostile input: configs, CSVs, URDFs, protocol lines, checkpoints and model files that are
 //! truncated, huge or nonsense never panic and never hang; they give errors. Property tests
-//! mutate the seed corpus in `tests/corpus/` (valid files of every kind) and random text; a failing
-//! case is kept by proptest in `proptest-regressions/`.
+//! mutate the seed corpus in `tests/corpus/` (valid files of every kind) and random text, from a
+//! fixed seed so that every run tries the same cases; `PROPTEST_RNG_SEED=N` tries others, and a
+//! failing case is kept by proptest in `proptest-regressions/`.
 
 use std::path::Path;
 
 use proptest::prelude::*;
+use proptest::test_runner::RngSeed;
 
 use goalbabble::body::urdf::chain_from_urdf;
 use goalbabble::body::Body;
@@ -14,6 +16,23 @@ use goalbabble_lab::files::model::ModelFile;
 use goalbabble_lab::run::{sim_body, Run};
 use goalbabble_lab::{config, points, Prepared};
 use goalbabble_remote::protocol::{parse_command_line, parse_robot_line, read_line};
+
+/// `cases` cases from [`FUZZ_SEED`], or from `PROPTEST_RNG_SEED` when it is set.
+fn fixed(cases: u32) -> ProptestConfig {
+    let from_env = ProptestConfig::default();
+    let rng_seed = match from_env.rng_seed {
+        RngSeed::Random => RngSeed::Fixed(FUZZ_SEED),
+        seed => seed,
+    };
+    ProptestConfig {
+        cases,
+        rng_seed,
+        ..from_env
+    }
+}
+
+/// The seed of every property test here.
+const FUZZ_SEED: u64 = 20_200_531;
 
 fn corpus(kind: &str) -> Vec<String> {
     let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/corpus").join(kind);
@@ -155,7 +174,11 @@ fn csv_case(text: &str, width: Option<usize>) -> Result<(), TestCaseError> {
         Err(e) => {
             let e = e.to_string();
             prop_assert!(!e.is_empty());
-            prop_assert!(e.chars().count() <= 1000, "an unbounded message: {}", &e[..1000]);
+            prop_assert!(
+                e.chars().count() <= 1000,
+                "an unbounded message: {}",
+                e.chars().take(1000).collect::<String>()
+            );
         }
     }
     Ok(())
@@ -179,7 +202,7 @@ fn protocol_case(text: &str) -> Result<(), TestCaseError> {
 
 // The default tier: a few hundred cases of each kind.
 proptest! {
-    #![proptest_config(ProptestConfig { cases: 500, ..ProptestConfig::default() })]
+    #![proptest_config(fixed(500))]
 
     #[test]
     fn configs_never_panic(text in input("config")) {
@@ -199,7 +222,7 @@ proptest! {
 
 proptest! {
     // URDF parsing of multi-megabyte inputs takes ~0.3 s each: fewer cases.
-    #![proptest_config(ProptestConfig { cases: 100, ..ProptestConfig::default() })]
+    #![proptest_config(fixed(100))]
 
     #[test]
     fn urdfs_never_panic(text in input("urdf")) {
@@ -209,7 +232,7 @@ proptest! {
 
 // The second tier (`-- --ignored`): thousands.
 proptest! {
-    #![proptest_config(ProptestConfig { cases: 10000, ..ProptestConfig::default() })]
+    #![proptest_config(fixed(10000))]
 
     #[test]
     #[ignore = "fuzz tier: ./tools/test runs it with cargo test -- --ignored"]
@@ -224,7 +247,7 @@ proptest! {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig { cases: 3000, ..ProptestConfig::default() })]
+    #![proptest_config(fixed(3000))]
 
     #[test]
     #[ignore = "fuzz tier: ./tools/test runs it with cargo test -- --ignored"]

@@ -45,8 +45,9 @@ pub enum PointsError {
         /// Columns in the row.
         got: usize,
     },
-    /// Fields separated by something else than a comma.
-    #[error("line {line}: the fields are separated by {found:?}, but goalbabble reads comma-separated values: write {example:?}")]
+    /// Fields separated by something else than a comma. `example` is already escaped and
+    /// bounded ([`goalbabble::echo::echo`]): it is shown as it is, not escaped again.
+    #[error("line {line}: the fields are separated by {found:?}, but goalbabble reads comma-separated values: write \"{example}\"")]
     Separator {
         /// 1-based line.
         line: u64,
@@ -367,5 +368,15 @@ mod tests {
         );
         assert!(matches!(read("x,y\n".as_bytes(), None), Err(PointsError::Empty)));
         assert!(read("1,nan\n".as_bytes(), None).is_err());
+    }
+
+    #[test]
+    fn a_line_of_invisible_characters_is_echoed_within_the_bound() {
+        // The byte-order mark is not a control character: shown as it is, once, not as
+        // `\u{feff}` eight characters each.
+        let text = format!("q1;{};q2\n", "\u{feff}".repeat(300));
+        let e = read(text.as_bytes(), None).unwrap_err().to_string();
+        assert!(e.chars().count() < 400, "{} characters", e.chars().count());
+        assert!(e.contains("… (306 characters)"), "{e}");
     }
 }

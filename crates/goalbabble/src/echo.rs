@@ -83,9 +83,31 @@ pub fn echo(text: &str) -> String {
     echo_max(text, ECHO_MAX)
 }
 
+/// How many values of a vector a message shows.
+pub const VALUES_MAX: usize = 10;
+
+/// A vector to show in a message: its first [`VALUES_MAX`] values (each as [`number`]), followed
+/// by "… (N values)" when it was cut.
+pub fn values(v: &[f64]) -> String {
+    let shown: Vec<String> = v.iter().take(VALUES_MAX).map(|&x| number(x)).collect();
+    let more = if v.len() > VALUES_MAX {
+        format!(", … ({} values)", v.len())
+    } else {
+        String::new()
+    };
+    format!("[{}{more}]", shown.join(", "))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_long_vector_shows_its_first_values_and_its_length() {
+        assert_eq!(values(&[0.5, f64::NAN]), "[0.5, NaN]");
+        let long = values(&vec![1.0; 100_000]);
+        assert_eq!(long, "[1, 1, 1, 1, 1, 1, 1, 1, 1, 1, … (100000 values)]");
+    }
 
     #[test]
     fn echoes_are_bounded_and_escaped() {
@@ -123,6 +145,12 @@ mod tests {
     }
 
     proptest::proptest! {
+        // A fixed seed: every run checks the same texts.
+        #![proptest_config(proptest::prelude::ProptestConfig {
+            rng_seed: proptest::test_runner::RngSeed::Fixed(7),
+            ..Default::default()
+        })]
+
         #[test]
         fn a_message_is_bounded_and_a_short_one_unchanged(text in "(\\PC{0,300}|[a-z ]{0,50}|x{300,2000}|[\\x00-\\x1f]{0,400})", max in 10usize..2000) {
             let m = message(&text, max);

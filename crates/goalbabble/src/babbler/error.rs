@@ -51,7 +51,7 @@ pub enum BabblerError {
         n: usize,
     },
     /// A query of the wrong size or with a non-finite value.
-    #[error("{what} should have {expected} finite values, but is {got:?}")]
+    #[error("{what} should have {expected} finite values, but is {}", crate::echo::values(got))]
     Query {
         /// Which argument.
         what: &'static str,

@@ -537,7 +537,12 @@ mod tests {
     }
 
     proptest::proptest! {
-        #![proptest_config(proptest::prelude::ProptestConfig { cases: 300, ..Default::default() })]
+        // A fixed seed: every run checks the same clouds.
+        #![proptest_config(proptest::prelude::ProptestConfig {
+            cases: 300,
+            rng_seed: proptest::test_runner::RngSeed::Fixed(7),
+            ..Default::default()
+        })]
 
         /// Any cloud (duplicates and ties included, 1–5 task coordinates, so the grid's projection
         /// onto its first four is exercised too), any `k`, any cell: the brute-force k nearest.
