@@ -180,9 +180,9 @@ fn init_arm_median(urdf: &str, end: &str, overrides: &[String]) -> (f64, Vec<f64
 
 /// The 7-DoF KUKA iiwa and the 1.6 m industrial arm with `init`'s config and its RLS fit (20
 /// repetitions of seed 8001 measured a median test RMSE of 3.7 mm for the iiwa after 5 000
-/// samples; 2.8 and 4.2 mm for the iiwa and the industrial arm after 20 000, 3.6 mm for the iiwa
+/// samples; 2.3 and 3.3 mm for the iiwa and the industrial arm after 20 000, 3.6 mm for the iiwa
 /// with the gradient step; docs/results.md, "Fewer movements" and "How the maps are fitted").
-/// Here 6 repetitions of seed 11, measured 3.6 mm (4.8 with the gradient step), 2.8 and 4.2 mm.
+/// Here 6 repetitions of seed 11, measured 3.7 mm (5.3 with the gradient step), 2.4 and 3.3 mm.
 #[test]
 #[ignore = "learning tier: ./tools/test runs it with cargo test -- --ignored"]
 fn the_rls_fit_learns_a_7_dof_arm_and_an_industrial_arm_in_fewer_movements() {
@@ -198,7 +198,7 @@ fn the_rls_fit_learns_a_7_dof_arm_and_an_industrial_arm_in_fewer_movements() {
     );
     assert!(rls < 0.0075, "iiwa after 5 000: median {rls} m, {tests:?}");
     assert!(rls < 0.9 * gradient, "RLS {rls} m, gradient step {gradient} m");
-    for (arm, bar) in [(iiwa, 0.005), (("ind16.urdf", "flange"), 0.0055)] {
+    for (arm, bar) in [(iiwa, 0.003), (("ind16.urdf", "flange"), 0.0045)] {
         let (med, tests) = init_arm_median(arm.0, arm.1, &[]);
         eprintln!("{} after 20 000 samples: {:.2} mm", arm.0, med * 1e3);
         assert!(med < bar, "{} after 20 000: median {med} m, {tests:?}", arm.0);
@@ -207,10 +207,10 @@ fn the_rls_fit_learns_a_7_dof_arm_and_an_industrial_arm_in_fewer_movements() {
 
 /// With the RLS fit `init` replays each epoch 8 times (`init::RLS_REPLAY_PASSES`, docs/design.md
 /// §3): the iiwa learns better than with planar10's 3 passes after 5 000 samples (20 repetitions
-/// of seed 8001 measured a median test RMSE of 3.7 against 4.2 mm; docs/results.md, "Fewer
+/// of seed 8001 measured a median test RMSE of 3.7 against 4.3 mm; docs/results.md, "Fewer
 /// movements"), and the 3-joint `wall3`, whose home prototype's covariance the many replays drove
 /// to lose its positive definiteness before the RLS step restarted it, learns 20 000 samples
-/// without a collapse. Here 6 repetitions of seed 11.
+/// without a collapse. Here 6 repetitions of seed 11, measured 3.68 against 4.28 mm and 1.34 mm.
 #[test]
 #[ignore = "learning tier: ./tools/test runs it with cargo test -- --ignored"]
 fn init_s_replay_passes_learn_in_fewer_movements_and_stay_stable() {
@@ -236,29 +236,34 @@ fn init_s_replay_passes_learn_in_fewer_movements_and_stay_stable() {
     assert!(median(&tests) < 0.0025, "{tests:?}");
 }
 
-/// With the RLS fit `init` writes a kernel width of 0.09 (`init::RLS_WIDTH`, docs/design.md §3),
-/// narrower than planar10's 0.1: the 2.9 m industrial arm learns better after 20 000 samples (20
-/// repetitions of seed 8001 measured a median test RMSE of 7.3 against 7.5 mm; docs/results.md,
-/// "Fewer movements"). Here 6 repetitions of seed 11, measured 7.20 against 7.97 mm.
+/// With the RLS fit `init` writes a kernel width of 0.09 (`init::RLS_WIDTH`), narrower than
+/// planar10's 0.1, and refines its prototypes after 2 000 samples (`init::RLS_REFINE_AFTER`,
+/// docs/design.md §3): the 2.9 m industrial arm learns better after 20 000 samples with each
+/// (docs/results.md, "Fewer movements", seed 8001). Here 6 repetitions of seed 11, measured
+/// 5.56 mm, 7.20 mm without the refinement and 7.97 mm with neither.
 #[test]
 #[ignore = "learning tier: ./tools/test runs it with cargo test -- --ignored"]
-fn the_rls_fit_s_narrower_kernels_learn_the_large_arm_better() {
-    let (narrow, tests) = init_arm_median("big6.urdf", "flange", &[]);
-    let (wide, _) = init_arm_median("big6.urdf", "flange", &["llm.width=0.1".to_string()]);
+fn the_large_arm_learns_better_with_narrower_kernels_and_refined_prototypes() {
+    let never = "llm.refine_after=1000000000".to_string();
+    let (refined, tests) = init_arm_median("big6.urdf", "flange", &[]);
+    let (narrow, _) = init_arm_median("big6.urdf", "flange", std::slice::from_ref(&never));
+    let (wide, _) = init_arm_median("big6.urdf", "flange", &[never, "llm.width=0.1".to_string()]);
     eprintln!(
-        "big6 after 20 000 samples: {:.2} mm, with planar10's width {:.2} mm",
+        "big6 after 20 000 samples: {:.2} mm, without the refinement {:.2} mm, with planar10's width as well {:.2} mm",
+        refined * 1e3,
         narrow * 1e3,
         wide * 1e3
     );
-    assert!(narrow < 0.009, "big6 after 20 000: median {narrow} m, {tests:?}");
+    assert!(refined < 0.0065, "big6 after 20 000: median {refined} m, {tests:?}");
+    assert!(refined < 0.85 * narrow, "refined: {refined} m, not: {narrow} m");
     assert!(narrow < 0.96 * wide, "width 0.09: {narrow} m, 0.1: {wide} m");
 }
 
 /// `init` damps the noise of the upper-arm roll of the 7-joint arms (`explore.joint_noise`,
 /// docs/design.md §12), and nothing on a 6-joint arm; after 5 000 samples the iiwa and the Panda
 /// learn in fewer movements than with every joint explored fully (20 repetitions of seed 8001
-/// measured 5.6 → 4.1 and 6.1 → 4.4 mm mean validation; docs/results.md, "Fewer movements"). Here
-/// 6 repetitions of seed 11, measured 4.9 → 3.6 and 6.2 → 4.2 mm median test RMSE.
+/// measured 5.8 → 4.1 and 6.3 → 4.5 mm mean validation; docs/results.md, "Fewer movements"). Here
+/// 6 repetitions of seed 11, measured 5.2 → 3.7 and 6.4 → 4.4 mm median test RMSE.
 #[test]
 #[ignore = "learning tier: ./tools/test runs it with cargo test -- --ignored"]
 fn the_7_joint_arms_learn_in_fewer_movements_with_the_redundant_joint_s_noise_damped() {

@@ -752,6 +752,15 @@ pub const RLS_WIDTH: f64 = 0.09;
 /// longer positive definite (`Llm`'s RLS step), which they would otherwise reach on `wall3`.
 pub const RLS_REPLAY_PASSES: usize = 8;
 
+/// The samples after which a config with the RLS fit refines its prototypes (`llm.refine_after`,
+/// docs/design.md §3): `r` and `s` then shrink as `(t₀ / t)^0.2`. After 20 000 samples (20
+/// repetitions, 2.5 mm noise, seeds 2001 and 5001) it learned the iiwa, the Panda, arm6, xArm 6,
+/// `wall3`, `scara4`, Baxter and the large `ind16` and `big6` 10–35 % better; the 0.4 m `desk5`,
+/// learned below the sensor's noise, 13 % worse. 500 and 1 000 were better after 5 000 samples on
+/// those arms, but on a robot that is not its model (seed 6001) 4–10 % worse after 2 000; from
+/// 2 000 the first 2 000 samples are the same as without.
+pub const RLS_REFINE_AFTER: u64 = 2000;
+
 /// The exploratory noise's factor on a redundant joint (docs/design.md §12): on the KUKA iiwa and
 /// the Franka Panda (20 repetitions, 2.5 mm noise) 0.1 and 0 on the upper-arm roll learned as
 /// well, 0.3 less well; 0.1 keeps the joint free to help where the others cannot.
@@ -917,9 +926,16 @@ fn compose(c: &Compose) -> String {
     };
     let _ = writeln!(
         w,
-        "fit = {fit}\neta = {}\nradius = {}\nwidth = {width}\ncutoff = {}\nmap_rate = {:?}\n",
+        "fit = {fit}\neta = {}\nradius = {}\nwidth = {width}\ncutoff = {}\nmap_rate = {:?}",
         l.eta, l.radius, l.cutoff, l.map_rate
     );
+    if rls {
+        let _ = writeln!(
+            w,
+            "# After {RLS_REFINE_AFTER} samples r and s shrink as (t₀ / t)^0.2: new prototypes fill in (docs/design.md §3).\nrefine_after = {RLS_REFINE_AFTER}"
+        );
+    }
+    let _ = writeln!(w);
     let _ = writeln!(w, "[explore]");
     let _ = writeln!(
         w,

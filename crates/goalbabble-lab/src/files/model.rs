@@ -174,6 +174,6 @@ impl LoadedModel {
             Some(mem) => mem.nearest_distance(x),
             None => self.llm.nearest_distance(x),
         };
-        (d.is_nan() || d > LEARNED_MARGIN * self.llm.params().radius).then_some(d)
+        (d.is_nan() || d > LEARNED_MARGIN * self.llm.radius()).then_some(d)
     }
 }

@@ -1,6 +1,7 @@
 //! Faster repeated queries of an LLM at fixed targets (a learning curve's evaluation): centres
 //! never move once placed, so the prototypes a target gathers, their weights `ψ_k` and offsets
-//! `x − c_k` stay the same until a new prototype is placed within the query radius. A
+//! `x − c_k` stay the same until a new prototype is placed within the query radius or the
+//! resolution changes (`llm.refine_after`). A
 //! [`GatherCache`] keeps them per target; a query then only sums `Σ ψ_k (o_k + W_k d_k)` with the
 //! current offsets and maps. Its answers are bit-identical to [`super::Llm::predict_unchecked`]'s.
 
@@ -37,6 +38,8 @@ struct Entry {
     gathered: LlmScratch,
     /// The LLM's prototype count at the gather.
     prototypes: usize,
+    /// The LLM's resolution at the gather (the factor of `r` and `s`).
+    resolution: f64,
     /// Whether a prototype was within the query radius (otherwise the nearest of all answered,
     /// which any new prototype can change: not kept).
     kept: bool,
@@ -76,9 +79,10 @@ impl super::Llm {
         if cache.entries.len() <= t {
             cache.entries.resize_with(t + 1, Entry::default);
         }
-        let r2 = self.grid.cell() * self.grid.cell();
+        let r2 = self.query_radius() * self.query_radius();
         let e = &mut cache.entries[t];
         let reusable = e.kept
+            && e.resolution == self.resolution
             && e.x == x
             && e.prototypes <= self.prototypes()
             && (e.prototypes..self.prototypes()).all(|k| {
@@ -92,6 +96,7 @@ impl super::Llm {
             e.x.clear();
             e.x.extend_from_slice(x);
             e.kept = e.gathered.d2.first().is_some_and(|&d2| d2 <= r2);
+            e.resolution = self.resolution;
             cache.gathered += 1;
         }
         e.prototypes = self.prototypes();

@@ -126,6 +126,12 @@ fn anneal(seen: f64) -> f64 {
     (ANNEAL_FADE / (ANNEAL_FADE + seen)).max(ANNEAL_FLOOR)
 }
 
+/// How fast `r` and `s` shrink after [`LlmParams::refine_after`] samples: `(t₀ / t)^0.2`. On the
+/// iiwa, the Panda and the 2.9 m `big6` after 20 000 samples (seed 5001, 20 repetitions) 0.2 was
+/// level with 0.15 and 0.25, better than 1/7 and 1/3 (the same samples per prototype in 3-D),
+/// and the only one without a collapse on `big6` (docs/design.md §3).
+pub const REFINE_EXPONENT: f64 = 0.2;
+
 /// The LLM's hyperparameters (plain data; [`LlmParams::check`] validates them).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
@@ -153,6 +159,13 @@ pub struct LlmParams {
     #[cfg_attr(feature = "schema", schemars(extend("default" = "gradient")))]
     #[serde(default, skip_serializing_if = "LlmFit::is_gradient")]
     pub fit: LlmFit,
+    /// Coarse to fine: after this many samples learned with growth, `t₀`, the insertion radius and
+    /// the kernel width shrink by `(t₀ / t)^0.2` at sample `t`, so that new prototypes fill in
+    /// between the first ones where the arm has been. Unset: `r` and `s` stay fixed (the paper).
+    /// docs/design.md §3.
+    #[cfg_attr(feature = "schema", schemars(extend("default" = null)))]
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub refine_after: Option<u64>,
 }
 
 impl Default for LlmParams {
@@ -166,6 +179,7 @@ impl Default for LlmParams {
             cutoff: 4.0,
             map_rate: 1.0,
             fit: LlmFit::Gradient,
+            refine_after: None,
         }
     }
 }
@@ -205,12 +219,24 @@ impl LlmParams {
         ] {
             crate::params::positive(name, value)?;
         }
+        if let Some(t0) = self.refine_after {
+            crate::params::require("llm.refine_after", t0 as f64, t0 > 0, "> 0 samples")?;
+        }
         Ok(())
     }
 
     /// The neighbourhood radius of a query: `max(cutoff · s, r)`.
     pub fn query_radius(&self) -> f64 {
         (self.cutoff * self.width).max(self.radius)
+    }
+
+    /// The factor of `r` and `s` after `learned` samples: 1 up to `refine_after = t₀`, then
+    /// `(t₀ / t)^REFINE_EXPONENT` ([`LlmParams::refine_after`]).
+    pub fn resolution(&self, learned: u64) -> f64 {
+        match self.refine_after {
+            Some(t0) if learned > t0 => (t0 as f64 / learned as f64).powf(REFINE_EXPONENT),
+            _ => 1.0,
+        }
     }
 }
 
@@ -247,6 +273,10 @@ pub struct Llm {
     /// prototype has learned (empty with the gradient step).
     seen: Vec<f64>,
     grid: Grid,
+    /// Samples learned with growth (the executed ones; replays do not grow).
+    learned: u64,
+    /// The factor of `r` and `s` after `learned` samples ([`LlmParams::resolution`]).
+    resolution: f64,
     scratch: LlmScratch,
     /// Which LLM value this is, for [`GatherCache`].
     lineage: cache::Lineage,
@@ -310,6 +340,8 @@ impl Llm {
             covs: Vec::new(),
             seen: Vec::new(),
             grid: Grid::new(n, params.query_radius()),
+            learned: 0,
+            resolution: 1.0,
             scratch: LlmScratch::default(),
             lineage: cache::Lineage::default(),
         };
@@ -330,6 +362,43 @@ impl Llm {
     /// The hyperparameters.
     pub fn params(&self) -> &LlmParams {
         &self.params
+    }
+
+    /// Samples learned with growth so far (`t` of [`LlmParams::refine_after`]).
+    pub fn learned(&self) -> u64 {
+        self.learned
+    }
+
+    /// The insertion radius now: `r`, times the resolution's factor ([`LlmParams::refine_after`]).
+    pub fn radius(&self) -> f64 {
+        self.params.radius * self.resolution
+    }
+
+    /// The kernel width now: `s`, times the resolution's factor ([`LlmParams::refine_after`]).
+    pub fn width(&self) -> f64 {
+        self.params.width * self.resolution
+    }
+
+    /// The neighbourhood radius of a query now: `max(cutoff · s, r)` at the current resolution.
+    pub(super) fn query_radius(&self) -> f64 {
+        self.params.query_radius() * self.resolution
+    }
+
+    /// Sets the samples learned to `learned` and `r`, `s` to their resolution there; the
+    /// neighbour grid is rebuilt when its cells have grown twice the query radius.
+    fn set_learned(&mut self, learned: u64) {
+        self.learned = learned;
+        let resolution = self.params.resolution(learned);
+        if resolution == self.resolution {
+            return;
+        }
+        self.resolution = resolution;
+        if self.grid.cell() > 2.0 * self.query_radius() {
+            self.grid = Grid::new(self.n, self.query_radius());
+            for (id, c) in self.centers.chunks_exact(self.n).enumerate() {
+                self.grid.insert(id as u32, c);
+            }
+        }
     }
 
     /// Changes the learning rate `η` (e.g. for replay); must be finite and > 0.
@@ -399,7 +468,7 @@ impl Llm {
         self.maps.extend_from_slice(w);
         if self.params.fit == LlmFit::Rls {
             let n1 = self.n + 1;
-            let r2 = self.params.radius * self.params.radius;
+            let r2 = self.radius() * self.radius();
             let start = self.covs.len();
             self.covs.resize(start + n1 * n1, 0.0);
             prior_covariance(&mut self.covs[start..], n1, r2);
@@ -420,7 +489,7 @@ impl Llm {
     /// Finds the prototypes that take part at `x` and their normalised weights `ψ_k`.
     fn gather(&self, x: &[f64], s: &mut LlmScratch) {
         let n = self.n;
-        let r = self.grid.cell();
+        let r = self.query_radius();
         let r2 = r * r;
         s.ids.clear();
         s.d2.clear();
@@ -449,7 +518,7 @@ impl Llm {
         }
         let d2min = s.d2.iter().copied().fold(f64::INFINITY, f64::min);
         s.nearest_d2 = d2min;
-        let inv = 1.0 / (2.0 * self.params.width * self.params.width);
+        let inv = 1.0 / (2.0 * self.width() * self.width());
         s.psi.clear();
         if d2min.is_finite() {
             s.psi.extend(s.d2.iter().map(|d2| (-(d2 - d2min) * inv).exp()));
@@ -492,7 +561,7 @@ impl Llm {
     fn jacobian_gathered(&self, s: &mut LlmScratch, jac: &mut [f64]) {
         let (m, n) = (self.m, self.n);
         let mn = m * n;
-        let inv_s2 = 1.0 / (self.params.width * self.params.width);
+        let inv_s2 = 1.0 / (self.width() * self.width());
         s.dbar.clear();
         s.dbar.resize(n, 0.0);
         for (j, psi) in s.psi.iter().enumerate() {
@@ -601,7 +670,15 @@ impl Llm {
             self.scratch = s;
             return Err(LlmError::Diverged { error: worst });
         }
-        let r = self.params.radius;
+        if grow {
+            let before = self.resolution;
+            self.set_learned(self.learned + 1);
+            if self.resolution != before {
+                self.gather(x, &mut s);
+                self.predict_gathered(&s, &mut out);
+            }
+        }
+        let r = self.radius();
         let grew = grow && s.nearest_d2 > r * r;
         if grew {
             let mut jac = vec![0.0; m * n];
@@ -656,7 +733,7 @@ impl Llm {
     fn rls_step(&mut self, s: &mut LlmScratch, w: f64) {
         let (m, n) = (self.m, self.n);
         let (mn, n1) = (m * n, n + 1);
-        let r2 = self.params.radius * self.params.radius;
+        let r2 = self.radius() * self.radius();
         s.pu.resize(2 * n1, 0.0);
         let (pu, u) = s.pu.split_at_mut(n1);
         u[0] = 1.0;

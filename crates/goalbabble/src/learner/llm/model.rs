@@ -28,6 +28,7 @@ impl Llm {
             maps,
             covs: self.covs.chunks_exact((n + 1) * (n + 1)).map(<[f64]>::to_vec).collect(),
             seen: self.seen.clone(),
+            learned: self.learned,
         }
     }
 
@@ -72,6 +73,8 @@ impl Llm {
         llm.covs.clear();
         llm.seen.clear();
         llm.grid = Grid::new(n, model.params.query_radius());
+        // The resolution first: the prototypes' priors are those of the radius now.
+        llm.set_learned(model.learned);
         for ((c, o), w) in model.centers.iter().zip(&model.offsets).zip(&model.maps) {
             check_vec("model centre", c, n)?;
             check_vec("model offset", o, m)?;
@@ -160,6 +163,13 @@ pub struct LlmModel {
     /// learned.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub seen: Vec<f64>,
+    /// The samples learned with growth (`t` of `llm.refine_after`; 0 when absent).
+    #[serde(default, skip_serializing_if = "is_zero")]
+    pub learned: u64,
+}
+
+fn is_zero(v: &u64) -> bool {
+    *v == 0
 }
 
 impl LlmModel {

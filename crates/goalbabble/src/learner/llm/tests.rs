@@ -483,3 +483,90 @@ fn an_rls_prototype_whose_covariance_is_no_longer_positive_definite_restarts_it(
         assert!((gi - 0.75 * wi).abs() < 1e-9, "{g:?} against {want:?}");
     }
 }
+
+/// `refine_after = t₀`: `r` and `s` stay until `t₀` samples learned with growth, then shrink as
+/// `(t₀ / t)^0.2`; replays (no growth) do not count; prototypes then fill in between the first
+/// ones; a saved model keeps the count, so it answers as before and refines on from there.
+#[test]
+fn refinement_shrinks_the_radius_after_its_samples_and_survives_a_saved_model() {
+    let p = LlmParams {
+        fit: LlmFit::Rls,
+        refine_after: Some(100),
+        ..params(0.5, 0.2)
+    };
+    assert_eq!(p.resolution(100), 1.0);
+    assert!((p.resolution(3200) - 0.5).abs() < 1e-12, "(1/32)^0.2 = 1/2");
+    let e = LlmParams {
+        refine_after: Some(0),
+        ..p
+    }
+    .check()
+    .unwrap_err()
+    .to_string();
+    assert_eq!(e, "llm.refine_after should be > 0 samples, but is 0");
+
+    let mut r = rng();
+    let sample = |r: &mut crate::rng::Rng| {
+        let x = [r.random_range(-1.0..1.0), r.random_range(-1.0..1.0)];
+        (x, curve(&x))
+    };
+    let mut fixed = Llm::new(
+        LlmParams {
+            refine_after: None,
+            ..p
+        },
+        &[0.0, 0.0],
+        &[0.0, 0.0],
+    )
+    .unwrap();
+    let mut llm = Llm::new(p, &[0.0, 0.0], &[0.0, 0.0]).unwrap();
+    for _ in 0..100 {
+        let (x, q) = sample(&mut r);
+        fixed.learn(&x, &q, 1.0, true).unwrap();
+        llm.learn(&x, &q, 1.0, true).unwrap();
+        llm.learn(&x, &q, 1.0, false).unwrap();
+    }
+    assert_eq!(llm.learned(), 100);
+    assert_eq!((llm.radius(), llm.width()), (0.2, 0.2));
+    assert_eq!(llm.to_model().maps.len(), fixed.to_model().maps.len());
+    for _ in 0..3100 {
+        let (x, q) = sample(&mut r);
+        fixed.learn(&x, &q, 1.0, true).unwrap();
+        llm.learn(&x, &q, 1.0, true).unwrap();
+    }
+    assert!((llm.radius() - 0.1).abs() < 1e-12 && (llm.width() - 0.1).abs() < 1e-12);
+    // Twice as fine in 2-D: about four times the prototypes, and a better fit.
+    assert!(
+        llm.prototypes() > 3 * fixed.prototypes(),
+        "{} against {}",
+        llm.prototypes(),
+        fixed.prototypes()
+    );
+    let rmse = |l: &Llm| {
+        let mut r = crate::rng::stream(7, 0, crate::rng::Stream::Targets);
+        let e: f64 = (0..200)
+            .map(|_| {
+                let (x, q) = sample(&mut r);
+                crate::distance(&l.query(&x).unwrap(), &q).powi(2)
+            })
+            .sum();
+        (e / 200.0).sqrt()
+    };
+    assert!(
+        rmse(&llm) < 0.8 * rmse(&fixed),
+        "{} against {}",
+        rmse(&llm),
+        rmse(&fixed)
+    );
+    let saved = llm.to_model();
+    assert_eq!(saved.learned, 3200);
+    let mut again = Llm::from_model(&saved).unwrap();
+    assert_eq!(again.to_model(), saved);
+    for x in [[0.3, -0.4], [-0.7, 0.1]] {
+        assert_eq!(again.query(&x).unwrap(), llm.query(&x).unwrap());
+    }
+    let (x, q) = sample(&mut r);
+    again.learn(&x, &q, 1.0, true).unwrap();
+    llm.learn(&x, &q, 1.0, true).unwrap();
+    assert_eq!(again.to_model(), llm.to_model());
+}
