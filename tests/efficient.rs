@@ -237,25 +237,46 @@ fn init_s_replay_passes_learn_in_fewer_movements_and_stay_stable() {
 }
 
 /// With the RLS fit `init` writes a kernel width of 0.09 (`init::RLS_WIDTH`), narrower than
-/// planar10's 0.1, and refines its prototypes after 2 000 samples (`init::RLS_REFINE_AFTER`,
-/// docs/design.md §3): the 2.9 m industrial arm learns better after 20 000 samples with each
-/// (docs/results.md, "Fewer movements", seed 8001). Here 6 repetitions of seed 11, measured
-/// 5.56 mm, 7.20 mm without the refinement and 7.97 mm with neither.
+/// planar10's 0.1, and refines its prototypes, for this 2.9 m arm after 700 samples instead of
+/// the 2 000 of an arm up to 1 m (`init::refine_after`, docs/design.md §3): the industrial arm
+/// learns better after 20 000 samples with each (docs/results.md, "Fewer movements", seed 8001).
+/// Here 6 repetitions of seed 11, measured 8.25 mm after 5 000 samples (10.00 mm refined after
+/// 2 000), and after 20 000 5.27 mm (5.56 mm refined after 2 000), 7.20 mm without the refinement
+/// and 7.97 mm with neither.
 #[test]
 #[ignore = "learning tier: ./tools/test runs it with cargo test -- --ignored"]
 fn the_large_arm_learns_better_with_narrower_kernels_and_refined_prototypes() {
     let never = "llm.refine_after=1000000000".to_string();
     let (refined, tests) = init_arm_median("big6.urdf", "flange", &[]);
+    let later = "llm.refine_after=2000".to_string();
+    let short = "schedule.epochs=50".to_string();
+    let (early_5k, _) = init_arm_median("big6.urdf", "flange", std::slice::from_ref(&short));
+    let (later_5k, _) = init_arm_median("big6.urdf", "flange", &[short, later.clone()]);
+    let (later, _) = init_arm_median("big6.urdf", "flange", &[later]);
     let (narrow, _) = init_arm_median("big6.urdf", "flange", std::slice::from_ref(&never));
     let (wide, _) = init_arm_median("big6.urdf", "flange", &[never, "llm.width=0.1".to_string()]);
     eprintln!(
-        "big6 after 20 000 samples: {:.2} mm, without the refinement {:.2} mm, with planar10's width as well {:.2} mm",
+        "big6 after 5 000 samples: {:.2} mm, refined after 2 000 samples {:.2} mm",
+        early_5k * 1e3,
+        later_5k * 1e3
+    );
+    eprintln!(
+        "big6 after 20 000 samples: {:.2} mm, refined after 2 000 samples {:.2} mm, without the refinement {:.2} mm, with planar10's width as well {:.2} mm",
         refined * 1e3,
+        later * 1e3,
         narrow * 1e3,
         wide * 1e3
     );
-    assert!(refined < 0.0065, "big6 after 20 000: median {refined} m, {tests:?}");
-    assert!(refined < 0.85 * narrow, "refined: {refined} m, not: {narrow} m");
+    assert!(refined < 0.006, "big6 after 20 000: median {refined} m, {tests:?}");
+    assert!(
+        early_5k < 0.9 * later_5k,
+        "after 5 000, refined after 700: {early_5k} m, after 2 000: {later_5k} m"
+    );
+    assert!(
+        refined < later,
+        "refined after 700: {refined} m, after 2 000: {later} m"
+    );
+    assert!(later < 0.85 * narrow, "refined after 2 000: {later} m, not: {narrow} m");
     assert!(narrow < 0.96 * wide, "width 0.09: {narrow} m, 0.1: {wide} m");
 }
 

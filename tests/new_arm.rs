@@ -556,6 +556,27 @@ fn init_then_run_learns_a_scara_with_continuous_and_prismatic_joints() {
     assert!(test < 0.004, "test RMSE {test} m");
 }
 
+/// `init` refines the prototypes of an arm up to 1 m after 2 000 samples and those of a larger
+/// arm earlier, in proportion to its size (`init::refine_after`, docs/design.md §3), and says so.
+#[test]
+fn init_refines_a_large_arm_s_prototypes_earlier() {
+    let tmp = tempfile::tempdir().unwrap();
+    let p = tmp.path();
+    arm6(p);
+    fixture(p, "big6.urdf");
+    ok(p, &["init", "--robot", ARM6]);
+    let small = read(p.join("arm6.toml"));
+    assert!(small.contains("\nrefine_after = 2000\n"), "{small}");
+    assert!(!small.contains("so earlier"), "{small}");
+    ok(p, &["init", "--robot", "urdf:big6.urdf#flange"]);
+    let big = read(p.join("big6.toml"));
+    assert!(big.contains("\nrefine_after = 700\n"), "{big}");
+    assert!(
+        big.contains("# 2000 for arms up to 1 m; this arm's size is 2.85 m, so earlier."),
+        "{big}"
+    );
+}
+
 /// `init --agb`: associative goal babbling on the user's own arm. The second home is found by
 /// IK on another solution branch for the first home's hand position (on the wall arm: the elbow
 /// flipped), and the config takes `baxter-agb`'s network and goal choice; the run answers

@@ -752,14 +752,40 @@ pub const RLS_WIDTH: f64 = 0.09;
 /// longer positive definite (`Llm`'s RLS step), which they would otherwise reach on `wall3`.
 pub const RLS_REPLAY_PASSES: usize = 8;
 
-/// The samples after which a config with the RLS fit refines its prototypes (`llm.refine_after`,
-/// docs/design.md §3): `r` and `s` then shrink as `(t₀ / t)^0.2`. After 20 000 samples (20
-/// repetitions, 2.5 mm noise, seeds 2001 and 5001) it learned the iiwa, the Panda, arm6, xArm 6,
-/// `wall3`, `scara4`, Baxter and the large `ind16` and `big6` 10–35 % better; the 0.4 m `desk5`,
-/// learned below the sensor's noise, 13 % worse. 500 and 1 000 were better after 5 000 samples on
-/// those arms, but on a robot that is not its model (seed 6001) 4–10 % worse after 2 000; from
-/// 2 000 the first 2 000 samples are the same as without.
+/// The samples after which a config with the RLS fit refines the prototypes of an arm of at most
+/// [`RLS_REFINE_SIZE`] (`llm.refine_after`, docs/design.md §3): `r` and `s` then shrink as
+/// `(t₀ / t)^0.2`. After 20 000 samples (20 repetitions, 2.5 mm noise, seeds 2001 and 5001) it
+/// learned the iiwa, the Panda, arm6, xArm 6, `wall3`, `scara4`, Baxter and the large `ind16` and
+/// `big6` 10–35 % better; the 0.4 m `desk5`, learned below the sensor's noise, 13 % worse. 500 and
+/// 1 000 were better after 5 000 samples on those arms, but on a robot that is not its model
+/// (seed 6001) 4–10 % worse after 2 000; from 2 000 the first 2 000 samples are the same as without.
 pub const RLS_REFINE_AFTER: u64 = 2000;
+
+/// The arm's size `S` (m, `scale = "auto"`) above which refinement starts earlier, after
+/// `RLS_REFINE_AFTER · RLS_REFINE_SIZE / S` samples ([`refine_after`]): the sensor's noise is a
+/// smaller share of a larger arm, whose prototypes can be finer for the same noise. On four arms
+/// of 1.6–4.2 m reach (`ind16`, `big6`, arm6 scaled to 2.6 m, xArm 6 scaled to 4.2 m; 20
+/// repetitions, 2.5 mm noise, seeds 2001 and 5001) the test error fell 3–12 % after 20 000
+/// samples and 5–17 % after 5 000, against 2 000 samples on every arm (2–9 % on two more test
+/// sets of seed 2001); `big6` had one collapse the guard undid in 20 runs on each seed, none
+/// before. For arms below 1 m the later start an inverse rule would give measured mixed (`desk5`
+/// 3 % better, `wall3` and xArm 6 1–4 % worse), so they keep 2 000.
+pub const RLS_REFINE_SIZE: f64 = 1.0;
+
+/// The fewest samples before refinement, whatever the arm's size: on `big6` refining after 500 or
+/// 600 samples had 1–3 collapses in 20 runs the guard had to undo, where 2 000 had none.
+pub const RLS_REFINE_MIN: u64 = 500;
+
+/// `llm.refine_after` for an arm of size `size` (m): [`RLS_REFINE_AFTER`] up to
+/// [`RLS_REFINE_SIZE`], then in inverse proportion to the size, in hundreds of samples, at least
+/// [`RLS_REFINE_MIN`].
+pub fn refine_after(size: f64) -> u64 {
+    let t = RLS_REFINE_AFTER as f64 * (RLS_REFINE_SIZE / size).min(1.0);
+    if !t.is_finite() {
+        return RLS_REFINE_AFTER;
+    }
+    (((t / 100.0).round() as u64) * 100).max(RLS_REFINE_MIN)
+}
 
 /// The exploratory noise's factor on a redundant joint (docs/design.md §12): on the KUKA iiwa and
 /// the Franka Panda (20 repetitions, 2.5 mm noise) 0.1 and 0 on the upper-arm roll learned as
@@ -930,9 +956,15 @@ fn compose(c: &Compose) -> String {
         l.eta, l.radius, l.cutoff, l.map_rate
     );
     if rls {
+        let t0 = refine_after(c.ws.size());
         let _ = writeln!(
             w,
-            "# After {RLS_REFINE_AFTER} samples r and s shrink as (t₀ / t)^0.2: new prototypes fill in (docs/design.md §3).\nrefine_after = {RLS_REFINE_AFTER}"
+            "# After {t0} samples r and s shrink as (t₀ / t)^0.2: new prototypes fill in (docs/design.md §3).{}\nrefine_after = {t0}",
+            if t0 < RLS_REFINE_AFTER {
+                format!("\n# {RLS_REFINE_AFTER} for arms up to {RLS_REFINE_SIZE} m; this arm's size is {:.2} m, so earlier.", c.ws.size())
+            } else {
+                String::new()
+            }
         );
     }
     let _ = writeln!(w);
@@ -1085,4 +1117,20 @@ fn compose(c: &Compose) -> String {
     }
     let _ = c.n;
     s
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn refinement_starts_earlier_in_proportion_to_a_large_arm_s_size_and_not_below_its_floor() {
+        assert_eq!(refine_after(0.3), RLS_REFINE_AFTER);
+        assert_eq!(refine_after(RLS_REFINE_SIZE), RLS_REFINE_AFTER);
+        assert_eq!(refine_after(1.57), 1300);
+        assert_eq!(refine_after(2.85), 700);
+        assert_eq!(refine_after(40.0), RLS_REFINE_MIN);
+        assert_eq!(refine_after(f64::NAN), RLS_REFINE_AFTER);
+        assert_eq!(refine_after(0.0), RLS_REFINE_AFTER);
+    }
 }
