@@ -956,12 +956,13 @@ fn compose(c: &Compose) -> String {
         l.eta, l.radius, l.cutoff, l.map_rate
     );
     if rls {
-        let t0 = refine_after(c.ws.size());
+        let size = c.ws.size();
+        let t0 = refine_after(size);
         let _ = writeln!(
             w,
             "# After {t0} samples r and s shrink as (t₀ / t)^0.2: new prototypes fill in (docs/design.md §3).{}\nrefine_after = {t0}",
             if t0 < RLS_REFINE_AFTER {
-                format!("\n# {RLS_REFINE_AFTER} for arms up to {RLS_REFINE_SIZE} m; this arm's size is {:.2} m, so earlier.", c.ws.size())
+                format!("\n# {RLS_REFINE_AFTER} for arms up to {RLS_REFINE_SIZE} m; this arm's size is {size:.2} m, so earlier.")
             } else {
                 String::new()
             }
