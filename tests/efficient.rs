@@ -45,7 +45,7 @@ fn the_defaults_learn_the_10r_arm_in_tens_of_epochs() {
 }
 
 /// planar10's annealed gradient step against the paper's constant rate, 50 000 samples: 20
-/// repetitions of seed 5001 measured 2.2 ± 1.5 against 3.2 ± 2.3 mm, with collapses in 6 runs
+/// repetitions of seed 5001 measured 1.6 ± 0.5 against 3.4 ± 2.8 mm, with collapses in 6 runs
 /// against 17 (docs/results.md, "How the maps are fitted"). Here 8 repetitions of seed 11,
 /// measured 1.76 against 2.84 mm, collapses in 3 runs against 8.
 #[test]
@@ -318,8 +318,8 @@ fn the_7_joint_arms_learn_in_fewer_movements_with_the_redundant_joint_s_noise_da
 
 /// A run destabilised on purpose: for 300 samples the camera reports the hand mirrored (x → −x, a
 /// frame set up wrong), and the learner takes it in. The guard sees the goals' errors jump, goes
-/// back to the estimate of the last healthy epoch and goes on; without recovery the same fault
-/// leaves the estimate folded for thousands of samples.
+/// back to the estimate of the last healthy epoch and goes on at the same learning rate; without
+/// recovery the same fault leaves the estimate folded for thousands of samples.
 #[test]
 fn a_destabilised_run_is_detected_and_recovers() {
     use goalbabble::eval::evaluate;
@@ -343,10 +343,10 @@ fn a_destabilised_run_is_detected_and_recovers() {
         }
         let end = evaluate(b.llm(), model.as_ref(), &p.train, None).rmse();
         assert!(b.to_model().llm.offsets.iter().flatten().all(|v| v.is_finite()));
-        (after_fault, end, b.collapses(), b.recoveries())
+        (after_fault, end, b.collapses(), b.recoveries(), b.damping())
     };
-    let (after, end, collapses, recoveries) = run_with(true);
-    let (after_plain, end_plain, seen, none) = run_with(false);
+    let (after, end, collapses, recoveries, rate) = run_with(true);
+    let (after_plain, end_plain, seen, none, _) = run_with(false);
     eprintln!(
         "sensor fault: {:.1} / {:.1} mm after 4 000 / 8 000 samples with recovery ({collapses} collapses, {recoveries} recoveries), {:.1} / {:.1} mm without ({seen} detected)",
         after * 1e3,
@@ -355,13 +355,14 @@ fn a_destabilised_run_is_detected_and_recovers() {
         end_plain * 1e3
     );
     assert!(collapses >= 1 && recoveries >= 1, "the fault went unseen");
+    assert_eq!(rate, 1.0, "a recovery at an epoch's end keeps the learning rate");
     assert!(seen >= 1, "detected without recovery too");
     assert_eq!(none, 0);
     assert!(
         after < 0.1 * after_plain,
         "{after} m against {after_plain} m after the fault"
     );
-    // Measured 6.0 mm against 24 mm at 8 000 samples (undisturbed: ~4 mm).
+    // Measured 5.6 mm against 26 mm at 8 000 samples (undisturbed: ~4 mm).
     assert!(
         end < 0.009 && end < 0.5 * end_plain,
         "{end} m against {end_plain} m at the end"

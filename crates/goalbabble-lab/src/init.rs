@@ -1055,7 +1055,7 @@ fn compose(c: &Compose) -> String {
     let g = &d.guard;
     let _ = writeln!(
         w,
-        "[guard]\n# A collapse (an epoch's or a goal's error 3 × its best, above 1 % of the size) is\n# recovered from: back to the last healthy estimate, the learning rate × 0.8, home."
+        "[guard]\n# A collapse (an epoch's or a goal's error 3 × its best, above 1 % of the size) is\n# recovered from: back to the last healthy estimate and home, at the same learning rate."
     );
     let _ = writeln!(w, "recover = {}\n", g.recover);
 

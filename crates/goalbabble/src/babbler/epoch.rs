@@ -37,7 +37,7 @@ impl GoalBabbler {
                         self.healthy = Some(self.snapshot());
                     }
                     Verdict::Healthy => self.healthy = Some(self.snapshot()),
-                    Verdict::Collapse if self.healthy.is_some() => self.recover(GuardParams::DAMPING),
+                    Verdict::Collapse if self.healthy.is_some() => self.recover(1.0),
                     _ => {}
                 }
             }
@@ -57,7 +57,8 @@ impl GoalBabbler {
     }
 
     /// Recovers from a collapse: the learners as at the last healthy epoch's end, the learning
-    /// rate multiplied by `damping`, the goals' competences forgotten, and a return home
+    /// rate multiplied by `damping` (1 at an epoch's end, ½ for a diverging update), the goals'
+    /// competences forgotten (their trials explore at full noise again), and a return home
     /// (docs/design.md §13).
     pub(super) fn recover(&mut self, damping: f64) {
         if let Some(h) = &self.healthy {

@@ -1,24 +1,25 @@
 //! The collapse guard (docs/design.md §13): each epoch's mean goal-trial error, compared with the
 //! best epoch's of the phase, and each noise-free trial's error, compared with the best its goal
 //! ever had. An epoch far worse than the best, or a goal far worse than its best (a fold in one
-//! part of the workspace), means the inverse estimate folded or locked (a joint jumped to another branch for part of the workspace, a too-large learning
-//! rate). It is counted; with `recover`, the babbler reverts its learners to the last healthy
-//! epoch's, halves their learning rate and returns home. Needs no forward model: trial errors are
-//! what a real robot observes.
+//! part of the workspace), means the inverse estimate folded or locked (a joint jumped to another
+//! branch for part of the workspace, a too-large learning rate). It is counted; with `recover`,
+//! the babbler reverts its learners to the last healthy epoch's and returns home, at the same
+//! learning rate (a diverging update halves it). Needs no forward model: trial errors are what a
+//! real robot observes.
 
 use serde::{Deserialize, Serialize};
 
 use crate::params::ParamError;
 
 /// The collapse guard's one setting (plain data): whether it recovers. How it judges is fixed
-/// ([`GuardParams::FACTOR`], [`GuardParams::FLOOR`], [`GuardParams::DAMPING`]: one value in every
-/// preset, `init`'s configs and the builder's recommendation).
+/// ([`GuardParams::FACTOR`], [`GuardParams::FLOOR`]: one value in every preset, `init`'s configs
+/// and the builder's recommendation).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
 #[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
 #[serde(try_from = "GuardFile")]
 pub struct GuardParams {
-    /// Recover from a collapse (revert to the last healthy estimate, damp the learning rate,
-    /// return home); `false` (the default, the paper's behaviour): only count.
+    /// Recover from a collapse (revert to the last healthy estimate, return home); `false` (the
+    /// default, the paper's behaviour): only count.
     pub recover: bool,
 }
 
@@ -29,9 +30,12 @@ impl GuardParams {
     /// The smallest error the comparison takes as the best, in units of the arm's size
     /// (`GoalBabblerParams::scale`; 1 %): below it, a jump is noise, not a collapse.
     pub const FLOOR: f64 = 0.01;
-    /// The factor on the learning rate at each recovery; the rate does not go below
-    /// [`MIN_DAMPING`]. A diverging update always halves it.
-    pub const DAMPING: f64 = 0.8;
+    /// The value `guard.damping` (a factor on the learning rate at each recovery) had while
+    /// files could write it. A recovery at an epoch's end keeps the rate: on the 10R arm, a rate
+    /// damped by 0.8 per recovery left 2.0 mm after 50 000 samples (mean of 7 seeds), the kept
+    /// rate 1.6 mm, and on `big6` it was no worse (docs/design.md §13). A diverging update halves
+    /// the rate, down to [`MIN_DAMPING`].
+    const FORMER_DAMPING: f64 = 0.8;
 
     /// goalbabble's defaults (those of the preset `planar10`): recovering.
     pub fn recommended() -> Self {
@@ -46,15 +50,15 @@ impl GuardParams {
 }
 
 /// [`GuardParams`] as files may hold it: `factor`, `floor` and `damping` were settings, and a file
-/// that writes them is read if they are the values the guard uses.
+/// that writes them is read if they are the values the guard used (`damping = 0.8` is read and
+/// has no effect: recoveries keep the learning rate).
 #[derive(Default, Deserialize)]
 #[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
 #[serde(deny_unknown_fields, default)]
 struct GuardFile {
     /// On a collapse (an epoch's mean trial error, or a goal's noise-free error, above 3 ×
-    /// max(best, 1 % of the arm's size)), revert to the last healthy estimate, multiply the
-    /// learning rate by 0.8 and return home; `false` (the paper's behaviour): only count
-    /// (docs/design.md §13).
+    /// max(best, 1 % of the arm's size)), revert to the last healthy estimate and return home;
+    /// `false` (the paper's behaviour): only count (docs/design.md §13).
     recover: bool,
     #[cfg_attr(feature = "schema", schemars(skip))]
     factor: Option<f64>,
@@ -71,7 +75,7 @@ impl TryFrom<GuardFile> for GuardParams {
         for (name, value, fixed) in [
             ("factor", f.factor, Self::FACTOR),
             ("floor", f.floor, Self::FLOOR),
-            ("damping", f.damping, Self::DAMPING),
+            ("damping", f.damping, Self::FORMER_DAMPING),
         ] {
             if let Some(v) = value.filter(|v| *v != fixed) {
                 return Err(format!(

@@ -393,7 +393,8 @@ impl GoalBabbler {
         self.progress.guard.recoveries
     }
 
-    /// The factor on the learning rate (1; halved by each recovery, down to [`MIN_DAMPING`]).
+    /// The factor on the learning rate: 1, halved by each recovery from a diverging update (down
+    /// to [`MIN_DAMPING`]); a recovery at an epoch's end keeps it (docs/design.md §13).
     pub fn damping(&self) -> f64 {
         self.progress.guard.damping
     }
