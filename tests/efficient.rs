@@ -47,7 +47,7 @@ fn the_defaults_learn_the_10r_arm_in_tens_of_epochs() {
 /// planar10's annealed gradient step against the paper's constant rate, 50 000 samples: 20
 /// repetitions of seed 5001 measured 1.6 ± 0.5 against 3.4 ± 2.8 mm, with collapses in 6 runs
 /// against 17 (docs/results.md, "How the maps are fitted"). Here 8 repetitions of seed 11,
-/// measured 1.76 against 2.84 mm, collapses in 3 runs against 8.
+/// measured 2.16 against 3.32 mm, collapses in 3 runs against 8.
 #[test]
 #[ignore = "learning tier: ./tools/test runs it with cargo test -- --ignored"]
 fn the_annealed_step_ends_more_accurate_and_collapses_in_fewer_runs_than_the_constant_rate() {
