@@ -72,16 +72,17 @@ impl TryFrom<GuardFile> for GuardParams {
     type Error = String;
 
     fn try_from(f: GuardFile) -> Result<Self, String> {
-        for (name, value, fixed) in [
-            ("factor", f.factor, Self::FACTOR),
-            ("floor", f.floor, Self::FLOOR),
-            ("damping", f.damping, Self::FORMER_DAMPING),
-        ] {
+        for (name, value, fixed) in [("factor", f.factor, Self::FACTOR), ("floor", f.floor, Self::FLOOR)] {
             if let Some(v) = value.filter(|v| *v != fixed) {
                 return Err(format!(
                     "guard.{name} = {v} is no longer a setting: the guard uses {fixed} (docs/design.md §13); remove the line"
                 ));
             }
+        }
+        if let Some(v) = f.damping.filter(|v| *v != Self::FORMER_DAMPING) {
+            return Err(format!(
+                "guard.damping = {v} is no longer a setting: a recovery keeps the learning rate (docs/design.md §13); remove the line"
+            ));
         }
         Ok(Self { recover: f.recover })
     }
@@ -393,6 +394,11 @@ mod tests {
         let e = read(r#"{"factor": 2.0, "recover": true}"#).unwrap_err();
         assert!(
             e.contains("guard.factor = 2 is no longer a setting: the guard uses 3"),
+            "{e}"
+        );
+        let e = read(r#"{"damping": 0.5, "recover": true}"#).unwrap_err();
+        assert!(
+            e.contains("guard.damping = 0.5 is no longer a setting: a recovery keeps the learning rate"),
             "{e}"
         );
         assert!(read(r#"{"recover": true, "beta": 1}"#)
